@@ -1,0 +1,40 @@
+# rrr: native C++17 / LibTorch framework for R^3 streaming 3D reconstruction.
+# One project; every folder is its own library target, in the dependency order of
+# docs/architecture.md: core -> geometry -> io -> model -> refine -> stream ->
+# data_loaders -> train -> eval -> cli.
+cmake_minimum_required(VERSION 3.18)
+project(rrr VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RRR_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(RRR_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(RRR_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+find_program(RRR_CCACHE ccache)
+if(RRR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${RRR_CCACHE})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RrrDependencies)
+include(RrrTargets)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(rrr/core)
+add_subdirectory(rrr/geometry)
+add_subdirectory(rrr/io)
+add_subdirectory(eval)
+add_subdirectory(rrr/cli)
+
+if(RRR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,5 @@
+# The `rrr` program: thin subcommands over the libraries (CLI11).
+add_executable(rrr main.cpp cmd_eval_traj.cpp)
+target_link_libraries(rrr PRIVATE rrr_eval rrr_io rrr_core CLI11::CLI11)
+target_include_directories(rrr PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(rrr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,14 @@
+// rrr/cli/commands: the `rrr` program's subcommands.
+//
+// Each Register* function declares one subcommand's options and a callback that validates
+// them and calls one library function; nothing else lives in the program. Errors are
+// thrown as rrr::Error / InputError and turned into a message and exit code by main().
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace rrr::cli {
+
+void RegisterEvalTraj(CLI::App& app);
+
+}  // namespace rrr::cli

@@ -1,0 +1,35 @@
+// rrr: one program, one subcommand per job. `rrr --help` lists them.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "rrr/cli/commands.h"
+#include "rrr/core/error.h"
+#include "rrr/core/log.h"
+#include "rrr/core/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rrr: streaming feed-forward 3D reconstruction by relative-pose regression (R^3)"};
+  app.set_version_flag("--version", std::string("rrr ") + rrr::Version());
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "debug, info, warning, error or silent")->capture_default_str();
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.parse_complete_callback([&] { rrr::SetLogLevel(rrr::ParseLogLevel(log_level)); });
+
+  rrr::cli::RegisterEvalTraj(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const rrr::Error& e) {
+    std::fprintf(stderr, "rrr: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rrr: unexpected error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

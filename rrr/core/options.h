@@ -1,0 +1,98 @@
+// rrr/core/options: the Options + Check() + YAML-override pattern of every component.
+//
+// A component's options are a plain struct with commented defaults that declares each of
+// its fields once, in Visit(), and validates them in Check():
+//
+//   struct BankOptions {
+//     double novelty_threshold = 0.98;  // admit a frame when max cosine to the bank is below
+//     int max_keyframes = 100;          // bank capacity M_max
+//     void Visit(OptionVisitor& v) {
+//       v.Field("novelty_threshold", novelty_threshold, "admission threshold tau");
+//       v.Field("max_keyframes", max_keyframes, "bank capacity M_max");
+//     }
+//     void Check() const;               // throws InputError naming the field
+//   };
+//
+// Nested structs are visited with v.Section("bank", bank) and addressed by dotted names
+// ("bank.novelty_threshold") in YAML files, in --set name=value overrides and in the
+// resolved-options YAML that every run writes. Unknown keys and wrongly typed values are
+// InputErrors that name the key, so a typo never silently falls back to a default.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rrr {
+
+class OptionVisitor {
+ public:
+  virtual ~OptionVisitor() = default;
+  virtual void Field(const char* name, bool& value, const char* doc) = 0;
+  virtual void Field(const char* name, int& value, const char* doc) = 0;
+  virtual void Field(const char* name, int64_t& value, const char* doc) = 0;
+  virtual void Field(const char* name, double& value, const char* doc) = 0;
+  virtual void Field(const char* name, std::string& value, const char* doc) = 0;
+  virtual void Field(const char* name, std::vector<int>& value, const char* doc) = 0;
+  virtual void Field(const char* name, std::vector<double>& value, const char* doc) = 0;
+  virtual void Field(const char* name, std::vector<std::string>& value, const char* doc) = 0;
+
+  // A nested options struct whose fields are addressed as "<name>.<field>".
+  template <typename T>
+  void Section(const char* name, T& options, const char* doc = "") {
+    BeginSection(name, doc);
+    options.Visit(*this);
+    EndSection();
+  }
+
+ protected:
+  virtual void BeginSection(const char* name, const char* doc) = 0;
+  virtual void EndSection() = 0;
+};
+
+using OptionsVisit = std::function<void(OptionVisitor&)>;
+
+// One option as listed by ListOptions (for --help texts and docs).
+struct OptionInfo {
+  std::string name;           // dotted name
+  std::string type;           // bool, int, int64, double, string, [int], [double], [string]
+  std::string value;          // current value, YAML-formatted
+  std::string doc;
+};
+
+// Non-template core; the templates below adapt any struct with Visit().
+void ApplyYamlText(const OptionsVisit& visit, const std::string& yaml_text,
+                   const std::string& source, const std::string& section = "");
+void ApplyYamlFile(const OptionsVisit& visit, const std::string& path,
+                   const std::string& section = "");
+void SetOption(const OptionsVisit& visit, const std::string& dotted_name,
+               const std::string& value, const std::string& source = "--set");
+// Applies "name=value" overrides in order.
+void ApplyOverrides(const OptionsVisit& visit, const std::vector<std::string>& assignments,
+                    const std::string& source = "--set");
+std::string OptionsToYaml(const OptionsVisit& visit);
+std::vector<OptionInfo> ListOptions(const OptionsVisit& visit);
+
+template <typename T>
+OptionsVisit VisitOf(T& options) {
+  return [&options](OptionVisitor& v) { options.Visit(v); };
+}
+// Loads `path` (or its top-level `section` when given) over `options`, then calls Check().
+template <typename T>
+void LoadOptionsFile(T& options, const std::string& path, const std::string& section = "") {
+  ApplyYamlFile(VisitOf(options), path, section);
+  options.Check();
+}
+template <typename T>
+std::string ToYaml(T& options) {
+  return OptionsToYaml(VisitOf(options));
+}
+
+// Helpers for Check() implementations: each throws InputError("option", name, ...).
+void RequireOption(bool condition, const std::string& name, const std::string& problem,
+                   const std::string& expected);
+void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed,
+                  const std::string& name);
+
+}  // namespace rrr

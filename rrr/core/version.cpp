@@ -1,0 +1,5 @@
+#include "rrr/core/version.h"
+
+namespace rrr {
+const char* Version() { return RRR_VERSION_STRING; }
+}  // namespace rrr

@@ -1,0 +1,5 @@
+# rrr_io: file formats (trajectories; later safetensors, npy/npz, PLY, COLMAP). Depends on
+# rrr_core and rrr_geometry.
+rrr_add_library(rrr_io
+  SOURCES text_format.cpp trajectory_io.cpp
+  DEPS rrr_geometry)

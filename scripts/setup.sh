@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package rrr needs to build, test and run. Run as root; idempotent:
+# packages already present are left as they are. Set RRR_SETUP_SKIP=1 to skip (e.g. in a
+# container that was provisioned already).
+set -euo pipefail
+
+if [ "${RRR_SETUP_SKIP:-0}" = "1" ]; then
+  echo "setup: skipped (RRR_SETUP_SKIP=1)"
+  exit 0
+fi
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git ccache
+  # network and math
+  libtorch-dev libeigen3-dev
+  # libtorch's matrix products run 20-35x slower on Debian's reference BLAS
+  libopenblas0-pthread
+  # images, video, configs, datasets, command line, tests, JSON, logging
+  libopencv-dev libyaml-cpp-dev libhdf5-dev libcli11-dev libgtest-dev libgmock-dev
+  nlohmann-json3-dev libspdlog-dev libbenchmark-dev
+  # .npz archives (libzip's CMake package also wants its tools)
+  libzip-dev zipcmp zipmerge ziptool
+  # point-map metrics and the refinement cross-check
+  libopen3d-dev libceres-dev
+  # real video clips for the reconstruction tests
+  opencv-doc
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "setup: missing packages: ${missing[*]}" >&2
+  echo "setup: run this script as root (or install them with apt-get)" >&2
+  exit 1
+fi
+
+echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup: done"

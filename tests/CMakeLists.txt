@@ -1,0 +1,6 @@
+# GoogleTest suites, one folder per source module. Test data lives in tests/data/.
+add_subdirectory(core)
+add_subdirectory(geometry)
+add_subdirectory(io)
+add_subdirectory(eval)
+add_subdirectory(cli)
