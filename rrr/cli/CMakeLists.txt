@@ -1,5 +1,14 @@
-# The `rrr` program: thin subcommands over the libraries (CLI11).
-add_executable(rrr main.cpp cmd_eval_traj.cpp)
-target_link_libraries(rrr PRIVATE rrr_eval rrr_io rrr_core CLI11::CLI11)
+# The `rrr` program: thin subcommands over the libraries (CLI11). One cmd_<name>.cpp per
+# subcommand; add yours to the source list and your library to the link list.
+add_executable(rrr
+  main.cpp
+  cmd_eval_traj.cpp
+)
+target_link_libraries(rrr PRIVATE
+  rrr_eval
+  rrr_io
+  rrr_core
+  CLI11::CLI11
+)
 target_include_directories(rrr PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(rrr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
