@@ -2,4 +2,6 @@
 # rrr_core and rrr_geometry.
 rrr_add_library(rrr_io
   SOURCES text_format.cpp trajectory_io.cpp
-  DEPS rrr_geometry)
+    npy.cpp npz.cpp
+  DEPS rrr_geometry
+  PRIVATE_DEPS libzip::zip)

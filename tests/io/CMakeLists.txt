@@ -1,1 +1,2 @@
 rrr_add_test(test_io SOURCES trajectory_io_test.cpp DEPS rrr_io)
+rrr_add_test(test_io_formats SOURCES npy_npz_test.cpp DEPS rrr_io libzip::zip)
