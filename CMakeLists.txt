@@ -31,6 +31,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_subdirectory(rrr/core)
 add_subdirectory(rrr/geometry)
 add_subdirectory(rrr/io)
+add_subdirectory(rrr/model)
 add_subdirectory(eval)
 add_subdirectory(rrr/cli)
 

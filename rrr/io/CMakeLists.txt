@@ -3,5 +3,7 @@
 rrr_add_library(rrr_io
   SOURCES text_format.cpp trajectory_io.cpp
     npy.cpp npz.cpp
+    safetensors.cpp
   DEPS rrr_geometry
-  PRIVATE_DEPS libzip::zip)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+    libzip::zip)

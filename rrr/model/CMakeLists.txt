@@ -1,0 +1,7 @@
+# rrr_model: the DA3 / R^3 network in LibTorch (backbone, attention and KV cache, DualDPT,
+# camera decoders, checkpoint loading). Depends on rrr_io and rrr_geometry.
+rrr_add_library(rrr_model
+  SOURCES
+    tensor_io.cpp
+  DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES})
+target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)
