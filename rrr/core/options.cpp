@@ -71,36 +71,36 @@ class YamlApplier : public OptionVisitor {
   void Finish() { CheckUnknown(frames_.back()); }
 
   void Field(const char* name, bool& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = Convert<bool>(n, source_, Key(name), "true or false");
+    if (auto n = Lookup(name); n.IsDefined()) value = Convert<bool>(n, source_, Key(name), "true or false");
   }
   void Field(const char* name, int& value, const char* doc) override {
-    if (auto n = Lookup(name)) {
+    if (auto n = Lookup(name); n.IsDefined()) {
       value = static_cast<int>(ConvertInt(n, source_, Key(name), INT32_MIN, INT32_MAX, "an integer"));
     }
   }
   void Field(const char* name, int64_t& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = ConvertInt(n, source_, Key(name), INT64_MIN, INT64_MAX, "an integer");
+    if (auto n = Lookup(name); n.IsDefined()) value = ConvertInt(n, source_, Key(name), INT64_MIN, INT64_MAX, "an integer");
   }
   void Field(const char* name, double& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = Convert<double>(n, source_, Key(name), "a number");
+    if (auto n = Lookup(name); n.IsDefined()) value = Convert<double>(n, source_, Key(name), "a number");
   }
   void Field(const char* name, std::string& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = Convert<std::string>(n, source_, Key(name), "a string");
+    if (auto n = Lookup(name); n.IsDefined()) value = Convert<std::string>(n, source_, Key(name), "a string");
   }
   void Field(const char* name, std::vector<int>& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = ConvertList<int>(n, source_, Key(name), "a list of integers");
+    if (auto n = Lookup(name); n.IsDefined()) value = ConvertList<int>(n, source_, Key(name), "a list of integers");
   }
   void Field(const char* name, std::vector<double>& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = ConvertList<double>(n, source_, Key(name), "a list of numbers");
+    if (auto n = Lookup(name); n.IsDefined()) value = ConvertList<double>(n, source_, Key(name), "a list of numbers");
   }
   void Field(const char* name, std::vector<std::string>& value, const char* doc) override {
-    if (auto n = Lookup(name)) value = ConvertList<std::string>(n, source_, Key(name), "a list of strings");
+    if (auto n = Lookup(name); n.IsDefined()) value = ConvertList<std::string>(n, source_, Key(name), "a list of strings");
   }
 
  protected:
   void BeginSection(const char* name, const char* doc) override {
     YAML::Node child = Lookup(name);
-    if (child && !child.IsMap()) {
+    if (child.IsDefined() && !child.IsMap()) {
       throw InputError(source_, Key(name), "wrong type: got " + Describe(child), "a mapping");
     }
     path_.push_back(name);
@@ -120,17 +120,20 @@ class YamlApplier : public OptionVisitor {
 
   std::string Key(const char* name) const { return JoinPath(path_, name); }
 
+  // The node for `name` in the current mapping, or an undefined node when the key is absent
+  // or null. Const access: yaml-cpp's non-const operator[] would insert the key.
   YAML::Node Lookup(const char* name) {
     Frame& frame = frames_.back();
     frame.known.insert(name);
-    if (!frame.node || !frame.node.IsMap()) return YAML::Node();
-    YAML::Node child = frame.node[name];
-    if (!child || child.IsNull()) return YAML::Node();
+    const YAML::Node& mapping = frame.node;
+    if (!mapping.IsDefined() || !mapping.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node child = mapping[name];
+    if (!child.IsDefined() || child.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
     return child;
   }
 
   void CheckUnknown(const Frame& frame) const {
-    if (!frame.node || !frame.node.IsMap()) return;
+    if (!frame.node.IsDefined() || !frame.node.IsMap()) return;
     for (const auto& entry : frame.node) {
       const std::string key = entry.first.as<std::string>();
       if (frame.known.count(key) == 0) {
@@ -275,10 +278,11 @@ class YamlWriter : public OptionVisitor {
 YAML::Node SelectSection(const YAML::Node& root, const std::string& section,
                          const std::string& source) {
   if (section.empty()) return root;
-  if (!root.IsMap() || !root[section]) {
+  const YAML::Node& const_root = root;
+  if (!const_root.IsMap() || !const_root[section].IsDefined()) {
     throw InputError(source, section, "missing section", "a top-level mapping '" + section + "'");
   }
-  return root[section];
+  return const_root[section];
 }
 
 }  // namespace

@@ -1,0 +1,146 @@
+#include "rrr/core/options.h"
+
+#include <gtest/gtest.h>
+
+#include "rrr/core/error.h"
+#include "rrr/core/log.h"
+
+namespace rrr {
+namespace {
+
+struct BankOptions {
+  double novelty_threshold = 0.98;  // admit when the max cosine to the bank is below this
+  int max_keyframes = 100;          // capacity
+  void Visit(OptionVisitor& v) {
+    v.Field("novelty_threshold", novelty_threshold, "admission threshold");
+    v.Field("max_keyframes", max_keyframes, "capacity");
+  }
+};
+
+struct StreamOptions {
+  std::string mode = "stream";
+  bool gate = true;
+  int64_t seed = 7;
+  std::vector<int> out_layers = {11, 15, 19, 23};
+  std::vector<double> weights = {0.5};
+  std::vector<std::string> names = {"a"};
+  BankOptions bank;
+  void Visit(OptionVisitor& v) {
+    v.Field("mode", mode, "stream | full");
+    v.Field("gate", gate, "outlier gate on");
+    v.Field("seed", seed, "random seed");
+    v.Field("out_layers", out_layers, "taps");
+    v.Field("weights", weights, "weights");
+    v.Field("names", names, "names");
+    v.Section("bank", bank, "keyframe bank");
+  }
+  void Check() const { RequireOneOf(mode, {"stream", "full"}, "mode"); }
+};
+
+TEST(Options, YamlOverridesNestedFields) {
+  StreamOptions o;
+  ApplyYamlText(VisitOf(o), "mode: full\nbank:\n  novelty_threshold: 0.9\nout_layers: [1, 2]\n", "test.yaml");
+  EXPECT_EQ(o.mode, "full");
+  EXPECT_DOUBLE_EQ(o.bank.novelty_threshold, 0.9);
+  EXPECT_EQ(o.bank.max_keyframes, 100);  // untouched default
+  EXPECT_EQ(o.out_layers, (std::vector<int>{1, 2}));
+}
+
+TEST(Options, UnknownKeyIsAnErrorNamingTheDottedKey) {
+  StreamOptions o;
+  try {
+    ApplyYamlText(VisitOf(o), "bank:\n  novelty_treshold: 0.9\n", "test.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "test.yaml");
+    EXPECT_EQ(e.location(), "bank.novelty_treshold");
+    EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos);
+  }
+}
+
+TEST(Options, WrongTypeIsAnErrorNamingTheKey) {
+  StreamOptions o;
+  EXPECT_THROW(ApplyYamlText(VisitOf(o), "bank: {max_keyframes: 1.5}", "t.yaml"), InputError);
+  EXPECT_THROW(ApplyYamlText(VisitOf(o), "gate: maybe", "t.yaml"), InputError);
+  EXPECT_THROW(ApplyYamlText(VisitOf(o), "bank: 3", "t.yaml"), InputError);
+  EXPECT_THROW(ApplyYamlText(VisitOf(o), "out_layers: 3", "t.yaml"), InputError);
+  EXPECT_THROW(ApplyYamlText(VisitOf(o), "mode: [a]", "t.yaml"), InputError);
+  try {
+    ApplyYamlText(VisitOf(o), "seed: abc", "t.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "seed");
+    EXPECT_EQ(e.expected(), "an integer");
+  }
+}
+
+TEST(Options, MalformedYamlNamesTheLine) {
+  StreamOptions o;
+  try {
+    ApplyYamlText(VisitOf(o), "mode: full\nbank: [\n", "t.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "t.yaml");
+    EXPECT_NE(e.location().find("line"), std::string::npos);
+  }
+}
+
+TEST(Options, DottedOverrides) {
+  StreamOptions o;
+  ApplyOverrides(VisitOf(o), {"bank.max_keyframes=12", "gate=false", "names=[x, y]", "mode=full"});
+  EXPECT_EQ(o.bank.max_keyframes, 12);
+  EXPECT_FALSE(o.gate);
+  EXPECT_EQ(o.names, (std::vector<std::string>{"x", "y"}));
+  EXPECT_EQ(o.mode, "full");
+  EXPECT_THROW(ApplyOverrides(VisitOf(o), {"bank.nope=1"}), InputError);
+  EXPECT_THROW(ApplyOverrides(VisitOf(o), {"no_equals_sign"}), InputError);
+  EXPECT_THROW(ApplyOverrides(VisitOf(o), {"bank.max_keyframes=ten"}), InputError);
+}
+
+TEST(Options, YamlRoundTripPreservesEveryValue) {
+  StreamOptions a;
+  a.mode = "full";
+  a.bank.novelty_threshold = 0.1 + 0.2;  // not exactly representable in short decimal
+  a.seed = 1234567890123LL;
+  a.weights = {1.0 / 3.0, 2.5};
+  const std::string yaml = ToYaml(a);
+  StreamOptions b;
+  ApplyYamlText(VisitOf(b), yaml, "roundtrip");
+  EXPECT_EQ(b.mode, a.mode);
+  EXPECT_EQ(b.bank.novelty_threshold, a.bank.novelty_threshold);
+  EXPECT_EQ(b.seed, a.seed);
+  EXPECT_EQ(b.weights, a.weights);
+  EXPECT_EQ(ToYaml(b), yaml);
+}
+
+TEST(Options, ListOptionsGivesDottedNamesTypesAndDocs) {
+  StreamOptions o;
+  const auto list = ListOptions(VisitOf(o));
+  ASSERT_EQ(list.size(), 8u);
+  EXPECT_EQ(list[6].name, "bank.novelty_threshold");
+  EXPECT_EQ(list[6].type, "double");
+  EXPECT_EQ(list[6].doc, "admission threshold");
+  EXPECT_EQ(list[3].value, "[11, 15, 19, 23]");
+}
+
+TEST(Options, CheckRejectsBadChoice) {
+  StreamOptions o;
+  o.mode = "offline";
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+TEST(Log, LevelsParseAndGate) {
+  EXPECT_EQ(ParseLogLevel("warning"), LogLevel::kWarning);
+  EXPECT_THROW(ParseLogLevel("loud"), InputError);
+  const LogLevel saved = GetLogLevel();
+  SetLogLevel(LogLevel::kError);
+  EXPECT_FALSE(LogEnabled(LogLevel::kInfo));
+  EXPECT_TRUE(LogEnabled(LogLevel::kError));
+  int evaluated = 0;
+  RRR_LOG(kInfo) << (++evaluated);  // must not evaluate its arguments when disabled
+  EXPECT_EQ(evaluated, 0);
+  SetLogLevel(saved);
+}
+
+}  // namespace
+}  // namespace rrr
