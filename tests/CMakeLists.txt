@@ -2,5 +2,6 @@
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(io)
+add_subdirectory(data_loaders)
 add_subdirectory(eval)
 add_subdirectory(cli)

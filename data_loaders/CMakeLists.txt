@@ -1,0 +1,14 @@
+# rrr_data: the dataset layer -- common frame / sequence representation, dataset interface and
+# registry, conversions, readers, synthetic scenes, clip sampling. No LibTorch here (images are
+# cv::Mat). Depends on rrr_io, rrr_geometry, rrr_core.
+rrr_add_library(rrr_data
+  SOURCES
+    frame.cpp
+    sequence.cpp
+    dataset.cpp
+    registry.cpp
+    builtin_datasets.cpp
+    conversions.cpp
+  DEPS rrr_io rrr_geometry rrr_core opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE_DEPS hdf5::hdf5)
+add_subdirectory(readers)  # training-set readers (data_loaders/readers/CMakeLists.txt)

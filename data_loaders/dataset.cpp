@@ -1,0 +1,66 @@
+// data_loaders/dataset: dataset options and helpers shared by the readers.
+#include "data_loaders/dataset.h"
+
+#include <algorithm>
+
+#include "rrr/core/error.h"
+
+namespace rrr {
+
+void DatasetOptions::Visit(OptionVisitor& v) {
+  v.Field("name", name, "dataset registry name (see `rrr data-check --help` for the list)");
+  v.Field("root", root, "dataset root folder, in the layout of docs/datasets.md");
+  v.Field("split", split, "split to read (train, test, ...; per dataset)");
+  v.Field("sequences", sequences, "read only these sequences (empty = all)");
+  v.Field("params", params, "reader-specific key=value settings, documented per reader");
+}
+
+void DatasetOptions::Check() const {
+  RequireOption(!name.empty(), "name", "is empty", "a dataset registry name");
+  RequireOption(!root.empty(), "root", "is empty", "the dataset root folder");
+  for (const std::string& p : params) {
+    const auto eq = p.find('=');
+    RequireOption(eq != std::string::npos && eq > 0, "params", "entry '" + p + "' is malformed",
+                  "key=value");
+  }
+}
+
+std::string DatasetOptions::Param(const std::string& key, const std::string& fallback) const {
+  for (const std::string& p : params) {
+    const auto eq = p.find('=');
+    if (eq != std::string::npos && p.compare(0, eq, key) == 0 && eq == key.size()) return p.substr(eq + 1);
+  }
+  return fallback;
+}
+
+void DatasetOptions::RequireKnownParams(const std::vector<std::string>& known) const {
+  for (const std::string& p : params) {
+    const std::string key = p.substr(0, p.find('='));
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw InputError("option", "params", "unknown key '" + key + "' for dataset " + name,
+                       known.empty() ? "no params" : "one of: " + list);
+    }
+  }
+}
+
+std::vector<std::string> FilterSequences(const std::vector<std::string>& available,
+                                         const DatasetOptions& options) {
+  if (options.sequences.empty()) return available;
+  for (const std::string& want : options.sequences) {
+    if (std::find(available.begin(), available.end(), want) == available.end()) {
+      throw InputError(options.root, "sequences", "sequence '" + want + "' not found in dataset " + options.name,
+                       "one of the " + std::to_string(available.size()) + " sequences under the root");
+    }
+  }
+  std::vector<std::string> kept;
+  for (const std::string& name : available) {
+    if (std::find(options.sequences.begin(), options.sequences.end(), name) != options.sequences.end()) {
+      kept.push_back(name);
+    }
+  }
+  return kept;
+}
+
+}  // namespace rrr

@@ -1,0 +1,86 @@
+// data_loaders/readers/reader_util: file-system and text helpers shared by the training-set
+// readers (directory listings, number tables, JSON and gzipped JSON, image files), so every
+// reader reports a missing or malformed file the same way: an InputError naming the file, the
+// line or key, and what was expected.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+namespace rrr {
+
+// Sorted names (not paths) of the sub-directories / regular files of `dir`. A file is listed
+// when its name ends with `suffix` (all when empty). InputError when `dir` is not a directory.
+std::vector<std::string> ListSubdirectories(const std::string& dir);
+std::vector<std::string> ListFiles(const std::string& dir, const std::string& suffix = "");
+
+bool IsDirectory(const std::string& path);
+bool IsFile(const std::string& path);
+// InputError(path, "", "<what> not found") unless it exists.
+void RequireDirectory(const std::string& path, const std::string& what);
+void RequireFile(const std::string& path, const std::string& what);
+
+// a + "/" + b, without doubling separators.
+std::string JoinPath(const std::string& a, const std::string& b);
+
+// The rows of a whitespace- (or comma-) separated number table; blank lines and lines starting
+// with '#' are skipped, `skip_header_lines` leading lines are dropped. Every row's line number
+// (1-based) goes to `line_numbers` when given. InputError for a field that is not a number.
+std::vector<std::vector<double>> ReadNumberTable(const std::string& path, int skip_header_lines = 0,
+                                                 std::vector<long>* line_numbers = nullptr,
+                                                 bool comma_separated = false);
+
+// A 4x4 matrix stored as 16 numbers in a text file (4 lines of 4, ScanNet pose/intrinsic files).
+Eigen::Matrix4d ReadMatrix4Text(const std::string& path);
+// The 4x4 matrix of 16 row-major numbers; InputError(source, location) unless exactly 16 given.
+Eigen::Matrix4d Matrix4FromRowMajor(const std::vector<double>& values, std::size_t first,
+                                    const std::string& source, const std::string& location);
+
+// A CSV file with a header line. Fields may be double-quoted (with "" for a quote inside), as
+// HyperSim's metadata files are. Every row must have as many fields as the header.
+struct CsvTable {
+  std::string source;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<long> line_numbers;  // 1-based line of each row
+  // Index of a header column; InputError(source, column) when absent.
+  std::size_t Column(const std::string& name) const;
+  // rows[row][Column(name)] parsed as a finite double; InputError naming line and column.
+  double Number(std::size_t row, const std::string& name) const;
+};
+CsvTable ReadCsvFile(const std::string& path);
+std::vector<std::string> SplitCsvLine(const std::string& line);
+
+// JSON file / gzip-compressed JSON file (CO3D .jgz); InputError naming the file on a parse error.
+nlohmann::json ReadJsonFile(const std::string& path);
+nlohmann::json ReadGzipJsonFile(const std::string& path);
+// Decompresses a whole gzip file; InputError naming the file when it is not valid gzip.
+std::string ReadGzipFile(const std::string& path);
+
+// j[key] as a number / array of numbers, with InputError(source, key path) when missing or mistyped.
+double JsonNumber(const nlohmann::json& j, const std::string& key, const std::string& source);
+std::vector<double> JsonNumbers(const nlohmann::json& j, const std::string& key, const std::string& source,
+                                std::size_t expected_size = 0);
+std::string JsonString(const nlohmann::json& j, const std::string& key, const std::string& source);
+
+// Image files. RGB: 8-bit colour (PNG / JPEG), returned CV_8UC3 in RGB order. Uint16: a
+// single-channel 16-bit PNG, CV_16UC1. Float: single-channel float (EXR), CV_32FC1. Each is an
+// InputError naming the file when it is missing, unreadable or of another type.
+cv::Mat ReadRgbImage(const std::string& path);
+cv::Mat ReadUint16Image(const std::string& path);
+cv::Mat ReadGrayImage(const std::string& path);  // 8-bit single channel (masks), CV_8UC1
+cv::Mat ReadFloatExr(const std::string& path);
+
+// Writers for test fixtures and caches (atomic): RGB CV_8UC3 -> PNG/JPEG by extension,
+// CV_16UC1 / CV_8UC1 -> PNG, CV_32FC1 -> EXR. Parent folders are created.
+void WriteRgbImage(const std::string& path, const cv::Mat& rgb);
+void WriteSingleChannelImage(const std::string& path, const cv::Mat& image);
+
+// Zero-padded decimal: ZeroPad(7, 4) == "0007".
+std::string ZeroPad(long long value, int width);
+
+}  // namespace rrr

@@ -1,0 +1,4 @@
+# Tests of the data layer (data_loaders/): conversions, representation, synthetic scenes, readers.
+rrr_add_test(test_data_conversions SOURCES conversions_test.cpp DEPS rrr_data)
+rrr_add_test(test_data_representation SOURCES representation_test.cpp DEPS rrr_data)
+rrr_add_test(test_training_readers SOURCES training_readers_test.cpp DEPS rrr_data)
