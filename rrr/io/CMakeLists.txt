@@ -2,6 +2,7 @@
 # rrr_core and rrr_geometry.
 rrr_add_library(rrr_io
   SOURCES text_format.cpp trajectory_io.cpp
+    pil_resize.cpp image_preprocess.cpp
     npy.cpp npz.cpp
     safetensors.cpp
   DEPS rrr_geometry
