@@ -33,6 +33,7 @@ add_subdirectory(rrr/geometry)
 add_subdirectory(rrr/io)
 add_subdirectory(rrr/model)
 add_subdirectory(data_loaders)
+add_subdirectory(train)
 add_subdirectory(eval)
 add_subdirectory(rrr/cli)
 
