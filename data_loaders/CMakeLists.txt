@@ -9,6 +9,8 @@ rrr_add_library(rrr_data
     registry.cpp
     builtin_datasets.cpp
     conversions.cpp
+    synthetic_scene.cpp
+    frame_folder.cpp
   DEPS rrr_io rrr_geometry rrr_core opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS hdf5::hdf5)
 add_subdirectory(readers)  # training-set readers (data_loaders/readers/CMakeLists.txt)

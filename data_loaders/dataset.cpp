@@ -17,7 +17,6 @@ void DatasetOptions::Visit(OptionVisitor& v) {
 
 void DatasetOptions::Check() const {
   RequireOption(!name.empty(), "name", "is empty", "a dataset registry name");
-  RequireOption(!root.empty(), "root", "is empty", "the dataset root folder");
   for (const std::string& p : params) {
     const auto eq = p.find('=');
     RequireOption(eq != std::string::npos && eq > 0, "params", "entry '" + p + "' is malformed",

@@ -19,7 +19,7 @@ namespace rrr {
 // How a dataset is opened; YAML configs name datasets with these fields (configs/data/).
 struct DatasetOptions {
   std::string name;                    // registry name, e.g. "tum_rgbd" (DatasetRegistry::Names())
-  std::string root;                    // dataset root folder
+  std::string root;                    // dataset root folder (readers check it; "synthetic" needs none)
   std::string split = "test";          // "train" / "test" / ...; which values exist is per dataset
   std::vector<std::string> sequences;  // restrict to these sequence names (empty = all)
   // Reader-specific settings as "key=value" (e.g. "camera=left", "subset=90"); each reader

@@ -3,9 +3,11 @@
 add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
+  cmd_synth.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval
+  rrr_data
   rrr_io
   rrr_core
   CLI11::CLI11

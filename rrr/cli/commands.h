@@ -10,5 +10,6 @@
 namespace rrr::cli {
 
 void RegisterEvalTraj(CLI::App& app);
+void RegisterSynth(CLI::App& app);
 
 }  // namespace rrr::cli

@@ -2,3 +2,4 @@
 rrr_add_test(test_data_conversions SOURCES conversions_test.cpp DEPS rrr_data)
 rrr_add_test(test_data_representation SOURCES representation_test.cpp DEPS rrr_data)
 rrr_add_test(test_training_readers SOURCES training_readers_test.cpp DEPS rrr_data)
+rrr_add_test(test_synthetic_scene SOURCES synthetic_scene_test.cpp DEPS rrr_data)
