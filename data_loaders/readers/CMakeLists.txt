@@ -5,5 +5,7 @@ target_sources(rrr_data PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/../conversions_extra.cpp
   reader_util.cpp
   training_datasets.cpp
-  hypersim.cpp)
+  hypersim.cpp
+  tartanair.cpp
+  scannet.cpp)
 target_link_libraries(rrr_data PRIVATE nlohmann_json::nlohmann_json ${HDF5_C_LIBRARY_z})

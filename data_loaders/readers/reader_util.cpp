@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -346,6 +347,35 @@ void WriteSingleChannelImage(const std::string& path, const cv::Mat& image) {
   RRR_CHECK(cv::imencode(ext, image, bytes)) << "cannot encode " << path;
   CreateDirectories(fs::path(path).parent_path().string());
   WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+}
+
+ListedDataset::ListedDataset(DatasetInfo info, const DatasetOptions& options, std::vector<std::string> sequences,
+                             Opener opener)
+    : info_(std::move(info)), root_(options.root), sequences_(FilterSequences(sequences, options)),
+      opener_(std::move(opener)) {}
+
+SequencePtr ListedDataset::OpenSequence(const std::string& name) const {
+  if (std::find(sequences_.begin(), sequences_.end(), name) == sequences_.end()) {
+    throw InputError(root_, "sequence", "unknown " + info_.name + " sequence '" + name + "'",
+                     "one of the " + std::to_string(sequences_.size()) + " listed sequences");
+  }
+  return opener_(name);
+}
+
+long long LeadingNumber(const std::string& file_name) {
+  const std::string name = fs::path(file_name).filename().string();
+  std::size_t n = 0;
+  while (n < name.size() && n < 18 && std::isdigit(static_cast<unsigned char>(name[n]))) ++n;
+  return n == 0 ? -1 : std::stoll(name.substr(0, n));
+}
+
+std::string FileStem(const std::string& file_name) { return fs::path(file_name).stem().string(); }
+
+long long TrailingNumber(const std::string& file_name) {
+  const std::string stem = FileStem(file_name);
+  std::size_t n = 0;
+  while (n < stem.size() && n < 18 && std::isdigit(static_cast<unsigned char>(stem[stem.size() - 1 - n]))) ++n;
+  return n == 0 ? -1 : std::stoll(stem.substr(stem.size() - n));
 }
 
 std::string ZeroPad(long long value, int width) {

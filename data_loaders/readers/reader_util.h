@@ -4,12 +4,15 @@
 // line or key, and what was expected.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+
+#include "data_loaders/dataset.h"
 
 namespace rrr {
 
@@ -79,6 +82,32 @@ cv::Mat ReadFloatExr(const std::string& path);
 // CV_16UC1 / CV_8UC1 -> PNG, CV_32FC1 -> EXR. Parent folders are created.
 void WriteRgbImage(const std::string& path, const cv::Mat& rgb);
 void WriteSingleChannelImage(const std::string& path, const cv::Mat& image);
+
+// A Dataset whose sequence names are known when it is opened (already filtered by
+// options.sequences) and whose sequences are opened by one function. OpenSequence rejects a
+// name that is not listed with an InputError naming the root.
+class ListedDataset : public Dataset {
+ public:
+  using Opener = std::function<SequencePtr(const std::string& name)>;
+  ListedDataset(DatasetInfo info, const DatasetOptions& options, std::vector<std::string> sequences,
+                Opener opener);
+  DatasetInfo Info() const override { return info_; }
+  std::vector<std::string> ListSequences() const override { return sequences_; }
+  SequencePtr OpenSequence(const std::string& name) const override;
+
+ private:
+  DatasetInfo info_;
+  std::string root_;
+  std::vector<std::string> sequences_;
+  Opener opener_;
+};
+
+// The file stem's leading decimal number ("000123_left.png" -> 123), or -1 when it has none.
+long long LeadingNumber(const std::string& file_name);
+// The trailing number of a stem ("frame000123.jpg" / "rgb_00012.jpg" -> 123), or -1.
+long long TrailingNumber(const std::string& file_name);
+// File name without its last extension ("a/b.c.png" -> "b.c").
+std::string FileStem(const std::string& file_name);
 
 // Zero-padded decimal: ZeroPad(7, 4) == "0007".
 std::string ZeroPad(long long value, int width);

@@ -2,11 +2,15 @@
 #include "data_loaders/readers/training_datasets.h"
 
 #include "data_loaders/readers/hypersim.h"
+#include "data_loaders/readers/scannet.h"
+#include "data_loaders/readers/tartanair.h"
 
 namespace rrr {
 
 void RegisterTrainingDatasets(DatasetRegistry& registry) {
   RegisterHyperSim(registry);
+  RegisterTartanAir(registry);
+  RegisterScanNet(registry);
 }
 
 }  // namespace rrr

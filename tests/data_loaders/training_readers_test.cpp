@@ -15,12 +15,12 @@
 
 #include "data_loaders/conversions.h"
 #include "data_loaders/conversions_extra.h"
-#include "data_loaders/readers/hypersim.h"
 #include "data_loaders/readers/reader_util.h"
 #include "data_loaders/registry.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/geometry/rotation.h"
+#include "rrr/io/npy.h"
 #include "test_util.h"
 
 namespace rrr {
@@ -66,18 +66,107 @@ cv::Mat TestRgb(int w, int h, int seed) {
   return m;
 }
 
-// Projects a world point through a pose and intrinsics and checks that the frame's depth at the
-// nearest pixel equals the point's z in the camera (within tol), and that the pixel is inside.
+// Projects a world point through the frame's pose and intrinsics and checks that the frame's
+// depth there (bilinear between the 4 nearest pixels) equals the point's z in the camera.
 void ExpectDepthConsistent(const Frame& f, const Eigen::Vector3d& world_point, double tol) {
   const Eigen::Vector3d in_cam = f.world_from_cam.Inverse() * world_point;
   ASSERT_GT(in_cam.z(), 0.0);
   const Eigen::Vector2d uv = f.intrinsics.Project(in_cam);
-  const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
-  ASSERT_GE(u, 0);
-  ASSERT_GE(v, 0);
-  ASSERT_LT(u, f.depth.cols);
-  ASSERT_LT(v, f.depth.rows);
-  EXPECT_NEAR(f.depth.at<float>(v, u), in_cam.z(), tol) << "pixel " << u << "," << v;
+  const int u0 = static_cast<int>(std::floor(uv.x())), v0 = static_cast<int>(std::floor(uv.y()));
+  ASSERT_GE(u0, 0);
+  ASSERT_GE(v0, 0);
+  ASSERT_LT(u0 + 1, f.depth.cols);
+  ASSERT_LT(v0 + 1, f.depth.rows);
+  const double a = uv.x() - u0, b = uv.y() - v0;
+  const double d = (1 - a) * (1 - b) * f.depth.at<float>(v0, u0) + a * (1 - b) * f.depth.at<float>(v0, u0 + 1) +
+                   (1 - a) * b * f.depth.at<float>(v0 + 1, u0) + a * b * f.depth.at<float>(v0 + 1, u0 + 1);
+  EXPECT_NEAR(d, in_cam.z(), tol) << "at pixel " << uv.transpose();
+}
+
+// The scene of every fixture: the world plane n . X = d. The z-depth map of a camera on it.
+struct Plane {
+  Eigen::Vector3d n;
+  double d;
+};
+Eigen::Vector3d PlanePoint(const PinholeIntrinsics& k, const Rigid3& world_from_cam, double u, double v,
+                           const Plane& plane) {
+  const Eigen::Vector3d ray_world = world_from_cam.rotation() * k.Ray(u, v);
+  const Eigen::Vector3d c = world_from_cam.translation();
+  const double s = (plane.d - plane.n.dot(c)) / plane.n.dot(ray_world);  // z-depth (ray has z = 1)
+  return c + s * ray_world;
+}
+std::vector<double> PlaneDepth(const PinholeIntrinsics& k, const Rigid3& world_from_cam, int w, int h,
+                               const Plane& plane) {
+  std::vector<double> z(static_cast<std::size_t>(w) * h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      z[v * w + u] = (world_from_cam.Inverse() * PlanePoint(k, world_from_cam, u, v, plane)).z();
+    }
+  }
+  return z;
+}
+
+// Poses of a three-frame fixture: moving forward and sideways, turning a little; they look along
+// world +z at a wall z = 6.
+std::vector<Rigid3> FixturePoses() {
+  return {Rigid3(MatrixFromAxisAngle(Eigen::Vector3d(0.0, 0.0, 0.0)), Eigen::Vector3d(0.0, 0.0, 0.0)),
+          Rigid3(MatrixFromAxisAngle(Eigen::Vector3d(0.05, -0.1, 0.02)), Eigen::Vector3d(0.3, -0.1, 0.4)),
+          Rigid3(MatrixFromAxisAngle(Eigen::Vector3d(-0.04, 0.12, -0.03)), Eigen::Vector3d(-0.2, 0.15, 0.8))};
+}
+const Plane kWall{Eigen::Vector3d(0.05, -0.02, 1.0).normalized(), 6.0};
+
+void ExpectPoseNear(const Rigid3& got, const Rigid3& want, double tol) {
+  EXPECT_NEAR((got.rotation() - want.rotation()).norm(), 0.0, tol);
+  EXPECT_NEAR((got.translation() - want.translation()).norm(), 0.0, tol);
+}
+
+// Every loaded frame agrees with the truth: pose, intrinsics, and the wall seen at the pixel of
+// a world point picked in frame 0 (so poses, intrinsics and depth are checked together).
+void ExpectFixtureFrames(const Sequence& seq, const std::vector<Rigid3>& truth, const PinholeIntrinsics& k,
+                         double pose_tol, double depth_tol) {
+  ASSERT_EQ(seq.size(), truth.size());
+  const Eigen::Vector3d probe = PlanePoint(k, truth[0], k.cx + 3.0, k.cy - 2.0, kWall);
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Frame f = seq.LoadFrame(i);
+    SCOPED_TRACE("frame " + std::to_string(i));
+    ExpectPoseNear(f.world_from_cam, truth[i], pose_tol);
+    EXPECT_NEAR(f.intrinsics.fx, k.fx, 1e-9);
+    EXPECT_NEAR(f.intrinsics.fy, k.fy, 1e-9);
+    EXPECT_NEAR(f.intrinsics.cx, k.cx, 1e-9);
+    EXPECT_NEAR(f.intrinsics.cy, k.cy, 1e-9);
+    ExpectDepthConsistent(f, probe, depth_tol);
+    // The whole depth map against the wall's true depth (pixels the reader marked invalid excepted).
+    const std::vector<double> z = PlaneDepth(k, truth[i], f.depth.cols, f.depth.rows, kWall);
+    double worst = 0.0;
+    int valid = 0;
+    for (int v = 0; v < f.depth.rows; ++v) {
+      for (int u = 0; u < f.depth.cols; ++u) {
+        const float d = f.depth.at<float>(v, u);
+        if (d == 0.0f) continue;
+        ++valid;
+        worst = std::max(worst, std::abs(d - z[v * f.depth.cols + u]));
+      }
+    }
+    EXPECT_LE(worst, depth_tol);
+    EXPECT_GT(valid, f.depth.rows * f.depth.cols / 2);
+  }
+}
+
+// z-depth -> uint16 map of round(z / metres_per_unit).
+cv::Mat Uint16Depth(const std::vector<double>& z, int w, int h, double metres_per_unit) {
+  cv::Mat m(h, w, CV_16UC1);
+  for (int i = 0; i < w * h; ++i) {
+    m.at<uint16_t>(i / w, i % w) = static_cast<uint16_t>(std::lround(z[i] / metres_per_unit));
+  }
+  return m;
+}
+
+std::string MatrixText(const Eigen::Matrix4d& m) {
+  std::string s;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) s += Num(m(r, c)) + (c == 3 ? "\n" : " ");
+  }
+  return s;
 }
 
 // ---- conversions_extra --------------------------------------------------------------------
@@ -310,6 +399,124 @@ TEST(HyperSim, FixtureRayDistanceAndOpenGlPoses) {
   ExpectDepthConsistent(f, c1 * unit - 3.0 * r1.col(2), 1e-4);
   EXPECT_THROW(ds->OpenSequence("ai_000_001/cam_01"), InputError);
   EXPECT_THROW(Open("hypersim", root, "train"), InputError);  // no official split file
+}
+
+// ---- TartanAir ----------------------------------------------------------------------------
+
+// The NED body frame of an OpenCV camera, written out by hand: body x (forward) = camera z,
+// body y (right) = camera x, body z (down) = camera y.
+Rigid3 NedBodyOf(const Rigid3& world_from_cam) {
+  Eigen::Matrix3d r;
+  r.col(0) = world_from_cam.rotation().col(2);
+  r.col(1) = world_from_cam.rotation().col(0);
+  r.col(2) = world_from_cam.rotation().col(1);
+  return Rigid3(r, world_from_cam.translation());
+}
+
+std::string TartanPoseLine(const Rigid3& body) {
+  const Eigen::Vector4d q = QuaternionToXyzw(body.quaternion());
+  const Eigen::Vector3d t = body.translation();
+  return Num(t.x()) + " " + Num(t.y()) + " " + Num(t.z()) + " " + Num(q[0]) + " " + Num(q[1]) + " " + Num(q[2]) +
+         " " + Num(q[3]) + "\n";
+}
+
+void WriteNpyDepth(const std::string& path, const std::vector<double>& z, int w, int h) {
+  std::vector<float> f(z.begin(), z.end());
+  CreateDirectories(std::filesystem::path(path).parent_path().string());
+  WriteNpy(path, MakeNpyFloat32({h, w}, f.data()));
+}
+
+TEST(TartanAir, FixtureNedPosesNpyDepthAndSky) {
+  TempDir dir;
+  const std::string seq_dir = dir.Sub("tartan/abandonedfactory/Easy/P001");
+  const PinholeIntrinsics k{320, 320, 320, 240};
+  const std::vector<Rigid3> truth = FixturePoses();
+  std::string poses;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    poses += TartanPoseLine(NedBodyOf(truth[i]));
+    std::vector<double> z = PlaneDepth(k, truth[i], 640, 480, kWall);
+    for (int u = 0; u < 640; ++u) z[u] = 10000.0f;  // top row: sky
+    WriteNpyDepth(seq_dir + "/depth_left/" + ZeroPad(i, 6) + "_left_depth.npy", z, 640, 480);
+    WriteRgbImage(seq_dir + "/image_left/" + ZeroPad(i, 6) + "_left.png", TestRgb(640, 480, i));
+  }
+  WriteText(seq_dir + "/pose_left.txt", poses);
+  const DatasetPtr ds = Open("tartanair", dir.Sub("tartan"), "train");
+  ASSERT_EQ(ds->ListSequences(), std::vector<std::string>{"abandonedfactory/Easy/P001"});
+  const SequencePtr seq = ds->OpenSequence("abandonedfactory/Easy/P001");
+  ExpectFixtureFrames(*seq, truth, k, 1e-9, 2e-3);
+  const Frame f = seq->LoadFrame(1);
+  EXPECT_EQ(f.sky_mask.at<uint8_t>(0, 10), 255);
+  EXPECT_EQ(f.depth.at<float>(0, 10), 0.0f);
+  EXPECT_EQ(f.sky_mask.at<uint8_t>(1, 10), 0);
+  EXPECT_EQ(f.image.at<cv::Vec3b>(3, 5), TestRgb(640, 480, 1).at<cv::Vec3b>(3, 5));
+  EXPECT_THROW(Open("tartanair", dir.Sub("tartan"), "train", {"camera=middle"}), InputError);
+  // A pose file with one line fewer than there are images is reported.
+  WriteText(seq_dir + "/pose_left.txt", poses.substr(0, poses.rfind('\n', poses.size() - 2) + 1));
+  EXPECT_THROW(ds->OpenSequence("abandonedfactory/Easy/P001"), InputError);
+}
+
+// The real ground-truth trajectory of tartanair_tools (734 NED poses): every line is read, and
+// the converted cameras have the expected axes (TartanAir cameras do not fly forward -- their
+// motion in the body frame is spread over all three axes -- so the check is on the axes).
+TEST(TartanAir, RealTrajectoryAxes) {
+  TempDir dir;
+  const std::string seq_dir = dir.Sub("t/env/Hard/P000");
+  const std::string poses = ReadFileToString(kSamples + "/tartanair/pose_gt.txt");
+  WriteText(seq_dir + "/pose_left.txt", poses);
+  const long n = std::count(poses.begin(), poses.end(), '\n');
+  ASSERT_EQ(n, 734);
+  CreateDirectories(seq_dir + "/image_left");
+  for (long i = 0; i < n; ++i) std::ofstream(seq_dir + "/image_left/" + ZeroPad(i, 6) + "_left.png");
+  const SequencePtr seq = Open("tartanair", dir.Sub("t"), "train")->OpenSequence("env/Hard/P000");
+  ASSERT_EQ(seq->size(), static_cast<std::size_t>(n));
+  // Line 1: t = (8.2573757, -27.301435, -3.2294457), q = (0, 0, 0.13245195, 0.99118942) (xyzw):
+  // a pure yaw about the NED down axis, so the optical axis is horizontal at that yaw and the
+  // image's down direction is NED down.
+  const Rigid3& p0 = seq->record(0).world_from_cam;
+  const double yaw = 2 * std::atan2(1.324519515037536621e-01, 9.911894202232360840e-01);
+  EXPECT_NEAR((p0.rotation().col(2) - Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0)).norm(), 0, 1e-7);
+  EXPECT_NEAR((p0.rotation().col(0) - Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0)).norm(), 0, 1e-7);
+  EXPECT_NEAR((p0.rotation().col(1) - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-7);
+  EXPECT_NEAR(p0.translation().x(), 8.257375717163085938, 1e-12);
+  // Line 101: q = (0.27090341, -0.26587552, 0.59688306, 0.70686078); its matrix by the textbook
+  // formula; optical axis = body x = column 0, image right = body y = column 1.
+  const double x = 0.27090340852737427, y = -0.26587551832199097, z = 0.5968830585479736, w = 0.7068607807159424;
+  const double nq = std::sqrt(x * x + y * y + z * z + w * w);
+  const Eigen::Vector3d body_x(1 - 2 * (y * y + z * z) / (nq * nq), 2 * (x * y + z * w) / (nq * nq),
+                               2 * (x * z - y * w) / (nq * nq));
+  const Eigen::Vector3d body_y(2 * (x * y - z * w) / (nq * nq), 1 - 2 * (x * x + z * z) / (nq * nq),
+                               2 * (y * z + x * w) / (nq * nq));
+  EXPECT_NEAR((seq->record(100).world_from_cam.rotation().col(2) - body_x).norm(), 0, 1e-9);
+  EXPECT_NEAR((seq->record(100).world_from_cam.rotation().col(0) - body_y).norm(), 0, 1e-9);
+}
+
+// ---- ScanNet ------------------------------------------------------------------------------
+
+TEST(ScanNet, FixtureMillimetreDepthPosesAndSkippedInvalidFrame) {
+  TempDir dir;
+  const std::string scene = dir.Sub("scannet/scans_train/scene0000_00");
+  const int w = 40, h = 30;
+  const PinholeIntrinsics k{35.0, 36.0, 19.5, 14.0};
+  Eigen::Matrix4d k4 = Eigen::Matrix4d::Identity();
+  k4.topLeftCorner<3, 3>() = k.Matrix();
+  WriteText(scene + "/intrinsic/intrinsic_depth.txt", MatrixText(k4));
+  const std::vector<Rigid3> truth = FixturePoses();
+  const int ids[3] = {0, 2, 10};  // frame 1 has an invalid pose; numeric (not lexical) order: 10 after 2
+  for (int i = 0; i < 3; ++i) {
+    const std::string n = std::to_string(ids[i]);
+    WriteText(scene + "/pose/" + n + ".txt", MatrixText(truth[i].Matrix()));
+    WriteSingleChannelImage(scene + "/depth/" + n + ".png", Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
+    WriteRgbImage(scene + "/color/" + n + ".jpg", cv::Mat(2 * h, 2 * w, CV_8UC3, cv::Scalar(10, 120, 240)));
+  }
+  WriteText(scene + "/pose/1.txt", "-inf -inf -inf -inf\n-inf -inf -inf -inf\n-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
+  const SequencePtr seq = Open("scannet", dir.Sub("scannet"), "train")->OpenSequence("scene0000_00");
+  EXPECT_EQ(seq->record(1).name, "2");
+  EXPECT_EQ(seq->record(2).name, "10");
+  ExpectFixtureFrames(*seq, truth, k, 1e-12, 6e-4);  // mm rounding
+  const Frame f = seq->LoadFrame(0);
+  EXPECT_EQ(f.image.size(), cv::Size(w, h));  // colour resized to the depth resolution
+  EXPECT_NEAR(f.image.at<cv::Vec3b>(5, 5)[2], 240, 3);
+  EXPECT_THROW(Open("scannet", dir.Sub("scannet"), "test"), InputError);  // no scans_test/
 }
 
 }  // namespace
