@@ -2,6 +2,8 @@
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(io)
+add_subdirectory(refine)
+add_subdirectory(stream)
 add_subdirectory(data_loaders)
 add_subdirectory(train)
 add_subdirectory(eval)

@@ -1,0 +1,27 @@
+// rrr/refine/refine_options: options of the confidence-weighted pose-graph refinement.
+//
+// Kept in their own header so that the streaming options (rrr/stream) can embed them as a
+// section without pulling in the solver.
+#pragma once
+
+#include "rrr/core/options.h"
+
+namespace rrr {
+
+struct PoseGraphOptions {
+  // Huber threshold on the rotation residual, which is the chordal distance ||R_pred - R_meas||_F
+  // (= 2*sqrt(2)*sin(angle/2), about sqrt(2)*angle in radians for small angles).
+  double huber_rotation = 0.05;
+  // Huber threshold on the translation residual ||t_pred - t_meas|| (scene units).
+  double huber_translation = 0.1;
+  // Edge weight: "softplus" uses c = softplus(logit) (the paper's confidences), "unit" weighs all edges 1.
+  std::string weighting = "softplus";
+  int max_iterations = 3000;           // L-BFGS iterations
+  int memory = 30;                     // L-BFGS history pairs
+  double gradient_tolerance = 1e-12;   // stop when ||g||_inf <= tol * max(1, |f|)
+  double function_tolerance = 1e-20;   // stop when the relative decrease of f is below this
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+}  // namespace rrr

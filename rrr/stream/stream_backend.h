@@ -1,0 +1,125 @@
+// rrr/stream/stream_backend: the streaming back-end facade -- edges and tokens in, poses and
+// KV-cache instructions out. Torch-free; the reconstructor (issue 5) drives it like this:
+//
+//   StreamBackend backend(options);
+//   for each frame j:
+//     refs = backend.Context();                 // frames whose KV entries the cache must hold
+//     run the network on j against the cache; pair j with every frame of refs
+//     FrameResult r = backend.PushFrame(j, token_j, edges);   // edges refs[k] -> j
+//     evict r.evicted from the KV cache (r.cache is what remains, in cache order)
+//     if (r.reset): clear the cache, replay r.bridge on a fresh cache, optionally pass the
+//                   replay's edges among the bridge frames to ReplayBridge() for the scale.
+//   StreamSummary s = backend.Finish();         // optional pose-graph refinement
+//
+// Memory is bounded by the context: the back-end keeps state only for frames in the cache and
+// the last max(num_bridge_frames, recent_frames) accepted frames, unless refine_at_end logs edges.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rrr/refine/pose_graph.h"
+#include "rrr/stream/keyframe_bank.h"
+#include "rrr/stream/outlier_gate.h"
+#include "rrr/stream/pair_edge.h"
+#include "rrr/stream/segment_manager.h"
+#include "rrr/stream/stream_options.h"
+
+namespace rrr {
+
+struct FrameResult {
+  int64_t frame = -1;
+  bool accepted = false;          // false: rejected by the gate (no pose; evict its KV entries)
+  Rigid3 cam_from_world;          // valid when accepted (world = the stream's first camera)
+  Rigid3 world_from_cam;          // its inverse
+  bool keyframe = false;          // admitted to the bank
+  bool forced_keyframe = false;   // admitted by Delta_max (or as the segment's first entry)
+  std::optional<int64_t> culled;  // keyframe culled from the bank by this admission
+  int segment = 0;                // segment the frame belongs to
+  int num_references = 0;         // |C_t| the frame was paired with
+  double score = 0.0;             // gate score (mean pair confidence; 0 for a first frame)
+  double gate_threshold = 0.0;    // tau_out * baseline in force (0 while calibrating or off)
+  std::vector<int64_t> cache;     // KV cache after this step (cache order) = the next frame's references
+  std::vector<int64_t> evicted;   // frames to drop from the KV cache now (may include `frame`)
+  ResetReason reset = ResetReason::kNone;  // a segment reset happened after this frame
+  std::vector<int64_t> bridge;    // on reset: frames to replay on a fresh cache, in order
+};
+
+// An edge of the bridge replay (both frames in the bridge).
+struct BridgeEdge {
+  int64_t target = -1;
+  PairEdge edge;   // edge.reference -> target
+};
+
+struct StreamSummary {
+  int64_t frames = 0, accepted = 0, rejected = 0, keyframe_admissions = 0, resets = 0;
+  int peak_context = 0;              // max |C_t| any frame was paired with
+  bool refined = false;
+  PoseGraphReport refine_report;
+  std::vector<int64_t> refined_frames;     // with refined_cam_from_world, when refined
+  std::vector<Rigid3> refined_cam_from_world;
+};
+
+class StreamBackend {
+ public:
+  explicit StreamBackend(const StreamOptions& options);
+
+  const std::vector<int64_t>& Context() const { return cache_; }
+  // Frame ids must increase. `edges` must come from frames of Context(), each at most once, and
+  // be non-empty unless the context is empty (the stream's first frame). InputError otherwise.
+  FrameResult PushFrame(int64_t frame, const std::vector<double>& token, const std::vector<PairEdge>& edges);
+  // After a reset: the replay's edges among the bridge frames set the new segment's scale
+  // factor (segment.scale "bridge": confidence-weighted median of |t_old| / |t_new| over the
+  // edges, t_old from the bridge frames' stored poses). Returns the scale factor in use.
+  double ReplayBridge(const std::vector<BridgeEdge>& edges);
+  // A known scale factor for the current segment's translations (e.g. metric depth).
+  void SetScaleFactor(double scale);
+  double scale_factor() const { return scale_factor_; }
+
+  StreamSummary Finish();
+
+  std::vector<int64_t> KeyframeIds() const { return bank_.Frames(); }
+  int segment() const { return segments_.segment(); }
+  const OutlierGate& gate() const { return gate_; }
+  // Bytes held by the back-end's containers (excluding the refinement edge log if enabled).
+  std::size_t MemoryBytes() const;
+
+ private:
+  struct FrameState {
+    Rigid3 cam_from_world;
+    std::vector<double> token;
+    double score = 0.0;
+  };
+  double EdgeScore(const PairEdge& edge) const;
+  void StartSegmentFromBridge(const std::vector<int64_t>& bridge);
+  void ForgetUnusedFrames();
+
+  StreamOptions options_;
+  KeyframeBank bank_;
+  OutlierGate gate_;
+  SegmentManager segments_;
+  std::vector<int64_t> cache_;
+  std::vector<int64_t> anchors_;
+  std::deque<int64_t> recent_;          // last accepted frames of the segment (bridge + recency)
+  std::map<int64_t, FrameState> frames_;
+  std::vector<int64_t> pending_bridge_;
+  double scale_factor_ = 1.0;
+  int64_t last_frame_ = -1;
+  bool started_ = false;
+  StreamSummary summary_;
+  // refine_at_end: every accepted frame's pose and every accepted edge.
+  std::vector<int64_t> log_frames_;
+  std::vector<Rigid3> log_poses_;
+  struct LoggedEdge {
+    int64_t reference, target;
+    PairEdge edge;
+    double scale;
+  };
+  std::vector<LoggedEdge> log_edges_;
+};
+
+}  // namespace rrr

@@ -1,0 +1,176 @@
+#include "rrr/stream/stream_options.h"
+
+#include <filesystem>
+
+#include "rrr/core/error.h"
+
+namespace rrr {
+
+void ContextOptions::Visit(OptionVisitor& v) {
+  v.Field("mode", mode, "keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment");
+  v.Field("recent_frames", recent_frames, "keyframes mode: also keep the last N accepted frames");
+  v.Field("anchor_frames", anchor_frames, "first N frames of a segment always kept in the context");
+}
+void ContextOptions::Check() const {
+  RequireOneOf(mode, {"keyframes", "all"}, "context.mode");
+  RequireOption(recent_frames >= 0, "context.recent_frames", "must be >= 0", "an integer >= 0");
+  RequireOption(anchor_frames >= 1, "context.anchor_frames", "must be >= 1", "an integer >= 1");
+}
+
+void KeyframeOptions::Visit(OptionVisitor& v) {
+  v.Field("enabled", enabled, "keep a keyframe bank at all");
+  v.Field("admission", admission, "novelty (max cosine below tau, forced after max_interval) or interval");
+  v.Field("novelty_threshold", novelty_threshold, "tau: admit when the max cosine to the bank is below");
+  v.Field("max_interval", max_interval, "Delta_max: force-admit after this many frames without admission");
+  v.Field("interval", interval, "interval admission: every N-th frame");
+  v.Field("max_keyframes", max_keyframes, "M_max: bank capacity (protected anchor not counted)");
+  v.Field("culling", culling, "utility: lowest d_j*c_j; score: lowest running-max outgoing confidence");
+  v.Field("protect_anchor", protect_anchor, "the segment's first frame is never culled nor counted");
+}
+void KeyframeOptions::Check() const {
+  RequireOneOf(admission, {"novelty", "interval"}, "keyframes.admission");
+  RequireOption(novelty_threshold > -1.0 && novelty_threshold <= 1.0, "keyframes.novelty_threshold",
+                "out of range", "a cosine in (-1, 1]");
+  RequireOption(max_interval >= 1, "keyframes.max_interval", "must be >= 1", "an integer >= 1");
+  RequireOption(interval >= 1, "keyframes.interval", "must be >= 1", "an integer >= 1");
+  RequireOption(max_keyframes >= 1, "keyframes.max_keyframes", "must be >= 1", "an integer >= 1");
+  RequireOneOf(culling, {"utility", "score"}, "keyframes.culling");
+}
+
+void AggregationOptions::Visit(OptionVisitor& v) {
+  v.Field("top_k", top_k, "references kept for fusion, ranked by averaged confidence");
+  v.Field("rank_by", rank_by, "confidence: mean of softplus confidences; logit: mean logit (official)");
+  v.Field("weights", weights, "softmax_confidence (paper) or softmax_logit (official)");
+  v.Field("fuse_translation", fuse_translation, "camera_center (paper, c2w) or cam_from_world (official w2c)");
+}
+void AggregationOptions::Check() const {
+  RequireOption(top_k >= 1, "aggregation.top_k", "must be >= 1", "an integer >= 1");
+  RequireOneOf(rank_by, {"confidence", "logit"}, "aggregation.rank_by");
+  RequireOneOf(weights, {"softmax_confidence", "softmax_logit"}, "aggregation.weights");
+  RequireOneOf(fuse_translation, {"camera_center", "cam_from_world"}, "aggregation.fuse_translation");
+}
+
+void GateOptions::Visit(OptionVisitor& v) {
+  v.Field("enabled", enabled, "reject frames whose mean pair confidence is below tau_out * baseline");
+  v.Field("calibration_frames", calibration_frames, "N_cal: frames whose mean confidence is the baseline");
+  v.Field("threshold_ratio", threshold_ratio, "tau_out: fraction of the baseline");
+  v.Field("max_consecutive_rejections", max_consecutive_rejections, "N_rej: rejections in a row = loss of track");
+  v.Field("score", score, "mean_confidence (paper) or softplus_mean_logit (official post_score)");
+}
+void GateOptions::Check() const {
+  RequireOption(calibration_frames >= 1, "gate.calibration_frames", "must be >= 1", "an integer >= 1");
+  RequireOption(threshold_ratio >= 0.0 && threshold_ratio < 1.0, "gate.threshold_ratio", "out of range",
+                "a number in [0, 1)");
+  RequireOption(max_consecutive_rejections >= 1, "gate.max_consecutive_rejections", "must be >= 1",
+                "an integer >= 1");
+  RequireOneOf(score, {"mean_confidence", "softplus_mean_logit"}, "gate.score");
+}
+
+void SegmentOptions::Visit(OptionVisitor& v) {
+  v.Field("reset_on_loss_of_track", reset_on_loss_of_track, "reset the segment after N_rej rejections");
+  v.Field("max_segment_frames", max_segment_frames, "L_max: reset when a segment has this many frames (0 off)");
+  v.Field("num_bridge_frames", num_bridge_frames, "frames shared by consecutive segments");
+  v.Field("bridge_source", bridge_source, "recent: last accepted frames; cache: last frames in cache order");
+  v.Field("scale", scale, "bridge: median old/replayed translation ratio; carry: keep the scale factor");
+  v.Field("drought_enabled", drought_enabled, "official drought detector");
+  v.Field("drought_length", drought_length, "consecutive low scores that make a drought");
+  v.Field("drought_threshold", drought_threshold, "absolute drought score threshold");
+  v.Field("drought_threshold_pct", drought_threshold_pct, "drought threshold in percent of the warmup mean");
+  v.Field("drought_warmup_frames", drought_warmup_frames, "segment frames (anchor skipped) in the warmup mean");
+  v.Field("min_segment_frames", min_segment_frames, "no drought reset in a shorter segment");
+}
+void SegmentOptions::Check() const {
+  RequireOption(max_segment_frames >= 0, "segment.max_segment_frames", "must be >= 0", "an integer >= 0");
+  RequireOption(num_bridge_frames >= 1, "segment.num_bridge_frames", "must be >= 1", "an integer >= 1");
+  RequireOption(max_segment_frames == 0 || max_segment_frames > num_bridge_frames,
+                "segment.max_segment_frames", "not larger than num_bridge_frames",
+                "0 or more than segment.num_bridge_frames");
+  RequireOneOf(bridge_source, {"recent", "cache"}, "segment.bridge_source");
+  RequireOneOf(scale, {"bridge", "carry"}, "segment.scale");
+  RequireOption(drought_length >= 1, "segment.drought_length", "must be >= 1", "an integer >= 1");
+  RequireOption(drought_threshold_pct >= 0.0, "segment.drought_threshold_pct", "must be >= 0", "a number >= 0");
+  RequireOption(drought_warmup_frames >= 1, "segment.drought_warmup_frames", "must be >= 1", "an integer >= 1");
+  RequireOption(min_segment_frames >= 0, "segment.min_segment_frames", "must be >= 0", "an integer >= 0");
+}
+
+void StreamOptions::Visit(OptionVisitor& v) {
+  v.Section("context", context, "KV-cache / reference policy");
+  v.Section("keyframes", keyframes, "keyframe bank");
+  v.Section("aggregation", aggregation, "confidence-weighted pose fusion");
+  v.Section("gate", gate, "outlier gate");
+  v.Section("segment", segment, "segment resets and bridges");
+  v.Field("refine_at_end", refine_at_end, "pose-graph refinement over the logged edges in Finish()");
+  v.Section("refine", refine, "pose-graph refinement");
+}
+void StreamOptions::Check() const {
+  context.Check();
+  keyframes.Check();
+  aggregation.Check();
+  gate.Check();
+  segment.Check();
+  refine.Check();
+}
+
+std::vector<std::string> StreamPresetNames() {
+  return {"paper", "official-test", "official-local", "official-long", "official-strided"};
+}
+
+StreamOptions StreamPreset(const std::string& name) {
+  StreamOptions o;  // the paper's values are the struct defaults
+  if (name == "paper") return o;
+  bool known = false;
+  for (const auto& n : StreamPresetNames()) known = known || n == name;
+  if (!known) {
+    std::string list;
+    for (const auto& n : StreamPresetNames()) list += (list.empty() ? "" : ", ") + n;
+    throw InputError("preset", name, "unknown stream preset", "one of: " + list + ", or a YAML file");
+  }
+  // Common to the official demo presets (docs/r3_official.md b.2, b.6, b.7).
+  o.keyframes.novelty_threshold = 0.985;
+  o.keyframes.max_interval = 30;
+  o.keyframes.max_keyframes = 100;
+  o.keyframes.culling = "score";
+  o.keyframes.protect_anchor = false;
+  o.aggregation.top_k = 999;
+  o.aggregation.rank_by = "logit";
+  o.aggregation.weights = "softmax_logit";
+  o.aggregation.fuse_translation = "cam_from_world";
+  o.gate.enabled = false;  // the demo passes --evict_low_conf_threshold 0
+  o.gate.score = "softplus_mean_logit";
+  o.segment.reset_on_loss_of_track = false;
+  o.segment.bridge_source = "cache";
+  o.segment.num_bridge_frames = 10;
+  o.segment.min_segment_frames = 16;
+  o.segment.drought_length = 3;
+  o.segment.drought_threshold = 0.0;
+  o.segment.drought_threshold_pct = 45.0;
+  o.segment.drought_warmup_frames = 5;
+  o.context.anchor_frames = 1;
+  const bool fallback = name == "official-long" || name == "official-strided";
+  const bool dynamic = name == "official-local" || name == "official-long";
+  o.context.mode = dynamic ? "keyframes" : "all";
+  o.context.recent_frames = dynamic ? 1 : 0;
+  // The registry is filled only in dynamic mode or with the fallback on.
+  o.keyframes.enabled = dynamic || fallback;
+  o.segment.drought_enabled = fallback;
+  o.segment.max_segment_frames = name == "official-long" ? 300 : name == "official-strided" ? 100 : 0;
+  return o;
+}
+
+StreamOptions ResolveStreamOptions(const std::string& preset_or_path, const std::vector<std::string>& overrides) {
+  StreamOptions options;
+  bool is_preset = false;
+  for (const auto& n : StreamPresetNames()) is_preset = is_preset || n == preset_or_path;
+  if (is_preset) {
+    options = StreamPreset(preset_or_path);
+  } else if (std::filesystem::is_regular_file(preset_or_path)) {
+    ApplyYamlFile(VisitOf(options), preset_or_path);
+  } else {
+    StreamPreset(preset_or_path);  // throws the "unknown preset" error listing the names
+  }
+  ApplyOverrides(VisitOf(options), overrides);
+  options.Check();
+  return options;
+}
+
+}  // namespace rrr

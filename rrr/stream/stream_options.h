@@ -1,0 +1,106 @@
+// rrr/stream/stream_options: every parameter of the streaming back-end, with the paper's
+// defaults (paper §3.2-3.3 and its streaming appendix). The official demo's values are the
+// presets official-test / -local / -long / -strided (StreamPreset, configs/stream/*.yaml);
+// docs/streaming.md explains each field and the paper-vs-official differences.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rrr/core/options.h"
+#include "rrr/refine/refine_options.h"
+
+namespace rrr {
+
+// Which frames stay in the network's KV cache (and so are the references of the next frame).
+struct ContextOptions {
+  // "keyframes": segment anchors + keyframe bank (+ the recent_frames most recent frames);
+  // "all": every accepted frame of the segment (official kv_cache_mode all).
+  std::string mode = "keyframes";
+  int recent_frames = 0;   // keyframes mode: also keep the last N accepted frames (official dynamic: 1)
+  int anchor_frames = 1;   // first N frames of a segment always kept (frame 1; official bank_initial_frames)
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// Admission to and culling from the keyframe bank.
+struct KeyframeOptions {
+  bool enabled = true;               // false: no bank is kept (official test preset keeps none)
+  std::string admission = "novelty"; // novelty: max cosine below tau; interval: every `interval` frames
+  double novelty_threshold = 0.98;   // tau: admit when max cosine of the token to the bank is below it
+  int max_interval = 20;             // Delta_max: force-admit when this many frames passed without admission
+  int interval = 10;                 // interval admission: every N-th frame
+  int max_keyframes = 100;           // M_max, bank capacity (the protected anchor is not counted)
+  std::string culling = "utility";   // utility: lowest u_j = d_j * c_j; score: lowest frame score (official)
+  bool protect_anchor = true;        // the segment's first frame is never evicted and not counted in M_max
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// Fusion of the candidate poses proposed by the references.
+struct AggregationOptions {
+  int top_k = 10;                          // references kept, ranked by averaged confidence
+  std::string rank_by = "confidence";      // confidence: (sp(l_R)+sp(l_T))/2; logit: (l_R+l_T)/2 (official)
+  std::string weights = "softmax_confidence";  // softmax over softplus confidences (paper) or "softmax_logit"
+  // Averaged translation: "camera_center" (the paper's c2w t_j) or "cam_from_world" (official w2c pose_enc t).
+  std::string fuse_translation = "camera_center";
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// Post-hoc outlier gate on the mean pair confidence of a frame against its context.
+struct GateOptions {
+  bool enabled = true;
+  int calibration_frames = 3;        // N_cal: frames after the anchor whose mean confidence is the baseline
+  double threshold_ratio = 0.15;     // tau_out: reject below this fraction of the baseline
+  int max_consecutive_rejections = 3;  // N_rej: this many rejections in a row = loss of track
+  // Frame score: "mean_confidence" = mean_i (sp(l_R)+sp(l_T))/2 (paper);
+  // "softplus_mean_logit" = mean_i sp((l_R+l_T)/2) (official post_score).
+  std::string score = "mean_confidence";
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// Segment resets: loss of track, drought, length cap; bridges between segments.
+struct SegmentOptions {
+  bool reset_on_loss_of_track = true;  // reset after N_rej consecutive gate rejections
+  int max_segment_frames = 0;          // L_max: reset when a segment has this many frames (0 = off)
+  int num_bridge_frames = 5;           // frames shared by consecutive segments (paper: 3-10)
+  // "recent": the last accepted frames; "cache": the last frames of the KV cache order (official).
+  std::string bridge_source = "recent";
+  // Scale of the new segment: "bridge" = weighted median ratio of old to replayed bridge translations
+  // (when the caller supplies replayed bridge edges), "carry" = keep the previous scale factor.
+  std::string scale = "bridge";
+  bool drought_enabled = false;        // official drought detector (modes long / strided)
+  int drought_length = 3;              // consecutive low scores that make a drought
+  double drought_threshold = 0.0;      // absolute score threshold
+  double drought_threshold_pct = 45.0; // percent of the warmup mean score
+  int drought_warmup_frames = 5;       // segment frames (anchor skipped) whose mean score is the warmup
+  int min_segment_frames = 16;         // no drought reset before the segment has this many frames
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+struct StreamOptions {
+  ContextOptions context;
+  KeyframeOptions keyframes;
+  AggregationOptions aggregation;
+  GateOptions gate;
+  SegmentOptions segment;
+  bool refine_at_end = false;          // pose-graph refinement over the logged bank edges in Finish()
+  PoseGraphOptions refine;
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// Built-in presets: "paper", "official-test", "official-local", "official-long", "official-strided".
+// configs/stream/<name>.yaml hold the same values (a test keeps them equal).
+std::vector<std::string> StreamPresetNames();
+StreamOptions StreamPreset(const std::string& name);  // InputError for an unknown name
+
+// `preset_or_path`: a built-in preset name or a YAML file (loaded over the paper defaults);
+// then the dotted `overrides` ("gate.enabled=false"); then Check().
+StreamOptions ResolveStreamOptions(const std::string& preset_or_path,
+                                   const std::vector<std::string>& overrides);
+
+}  // namespace rrr

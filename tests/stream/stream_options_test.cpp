@@ -1,0 +1,53 @@
+// Presets: the YAML files in configs/stream equal the built-in presets; overrides and Check().
+#include "rrr/stream/stream_options.h"
+
+#include <gtest/gtest.h>
+
+#include "rrr/core/error.h"
+
+namespace rrr {
+namespace {
+
+const std::string kConfigs = std::string(RRR_TEST_DATA_DIR) + "/../../configs/stream/";
+
+TEST(StreamPresets, YamlFilesEqualBuiltIns) {
+  for (const std::string& name : StreamPresetNames()) {
+    StreamOptions from_file = ResolveStreamOptions(kConfigs + name + ".yaml", {});
+    StreamOptions built_in = StreamPreset(name);
+    EXPECT_EQ(ToYaml(from_file), ToYaml(built_in)) << name;
+  }
+}
+
+TEST(StreamPresets, PaperAndOfficialValues) {
+  const StreamOptions p = StreamPreset("paper");
+  EXPECT_EQ(p.keyframes.novelty_threshold, 0.98);
+  EXPECT_EQ(p.keyframes.max_interval, 20);
+  EXPECT_EQ(p.keyframes.max_keyframes, 100);
+  EXPECT_EQ(p.gate.calibration_frames, 3);
+  EXPECT_EQ(p.gate.threshold_ratio, 0.15);
+  EXPECT_EQ(p.gate.max_consecutive_rejections, 3);
+  EXPECT_EQ(p.keyframes.culling, "utility");
+  const StreamOptions l = StreamPreset("official-long");
+  EXPECT_EQ(l.keyframes.novelty_threshold, 0.985);
+  EXPECT_EQ(l.keyframes.max_interval, 30);
+  EXPECT_EQ(l.context.mode, "keyframes");
+  EXPECT_EQ(l.context.recent_frames, 1);
+  EXPECT_EQ(l.segment.max_segment_frames, 300);
+  EXPECT_TRUE(l.segment.drought_enabled);
+  EXPECT_EQ(StreamPreset("official-strided").segment.max_segment_frames, 100);
+  EXPECT_EQ(StreamPreset("official-test").context.mode, "all");
+  EXPECT_FALSE(StreamPreset("official-test").keyframes.enabled);
+}
+
+TEST(StreamPresets, OverridesAndErrors) {
+  const StreamOptions o = ResolveStreamOptions("paper", {"keyframes.novelty_threshold=0.9", "gate.enabled=false"});
+  EXPECT_EQ(o.keyframes.novelty_threshold, 0.9);
+  EXPECT_FALSE(o.gate.enabled);
+  EXPECT_THROW(ResolveStreamOptions("nonsense", {}), InputError);
+  EXPECT_THROW(ResolveStreamOptions("paper", {"keyframes.novelty=0.9"}), InputError);
+  EXPECT_THROW(ResolveStreamOptions("paper", {"keyframes.max_keyframes=0"}), InputError);
+  EXPECT_THROW(ResolveStreamOptions("paper", {"aggregation.weights=mean"}), InputError);
+}
+
+}  // namespace
+}  // namespace rrr
