@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(io)
+add_subdirectory(model)
 add_subdirectory(refine)
 add_subdirectory(stream)
 add_subdirectory(data_loaders)

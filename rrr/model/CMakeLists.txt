@@ -3,5 +3,12 @@
 rrr_add_library(rrr_model
   SOURCES
     tensor_io.cpp
+    head_layers.cpp
+    uv_position_embedding.cpp
+    dpt_fusion.cpp
+    dual_dpt_head.cpp
+    pose_encoding.cpp
+    camera_decoder.cpp
+    camera_decoder_relative.cpp
   DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES})
 target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)

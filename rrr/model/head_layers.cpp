@@ -1,0 +1,47 @@
+// rrr/model/head_layers: parameter-holding layers without random initialisation.
+#include "rrr/model/head_layers.h"
+
+#include <torch/torch.h>
+
+namespace rrr {
+
+Conv2dLayerImpl::Conv2dLayerImpl(int64_t in_channels, int64_t out_channels, int64_t kernel, int64_t stride_,
+                                 int64_t padding_, bool with_bias, const torch::TensorOptions& options)
+    : stride(stride_), padding(padding_) {
+  weight = register_parameter("weight", torch::empty({out_channels, in_channels, kernel, kernel}, options));
+  if (with_bias) bias = register_parameter("bias", torch::empty({out_channels}, options));
+}
+
+torch::Tensor Conv2dLayerImpl::forward(const torch::Tensor& x) const {
+  return torch::conv2d(x, weight, bias, {stride, stride}, {padding, padding});
+}
+
+ConvTranspose2dLayerImpl::ConvTranspose2dLayerImpl(int64_t in_channels, int64_t out_channels, int64_t kernel,
+                                                   int64_t stride_, const torch::TensorOptions& options)
+    : stride(stride_) {
+  weight = register_parameter("weight", torch::empty({in_channels, out_channels, kernel, kernel}, options));
+  bias = register_parameter("bias", torch::empty({out_channels}, options));
+}
+
+torch::Tensor ConvTranspose2dLayerImpl::forward(const torch::Tensor& x) const {
+  return torch::conv_transpose2d(x, weight, bias, {stride, stride});
+}
+
+LinearLayerImpl::LinearLayerImpl(int64_t in_features, int64_t out_features, const torch::TensorOptions& options) {
+  weight = register_parameter("weight", torch::empty({out_features, in_features}, options));
+  bias = register_parameter("bias", torch::empty({out_features}, options));
+}
+
+torch::Tensor LinearLayerImpl::forward(const torch::Tensor& x) const { return torch::linear(x, weight, bias); }
+
+LayerNormLayerImpl::LayerNormLayerImpl(int64_t dim, double eps_, const torch::TensorOptions& options)
+    : eps(eps_) {
+  weight = register_parameter("weight", torch::empty({dim}, options));
+  bias = register_parameter("bias", torch::empty({dim}, options));
+}
+
+torch::Tensor LayerNormLayerImpl::forward(const torch::Tensor& x) const {
+  return torch::layer_norm(x, {weight.size(0)}, weight, bias, eps);
+}
+
+}  // namespace rrr
