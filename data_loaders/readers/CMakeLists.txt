@@ -7,5 +7,8 @@ target_sources(rrr_data PRIVATE
   training_datasets.cpp
   hypersim.cpp
   tartanair.cpp
-  scannet.cpp)
+  scannet.cpp
+  pytorch3d_annotations.cpp
+  co3d.cpp
+  dynamic_replica.cpp)
 target_link_libraries(rrr_data PRIVATE nlohmann_json::nlohmann_json ${HDF5_C_LIBRARY_z})

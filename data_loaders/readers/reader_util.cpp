@@ -211,6 +211,25 @@ std::string ReadGzipFile(const std::string& path) {
   return out;
 }
 
+void WriteGzipFile(const std::string& path, const std::string& contents) {
+  uLongf bound = compressBound(contents.size()) + 32;
+  std::string out(bound, '\0');
+  z_stream zs{};
+  // windowBits 15 + 16: a gzip header and trailer instead of zlib's.
+  RRR_CHECK(deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) == Z_OK);
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(contents.data()));
+  zs.avail_in = static_cast<uInt>(contents.size());
+  zs.next_out = reinterpret_cast<Bytef*>(out.data());
+  zs.avail_out = static_cast<uInt>(out.size());
+  const int rc = deflate(&zs, Z_FINISH);
+  const std::size_t written = zs.total_out;
+  deflateEnd(&zs);
+  RRR_CHECK(rc == Z_STREAM_END) << "gzip compression of " << path << " failed";
+  out.resize(written);
+  CreateDirectories(fs::path(path).parent_path().string());
+  WriteFileAtomic(path, out);
+}
+
 nlohmann::json ReadGzipJsonFile(const std::string& path) {
   const std::string text = ReadGzipFile(path);
   try {

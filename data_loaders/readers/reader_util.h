@@ -63,6 +63,8 @@ nlohmann::json ReadJsonFile(const std::string& path);
 nlohmann::json ReadGzipJsonFile(const std::string& path);
 // Decompresses a whole gzip file; InputError naming the file when it is not valid gzip.
 std::string ReadGzipFile(const std::string& path);
+// Writes `contents` gzip-compressed (for fixtures and caches); atomic.
+void WriteGzipFile(const std::string& path, const std::string& contents);
 
 // j[key] as a number / array of numbers, with InputError(source, key path) when missing or mistyped.
 double JsonNumber(const nlohmann::json& j, const std::string& key, const std::string& source);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -517,6 +518,113 @@ TEST(ScanNet, FixtureMillimetreDepthPosesAndSkippedInvalidFrame) {
   EXPECT_EQ(f.image.size(), cv::Size(w, h));  // colour resized to the depth resolution
   EXPECT_NEAR(f.image.at<cv::Vec3b>(5, 5)[2], 240, 3);
   EXPECT_THROW(Open("scannet", dir.Sub("scannet"), "test"), InputError);  // no scans_test/
+}
+
+// ---- CO3Dv2 and Dynamic Replica (PyTorch3D cameras) ----------------------------------------
+
+// The PyTorch3D viewpoint of an OpenCV camera, inverted by hand: w2c (R_cv, t_cv) with
+// R_cv = R^T diag-flipped in rows 0 and 1 means R = R_cv^T diag(-1, -1, 1), T = (-t0, -t1, t2).
+nlohmann::json PyTorch3DViewpoint(const Rigid3& world_from_cam, const PinholeIntrinsics& k, int w, int h,
+                                  bool isotropic) {
+  const Rigid3 w2c = world_from_cam.Inverse();
+  const Eigen::Matrix3d r = w2c.rotation().transpose() * Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  const Eigen::Vector3d t = w2c.translation();
+  const double sx = isotropic ? std::min(w, h) / 2.0 : w / 2.0, sy = isotropic ? std::min(w, h) / 2.0 : h / 2.0;
+  nlohmann::json vp;
+  vp["R"] = {{r(0, 0), r(0, 1), r(0, 2)}, {r(1, 0), r(1, 1), r(1, 2)}, {r(2, 0), r(2, 1), r(2, 2)}};
+  vp["T"] = {-t.x(), -t.y(), t.z()};
+  vp["focal_length"] = {k.fx / sx, k.fy / sy};
+  vp["principal_point"] = {(w / 2.0 - k.cx) / sx, (h / 2.0 - k.cy) / sy};
+  vp["intrinsics_format"] = isotropic ? "ndc_isotropic" : "ndc_norm_image_bounds";
+  return vp;
+}
+
+cv::Mat Float16Depth(const std::vector<double>& z, int w, int h) {
+  cv::Mat d(h, w, CV_32FC1);
+  for (int i = 0; i < w * h; ++i) d.at<float>(i / w, i % w) = static_cast<float>(z[i]);
+  return Float16BitsFromDepth(d);
+}
+
+TEST(Co3dV2, FixtureFloat16DepthPyTorch3DCamerasAndSetLists) {
+  TempDir dir;
+  const std::string root = dir.Sub("co3d");
+  const int w = 40, h = 30;
+  const PinholeIntrinsics k{30.0, 30.0, 20.5, 14.0};
+  const std::vector<Rigid3> truth = FixturePoses();
+  nlohmann::json frames = nlohmann::json::array();
+  const int order[3] = {2, 0, 1};  // annotations are not sorted by frame number
+  for (int j : order) {
+    const std::string stem = "frame" + ZeroPad(j + 1, 6);
+    const std::string seq = "apple/110_13051_23361";
+    WriteRgbImage(root + "/" + seq + "/images/" + stem + ".jpg", TestRgb(w, h, j));
+    WriteSingleChannelImage(root + "/" + seq + "/depths/" + stem + ".jpg.geometric.png",
+                            Float16Depth(PlaneDepth(k, truth[j], w, h, kWall), w, h));
+    cv::Mat mask(h, w, CV_8UC1, cv::Scalar(255));
+    mask.at<uint8_t>(0, 0) = 0;
+    WriteSingleChannelImage(root + "/" + seq + "/depth_masks/" + stem + ".png", mask);
+    nlohmann::json f;
+    f["sequence_name"] = "110_13051_23361";
+    f["frame_number"] = j + 1;
+    f["frame_timestamp"] = 0.1 * j;
+    f["image"] = {{"path", seq + "/images/" + stem + ".jpg"}, {"size", {h, w}}};
+    f["depth"] = {{"path", seq + "/depths/" + stem + ".jpg.geometric.png"},
+                  {"scale_adjustment", 1.0},
+                  {"mask_path", seq + "/depth_masks/" + stem + ".png"}};
+    f["viewpoint"] = PyTorch3DViewpoint(truth[j], k, w, h, true);
+    frames.push_back(f);
+  }
+  WriteGzipFile(root + "/apple/frame_annotations.jgz", frames.dump());
+  WriteText(root + "/apple/set_lists/set_lists_fewview_dev.json",
+            R"({"train": [["110_13051_23361", 1, "x"]], "val": [["other_seq", 1, "y"]]})");
+  const DatasetPtr ds = Open("co3dv2", root, "all");
+  ASSERT_EQ(ds->ListSequences(), std::vector<std::string>{"apple/110_13051_23361"});
+  const SequencePtr seq = ds->OpenSequence("apple/110_13051_23361");
+  EXPECT_EQ(seq->record(0).name, "frame000001");
+  EXPECT_DOUBLE_EQ(seq->record(2).timestamp, 0.2);
+  // float16 keeps 11 significant bits: 6 m +- 3 mm.
+  ExpectFixtureFrames(*seq, truth, k, 1e-9, 4e-3);
+  EXPECT_EQ(seq->LoadFrame(0).depth.at<float>(0, 0), 0.0f);  // depth mask 0
+  EXPECT_FALSE(ds->Info().metric);
+  EXPECT_EQ(Open("co3dv2", root, "train", {"set_list=set_lists_fewview_dev.json"})->ListSequences().size(), 1u);
+  EXPECT_EQ(Open("co3dv2", root, "val", {"set_list=set_lists_fewview_dev.json"})->ListSequences().size(), 0u);
+  EXPECT_THROW(Open("co3dv2", root, "train"), InputError);  // a split needs a set list
+  WriteGzipFile(root + "/apple/frame_annotations.jgz", R"([{"sequence_name": "s", "frame_number": 1}])");
+  EXPECT_THROW(Open("co3dv2", root, "all"), InputError);  // record without image / viewpoint
+}
+
+TEST(DynamicReplica, FixtureCamerasAndNormImageBoundsIntrinsics) {
+  TempDir dir;
+  const std::string split = dir.Sub("dr/train");
+  const int w = 48, h = 24;  // non-square: ndc_norm_image_bounds scales x and y differently
+  const PinholeIntrinsics k{30.0, 28.0, 23.5, 12.5};
+  const std::vector<Rigid3> truth = FixturePoses();
+  nlohmann::json frames = nlohmann::json::array();
+  for (const std::string cam : {"left", "right"}) {
+    for (int j = 0; j < 3; ++j) {
+      const std::string stem = "seq_a_" + cam + "-" + ZeroPad(j, 4);
+      const Rigid3 pose = cam == "left" ? truth[j] : truth[j] * Rigid3(Eigen::Matrix3d::Identity(), {0.1, 0, 0});
+      WriteRgbImage(split + "/seq_a/images/" + stem + ".png", TestRgb(w, h, j));
+      WriteSingleChannelImage(split + "/seq_a/depths/" + stem + ".png",
+                              Float16Depth(PlaneDepth(k, pose, w, h, kWall), w, h));
+      nlohmann::json f;
+      f["sequence_name"] = "seq_a";
+      f["camera_name"] = cam;
+      f["frame_number"] = j;
+      f["image"] = {{"path", "seq_a/images/" + stem + ".png"}, {"size", {h, w}}};
+      f["depth"] = {{"path", "seq_a/depths/" + stem + ".png"}, {"scale_adjustment", 1.0}};
+      f["viewpoint"] = PyTorch3DViewpoint(pose, k, w, h, false);
+      frames.push_back(f);
+    }
+  }
+  WriteGzipFile(split + "/frame_annotations_train.jgz", frames.dump());
+  const DatasetPtr ds = Open("dynamic_replica", dir.Sub("dr"), "train");
+  ASSERT_EQ(ds->ListSequences(), (std::vector<std::string>{"seq_a/left", "seq_a/right"}));
+  ExpectFixtureFrames(*ds->OpenSequence("seq_a/left"), truth, k, 1e-9, 4e-3);
+  const Frame right = ds->OpenSequence("seq_a/right")->LoadFrame(1);
+  EXPECT_NEAR((right.world_from_cam.translation() - truth[1] * Eigen::Vector3d(0.1, 0, 0)).norm(), 0, 1e-9);
+  EXPECT_TRUE(right.dynamic);
+  EXPECT_EQ(Open("dynamic_replica", dir.Sub("dr"), "train", {"camera=left"})->ListSequences().size(), 1u);
+  EXPECT_THROW(Open("dynamic_replica", dir.Sub("dr"), "valid"), InputError);
 }
 
 }  // namespace
