@@ -10,5 +10,11 @@ target_sources(rrr_data PRIVATE
   scannet.cpp
   pytorch3d_annotations.cpp
   co3d.cpp
-  dynamic_replica.cpp)
+  dynamic_replica.cpp
+  vkitti2.cpp
+  arkitscenes.cpp
+  wildrgbd.cpp
+  spring.cpp
+  mvs_synth.cpp
+  omniworld.cpp)
 target_link_libraries(rrr_data PRIVATE nlohmann_json::nlohmann_json ${HDF5_C_LIBRARY_z})

@@ -1,11 +1,17 @@
 // data_loaders/readers/training_datasets: the list of training-set readers.
 #include "data_loaders/readers/training_datasets.h"
 
+#include "data_loaders/readers/arkitscenes.h"
 #include "data_loaders/readers/co3d.h"
 #include "data_loaders/readers/dynamic_replica.h"
 #include "data_loaders/readers/hypersim.h"
+#include "data_loaders/readers/mvs_synth.h"
+#include "data_loaders/readers/omniworld.h"
 #include "data_loaders/readers/scannet.h"
+#include "data_loaders/readers/spring.h"
 #include "data_loaders/readers/tartanair.h"
+#include "data_loaders/readers/vkitti2.h"
+#include "data_loaders/readers/wildrgbd.h"
 
 namespace rrr {
 
@@ -15,6 +21,12 @@ void RegisterTrainingDatasets(DatasetRegistry& registry) {
   RegisterScanNet(registry);
   RegisterCo3dV2(registry);
   RegisterDynamicReplica(registry);
+  RegisterVirtualKitti2(registry);
+  RegisterArkitScenes(registry);
+  RegisterWildRgbd(registry);
+  RegisterSpring(registry);
+  RegisterMvsSynth(registry);
+  RegisterOmniWorldGame(registry);
 }
 
 }  // namespace rrr

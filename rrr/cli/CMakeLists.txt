@@ -4,10 +4,12 @@ add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
   cmd_synth.cpp
+  cmd_simulate_stream.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval
   rrr_data
+  rrr_stream
   rrr_io
   rrr_core
   CLI11::CLI11

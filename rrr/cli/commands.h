@@ -11,5 +11,6 @@ namespace rrr::cli {
 
 void RegisterEvalTraj(CLI::App& app);
 void RegisterSynth(CLI::App& app);
+void RegisterSimulateStream(CLI::App& app);
 
 }  // namespace rrr::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
 
   rrr::cli::RegisterEvalTraj(app);
   rrr::cli::RegisterSynth(app);
+  rrr::cli::RegisterSimulateStream(app);
 
   try {
     app.parse(argc, argv);

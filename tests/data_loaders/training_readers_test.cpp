@@ -627,5 +627,239 @@ TEST(DynamicReplica, FixtureCamerasAndNormImageBoundsIntrinsics) {
   EXPECT_THROW(Open("dynamic_replica", dir.Sub("dr"), "valid"), InputError);
 }
 
+// ---- Virtual KITTI 2 -----------------------------------------------------------------------
+
+std::string RowMajor16(const Eigen::Matrix4d& m) {
+  std::string s;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) s += " " + Num(m(r, c));
+  }
+  return s;
+}
+
+TEST(VirtualKitti2, FixtureCentimetreDepthSkyAndInterleavedCameras) {
+  TempDir dir;
+  const std::string root = dir.Sub("vkitti");
+  const int w = 40, h = 30;
+  const PinholeIntrinsics k{30.0, 31.0, 19.0, 15.5};
+  const std::vector<Rigid3> truth = FixturePoses();
+  const Rigid3 right_offset(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.532725, 0, 0));
+  std::string intr = "frame cameraID K[0,0] K[1,1] K[0,2] K[1,2]\n";
+  std::string extr = "frame cameraID r1,1 r1,2 r1,3 t1 r2,1 r2,2 r2,3 t2 r3,1 r3,2 r3,3 t3 0 0 0 1\n";
+  for (int i = 0; i < 3; ++i) {
+    for (int cam = 0; cam < 2; ++cam) {
+      const Rigid3 pose = cam == 0 ? truth[i] : truth[i] * right_offset;
+      intr += std::to_string(i) + " " + std::to_string(cam) + " 30 31 19 15.5\n";
+      extr += std::to_string(i) + " " + std::to_string(cam) + RowMajor16(pose.Inverse().Matrix()) + "\n";
+      const std::string c = "Camera_" + std::to_string(cam), n = ZeroPad(i, 5);
+      cv::Mat depth = Uint16Depth(PlaneDepth(k, pose, w, h, kWall), w, h, 0.01);
+      for (int u = 0; u < w; ++u) depth.at<uint16_t>(0, u) = 65535;  // sky row
+      WriteSingleChannelImage(root + "/vkitti_2.0.3_depth/Scene01/clone/frames/depth/" + c + "/depth_" + n + ".png", depth);
+      WriteRgbImage(root + "/vkitti_2.0.3_rgb/Scene01/clone/frames/rgb/" + c + "/rgb_" + n + ".jpg", TestRgb(w, h, i));
+    }
+  }
+  WriteText(root + "/vkitti_2.0.3_textgt/Scene01/clone/intrinsic.txt", intr);
+  WriteText(root + "/vkitti_2.0.3_textgt/Scene01/clone/extrinsic.txt", extr);
+  WriteText(root + "/vkitti_2.0.3_textgt/Scene02/fog/extrinsic.txt", extr);  // the test scene
+  const DatasetPtr ds = Open("vkitti2", root, "train");
+  ASSERT_EQ(ds->ListSequences(), (std::vector<std::string>{"Scene01/clone/Camera_0", "Scene01/clone/Camera_1"}));
+  const SequencePtr left = ds->OpenSequence("Scene01/clone/Camera_0");
+  ExpectFixtureFrames(*left, truth, k, 1e-9, 6e-3);  // cm rounding
+  const Frame f = left->LoadFrame(2);
+  EXPECT_EQ(f.sky_mask.at<uint8_t>(0, 3), 255);
+  EXPECT_EQ(f.depth.at<float>(0, 3), 0.0f);
+  const Frame r = ds->OpenSequence("Scene01/clone/Camera_1")->LoadFrame(1);
+  ExpectPoseNear(r.world_from_cam, truth[1] * right_offset, 1e-9);
+  EXPECT_EQ(Open("vkitti2", root, "test")->ListSequences().size(), 2u);  // Scene02, both cameras
+  EXPECT_EQ(Open("vkitti2", root, "all", {"camera=1"})->ListSequences().size(), 2u);
+}
+
+// ---- ARKitScenes ---------------------------------------------------------------------------
+
+TEST(ArkitScenes, FixtureW2cAxisAngleTrajInterpolationAndPincam) {
+  TempDir dir;
+  const std::string video = "41069025";
+  const std::string vdir = dir.Sub("arkit/raw/Training/" + video);
+  const int w = 32, h = 24;
+  const PinholeIntrinsics k{28.0, 28.5, 15.5, 11.75};
+  const std::vector<Rigid3> truth = FixturePoses();
+  const double traj_t[3] = {100.0, 100.5, 101.0};
+  std::string traj;
+  for (int i = 0; i < 3; ++i) {
+    const Rigid3 w2c = truth[i].Inverse();
+    const Eigen::Vector3d aa = AxisAngleFromMatrix(w2c.rotation());
+    traj += Num(traj_t[i]) + " " + Num(aa.x()) + " " + Num(aa.y()) + " " + Num(aa.z()) + " " +
+            Num(w2c.translation().x()) + " " + Num(w2c.translation().y()) + " " + Num(w2c.translation().z()) + "\n";
+  }
+  WriteText(vdir + "/lowres_wide.traj", traj);
+  // Images at the trajectory times, one between samples, one after the trajectory's end.
+  const char* stamps[5] = {"100.000", "100.250", "100.500", "101.000", "102.000"};
+  for (int i = 0; i < 5; ++i) {
+    const std::string stem = video + "_" + stamps[i];
+    WriteRgbImage(vdir + "/lowres_wide/" + stem + ".png", TestRgb(w, h, i));
+    const Rigid3 pose = i == 0 ? truth[0] : i == 2 ? truth[1] : i == 3 ? truth[2] : truth[0];
+    WriteSingleChannelImage(vdir + "/lowres_depth/" + stem + ".png", Uint16Depth(PlaneDepth(k, pose, w, h, kWall), w, h, 1e-3));
+    // One .pincam is written one millisecond late, as in the release.
+    const std::string k_stem = i == 2 ? video + "_100.501" : stem;
+    WriteText(vdir + "/lowres_wide_intrinsics/" + k_stem + ".pincam", "32 24 28 28.5 15.5 11.75\n");
+  }
+  const SequencePtr all = Open("arkitscenes", dir.Sub("arkit"), "train")->OpenSequence(video);
+  ASSERT_EQ(all->size(), 4u);  // 102.000 is past the trajectory
+  EXPECT_EQ(all->record(1).name, video + "_100.250");
+  const Rigid3 mid = all->record(1).world_from_cam;
+  ExpectPoseNear(mid, InterpolatePose(100.0, truth[0], 100.5, truth[1], 100.25), 1e-12);
+  EXPECT_NEAR((mid.translation() - 0.5 * (truth[0].translation() + truth[1].translation())).norm(), 0, 1e-12);
+  for (int i : {0, 2, 3}) {
+    const Frame f = all->LoadFrame(i);
+    const Rigid3& want = truth[i == 0 ? 0 : i == 2 ? 1 : 2];
+    ExpectPoseNear(f.world_from_cam, want, 1e-9);
+    EXPECT_NEAR(f.intrinsics.fy, 28.5, 1e-12);
+    ExpectDepthConsistent(f, PlanePoint(k, truth[0], 18.0, 10.0, kWall), 1e-3);
+  }
+  EXPECT_THROW(Open("arkitscenes", dir.Sub("arkit"), "test"), InputError);  // no Validation/
+}
+
+// ---- WildRGB-D -----------------------------------------------------------------------------
+
+TEST(WildRgbd, FixtureColumnMajorKAndC2wPoses) {
+  TempDir dir;
+  const std::string root = dir.Sub("wild");
+  const std::string sdir = root + "/apple/scenes/scene_000";
+  const int w = 32, h = 24;
+  const PinholeIntrinsics k{27.0, 29.0, 16.25, 11.5};
+  const std::vector<Rigid3> truth = FixturePoses();
+  // Column-major: K^T flattened row by row = (fx, 0, 0, 0, fy, 0, cx, cy, 1).
+  WriteText(sdir + "/metadata", R"({"K": [27.0, 0.0, 0.0, 0.0, 29.0, 0.0, 16.25, 11.5, 1.0], "w": 32, "h": 24})");
+  std::string poses;
+  for (int i = 0; i < 3; ++i) {
+    poses += std::to_string(i) + RowMajor16(truth[i].Matrix()) + "\n";
+    WriteRgbImage(sdir + "/rgb/" + ZeroPad(i, 5) + ".png", TestRgb(w, h, i));
+    WriteSingleChannelImage(sdir + "/depth/" + ZeroPad(i, 5) + ".png", Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
+  }
+  WriteText(sdir + "/cam_poses.txt", poses);
+  WriteText(root + "/apple/scenes/scene_001/cam_poses.txt", "");
+  WriteText(root + "/apple/camera_eval_list.json", R"({"train": ["scene_000", "scene_001"], "test": []})");
+  WriteText(root + "/apple/nvs_list.json", R"({"train": ["scenes/scene_000"], "test": ["scene_001"]})");
+  const DatasetPtr train = Open("wildrgbd", root, "train");
+  ASSERT_EQ(train->ListSequences(), std::vector<std::string>{"apple/scene_000"});
+  ExpectFixtureFrames(*train->OpenSequence("apple/scene_000"), truth, k, 1e-12, 6e-4);
+  EXPECT_EQ(Open("wildrgbd", root, "test")->ListSequences(), std::vector<std::string>{"apple/scene_001"});
+}
+
+// ---- Spring --------------------------------------------------------------------------------
+
+TEST(Spring, FixtureDoubleResolutionDisparityAndW2c) {
+  TempDir dir;
+  const std::string sdir = dir.Sub("spring/train/0001");
+  const int w = 32, h = 24;
+  const PinholeIntrinsics k{30.0, 30.0, 15.5, 12.0};
+  const double baseline = 0.065;
+  const std::vector<Rigid3> truth = FixturePoses();
+  std::string intr, extr;
+  for (int i = 0; i < 3; ++i) {
+    const std::string n = ZeroPad(i + 1, 4);
+    intr += "30 30 15.5 12\n";
+    extr += RowMajor16(truth[i].Inverse().Matrix()).substr(1) + "\n";
+    const std::vector<double> z = PlaneDepth(k, truth[i], w, h, kWall);
+    std::vector<double> disp(4 * w * h, 999.0);  // odd rows / columns must be skipped
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) disp[(2 * v) * (2 * w) + 2 * u] = k.fx * baseline / z[v * w + u];
+    }
+    disp[0] = NAN;  // no ground truth
+    WriteH5(sdir + "/disp1_left/disp1_left_" + n + ".dsp5", "disparity", {2 * h, 2 * w}, disp);
+    WriteRgbImage(sdir + "/frame_left/frame_left_" + n + ".png", TestRgb(w, h, i));
+  }
+  WriteText(sdir + "/cam_data/intrinsics.txt", intr);
+  WriteText(sdir + "/cam_data/extrinsics.txt", extr);
+  const SequencePtr seq = Open("spring", dir.Sub("spring"), "train")->OpenSequence("0001");
+  EXPECT_EQ(seq->record(0).name, "0001");
+  ExpectFixtureFrames(*seq, truth, k, 1e-9, 1e-4);
+  EXPECT_EQ(seq->LoadFrame(0).depth.at<float>(0, 0), 0.0f);
+  EXPECT_THROW(Open("spring", dir.Sub("spring"), "test"), InputError);
+}
+
+// ---- MVS-Synth -----------------------------------------------------------------------------
+
+TEST(MvsSynth, FixtureExrDepthAndLeftHandedExtrinsics) {
+  TempDir dir;
+  const std::string sdir = dir.Sub("mvs/GTAV_720/0000");
+  const int w = 32, h = 24;
+  const PinholeIntrinsics k{25.0, 26.0, 16.0, 12.0};
+  const std::vector<Rigid3> truth = FixturePoses();
+  Eigen::Matrix3d swap;
+  swap << 0, 1, 0, 1, 0, 0, 0, 0, 1;
+  for (int i = 0; i < 3; ++i) {
+    const std::string n = ZeroPad(i, 4);
+    // c2w = swap * inverse(E): R_E = R^T swap, t_E = -R_E (swap c).
+    const Eigen::Matrix3d r_e = truth[i].rotation().transpose() * swap;
+    const Eigen::Vector3d t_e = -r_e * (swap * truth[i].translation());
+    Eigen::Matrix4d e = Eigen::Matrix4d::Identity();
+    e.topLeftCorner<3, 3>() = r_e;
+    e.topRightCorner<3, 1>() = t_e;
+    nlohmann::json j;
+    j["f_x"] = 25.0;
+    j["f_y"] = 26.0;
+    j["c_x"] = 16.0;
+    j["c_y"] = 12.0;
+    j["extrinsic"] = {{e(0, 0), e(0, 1), e(0, 2), e(0, 3)}, {e(1, 0), e(1, 1), e(1, 2), e(1, 3)},
+                      {e(2, 0), e(2, 1), e(2, 2), e(2, 3)}, {0, 0, 0, 1}};
+    WriteText(sdir + "/poses/" + n + ".json", j.dump());
+    const std::vector<double> z = PlaneDepth(k, truth[i], w, h, kWall);
+    cv::Mat d(h, w, CV_32FC1);
+    for (int p = 0; p < w * h; ++p) d.at<float>(p / w, p % w) = static_cast<float>(z[p]);
+    d.at<float>(0, 1) = INFINITY;
+    WriteSingleChannelImage(sdir + "/depths/" + n + ".exr", d);
+    WriteRgbImage(sdir + "/images/" + n + ".png", TestRgb(w, h, i));
+  }
+  const SequencePtr seq = Open("mvs_synth", dir.Sub("mvs"), "train")->OpenSequence("0000");
+  ExpectFixtureFrames(*seq, truth, k, 1e-9, 1e-4);  // bilinear probe: depth is not linear in pixels
+  const Frame f = seq->LoadFrame(0);
+  EXPECT_EQ(f.depth.at<float>(0, 1), 0.0f);
+  EXPECT_EQ(f.sky_mask.at<uint8_t>(0, 1), 255);
+  EXPECT_GT(f.world_from_cam.rotation().determinant(), 0.999);
+}
+
+// ---- OmniWorld-Game ------------------------------------------------------------------------
+
+TEST(OmniWorldGame, FixtureNonlinearDepthWxyzW2cAndPixelCentres) {
+  TempDir dir;
+  const std::string sdir = dir.Sub("omni/b04f88d1f85a");
+  const int w = 32, h = 18;
+  const PinholeIntrinsics k{24.0, 24.0, 15.5, 8.5};  // the file stores cx + 0.5, cy + 0.5
+  const std::vector<Rigid3> truth = FixturePoses();
+  const int frame_ids[3] = {10, 12, 14};
+  nlohmann::json cam;
+  cam["focals"] = nlohmann::json::array();
+  cam["quats"] = nlohmann::json::array();
+  cam["trans"] = nlohmann::json::array();
+  cam["cx"] = 16.0;
+  cam["cy"] = 9.0;
+  for (int i = 0; i < 3; ++i) {
+    const Rigid3 w2c = truth[i].Inverse();
+    const Eigen::Vector4d q = QuaternionToWxyz(w2c.quaternion());
+    cam["focals"].push_back(24.0);
+    cam["quats"].push_back({q[0], q[1], q[2], q[3]});
+    cam["trans"].push_back({w2c.translation().x(), w2c.translation().y(), w2c.translation().z()});
+    const std::vector<double> z = PlaneDepth(k, truth[i], w, h, kWall);
+    cv::Mat raw(h, w, CV_16UC1);
+    for (int p = 0; p < w * h; ++p) {
+      const double dz = z[p] * 0.004, code = 1000.0 * dz / (1.0 + 999.0 * dz);  // inverse of the decoding
+      raw.at<uint16_t>(p / w, p % w) = static_cast<uint16_t>(std::lround(code * 65535.0));
+    }
+    raw.at<uint16_t>(0, 0) = 65535;  // sky
+    WriteSingleChannelImage(sdir + "/depth/" + ZeroPad(frame_ids[i], 6) + ".png", raw);
+    WriteRgbImage(sdir + "/color/" + ZeroPad(frame_ids[i], 6) + ".png", TestRgb(w, h, i));
+  }
+  WriteText(sdir + "/camera/split_1.json", cam.dump());
+  WriteText(sdir + "/split_info.json", R"({"split": [[0, 1, 2], [10, 12, 14]]})");
+  const DatasetPtr ds = Open("omniworld_game", dir.Sub("omni"), "train");
+  ASSERT_EQ(ds->ListSequences(), (std::vector<std::string>{"b04f88d1f85a/split_0", "b04f88d1f85a/split_1"}));
+  const SequencePtr seq = ds->OpenSequence("b04f88d1f85a/split_1");
+  EXPECT_EQ(seq->record(2).name, "000014");
+  ExpectFixtureFrames(*seq, truth, k, 1e-9, 3e-3);  // one code step is ~2.4 mm at 6 m
+  EXPECT_EQ(seq->LoadFrame(0).depth.at<float>(0, 0), 0.0f);
+  EXPECT_THROW(ds->OpenSequence("b04f88d1f85a/split_0"), InputError);  // its camera file is missing
+}
+
 }  // namespace
 }  // namespace rrr
