@@ -11,6 +11,13 @@ rrr_add_library(rrr_data
     conversions.cpp
     synthetic_scene.cpp
     frame_folder.cpp
+    eval_readers/eval_datasets.cpp
+    eval_readers/tum_rgbd.cpp
+    eval_readers/sintel.cpp
+    eval_readers/kitti_depth.cpp
+    eval_readers/scannet_test.cpp
+    eval_readers/seven_scenes.cpp
+    eval_readers/nrgbd.cpp
   DEPS rrr_io rrr_geometry rrr_core opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS hdf5::hdf5)
 add_subdirectory(readers)  # training-set readers (data_loaders/readers/CMakeLists.txt)

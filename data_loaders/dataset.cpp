@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "rrr/core/error.h"
+#include "rrr/io/text_format.h"
 
 namespace rrr {
 
@@ -30,6 +31,29 @@ std::string DatasetOptions::Param(const std::string& key, const std::string& fal
     if (eq != std::string::npos && p.compare(0, eq, key) == 0 && eq == key.size()) return p.substr(eq + 1);
   }
   return fallback;
+}
+
+int64_t DatasetOptions::IntParam(const std::string& key, int64_t fallback, int64_t min_value) const {
+  const std::string text = Param(key);
+  if (text.empty()) return fallback;
+  int64_t value = 0;
+  try {
+    std::size_t used = 0;
+    value = std::stoll(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw InputError("option", "params." + key, "'" + text + "' is not an integer", "an integer");
+  }
+  if (value < min_value) {
+    throw InputError("option", "params." + key, std::to_string(value) + " is too small", ">= " + std::to_string(min_value));
+  }
+  return value;
+}
+
+double DatasetOptions::DoubleParam(const std::string& key, double fallback) const {
+  const std::string text = Param(key);
+  if (text.empty()) return fallback;
+  return ParseDouble(text, "option", "params." + key);
 }
 
 void DatasetOptions::RequireKnownParams(const std::vector<std::string>& known) const {

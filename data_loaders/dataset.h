@@ -6,6 +6,7 @@
 // file is an InputError naming the file, the line or field, and what was expected.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -30,6 +31,10 @@ struct DatasetOptions {
   void Check() const;
   // Value of a "key=value" entry of params, or `fallback` when absent.
   std::string Param(const std::string& key, const std::string& fallback = "") const;
+  // The value as an integer / number; InputError("option", "params.<key>") when it is not one or is
+  // below `min_value`.
+  int64_t IntParam(const std::string& key, int64_t fallback, int64_t min_value = INT64_MIN) const;
+  double DoubleParam(const std::string& key, double fallback) const;
   // Throws InputError naming the entry unless every params key is in `known`.
   void RequireKnownParams(const std::vector<std::string>& known) const;
 };

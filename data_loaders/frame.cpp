@@ -61,7 +61,7 @@ void FinalizeFrame(Frame& frame, const std::string& source) {
   CheckMask(frame.valid_mask, size, source, "valid_mask");
   CheckMask(frame.sky_mask, size, source, "sky_mask");
   CheckMask(frame.dynamic_mask, size, source, "dynamic_mask");
-  frame.intrinsics.Check(source);
+  if (frame.has_intrinsics) frame.intrinsics.Check(source);
   if (frame.has_pose && !frame.world_from_cam.AllFinite()) {
     throw InputError(source, "pose", "camera pose is not finite", "a finite camera-to-world transform");
   }

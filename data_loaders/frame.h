@@ -29,6 +29,7 @@ struct Frame {
   cv::Mat dynamic_mask;  // CV_8UC1, 255 on moving objects; optional
 
   PinholeIntrinsics intrinsics;
+  bool has_intrinsics = true;  // false where the dataset ships no calibration (KITTI gathered eval)
   Rigid3 world_from_cam;  // camera-to-world, OpenCV axes
   bool has_pose = false;  // true when world_from_cam is ground truth (not for e.g. KITTI depth eval)
 

@@ -28,7 +28,10 @@ Frame Sequence::LoadFrame(std::size_t i) const {
     frame.world_from_cam = rec.world_from_cam;
     frame.has_pose = true;
   }
-  if (rec.has_intrinsics) frame.intrinsics = rec.intrinsics;
+  if (rec.has_intrinsics) {
+    frame.intrinsics = rec.intrinsics;
+    frame.has_intrinsics = true;
+  }
   frame.metric = info_.metric;
   frame.dynamic = info_.dynamic;
   frame.distractor = rec.distractor;
@@ -37,6 +40,24 @@ Frame Sequence::LoadFrame(std::size_t i) const {
       image_file != rec.files.end() ? image_file->second : info_.dataset + "/" + info_.name + "/" + rec.name;
   FinalizeFrame(frame, source);
   return frame;
+}
+
+SequencePtr SubsetSequence(const SequencePtr& sequence, std::size_t first, std::size_t stride,
+                           std::size_t max_frames) {
+  RRR_CHECK(sequence != nullptr && stride >= 1) << "SubsetSequence needs a sequence and stride >= 1";
+  std::vector<FrameRecord> records;
+  std::vector<std::size_t> original;
+  for (std::size_t i = first; i < sequence->size(); i += stride) {
+    if (max_frames > 0 && records.size() == max_frames) break;
+    records.push_back(sequence->record(i));
+    original.push_back(i);
+  }
+  // Pose and intrinsics stay in the records; the loader of the original sequence reads pixels.
+  auto loader = [sequence, original](const FrameRecord& rec) {
+    Frame f = sequence->LoadFrame(original.at(static_cast<std::size_t>(rec.index)));
+    return f;
+  };
+  return std::make_shared<Sequence>(sequence->info(), std::move(records), loader);
 }
 
 }  // namespace rrr

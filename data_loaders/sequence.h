@@ -68,4 +68,11 @@ class Sequence {
 
 using SequencePtr = std::shared_ptr<const Sequence>;
 
+// The evaluation subsets of the peers (MonST3R / CUT3R): frames first, first + stride, ... of
+// `sequence`, at most max_frames of them (0 = no limit). Records are re-indexed from 0; frames are
+// loaded by the original sequence. E.g. TUM / ScanNet eval: stride 3, 90 frames; Bonn: first 30,
+// 110 frames.
+SequencePtr SubsetSequence(const SequencePtr& sequence, std::size_t first, std::size_t stride,
+                           std::size_t max_frames);
+
 }  // namespace rrr
