@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <unistd.h>
 
 #include "rrr/core/error.h"
 #include "rrr/geometry/rotation.h"
@@ -37,6 +39,13 @@ class Random {
 uint64_t Mix(uint64_t a, uint64_t b) {
   Random r(a * 0x100000001B3ull ^ (b + 0x9E3779B97F4A7C15ull));
   return r.Next();
+}
+
+std::size_t ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::size_t pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0;
+  return pages_resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
 }
 
 constexpr uint64_t kEdgeStream = 1, kDistractorStream = 2, kTokenStream = 3, kScheduleStream = 4;
@@ -239,7 +248,7 @@ SimulationResult SimulateStream(const Trajectory& ground_truth, const StreamOpti
       backend.ReplayBridge(replay);
     }
     if (memory_sample_every > 0 && stream_id % memory_sample_every == 0) {
-      result.memory.push_back({stream_id, backend.MemoryBytes()});
+      result.memory.push_back({stream_id, backend.MemoryBytes(), ResidentBytes()});
     }
   };
 

@@ -59,7 +59,8 @@ struct SimulatorOptions {
 
 struct MemorySample {
   int64_t frame = 0;
-  std::size_t backend_bytes = 0;
+  std::size_t backend_bytes = 0;    // StreamBackend::MemoryBytes()
+  std::size_t resident_bytes = 0;   // the process's resident set (Linux /proc/self/statm; 0 elsewhere)
 };
 
 struct SimulationResult {

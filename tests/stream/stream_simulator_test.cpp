@@ -9,6 +9,7 @@
 #include "eval/trajectory_metrics.h"
 #include "rrr/core/error.h"
 #include "rrr/io/trajectory_io.h"
+#include "tests/stream/long_trajectory.h"
 
 namespace rrr {
 namespace {
@@ -70,6 +71,21 @@ TEST(SimulateStream, SameSeedSameResult) {
   for (std::size_t k = 0; k < a.estimate.size(); ++k) {
     EXPECT_EQ(a.estimate.world_from_cam[k].translation(), b.estimate.world_from_cam[k].translation());
   }
+}
+
+// Bounded memory: the back-end's own containers stop growing once the bank is full (measured by
+// StreamBackend::MemoryBytes every 500 frames of a 5000-frame stream; the 10,000-frame measurement
+// is tests/bench/stream_memory_bench.cpp, reported in docs/streaming.md).
+TEST(SimulateStream, BackendMemoryIsFlat) {
+  const SimulationResult r =
+      SimulateStream(testing::LongRoomTrajectory(5000), StreamPreset("paper"), SimulatorOptions(), 500);
+  ASSERT_GE(r.memory.size(), 10u);
+  ASSERT_EQ(r.memory[3].frame, 2000);
+  const std::size_t at_2000 = r.memory[3].backend_bytes;
+  for (const MemorySample& s : r.memory) {
+    if (s.frame >= 2000) EXPECT_LE(s.backend_bytes, at_2000 * 11 / 10) << "frame " << s.frame;
+  }
+  EXPECT_LE(r.peak_context, 101);
 }
 
 TEST(SimulateStream, RejectsBadInput) {
