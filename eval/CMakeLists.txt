@@ -2,8 +2,10 @@
 rrr_add_library(rrr_eval
   SOURCES trajectory_metrics.cpp
     depth_metrics.cpp
+    pointmap_metrics.cpp
   DEPS rrr_io
   PRIVATE_DEPS nlohmann_json::nlohmann_json
-    opencv_imgproc opencv_core)
+    opencv_imgproc opencv_core
+    Open3D::Open3D)
 # Bit-exact reproduction of numpy's float64 arithmetic (CUT3R's IRLS is chaotic): no FMA contraction.
 set_source_files_properties(depth_metrics.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

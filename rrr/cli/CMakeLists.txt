@@ -4,6 +4,7 @@ add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
   cmd_synth.cpp
+  cmd_data_check.cpp
   cmd_simulate_stream.cpp
 )
 target_link_libraries(rrr PRIVATE

@@ -110,6 +110,16 @@ TEST(Npy, ParsesNumpyBytesOfEveryDtype) {
   EXPECT_EQ(a.ToFloat32(), (std::vector<float>{1.f, 2.f}));
 }
 
+TEST(Npy, ReserializesRealNumpyFileByteForByte) {
+  // tests/data/depth_eval/gt/000000.npy was written by numpy (np.save of a float32 40x56 map).
+  const std::string path = std::string(RRR_TEST_DATA_DIR) + "/depth_eval/gt/000000.npy";
+  const std::string bytes = ReadFileToString(path);
+  const NpyArray array = ParseNpy(bytes, path);
+  EXPECT_EQ(array.dtype, "<f4");
+  EXPECT_EQ(array.shape, (std::vector<int64_t>{40, 56}));
+  EXPECT_EQ(SerializeNpy(array), bytes);
+}
+
 TEST(Npy, ParsesVersion2And3Headers) {
   const float v[1] = {42.f};
   for (int major : {2, 3}) {
