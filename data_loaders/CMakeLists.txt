@@ -11,6 +11,7 @@ rrr_add_library(rrr_data
     conversions.cpp
     synthetic_scene.cpp
     frame_folder.cpp
+    data_check.cpp
     eval_readers/eval_datasets.cpp
     eval_readers/tum_rgbd.cpp
     eval_readers/sintel.cpp

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterEvalDepth(app);
   rrr::cli::RegisterEvalPointmap(app);
   rrr::cli::RegisterSynth(app);
+  rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
 
   try {
