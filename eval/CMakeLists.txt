@@ -3,6 +3,7 @@ rrr_add_library(rrr_eval
   SOURCES trajectory_metrics.cpp
     depth_metrics.cpp
     pointmap_metrics.cpp
+    robustness_metrics.cpp
   DEPS rrr_io
   PRIVATE_DEPS nlohmann_json::nlohmann_json
     opencv_imgproc opencv_core

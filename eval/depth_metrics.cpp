@@ -253,6 +253,12 @@ DepthMetrics EvaluateSequenceFolder(const fs::path& pred_dir, const fs::path& gt
   return metrics;
 }
 
+std::string ShortNumber(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
 nlohmann::json MetricsJson(const DepthMetrics& m) {
   nlohmann::json j;
   if (!m.name.empty()) j["name"] = m.name;
@@ -429,8 +435,8 @@ std::string DepthEvaluationToJson(const DepthEvaluation& evaluation, int indent)
 std::string DepthEvaluationTable(const DepthEvaluation& evaluation) {
   std::ostringstream out;
   out << "align " << evaluation.options.align << ", valid 0 < gt"
-      << (evaluation.options.max_depth > 0 ? " < " + std::to_string(evaluation.options.max_depth) : "")
-      << (evaluation.options.clip_pred > 0 ? ", prediction clipped at " + std::to_string(evaluation.options.clip_pred)
+      << (evaluation.options.max_depth > 0 ? " < " + ShortNumber(evaluation.options.max_depth) : "")
+      << (evaluation.options.clip_pred > 0 ? ", prediction clipped at " + ShortNumber(evaluation.options.clip_pred)
                                            : "")
       << "\n";
   out << std::left << std::setw(24) << "sequence" << std::right << std::setw(10) << "abs_rel" << std::setw(10)
