@@ -12,6 +12,9 @@ rrr_add_library(rrr_data
     synthetic_scene.cpp
     frame_folder.cpp
     data_check.cpp
+    clip_sampler.cpp
+    view_preprocess.cpp
+    clip_prefetcher.cpp
     eval_readers/eval_datasets.cpp
     eval_readers/tum_rgbd.cpp
     eval_readers/sintel.cpp

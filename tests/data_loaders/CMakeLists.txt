@@ -5,3 +5,4 @@ rrr_add_test(test_training_readers SOURCES training_readers_test.cpp DEPS rrr_da
 rrr_add_test(test_synthetic_scene SOURCES synthetic_scene_test.cpp DEPS rrr_data)
 rrr_add_test(test_eval_readers SOURCES eval_readers_test.cpp DEPS rrr_data)
 rrr_add_test(test_data_check SOURCES data_check_test.cpp DEPS rrr_data)
+rrr_add_test(test_clip_sampling SOURCES clip_sampling_test.cpp DEPS rrr_data)

@@ -1,0 +1,62 @@
+// data_loaders/clip_sampler: training clips and dynamic batches.
+//
+// The causal model trains on ordered clips, so a clip is 4..32 frames of one sequence in temporal
+// order: frames s, s + k, s + 2k, ... with the stride k drawn from `strides`. Clips of an epoch
+// tile each sequence from a random offset; an optional overlap criterion (consecutive views'
+// optical axes within max_view_angle_degrees and centres within max_baseline) cuts a clip where
+// the camera jumps, and drops it if fewer than min_views remain. Clips are then shuffled, sharded
+// by rank (clip i goes to rank i % world_size; every rank gets the same count, so steps stay in
+// lockstep) and packed into dynamic batches: consecutive clips while the total number of frames
+// stays within frames_per_batch. Everything is a deterministic function of (seed, epoch).
+// Only the FrameRecords are used (poses, names); no pixels are read.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "data_loaders/sequence.h"
+#include "rrr/core/options.h"
+
+namespace rrr {
+
+struct ClipSamplerOptions {
+  int min_views = 4;                     // fewest frames in a clip
+  int max_views = 32;                    // most frames in a clip
+  std::vector<int> strides = {1, 2, 3};  // temporal strides, one drawn per clip
+  double max_view_angle_degrees = 0.0;   // overlap criterion on consecutive views (0 = off)
+  double max_baseline = 0.0;             // overlap criterion: largest centre distance (0 = off)
+  int frames_per_batch = 64;             // dynamic-batch frame budget (>= max_views)
+  int64_t seed = 0;
+  int rank = 0;        // this process's rank
+  int world_size = 1;  // number of ranks
+
+  void Visit(OptionVisitor& v);
+  void Check() const;  // InputError naming the field
+};
+
+struct ClipRef {
+  std::size_t sequence = 0;        // index into the sampler's sequences
+  std::vector<std::size_t> frames;  // frame indices, increasing
+};
+
+using ClipBatch = std::vector<ClipRef>;
+
+class ClipSampler {
+ public:
+  ClipSampler(std::vector<SequencePtr> sequences, const ClipSamplerOptions& options);
+
+  // This rank's clips of `epoch`, shuffled.
+  std::vector<ClipRef> Clips(int64_t epoch) const;
+  // This rank's clips of `epoch` packed into batches under the frame budget.
+  std::vector<ClipBatch> Batches(int64_t epoch) const;
+
+  const std::vector<SequencePtr>& sequences() const { return sequences_; }
+  const ClipSamplerOptions& options() const { return options_; }
+
+ private:
+  bool Overlaps(const FrameRecord& a, const FrameRecord& b) const;
+  std::vector<SequencePtr> sequences_;
+  ClipSamplerOptions options_;
+};
+
+}  // namespace rrr
