@@ -3,8 +3,9 @@
 rrr_add_library(rrr_io
   SOURCES text_format.cpp trajectory_io.cpp
     pil_resize.cpp image_preprocess.cpp
-    npy.cpp npz.cpp ply.cpp colmap_model.cpp
+    npy.cpp npz.cpp ply.cpp colmap_model.cpp image_io.cpp
     safetensors.cpp
   DEPS rrr_geometry
   PRIVATE_DEPS nlohmann_json::nlohmann_json
-    libzip::zip)
+    libzip::zip
+    opencv_imgcodecs opencv_imgproc opencv_core)
