@@ -3,14 +3,19 @@
 #include "eval/pointmap_metrics.h"
 
 #include <gtest/gtest.h>
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/io/PointCloudIO.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/ply.h"
+
+#include <unistd.h>
 
 namespace rrr {
 namespace {
@@ -80,6 +85,26 @@ TEST(PointmapMetrics, KnownTranslationWithoutIcpGivesItsDistance) {
   const PointmapMetrics aligned = EvaluatePointmap(pred, gt, options);
   EXPECT_NEAR(aligned.acc, 0.0, 1e-9);
   EXPECT_NEAR(aligned.icp_transform(2, 3), -0.05, 1e-9);
+}
+
+TEST(PointmapMetrics, PlyWrittenByRrrReadsBackThroughOpen3d) {
+  // The rrr PLY writer's output (streamed, zero-padded vertex count) as Open3D reads it.
+  rrr::PointCloud cloud;
+  cloud.points = {{0.5, -1.25, 3.0}, {1.0, 2.0, -7.5}, {100.0, 0.0, 0.25}};
+  cloud.colors = {{{255, 0, 10}}, {{1, 2, 3}}, {{128, 64, 32}}};
+  cloud.confidence = {0.5f, 1.5f, 20.0f};
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("rrr_ply_open3d_" + std::to_string(::getpid()) + ".ply")).string();
+  WritePly(path, cloud);
+  open3d::geometry::PointCloud read;
+  ASSERT_TRUE(open3d::io::ReadPointCloud(path, read, open3d::io::ReadPointCloudOption("ply")));
+  std::filesystem::remove(path);
+  ASSERT_EQ(read.points_.size(), 3u);
+  ASSERT_EQ(read.colors_.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(read.points_[i], cloud.points[i]);  // all three values are exact in float32
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(read.colors_[i][k] * 255.0, cloud.colors[i][k], 1e-9);
+  }
 }
 
 TEST(PointmapMetrics, NumpyMedianAveragesMiddleValues) {
