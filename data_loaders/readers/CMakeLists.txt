@@ -16,5 +16,8 @@ target_sources(rrr_data PRIVATE
   wildrgbd.cpp
   spring.cpp
   mvs_synth.cpp
-  omniworld.cpp)
+  omniworld.cpp
+  mapfree.cpp
+  dl3dv.cpp
+  ase.cpp)
 target_link_libraries(rrr_data PRIVATE nlohmann_json::nlohmann_json ${HDF5_C_LIBRARY_z})

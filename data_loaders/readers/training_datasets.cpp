@@ -2,9 +2,12 @@
 #include "data_loaders/readers/training_datasets.h"
 
 #include "data_loaders/readers/arkitscenes.h"
+#include "data_loaders/readers/ase.h"
 #include "data_loaders/readers/co3d.h"
+#include "data_loaders/readers/dl3dv.h"
 #include "data_loaders/readers/dynamic_replica.h"
 #include "data_loaders/readers/hypersim.h"
+#include "data_loaders/readers/mapfree.h"
 #include "data_loaders/readers/mvs_synth.h"
 #include "data_loaders/readers/omniworld.h"
 #include "data_loaders/readers/scannet.h"
@@ -27,6 +30,9 @@ void RegisterTrainingDatasets(DatasetRegistry& registry) {
   RegisterSpring(registry);
   RegisterMvsSynth(registry);
   RegisterOmniWorldGame(registry);
+  RegisterMapFree(registry);
+  RegisterDl3dv(registry);
+  RegisterAse(registry);
 }
 
 }  // namespace rrr

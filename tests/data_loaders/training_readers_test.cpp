@@ -861,5 +861,131 @@ TEST(OmniWorldGame, FixtureNonlinearDepthWxyzW2cAndPixelCentres) {
   EXPECT_THROW(ds->OpenSequence("b04f88d1f85a/split_0"), InputError);  // its camera file is missing
 }
 
+// ---- MapFree -------------------------------------------------------------------------------
+
+TEST(MapFree, FixtureW2cWxyzPosesAndIntrinsicsWithoutDepth) {
+  TempDir dir;
+  const std::string sdir = dir.Sub("mapfree/train/s00000");
+  const std::vector<Rigid3> truth = FixturePoses();
+  std::string poses = "# image qw qx qy qz tx ty tz\n", intr;
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = "seq" + std::to_string(i == 0 ? 0 : 1) + "/frame_" + ZeroPad(i, 5) + ".jpg";
+    const Rigid3 w2c = truth[i].Inverse();
+    const Eigen::Vector4d q = QuaternionToWxyz(w2c.quaternion());
+    poses += name + " " + Num(q[0]) + " " + Num(q[1]) + " " + Num(q[2]) + " " + Num(q[3]) + " " +
+             Num(w2c.translation().x()) + " " + Num(w2c.translation().y()) + " " + Num(w2c.translation().z()) + "\n";
+    intr += name + " 590 591 269.5 359.25 540 720\n";
+    WriteRgbImage(sdir + "/" + name, TestRgb(54, 72, i));
+  }
+  WriteRgbImage(sdir + "/seq1/frame_00009.jpg", TestRgb(54, 72, 9));  // no pose: a hidden test query
+  WriteText(sdir + "/poses.txt", poses);
+  WriteText(sdir + "/intrinsics.txt", intr);
+  const DatasetPtr ds = Open("mapfree", dir.Sub("mapfree"), "train");
+  ASSERT_EQ(ds->ListSequences(), (std::vector<std::string>{"s00000/seq0", "s00000/seq1"}));
+  const SequencePtr seq1 = ds->OpenSequence("s00000/seq1");
+  ASSERT_EQ(seq1->size(), 2u);
+  const Frame f = seq1->LoadFrame(1);
+  ExpectPoseNear(f.world_from_cam, truth[2], 1e-9);
+  EXPECT_EQ(f.intrinsics.cy, 359.25);
+  EXPECT_TRUE(f.depth.empty());
+  EXPECT_FALSE(ds->Info().has_depth);
+  WriteText(sdir + "/poses.txt", "seq0/frame_00000.jpg 1 0 0 0 0 0\n");
+  EXPECT_THROW(ds->OpenSequence("s00000/seq0"), InputError);  // 6 numbers instead of 7
+}
+
+// ---- DL3DV ---------------------------------------------------------------------------------
+
+TEST(Dl3dv, FixtureNerfstudioOpenGlPosesAndDownsampledImages) {
+  TempDir dir;
+  const std::string sdir = dir.Sub("dl3dv/1K/0a1b2c");
+  const PinholeIntrinsics k_full{60.0, 61.0, 31.5, 23.5};
+  const std::vector<Rigid3> truth = FixturePoses();
+  nlohmann::json j;
+  j["fl_x"] = 60.0;
+  j["fl_y"] = 61.0;
+  j["cx"] = 31.5;
+  j["cy"] = 23.5;
+  j["w"] = 64;
+  j["h"] = 48;
+  j["k1"] = 0.0;
+  j["frames"] = nlohmann::json::array();
+  for (int i = 2; i >= 0; --i) {
+    const std::string stem = "frame_" + ZeroPad(i + 1, 5);
+    // OpenGL c2w by hand: camera y and z axes flipped.
+    Eigen::Matrix4d gl = truth[i].Matrix();
+    gl.col(1) = -gl.col(1);
+    gl.col(2) = -gl.col(2);
+    nlohmann::json f;
+    f["file_path"] = "images/" + stem + ".png";
+    f["transform_matrix"] = {{gl(0, 0), gl(0, 1), gl(0, 2), gl(0, 3)}, {gl(1, 0), gl(1, 1), gl(1, 2), gl(1, 3)},
+                             {gl(2, 0), gl(2, 1), gl(2, 2), gl(2, 3)}, {0, 0, 0, 1}};
+    j["frames"].push_back(f);
+    WriteRgbImage(sdir + "/images_4/" + stem + ".png", TestRgb(32, 24, i));  // half size
+  }
+  WriteText(sdir + "/transforms.json", j.dump());
+  const DatasetPtr ds = Open("dl3dv", dir.Sub("dl3dv"), "train", {"images=images_4"});
+  ASSERT_EQ(ds->ListSequences(), std::vector<std::string>{"1K/0a1b2c"});
+  const SequencePtr seq = ds->OpenSequence("1K/0a1b2c");
+  ASSERT_EQ(seq->size(), 3u);
+  EXPECT_EQ(seq->record(0).name, "frame_00001");
+  const PinholeIntrinsics k = k_full.Scaled(0.5, 0.5);
+  for (int i = 0; i < 3; ++i) {
+    const Frame f = seq->LoadFrame(i);
+    ExpectPoseNear(f.world_from_cam, truth[i], 1e-12);
+    EXPECT_DOUBLE_EQ(f.intrinsics.fx, k.fx);
+    EXPECT_DOUBLE_EQ(f.intrinsics.cy, k.cy);
+    EXPECT_EQ(f.image.size(), cv::Size(32, 24));
+  }
+  // Without the images param the full-resolution folder is expected and missing.
+  EXPECT_THROW(Open("dl3dv", dir.Sub("dl3dv"), "train")->OpenSequence("1K/0a1b2c"), InputError);
+}
+
+// ---- Aria Synthetic Environments ------------------------------------------------------------
+
+TEST(Ase, FixtureFisheyeRayDistanceResampledToPinhole) {
+  TempDir dir;
+  const std::string sdir = dir.Sub("ase/17");
+  const int n = 704;
+  const Fisheye624 fisheye = AseRgbCalibration(n);
+  const PinholeIntrinsics k{297.6375381033778, 297.6375381033778, 351.5, 351.5};
+  const std::vector<Rigid3> truth = FixturePoses();
+  const Rigid3 device_from_camera = AseDeviceFromRgbCamera();
+  std::string csv = "graph_uid,tracking_timestamp_us,utc_timestamp_ns,tx_world_device,ty_world_device,"
+                    "tz_world_device,qx_world_device,qy_world_device,qz_world_device,qw_world_device\n";
+  for (int i = 0; i < 3; ++i) {
+    const Rigid3 world_from_device = truth[i] * device_from_camera.Inverse();
+    const Eigen::Vector4d q = QuaternionToXyzw(world_from_device.quaternion());
+    const Eigen::Vector3d t = world_from_device.translation();
+    csv += "g," + std::to_string(100000 * i) + ",0," + Num(t.x()) + "," + Num(t.y()) + "," + Num(t.z()) + "," +
+           Num(q[0]) + "," + Num(q[1]) + "," + Num(q[2]) + "," + Num(q[3]) + "\n";
+    // Ray distance along every fisheye pixel's ray to the wall, in mm.
+    cv::Mat depth(n, n, CV_16UC1);
+    for (int v = 0; v < n; ++v) {
+      for (int u = 0; u < n; ++u) {
+        const Eigen::Vector3d ray = truth[i].rotation() * fisheye.Unproject(Eigen::Vector2d(u, v));
+        const Eigen::Vector3d c = truth[i].translation();
+        const double s = (kWall.d - kWall.n.dot(c)) / kWall.n.dot(ray);
+        const double d = s > 0 ? (s * ray).norm() : 0.0;
+        depth.at<uint16_t>(v, u) = static_cast<uint16_t>(std::min(65535.0, std::round(d * 1000.0)));
+      }
+    }
+    WriteSingleChannelImage(sdir + "/depth/depth" + ZeroPad(i, 7) + ".png", depth);
+    WriteRgbImage(sdir + "/rgb/vignette" + ZeroPad(i, 7) + ".jpg", cv::Mat(n, n, CV_8UC3, cv::Scalar(90, 160, 30)));
+  }
+  WriteText(sdir + "/trajectory.csv", csv);
+  const DatasetPtr ds = Open("ase", dir.Sub("ase"), "train");
+  const SequencePtr seq = ds->OpenSequence("17");
+  EXPECT_DOUBLE_EQ(seq->record(2).timestamp, 0.2);
+  // Nearest-neighbour depth resampling: half a fisheye pixel is ~1/600 rad, which moves the ray
+  // distance by d tan(theta) / 600, up to ~4 cm at 7 m and 60 degrees off axis (0.6 %); the
+  // probe near the centre is far tighter.
+  ExpectFixtureFrames(*seq, truth, k, 1e-9, 0.05);
+  const Frame f = seq->LoadFrame(1);
+  ExpectDepthConsistent(f, PlanePoint(k, truth[1], 352.0, 352.0, kWall), 5e-3);
+  EXPECT_NEAR(f.image.at<cv::Vec3b>(352, 352)[1], 160, 3);
+  EXPECT_EQ(f.depth.at<float>(0, 0), 0.0f);  // the pinhole corner lies outside the fisheye's valid radius
+  EXPECT_EQ(f.image.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+}
+
 }  // namespace
 }  // namespace rrr
