@@ -215,7 +215,10 @@ SimulationResult SimulateStream(const Trajectory& ground_truth, const StreamOpti
   auto push = [&](int64_t real, const std::vector<double>& token) {
     std::vector<PairEdge> edges;
     for (int64_t ref : backend.Context()) {
-      PairEdge e = real >= 0 ? sim.RealEdge(real_index(ref), real, segment_scale) : sim.DistractorEdge(stream_id, ref);
+      // An off-scene frame on either side of the pair gives a random, low-confidence edge (presets
+      // without the gate accept distractors, which then serve as references).
+      const bool off_scene = real < 0 || real_index(ref) < 0;
+      PairEdge e = off_scene ? sim.DistractorEdge(stream_id, ref) : sim.RealEdge(real_index(ref), real, segment_scale);
       e.reference = ref;
       edges.push_back(e);
     }

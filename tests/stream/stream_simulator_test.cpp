@@ -88,6 +88,19 @@ TEST(SimulateStream, BackendMemoryIsFlat) {
   EXPECT_LE(r.peak_context, 101);
 }
 
+// Without the gate (official presets) distractors are accepted, become references and hurt the
+// trajectory, but every edge stays finite and the run completes.
+TEST(SimulateStream, OfficialPresetsAcceptDistractors) {
+  const Trajectory gt = Slice(ReadTumTrajectory(kTrajectories + "fr2_desk_groundtruth.txt"), 0, 300, 3);
+  for (const std::string preset : {"official-test", "official-local", "official-strided"}) {
+    const SimulationResult r = SimulateStream(gt, StreamPreset(preset), SimulatorOptions());
+    EXPECT_EQ(r.rejected_distractors, 0) << preset;
+    EXPECT_EQ(r.accepted_real, r.real_frames) << preset;
+    for (const Rigid3& p : r.estimate.world_from_cam) ASSERT_TRUE(p.AllFinite()) << preset;
+    EXPECT_NO_THROW(EvaluateTrajectory(r.ground_truth, r.estimate, TrajectoryMetricsOptions())) << preset;
+  }
+}
+
 TEST(SimulateStream, RejectsBadInput) {
   Trajectory one;
   one.Append(0, Rigid3());
