@@ -10,5 +10,6 @@ rrr_add_library(rrr_model
     pose_encoding.cpp
     camera_decoder.cpp
     camera_decoder_relative.cpp
+    parameter_summary.cpp
   DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES})
 target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)
