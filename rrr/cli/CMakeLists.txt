@@ -4,14 +4,12 @@ add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
   cmd_synth.cpp
-  cmd_simulate_stream.cpp
   cmd_data_check.cpp
   cmd_simulate_stream.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval
   rrr_data
-  rrr_stream
   rrr_stream
   rrr_io
   rrr_core

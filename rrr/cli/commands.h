@@ -10,7 +10,10 @@
 namespace rrr::cli {
 
 void RegisterEvalTraj(CLI::App& app);
+void RegisterEvalDepth(CLI::App& app);
+void RegisterEvalPointmap(CLI::App& app);
 void RegisterSynth(CLI::App& app);
+void RegisterDataCheck(CLI::App& app);
 void RegisterSimulateStream(CLI::App& app);
 
 }  // namespace rrr::cli

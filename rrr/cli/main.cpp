@@ -19,7 +19,10 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&] { rrr::SetLogLevel(rrr::ParseLogLevel(log_level)); });
 
   rrr::cli::RegisterEvalTraj(app);
+  rrr::cli::RegisterEvalDepth(app);
+  rrr::cli::RegisterEvalPointmap(app);
   rrr::cli::RegisterSynth(app);
+  rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
 
   try {
