@@ -3,6 +3,8 @@
 add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
+  cmd_eval_depth.cpp
+  cmd_eval_pointmap.cpp
   cmd_synth.cpp
   cmd_data_check.cpp
   cmd_simulate_stream.cpp
