@@ -11,5 +11,17 @@ rrr_add_library(rrr_model
     camera_decoder.cpp
     camera_decoder_relative.cpp
     parameter_summary.cpp
+    model_config.cpp
+    rotary_embedding_2d.cpp
+    kv_cache.cpp
+    attention.cpp
+    transformer_block.cpp
+    patch_embed.cpp
+    position_embedding.cpp
+    dino_backbone.cpp
+    camera_encoder.cpp
+    da3_network.cpp
+    checkpoint_loader.cpp
+    forward_export.cpp
   DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES})
 target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)

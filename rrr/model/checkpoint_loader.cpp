@@ -1,0 +1,120 @@
+// rrr/model/checkpoint_loader: name mapping, tied and legacy keys, validation.
+#include "rrr/model/checkpoint_loader.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "rrr/core/error.h"
+#include "rrr/core/log.h"
+#include "rrr/io/safetensors.h"
+#include "rrr/model/tensor_io.h"
+
+namespace rrr {
+namespace {
+
+std::string ShapeString(const std::vector<int64_t>& shape) {
+  std::ostringstream s;
+  s << "[";
+  for (size_t i = 0; i < shape.size(); ++i) s << (i ? ", " : "") << shape[i];
+  s << "]";
+  return s.str();
+}
+
+// The stored key a network name may be filled from when the file lacks it, or "".
+std::string FallbackKey(const std::string& name) {
+  static const std::regex kTiedAuxNorm(R"(^head\.scratch\.output_conv2_aux\.[123]\.2\.(weight|bias)$)");
+  std::smatch m;
+  if (std::regex_match(name, m, kTiedAuxNorm)) {
+    return "head.scratch.output_conv2_aux.0.2." + m[1].str();
+  }
+  const std::string legacy = "cam_dec.fc_rel_conf_t.";
+  if (name.compare(0, legacy.size(), legacy) == 0) {
+    return "cam_dec.fc_rel_conf." + name.substr(legacy.size());
+  }
+  return "";
+}
+
+}  // namespace
+
+CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path) {
+  const SafetensorsReader reader(path);
+  const auto params = network->named_parameters(/*recurse=*/true);
+
+  // Detect the prefix: the candidate naming the most parameters; ties go to the configured one.
+  std::vector<std::string> candidates = {network->config().weights_prefix};
+  for (const char* p : {"model.", "da3.", "", "net.", "module.", "net.da3.", "net.model.", "module.da3.",
+                        "module.model.", "net.module.", "net.module.da3.", "net.module.model."}) {
+    if (std::find(candidates.begin(), candidates.end(), p) == candidates.end()) candidates.push_back(p);
+  }
+  std::string prefix = candidates.front();
+  int64_t best = -1;
+  for (const auto& candidate : candidates) {
+    int64_t hits = 0;
+    for (const auto& item : params) hits += reader.Find(candidate + item.key()) != nullptr ? 1 : 0;
+    if (hits > best) {
+      best = hits;
+      prefix = candidate;
+    }
+  }
+
+  CheckpointLoadReport report;
+  report.prefix = prefix;
+  std::vector<std::string> missing, mismatched;
+  std::set<std::string> used;
+  std::vector<std::pair<torch::Tensor, std::string>> plan;  // parameter, stored key
+  for (const auto& item : params) {
+    std::string key = prefix + item.key();
+    if (reader.Find(key) == nullptr) {
+      const std::string fallback = FallbackKey(item.key());
+      if (!fallback.empty() && reader.Find(prefix + fallback) != nullptr) {
+        key = prefix + fallback;
+        report.aliased.push_back(item.key());
+      } else {
+        missing.push_back(key);
+        continue;
+      }
+    }
+    const SafetensorsTensorInfo* info = reader.Find(key);
+    if (info->shape != item.value().sizes().vec()) {
+      mismatched.push_back(key + " is " + ShapeString(info->shape) + ", the network needs " +
+                           ShapeString(item.value().sizes().vec()));
+      continue;
+    }
+    used.insert(key);
+    plan.emplace_back(item.value(), key);
+  }
+  if (!missing.empty() || !mismatched.empty()) {
+    std::ostringstream problem;
+    problem << missing.size() << " missing key(s) and " << mismatched.size() << " shape mismatch(es)";
+    for (const auto& m : missing) problem << "\n  missing: " << m;
+    for (const auto& m : mismatched) problem << "\n  shape mismatch: " << m;
+    throw InputError(path, "state dict", problem.str(),
+                     "a checkpoint of the architecture in the model config (prefix '" + prefix + "')");
+  }
+
+  torch::NoGradGuard no_grad;
+  for (auto& [param, key] : plan) {
+    const torch::Tensor value = LoadTensorF32(reader, key);
+    param.copy_(value.to(param.dtype()));
+    ++report.loaded;
+  }
+  for (const auto& t : reader.tensors()) {
+    if (used.count(t.name) == 0) report.ignored.push_back(t.name);
+  }
+  if (!report.ignored.empty()) {
+    std::ostringstream names;
+    for (size_t i = 0; i < report.ignored.size() && i < 5; ++i) names << (i ? ", " : "") << report.ignored[i];
+    RRR_LOG(kWarning) << path << ": ignoring " << report.ignored.size()
+                      << " tensor(s) the network does not use (" << names.str()
+                      << (report.ignored.size() > 5 ? ", ..." : "") << ")";
+  }
+  RRR_LOG(kDebug) << path << ": loaded " << report.loaded << " parameters, prefix '" << prefix << "'";
+  return report;
+}
+
+}  // namespace rrr

@@ -1,0 +1,36 @@
+// tests/model/parity_util: the strict parity criterion of data/parity/README.md and fixture paths.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <string>
+
+#include "rrr/io/safetensors.h"
+#include "rrr/model/tensor_io.h"
+
+namespace rrr::testing {
+
+inline std::string ParityCase(const std::string& rel) {
+  return std::string(RRR_TEST_DATA_DIR) + "/parity/" + rel;
+}
+
+// |ours - ref| <= 2e-5 + 2e-5 |ref| for every element; returns the max abs difference.
+inline double ExpectStrictClose(const torch::Tensor& ours_in, const torch::Tensor& ref_in, const std::string& what) {
+  EXPECT_TRUE(ours_in.defined()) << what << " is missing";
+  if (!ours_in.defined()) return 0;
+  const torch::Tensor ours = ours_in.detach().to(torch::kFloat64).cpu();
+  const torch::Tensor ref = ref_in.detach().to(torch::kFloat64).cpu();
+  EXPECT_EQ(ours.sizes(), ref.sizes()) << what;
+  if (ours.sizes() != ref.sizes()) return 0;
+  EXPECT_TRUE(torch::isfinite(ours).all().item<bool>()) << what << " has non-finite values";
+  const torch::Tensor diff = (ours - ref).abs();
+  const torch::Tensor excess = diff - (2e-5 + 2e-5 * ref.abs());
+  const double max_diff = ours.numel() ? diff.max().item<double>() : 0.0;
+  const int64_t bad = (excess > 0).sum().item<int64_t>();
+  EXPECT_EQ(bad, 0) << what << ": " << bad << " of " << ours.numel()
+                    << " elements outside the strict tolerance, max |d| = " << max_diff;
+  return max_diff;
+}
+
+}  // namespace rrr::testing
