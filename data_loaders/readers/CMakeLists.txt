@@ -19,5 +19,6 @@ target_sources(rrr_data PRIVATE
   omniworld.cpp
   mapfree.cpp
   dl3dv.cpp
-  ase.cpp)
+  ase.cpp
+  scannetpp.cpp)
 target_link_libraries(rrr_data PRIVATE nlohmann_json::nlohmann_json ${HDF5_C_LIBRARY_z})

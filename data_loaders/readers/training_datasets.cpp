@@ -11,6 +11,7 @@
 #include "data_loaders/readers/mvs_synth.h"
 #include "data_loaders/readers/omniworld.h"
 #include "data_loaders/readers/scannet.h"
+#include "data_loaders/readers/scannetpp.h"
 #include "data_loaders/readers/spring.h"
 #include "data_loaders/readers/tartanair.h"
 #include "data_loaders/readers/vkitti2.h"
@@ -33,6 +34,7 @@ void RegisterTrainingDatasets(DatasetRegistry& registry) {
   RegisterMapFree(registry);
   RegisterDl3dv(registry);
   RegisterAse(registry);
+  RegisterScanNetPP(registry);
 }
 
 }  // namespace rrr

@@ -987,5 +987,37 @@ TEST(Ase, FixtureFisheyeRayDistanceResampledToPinhole) {
   EXPECT_EQ(f.image.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
 }
 
+// ---- ScanNet++ (iPhone) --------------------------------------------------------------------
+
+TEST(ScanNetPP, FixtureAlignedPoseAndRgbScaledToDepth) {
+  TempDir dir;
+  const std::string idir = dir.Sub("scannetpp/data/0a5c013435/iphone");
+  const int w = 32, h = 24;                            // depth resolution
+  const PinholeIntrinsics k_rgb{120.0, 121.0, 64.0, 48.0};  // at 4x (128x96) RGB
+  const PinholeIntrinsics k{30.0, 30.25, 16.0, 12.0};       // K * (32 / 128)
+  const std::vector<Rigid3> truth = FixturePoses();
+  nlohmann::json j;
+  for (int i = 0; i < 3; ++i) {
+    const std::string key = "frame_" + ZeroPad(10 * i, 6);
+    const Eigen::Matrix4d m = truth[i].Matrix();
+    j[key]["intrinsic"] = {{k_rgb.fx, 0, k_rgb.cx}, {0, k_rgb.fy, k_rgb.cy}, {0, 0, 1}};
+    j[key]["aligned_pose"] = {{m(0, 0), m(0, 1), m(0, 2), m(0, 3)}, {m(1, 0), m(1, 1), m(1, 2), m(1, 3)},
+                              {m(2, 0), m(2, 1), m(2, 2), m(2, 3)}, {0, 0, 0, 1}};
+    j[key]["pose"] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};  // raw ARKit: not used
+    j[key]["timestamp"] = 0.5 * i;
+    WriteRgbImage(idir + "/rgb/" + key + ".jpg", TestRgb(4 * w, 4 * h, i));
+    WriteSingleChannelImage(idir + "/depth/" + key + ".png", Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
+  }
+  j["frame_000040"] = j["frame_000000"];  // no image files: skipped
+  WriteText(idir + "/pose_intrinsic_imu.json", j.dump());
+  const DatasetPtr ds = Open("scannetpp", dir.Sub("scannetpp"), "train");
+  ASSERT_EQ(ds->ListSequences(), std::vector<std::string>{"0a5c013435"});
+  const SequencePtr seq = ds->OpenSequence("0a5c013435");
+  EXPECT_EQ(seq->record(1).name, "frame_000010");
+  EXPECT_DOUBLE_EQ(seq->record(2).timestamp, 1.0);
+  ExpectFixtureFrames(*seq, truth, k, 1e-12, 6e-4);
+  EXPECT_EQ(seq->LoadFrame(0).image.size(), cv::Size(w, h));
+}
+
 }  // namespace
 }  // namespace rrr
