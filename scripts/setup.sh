@@ -14,6 +14,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git ccache
   # network and math
   libtorch-dev libeigen3-dev
+  # headers of the Gloo library Debian's libtorch is built with (c10d data parallelism, train/)
+  libgloo-dev
   # libtorch's matrix products run 20-35x slower on Debian's reference BLAS
   libopenblas0-pthread
   # images, video, configs, datasets, command line, tests, JSON, logging

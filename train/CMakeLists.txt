@@ -1,9 +1,20 @@
 # rrr_train: the two-stage trainer's parts -- losses and their targets, optimiser and schedules,
 # checkpoints, c10d data parallelism, metrics log and its plot. Depends on rrr_core, rrr_geometry
-# (and, through the trainer, on rrr_model and rrr_data).
+# and rrr_data (the config schema names datasets of its registry).
 rrr_add_library(rrr_train
   SOURCES
     losses.cpp
     pose_targets.cpp
-  DEPS rrr_geometry rrr_core ${TORCH_LIBRARIES})
+    lr_schedule.cpp
+    optimizer.cpp
+    checkpoint.cpp
+    distributed.cpp
+    metrics_log.cpp
+    plot_log.cpp
+    train_options.cpp
+  DEPS rrr_data rrr_geometry rrr_core ${TORCH_LIBRARIES}
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_precompile_headers(rrr_train PRIVATE <torch/torch.h>)
+# Debian's libtorch is built with Gloo; its c10d Gloo header is guarded by this macro and needs the
+# gloo headers of libgloo-dev (scripts/setup.sh).
+set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)

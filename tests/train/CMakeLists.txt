@@ -1,2 +1,7 @@
 # Tests of the trainer's parts (train/).
 rrr_add_test(train_losses_test SOURCES losses_test.cpp DEPS rrr_train TIMEOUT 120)
+rrr_add_test(train_training_test SOURCES training_test.cpp DEPS rrr_train TIMEOUT 120)
+target_precompile_headers(train_training_test PRIVATE <torch/torch.h>)
+rrr_add_test(train_metrics_log_test SOURCES metrics_log_test.cpp DEPS rrr_train opencv_imgcodecs TIMEOUT 60)
+rrr_add_test(train_options_test SOURCES train_options_test.cpp DEPS rrr_train TIMEOUT 60)
+target_precompile_headers(train_options_test REUSE_FROM train_training_test)

@@ -1,0 +1,48 @@
+# Stage 2 of the paper: train the relative-pose head on the stage-1 checkpoint. AdamW, cosine
+# 1e-4 -> 1e-5 over 25k iterations, gradient accumulation 2, 4-16 views per clip extended to
+# 4-32 in the second half. Causal (past -> current) pairs, confidence-weighted losses, alpha 0.2.
+#   rrr train --config configs/train/stage2_large.yaml --out DIR \
+#     --set data.dataset.root=/data/scannet --set model.init_checkpoint=STAGE1/final.safetensors
+stage: 2
+steps: 25000
+seed: 0
+device: cuda
+model:
+  config: configs/model/r3_large.yaml
+  init_checkpoint: ""
+  trainable: ['^backbone\.pretrained\.blocks\.(9|11|13|15|17|19|21|23)\.', '^cam_dec\.']
+data:
+  dataset:
+    name: scannet
+    root: ""
+    split: train
+  clips_per_batch: 1
+  views_min: 4
+  views_max: 16
+  views_max_late: 32
+  curriculum_switch: 0.5
+  image_width: 518
+  image_height: 392
+loss:
+  pairs: causal
+  alpha: 0.2
+  focal_weight: 1.0
+  depth_weight: 1.0
+optimizer:
+  weight_decay: 0.05
+  grad_clip_norm: 1.0
+  accumulation_steps: 2
+  schedule:
+    kind: cosine
+    base_lr: 1.0e-4
+    final_lr: 1.0e-5
+    warmup_steps: 0
+    total_steps: 25000
+checkpoint:
+  every: 1000
+  keep_last: 3
+log:
+  every: 10
+distributed:
+  backend: gloo
+  bucket_mb: 25

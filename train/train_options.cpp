@@ -1,0 +1,97 @@
+// train/train_options: see train_options.h.
+#include "train/train_options.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "data_loaders/registry.h"
+#include "rrr/core/error.h"
+
+namespace rrr {
+namespace {
+
+// Runs a section's Check() and prefixes its field names with the section's dotted name.
+template <typename T>
+void CheckSection(const T& section, const std::string& prefix) {
+  try {
+    section.Check();
+  } catch (const InputError& e) {
+    throw InputError(e.source(), prefix + "." + e.location(), e.problem(), e.expected());
+  }
+}
+
+}  // namespace
+
+void TrainDataOptions::Check() const {
+  CheckSection(dataset, "dataset");
+  const std::string& name = dataset.name;
+  const DatasetRegistry& registry = DatasetRegistry::Builtin();
+  if (name.empty() || !registry.Contains(name)) {
+    std::string names;
+    for (const auto& n : registry.Names()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("option", "dataset.name", "unknown dataset '" + name + "'", "one of: " + names);
+  }
+  if (name != "synthetic") {
+    RequireOption(!dataset.root.empty(), "dataset.root", "missing: dataset '" + name + "' needs its root folder",
+                  "the folder holding the dataset");
+    RequireOption(std::filesystem::is_directory(dataset.root), "dataset.root",
+                  "'" + dataset.root + "' is not a directory", "an existing folder");
+  }
+  RequireOption(clips_per_batch >= 1, "clips_per_batch", "must be at least 1", ">= 1");
+  RequireOption(views_min >= 2, "views_min", "must be at least 2 (pairs need two views)", ">= 2");
+  RequireOption(views_max >= views_min, "views_max", "must not be below views_min", ">= views_min");
+  RequireOption(views_max_late >= views_min, "views_max_late", "must not be below views_min", ">= views_min");
+  RequireOption(curriculum_switch >= 0 && curriculum_switch <= 1, "curriculum_switch", "out of range", "in [0, 1]");
+  RequireOption(image_width >= 14 && image_width % 14 == 0, "image_width", "must be a positive multiple of 14",
+                "14, 28, ...");
+  RequireOption(image_height >= 14 && image_height % 14 == 0, "image_height", "must be a positive multiple of 14",
+                "14, 28, ...");
+}
+
+void TrainLossOptions::Check() const {
+  RequireOneOf(pairs, {"causal", "all"}, "pairs");
+  RequireOption(alpha > 0 && std::isfinite(alpha), "alpha", "must be positive", "> 0");
+  RequireOption(focal_weight >= 0, "focal_weight", "must not be negative", ">= 0");
+  RequireOption(depth_weight >= 0, "depth_weight", "must not be negative", ">= 0");
+}
+
+void TrainModelOptions::Check() const {
+  RequireOption(std::filesystem::is_regular_file(config), "config", "model configuration '" + config + "' not found",
+                "a configs/model/*.yaml file");
+  RequireOption(!trainable.empty(), "trainable", "no trainable parameter pattern", "at least one regex");
+  if (!init_checkpoint.empty()) {
+    RequireOption(std::filesystem::is_regular_file(init_checkpoint), "init_checkpoint",
+                  "'" + init_checkpoint + "' does not exist", "a safetensors file");
+  }
+}
+
+void TrainLogOptions::Check() const { RequireOption(every >= 1, "every", "must be at least 1", ">= 1"); }
+
+void TrainDistributedOptions::Check() const {
+  RequireOneOf(backend, {"gloo"}, "backend");
+  RequireOption(bucket_mb > 0, "bucket_mb", "must be positive", "> 0");
+}
+
+void TrainOptions::Check() const {
+  RequireOption(stage == 1 || stage == 2, "stage", "must be 1 or 2", "1 or 2");
+  RequireOption(steps >= 1, "steps", "must be at least 1", ">= 1");
+  RequireOption(seed >= 0, "seed", "must not be negative", ">= 0");
+  RequireOneOf(device, {"cpu", "cuda"}, "device");
+  CheckSection(model, "model");
+  CheckSection(data, "data");
+  CheckSection(loss, "loss");
+  CheckSection(optimizer, "optimizer");
+  CheckSection(checkpoint, "checkpoint");
+  CheckSection(log, "log");
+  CheckSection(distributed, "distributed");
+}
+
+TrainOptions LoadTrainOptions(const std::string& path, const std::vector<std::string>& overrides) {
+  TrainOptions options;
+  ApplyYamlFile(VisitOf(options), path);
+  ApplyOverrides(VisitOf(options), overrides);
+  options.Check();
+  return options;
+}
+
+}  // namespace rrr

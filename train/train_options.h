@@ -1,0 +1,129 @@
+// train/train_options: the training config schema (configs/train/*.yaml), through rrr/core/options.
+//
+// A config file sets any of these fields by dotted name; an unknown key, a value of the wrong type,
+// an out-of-range value or a missing dataset root is an InputError naming the key, raised by
+// LoadTrainOptions before anything is built or trained. Paper settings: configs/train/stage1_large.yaml,
+// configs/train/stage2_large.yaml; a CPU config on synthetic scenes: configs/train/tiny_synthetic.yaml.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "data_loaders/dataset.h"
+#include "rrr/core/options.h"
+#include "train/checkpoint.h"
+#include "train/optimizer.h"
+
+namespace rrr {
+
+struct TrainDataOptions {
+  DatasetOptions dataset;        // which dataset (registry name, root, split = train, reader params)
+  int clips_per_batch = 1;       // clips in one micro-batch (global, split across ranks)
+  int views_min = 4;             // views per clip are drawn uniformly in [views_min, views_max]
+  int views_max = 16;
+  int views_max_late = 16;       // views_max after curriculum_switch (stage 2 of the paper: 32)
+  double curriculum_switch = 0.5;  // fraction of the run after which views_max_late applies
+  int image_width = 518;         // network input size (multiples of 14)
+  int image_height = 392;
+
+  TrainDataOptions() { dataset.split = "train"; }
+  void Visit(OptionVisitor& v) {
+    v.Section("dataset", dataset, "the training dataset");
+    v.Field("clips_per_batch", clips_per_batch, "clips per micro-batch over all ranks");
+    v.Field("views_min", views_min, "fewest views per clip");
+    v.Field("views_max", views_max, "most views per clip (first part of the run)");
+    v.Field("views_max_late", views_max_late, "most views per clip after curriculum_switch");
+    v.Field("curriculum_switch", curriculum_switch, "fraction of the steps after which views_max_late applies");
+    v.Field("image_width", image_width, "input width in pixels (multiple of 14)");
+    v.Field("image_height", image_height, "input height in pixels (multiple of 14)");
+  }
+  void Check() const;
+};
+
+struct TrainLossOptions {
+  std::string pairs = "causal";  // supervised ordered pairs: causal (i < j) or all (i != j)
+  double alpha = 0.2;            // -alpha log c regulariser
+  double focal_weight = 1.0;     // weight of the L1 focal (fov) term
+  double depth_weight = 1.0;     // weight of the depth loss (0: no depth supervision)
+
+  void Visit(OptionVisitor& v) {
+    v.Field("pairs", pairs, "causal or all");
+    v.Field("alpha", alpha, "confidence regulariser weight");
+    v.Field("focal_weight", focal_weight, "weight of the focal term");
+    v.Field("depth_weight", depth_weight, "weight of the depth loss");
+  }
+  void Check() const;
+};
+
+struct TrainModelOptions {
+  std::string config = "configs/model/r3_large.yaml";  // model configuration file (configs/model/)
+  std::string init_checkpoint;      // weights to start from (DA3 for stage 1, the stage-1 export for stage 2)
+  // Parameters that are trained (regexes on state-dict names); everything else is frozen.
+  std::vector<std::string> trainable = {"^backbone\\.pretrained\\.blocks\\.(9|11|13|15|17|19|21|23)\\.",
+                                        "^cam_dec\\."};
+
+  void Visit(OptionVisitor& v) {
+    v.Field("config", config, "model configuration YAML (configs/model/*.yaml)");
+    v.Field("init_checkpoint", init_checkpoint, "initial weights (safetensors)");
+    v.Field("trainable", trainable, "regexes of the trained parameter names");
+  }
+  void Check() const;
+};
+
+struct TrainLogOptions {
+  int64_t every = 10;     // optimiser steps between metrics-log records
+  bool progress = true;   // print a progress line on the terminal
+
+  void Visit(OptionVisitor& v) {
+    v.Field("every", every, "steps between log records");
+    v.Field("progress", progress, "print a progress line");
+  }
+  void Check() const;
+};
+
+struct TrainDistributedOptions {
+  std::string backend = "gloo";  // c10d back-end (gloo; see docs/training.md)
+  double bucket_mb = 25.0;       // gradient all-reduce bucket size
+
+  void Visit(OptionVisitor& v) {
+    v.Field("backend", backend, "c10d back-end: gloo");
+    v.Field("bucket_mb", bucket_mb, "all-reduce bucket size in MiB");
+  }
+  void Check() const;
+};
+
+struct TrainOptions {
+  int stage = 2;          // 1: absolute-pose adaptation, 2: relative-pose head
+  int64_t steps = 25000;  // optimiser steps
+  int64_t seed = 0;       // seeds the model init, the sampler and LibTorch's generator
+  std::string device = "cpu";  // cpu or cuda
+  TrainModelOptions model;
+  TrainDataOptions data;
+  TrainLossOptions loss;
+  OptimizerOptions optimizer;
+  CheckpointOptions checkpoint;
+  TrainLogOptions log;
+  TrainDistributedOptions distributed;
+
+  void Visit(OptionVisitor& v) {
+    v.Field("stage", stage, "1 (absolute pose) or 2 (relative pose)");
+    v.Field("steps", steps, "optimiser steps");
+    v.Field("seed", seed, "random seed");
+    v.Field("device", device, "cpu or cuda");
+    v.Section("model", model);
+    v.Section("data", data);
+    v.Section("loss", loss);
+    v.Section("optimizer", optimizer);
+    v.Section("checkpoint", checkpoint);
+    v.Section("log", log);
+    v.Section("distributed", distributed);
+  }
+  // Validates every section; InputError locations are full dotted names ("data.dataset.root").
+  void Check() const;
+};
+
+// Defaults, then the YAML file, then "name=value" overrides, then Check().
+TrainOptions LoadTrainOptions(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace rrr
