@@ -24,7 +24,11 @@ torch::Tensor InterpolatePositionEmbedding(const torch::Tensor& pos_embed, int64
                                      (static_cast<double>(grid_w) + kOffset) / static_cast<double>(m)};
   namespace F = torch::nn::functional;
   torch::Tensor resized = F::interpolate(
-      grid, F::InterpolateFuncOptions().scale_factor(scale).mode(torch::kBicubic).align_corners(false));
+      grid, F::InterpolateFuncOptions()
+                .scale_factor(scale)
+                .mode(torch::kBicubic)
+                .align_corners(false)
+                .recompute_scale_factor(false));  // use the factor itself (PyTorch's default), silently
   RRR_CHECK(resized.size(2) == grid_h && resized.size(3) == grid_w)
       << "pos-embed interpolation gave " << resized.sizes() << " for a " << grid_h << "x" << grid_w << " grid";
   resized = resized.permute({0, 2, 3, 1}).reshape({1, grid_h * grid_w, dim});
