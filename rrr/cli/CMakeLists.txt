@@ -3,6 +3,7 @@
 add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
+  cmd_plot_log.cpp
   cmd_forward.cpp
   cmd_eval_depth.cpp
   cmd_eval_pointmap.cpp
@@ -12,6 +13,7 @@ add_executable(rrr
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval
+  rrr_train
   rrr_model
   rrr_data
   rrr_stream
