@@ -22,6 +22,10 @@ rrr_add_library(rrr_data
     eval_readers/scannet_test.cpp
     eval_readers/seven_scenes.cpp
     eval_readers/nrgbd.cpp
+    eval_readers/colmap_scene.cpp
+    eval_readers/eth3d.cpp
+    eval_readers/robustnerf.cpp
+    eval_readers/dl3dv_benchmark.cpp
   DEPS rrr_io rrr_geometry rrr_core opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS hdf5::hdf5)
 add_subdirectory(readers)  # training-set readers (data_loaders/readers/CMakeLists.txt)

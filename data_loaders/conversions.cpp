@@ -11,6 +11,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/io/colmap_model.h"
 
 namespace rrr {
 namespace {
@@ -187,6 +188,34 @@ PinholeIntrinsics IntrinsicsFromPyTorch3DNdc(const Eigen::Vector2d& focal_length
   k.fy = focal_length_ndc.y() * sy;
   k.cx = width / 2.0 - principal_point_ndc.x() * sx;
   k.cy = height / 2.0 - principal_point_ndc.y() * sy;
+  return k;
+}
+
+PinholeIntrinsics IntrinsicsFromColmapCamera(const ColmapCamera& camera, const std::string& source,
+                                             bool* has_distortion) {
+  const std::string& m = camera.model;
+  const auto& p = camera.params;
+  const std::string where = "camera " + std::to_string(camera.camera_id);
+  const int expected = ColmapModelNumParams(m);
+  if (expected < 0 || static_cast<int>(p.size()) != expected) {
+    throw InputError(source, where, "camera model " + m + " with " + std::to_string(p.size()) + " parameters",
+                     "a known COLMAP model with its parameter count");
+  }
+  PinholeIntrinsics k;
+  bool distorted = true;
+  if (m == "SIMPLE_PINHOLE" || m == "SIMPLE_RADIAL" || m == "RADIAL" || m == "SIMPLE_RADIAL_FISHEYE" ||
+      m == "RADIAL_FISHEYE") {
+    k = PinholeIntrinsics{p[0], p[0], p[1] - 0.5, p[2] - 0.5};
+    distorted = m != "SIMPLE_PINHOLE";
+  } else if (m == "PINHOLE" || m == "OPENCV" || m == "FULL_OPENCV" || m == "OPENCV_FISHEYE" || m == "FOV" ||
+             m == "THIN_PRISM_FISHEYE") {
+    k = PinholeIntrinsics{p[0], p[1], p[2] - 0.5, p[3] - 0.5};
+    distorted = m != "PINHOLE";
+  } else {
+    throw InputError(source, where, "unsupported camera model " + m, "a pinhole-based COLMAP model");
+  }
+  k.Check(source);
+  if (has_distortion) *has_distortion = distorted;
   return k;
 }
 

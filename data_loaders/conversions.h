@@ -86,6 +86,15 @@ PinholeIntrinsics IntrinsicsFromPyTorch3DNdc(const Eigen::Vector2d& focal_length
                                              int height, const std::string& format,
                                              const std::string& source = "");
 
+// COLMAP camera -> pinhole intrinsics in rrr's pixel convention. COLMAP puts the centre of the
+// top-left pixel at (0.5, 0.5); rrr at (0, 0), so cx = cx_colmap - 0.5, cy = cy_colmap - 0.5.
+// SIMPLE_PINHOLE / PINHOLE are exact; for models with distortion (SIMPLE_RADIAL, RADIAL, OPENCV,
+// FULL_OPENCV, OPENCV_FISHEYE, THIN_PRISM_FISHEYE, ...) the pinhole part is returned and
+// *has_distortion is set, so the caller can say that the image is not undistorted.
+struct ColmapCamera;
+PinholeIntrinsics IntrinsicsFromColmapCamera(const ColmapCamera& camera, const std::string& source,
+                                             bool* has_distortion = nullptr);
+
 // ---- File encodings -----------------------------------------------------------------------
 
 // Sintel .dpt: float32 tag 202021.25, int32 width, int32 height, width*height float32

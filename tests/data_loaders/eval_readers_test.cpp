@@ -13,6 +13,7 @@
 #include "data_loaders/registry.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/io/colmap_model.h"
 #include "rrr/io/text_format.h"
 #include "rrr/io/trajectory_io.h"
 #include "tests/data_loaders/test_util.h"
@@ -293,6 +294,111 @@ TEST(EvalReaders, NrgbdOpenGlPosesNanBlocksAndDepth) {
   o.name = "nrgbd";
   o.root = root.path().string();
   EXPECT_THROW(OpenDataset(o)->OpenSequence("breakfast_room"), InputError);
+}
+
+// ---- COLMAP-based: ETH3D, RobustNeRF; and DL3DV-Benchmark ---------------------------------
+
+ColmapModel TwoImageModel(const std::string& model, std::vector<double> params, const std::string& prefix) {
+  ColmapModel m;
+  ColmapCamera cam;
+  cam.camera_id = 1;
+  cam.model = model;
+  cam.width = kW;
+  cam.height = kH;
+  cam.params = std::move(params);
+  m.cameras[1] = cam;
+  for (int i = 0; i < 2; ++i) {
+    ColmapImage image;
+    image.image_id = 10 + i;
+    image.camera_id = 1;
+    image.name = prefix + "DSC_000" + std::to_string(i) + ".JPG";
+    image.SetCamFromWorld(TestPose(i).Inverse());
+    m.images[image.image_id] = image;
+  }
+  return m;
+}
+
+TEST(EvalReaders, Eth3dRawFloatDepthAndColmapText) {
+  testing::TempDir root;
+  const std::string scene = root.Sub("courtyard");
+  // THIN_PRISM_FISHEYE: fx fy cx cy k1 k2 p1 p2 k3 k4 sx1 sy1.
+  WriteColmapModelText(scene + "/dslr_calibration_jpg",
+                       TwoImageModel("THIN_PRISM_FISHEYE", {3400, 3410, 3.5, 2.5, 0.1, 0, 0, 0, 0, 0, 0, 0}, "dslr_images/"));
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = "dslr_images/DSC_000" + std::to_string(i) + ".JPG";
+    WriteRgbImage(scene + "/images/" + name, TestRgb(i));  // a real JPEG
+    std::vector<float> depth(kW * kH, 4.0f + i);
+    depth[0] = INFINITY;
+    WriteText(scene + "/ground_truth_depth/" + name, std::string(reinterpret_cast<const char*>(depth.data()), depth.size() * 4));
+  }
+  const SequencePtr s = OpenOnly("eth3d", root.path().string());
+  ASSERT_EQ(s->size(), 2u);
+  const Frame f = s->LoadFrame(1);
+  EXPECT_FLOAT_EQ(f.depth.at<float>(2, 2), 5.0f);
+  EXPECT_EQ(f.depth.at<float>(0, 0), 0.0f);  // inf = invalid
+  ExpectPose(f.world_from_cam, TestPose(1), 1e-9);
+  EXPECT_DOUBLE_EQ(f.intrinsics.fx, 3400);
+  EXPECT_DOUBLE_EQ(f.intrinsics.cx, 3.0);  // COLMAP pixel-centre convention: 3.5 - 0.5
+  EXPECT_EQ(f.name, "DSC_0001");
+  // A depth file of the wrong size is reported, naming the file.
+  WriteFileAtomic(scene + "/ground_truth_depth/dslr_images/DSC_0000.JPG", std::string(12, '\0'));
+  EXPECT_THROW(s->LoadFrame(0), InputError);
+}
+
+TEST(EvalReaders, RobustNerfColmapBinaryDownscaledImagesAndDistractors) {
+  testing::TempDir root;
+  const std::string scene = root.Sub("statue");
+  ColmapModel m = TwoImageModel("PINHOLE", {200, 210, 8.5, 6.5}, "");
+  m.cameras[1].width = 2 * kW;
+  m.cameras[1].height = 2 * kH;
+  m.images[11].name = "1clutter0001.png";
+  m.images[10].name = "0clean0000.png";
+  WriteColmapModelBinary(scene + "/sparse/0", m);
+  WriteRgbImage(scene + "/images_2/0clean0000.png", TestRgb(0));
+  WriteRgbImage(scene + "/images_2/1clutter0001.png", TestRgb(1));
+  const SequencePtr s = OpenOnly("robustnerf", root.path().string(), {"downscale=2"});
+  ASSERT_EQ(s->size(), 2u);
+  EXPECT_FALSE(s->record(0).distractor);
+  EXPECT_TRUE(s->record(1).distractor);
+  const Frame f = s->LoadFrame(1);
+  EXPECT_EQ(f.image.cols, kW);
+  EXPECT_DOUBLE_EQ(f.intrinsics.fx, 100.0);
+  EXPECT_DOUBLE_EQ(f.intrinsics.cy, 6.5 / 2 - 0.5);
+  ExpectPose(f.world_from_cam, TestPose(1), 1e-9);
+  EXPECT_TRUE(f.distractor);
+  EXPECT_TRUE(f.depth.empty());
+}
+
+TEST(EvalReaders, Dl3dvBenchmarkTransformsJson) {
+  testing::TempDir root;
+  const std::string scene = root.Sub("0a1b2c");
+  nlohmann::json j;
+  j["fl_x"] = 400.0;
+  j["fl_y"] = 404.0;
+  j["cx"] = 16.0;
+  j["cy"] = 12.0;
+  j["w"] = 2 * kW;
+  j["h"] = 2 * kH;
+  for (int i : {1, 0}) {  // out of order on purpose
+    Eigen::Matrix4d gl = TestPose(i).Matrix();
+    gl.col(1) = -gl.col(1);
+    gl.col(2) = -gl.col(2);
+    nlohmann::json frame;
+    frame["file_path"] = "images/frame_0000" + std::to_string(i) + ".png";
+    for (int r = 0; r < 4; ++r) frame["transform_matrix"].push_back({gl(r, 0), gl(r, 1), gl(r, 2), gl(r, 3)});
+    j["frames"].push_back(frame);
+    WriteRgbImage(scene + "/images_2/frame_0000" + std::to_string(i) + ".png", TestRgb(i));
+  }
+  WriteText(scene + "/transforms.json", j.dump());
+  const SequencePtr s = OpenOnly("dl3dv_benchmark", root.path().string(), {"downscale=2"});
+  ASSERT_EQ(s->size(), 2u);
+  EXPECT_EQ(s->record(0).name, "frame_00000");
+  const Frame f = s->LoadFrame(1);
+  ExpectPose(f.world_from_cam, TestPose(1), 1e-9);
+  EXPECT_DOUBLE_EQ(f.intrinsics.fy, 202.0);
+  EXPECT_DOUBLE_EQ(f.intrinsics.cx, 7.5);
+  WriteText(scene + "/transforms.json", "{\"fl_x\": 1}");
+  EXPECT_THROW(OpenOnly("dl3dv_benchmark", root.path().string()), InputError);
 }
 
 }  // namespace
