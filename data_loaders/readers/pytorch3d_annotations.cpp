@@ -2,6 +2,7 @@
 #include "data_loaders/readers/pytorch3d_annotations.h"
 
 #include <algorithm>
+#include <map>
 #include <memory>
 
 #include <opencv2/imgproc.hpp>
@@ -9,7 +10,6 @@
 #include "data_loaders/conversions.h"
 #include "data_loaders/readers/reader_util.h"
 #include "rrr/core/error.h"
-#include "rrr/io/text_format.h"
 
 namespace rrr {
 namespace {
@@ -88,13 +88,13 @@ std::vector<PyTorch3DFrameAnnotation> ReadPyTorch3DFrameAnnotations(const std::s
 
 namespace {
 
-Frame LoadPyTorch3DFrame(const FrameRecord& record) {
+// `depth_scale` is the record's depth.scale_adjustment (kept out of FrameRecord::files, which lists files).
+Frame LoadPyTorch3DFrame(const FrameRecord& record, double depth_scale) {
   Frame frame;
   frame.image = ReadRgbImage(record.files.at("image"));
   const auto depth_it = record.files.find("depth");
   if (depth_it != record.files.end()) {
-    const double scale = ParseDouble(record.files.at("depth_scale"), depth_it->second, "scale_adjustment");
-    cv::Mat depth = DepthFromFloat16Bits(ReadUint16Image(depth_it->second), scale, depth_it->second);
+    cv::Mat depth = DepthFromFloat16Bits(ReadUint16Image(depth_it->second), depth_scale, depth_it->second);
     const auto mask_it = record.files.find("depth_mask");
     if (mask_it != record.files.end()) {
       const cv::Mat mask = ReadGrayImage(mask_it->second);
@@ -122,7 +122,10 @@ SequencePtr MakePyTorch3DSequence(const std::string& dataset, const std::string&
   std::sort(frames.begin(), frames.end(),
             [](const auto& a, const auto& b) { return a.frame_number < b.frame_number; });
   std::vector<FrameRecord> records;
+  // Keyed by image path, which identifies the frame even in a re-indexed subset sequence.
+  auto scales = std::make_shared<std::map<std::string, double>>();
   for (const PyTorch3DFrameAnnotation& a : frames) {
+    (*scales)[JoinPath(base, a.image_path)] = a.depth_scale;
     FrameRecord rec;
     rec.index = static_cast<int64_t>(records.size());
     rec.name = FileStem(a.image_path);
@@ -137,13 +140,14 @@ SequencePtr MakePyTorch3DSequence(const std::string& dataset, const std::string&
     rec.files["image"] = JoinPath(base, a.image_path);
     if (!a.depth_path.empty()) {
       rec.files["depth"] = JoinPath(base, a.depth_path);
-      rec.files["depth_scale"] = FormatDouble(a.depth_scale);  // exact round trip
       if (!a.depth_mask_path.empty()) rec.files["depth_mask"] = JoinPath(base, a.depth_mask_path);
     }
     records.push_back(std::move(rec));
   }
   return std::make_shared<Sequence>(SequenceInfo{dataset, name, metric, dynamic, true, true}, std::move(records),
-                                    LoadPyTorch3DFrame);
+                                    [scales](const FrameRecord& r) {
+                                      return LoadPyTorch3DFrame(r, scales->at(r.files.at("image")));
+                                    });
 }
 
 }  // namespace rrr

@@ -13,7 +13,7 @@ namespace {
 
 constexpr char kName[] = "spring";
 
-Frame LoadSpringFrame(const FrameRecord& record) {
+Frame LoadSpringFrame(const FrameRecord& record, double baseline) {
   Frame frame;
   frame.image = ReadRgbImage(record.files.at("image"));
   const std::string& disp_path = record.files.at("disparity");
@@ -28,13 +28,12 @@ Frame LoadSpringFrame(const FrameRecord& record) {
   for (int r = 0; r < disparity.rows; ++r) {
     for (int c = 0; c < disparity.cols; ++c) disparity.at<float>(r, c) = full.at<float>(2 * r, 2 * c);
   }
-  const double baseline = ParseDouble(record.files.at("baseline"), "option", "params baseline");
   frame.depth = DepthFromDisparity(disparity, record.intrinsics.fx * baseline);
   frame.intrinsics = record.intrinsics;
   return frame;
 }
 
-SequencePtr OpenSpringSequence(const std::string& split_dir, const std::string& name, const std::string& baseline) {
+SequencePtr OpenSpringSequence(const std::string& split_dir, const std::string& name, double b) {
   const std::string dir = JoinPath(split_dir, name);
   const std::string k_path = JoinPath(dir, "cam_data/intrinsics.txt");
   const std::string e_path = JoinPath(dir, "cam_data/extrinsics.txt");
@@ -72,17 +71,17 @@ SequencePtr OpenSpringSequence(const std::string& split_dir, const std::string& 
     rec.has_pose = true;
     rec.files["image"] = JoinPath(dir, "frame_left/" + images[i]);
     rec.files["disparity"] = JoinPath(dir, "disp1_left/disp1_left_" + number + ".dsp5");
-    rec.files["baseline"] = baseline;
     records.push_back(std::move(rec));
   }
   return std::make_shared<Sequence>(SequenceInfo{kName, name, true, true, true, true}, std::move(records),
-                                    LoadSpringFrame);
+                                    [b](const FrameRecord& r) { return LoadSpringFrame(r, b); });
 }
 
 DatasetPtr OpenSpring(const DatasetOptions& options) {
   options.RequireKnownParams({"baseline"});
   const std::string baseline = options.Param("baseline", "0.065");
-  if (!(ParseDouble(baseline, "option", "params baseline") > 0.0)) {
+  const double b = ParseDouble(baseline, "option", "params baseline");
+  if (!(b > 0.0)) {
     throw InputError("option", "params baseline", "not positive", "a stereo baseline in metres");
   }
   if (options.split != "train") {
@@ -96,7 +95,7 @@ DatasetPtr OpenSpring(const DatasetOptions& options) {
   }
   return std::make_unique<ListedDataset>(
       DatasetInfo{kName, "Spring train (left camera, baseline " + baseline + " m)", true, true, true, true}, options,
-      names, [split_dir, baseline](const std::string& name) { return OpenSpringSequence(split_dir, name, baseline); });
+      names, [split_dir, b](const std::string& name) { return OpenSpringSequence(split_dir, name, b); });
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 add_executable(rrr
   main.cpp
   cmd_eval_traj.cpp
+  cmd_model_info.cpp
   cmd_plot_log.cpp
   cmd_forward.cpp
   cmd_eval_depth.cpp

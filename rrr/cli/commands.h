@@ -10,6 +10,7 @@
 namespace rrr::cli {
 
 void RegisterEvalTraj(CLI::App& app);
+void RegisterModelInfo(CLI::App& app);
 void RegisterPlotLog(CLI::App& app);
 void RegisterForward(CLI::App& app);
 void RegisterEvalDepth(CLI::App& app);

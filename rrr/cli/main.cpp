@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&] { rrr::SetLogLevel(rrr::ParseLogLevel(log_level)); });
 
   rrr::cli::RegisterEvalTraj(app);
+  rrr::cli::RegisterModelInfo(app);
   rrr::cli::RegisterPlotLog(app);
   rrr::cli::RegisterForward(app);
   rrr::cli::RegisterEvalDepth(app);

@@ -2,3 +2,12 @@
 rrr_add_test(test_model_heads SOURCES heads_test.cpp DEPS rrr_model TIMEOUT 120)
 rrr_add_test(test_model SOURCES network_parity_test.cpp streaming_test.cpp checkpoint_config_test.cpp
   DEPS rrr_model TIMEOUT 300)
+rrr_add_test(test_model_info SOURCES model_info_test.cpp DEPS rrr_model TIMEOUT 120)
+add_dependencies(test_model_info rrr)
+target_compile_definitions(test_model_info PRIVATE RRR_PROGRAM="$<TARGET_FILE:rrr>")
+if(RRR_BUILD_BENCHMARKS)
+  # Network speed (tests/bench/network_bench.cpp; not registered with ctest; results in docs/model.md).
+  add_executable(network_bench ${PROJECT_SOURCE_DIR}/tests/bench/network_bench.cpp)
+  target_link_libraries(network_bench PRIVATE rrr_model CLI11::CLI11 nlohmann_json::nlohmann_json)
+  set_target_properties(network_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
