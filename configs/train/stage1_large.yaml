@@ -10,7 +10,8 @@ device: cuda
 model:
   config: configs/model/r3_large.yaml
   init_checkpoint: ""        # DA3-LARGE model.safetensors: --set model.init_checkpoint=FILE
-  trainable: ['^backbone\.pretrained\.blocks\.(9|11|13|15|17|19|21|23)\.', '^cam_dec\.']
+  # global blocks + the absolute camera branch (shared MLP, fc_t, fc_qvec, fc_fov)
+  trainable: ['^backbone\.pretrained\.blocks\.(9|11|13|15|17|19|21|23)\.', '^cam_dec\.(backbone|fc_t|fc_qvec|fc_fov)\.']
 data:
   dataset:
     name: scannet

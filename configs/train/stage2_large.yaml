@@ -10,7 +10,8 @@ device: cuda
 model:
   config: configs/model/r3_large.yaml
   init_checkpoint: ""
-  trainable: ['^backbone\.pretrained\.blocks\.(9|11|13|15|17|19|21|23)\.', '^cam_dec\.']
+  # global blocks + the relative head (rel_backbone, fc_rel_*) + the focal head fc_fov: about 113.4M
+  trainable: ['^backbone\.pretrained\.blocks\.(9|11|13|15|17|19|21|23)\.', '^cam_dec\.(rel_backbone|fc_rel_|fc_fov\.)']
 data:
   dataset:
     name: scannet
