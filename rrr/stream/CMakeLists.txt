@@ -5,3 +5,16 @@ rrr_add_library(rrr_stream
   SOURCES stream_options.cpp pose_aggregation.cpp keyframe_culling.cpp keyframe_bank.cpp context_policy.cpp
     outlier_gate.cpp segment_manager.cpp stream_backend.cpp stream_simulator.cpp
   DEPS rrr_refine rrr_geometry rrr_core Eigen3::Eigen)
+
+# rrr_reconstruct: the streaming reconstructor on the network (frame sources, the network +
+# KV cache + back-end loop, full-context mode, incremental output writer, run statistics).
+# Unlike rrr_stream it links torch (through rrr_model), OpenCV and Open3D-free rrr_io.
+rrr_add_library(rrr_reconstruct
+  SOURCES frame_source.cpp run_stats.cpp reconstructor.cpp reconstruction_writer.cpp
+    reconstruct_run.cpp
+  DEPS rrr_stream rrr_refine rrr_model rrr_io
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
+target_precompile_headers(rrr_reconstruct PRIVATE <torch/torch.h>)
+add_executable(stream_example examples/stream_example.cpp)
+target_link_libraries(stream_example PRIVATE rrr_reconstruct)
+set_target_properties(stream_example PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

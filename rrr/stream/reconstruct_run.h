@@ -1,0 +1,51 @@
+// rrr/stream/reconstruct_run: one whole reconstruction as `rrr reconstruct` runs it -- open the
+// frame source, load the network, stream (or full-context) the frames through the
+// reconstructor and write every output incrementally (docs/outputs.md).
+//
+// All settings live in one options tree, written to options.yaml and addressable by --set:
+//   input.*          FrameSourceOptions (size, frame_stride, max_frames, input_key)
+//   reconstructor.*  ReconstructorOptions (device, intrinsics)
+//   output.*         WriterOptions (which files, point filtering, voxel size, stats interval)
+//   stream.*         StreamOptions, starting from the preset (context, keyframes, gate, ...)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rrr/core/options.h"
+#include "rrr/stream/frame_source.h"
+#include "rrr/stream/reconstruction_writer.h"
+#include "rrr/stream/reconstructor.h"
+#include "rrr/stream/stream_options.h"
+
+namespace rrr {
+
+struct ReconstructRunOptions {
+  std::string input;          // image folder, video file or .safetensors file
+  std::string checkpoint;     // R^3 safetensors checkpoint
+  std::string model_config;   // model config (YAML / JSON); empty = R^3-Large
+  std::string out_dir;        // output folder
+  std::string mode = "stream";   // stream | full
+  std::string preset = "paper";  // stream preset name or YAML file the stream.* options start from
+  FrameSourceOptions input_options;
+  ReconstructorOptions reconstructor;
+  WriterOptions output;
+  StreamOptions stream;
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// Loads the preset into options.stream, then applies the dotted `overrides` to the whole tree
+// ("stream.keyframes.novelty_threshold=0.99", "output.voxel_size=0.05"), then Check().
+void ResolveReconstructOptions(ReconstructRunOptions& options, const std::vector<std::string>& overrides);
+
+struct ReconstructRunReport {
+  int64_t frames = 0, written = 0, rejected = 0, skipped = 0, points = 0;
+  int64_t keyframes = 0, resets = 0;
+  double seconds = 0.0;
+  std::string device;
+};
+
+ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options);
+
+}  // namespace rrr

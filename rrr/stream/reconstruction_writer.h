@@ -1,0 +1,76 @@
+// rrr/stream/reconstruction_writer: the output folder of `rrr reconstruct`, written frame by frame
+// (nothing of the stream is held in memory except the voxel grid when voxel_size > 0, which is
+// bounded by the scene's extent, not by the stream's length). docs/outputs.md documents every
+// file; in short:
+//   color/NNNNNN.png, depth/NNNNNN.npy, conf/NNNNNN.npy, camera/NNNNNN.npz (pose = world_from_cam
+//   4x4 float32, intrinsics 3x3 float32), trajectory.tum, points.ply, colmap/{cameras,images,
+//   points3D}.txt, keyframes.json, run_stats.jsonl, options.yaml.
+// NNNNNN is the output index (accepted frames numbered 0, 1, ... in stream order, as the official
+// demo compacts it); keyframes.json maps output indices to stream frames and source names.
+// Per-frame files are written atomically as they come; trajectory.tum, points.ply, the COLMAP
+// files and keyframes.json are streamed into temporary files and renamed into place by Finish(),
+// so an interrupted run leaves complete per-frame files and no torn aggregate file.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rrr/core/options.h"
+#include "rrr/stream/frame_source.h"
+#include "rrr/stream/reconstructor.h"
+#include "rrr/stream/run_stats.h"
+
+namespace rrr {
+
+struct WriterOptions {
+  bool color = true;               // color/NNNNNN.png
+  bool depth = true;               // depth/NNNNNN.npy and conf/NNNNNN.npy
+  bool cameras = true;             // camera/NNNNNN.npz
+  bool points = true;              // points.ply
+  bool colmap = true;              // colmap/ text model
+  double point_confidence_quantile = 0.5;  // per frame, keep pixels whose confidence is >= this quantile
+  int point_stride = 2;            // unproject every N-th pixel in x and y
+  double voxel_size = 0.0;         // > 0: average points per voxel of this size (model units) before writing
+  int stats_every = 10;            // a run_stats.jsonl line every N frames (0 = none)
+  bool progress = true;            // a progress bar on stderr when it is a terminal
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+struct WriterSummary {
+  int64_t frames_written = 0, rejected = 0, skipped = 0, points = 0;
+};
+
+class ReconstructionWriter {
+ public:
+  // Creates `out_dir` and its sub-folders and writes options.yaml (`options_yaml`) at once.
+  // `expected_frames` (or -1) sizes the progress bar.
+  ReconstructionWriter(const std::string& out_dir, const WriterOptions& options, const std::string& options_yaml,
+                       int64_t expected_frames = -1);
+  ~ReconstructionWriter();
+  ReconstructionWriter(const ReconstructionWriter&) = delete;
+  ReconstructionWriter& operator=(const ReconstructionWriter&) = delete;
+
+  // One frame's result: accepted frames get their files; rejected ones an event in keyframes.json.
+  void Write(const ReconstructedFrame& frame);
+  // A frame the source could not read.
+  void RecordSkipped(const SkippedFrame& skipped);
+  void WriteStats(const RunStatsSample& sample);
+  // Commits the aggregate files. `final_keyframes`: the bank at the end; `refined`: when the
+  // back-end refined poses at the end, trajectory_refined.tum is written from them.
+  WriterSummary Finish(const std::vector<int64_t>& final_keyframes, const StreamSummary* refined = nullptr);
+
+  const std::string& out_dir() const { return out_dir_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string out_dir_;
+};
+
+// "NNNNNN" (six digits, zero-padded).
+std::string OutputIndexName(int64_t index);
+
+}  // namespace rrr

@@ -1,0 +1,409 @@
+// rrr/stream/reconstructor: the network + KV cache + streaming back-end loop, and full-context mode.
+#include "rrr/stream/reconstructor.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+
+#include "rrr/core/error.h"
+#include "rrr/core/log.h"
+#include "rrr/model/checkpoint_loader.h"
+#include "rrr/model/da3_network.h"
+#include "rrr/model/kv_cache.h"
+#include "rrr/model/model_config.h"
+#include "rrr/model/pose_encoding.h"
+#include "rrr/stream/pose_aggregation.h"
+
+namespace rrr {
+namespace {
+
+bool Contains(const std::vector<int64_t>& v, int64_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+std::vector<float> ToVector(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kCPU, torch::kFloat32).contiguous();
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+std::vector<double> ToDoubles(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kCPU, torch::kFloat64).contiguous();
+  return std::vector<double>(c.data_ptr<double>(), c.data_ptr<double>() + c.numel());
+}
+
+// One edge from the head's raw outputs: t (3), q xyzw (4, unnormalised: quat_to_mat divides
+// by |q|^2, i.e. uses q / |q|), rotation and translation logits.
+PairEdge MakeEdge(int64_t reference, const double* t, const double* q, double conf_r, double conf_t) {
+  PairEdge e;
+  e.reference = reference;
+  const Eigen::Quaterniond quat = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
+  e.target_from_reference = Rigid3(quat.toRotationMatrix(), Eigen::Vector3d(t[0], t[1], t[2]));
+  e.rotation_logit = conf_r;
+  e.translation_logit = conf_t;
+  return e;
+}
+
+PinholeIntrinsics IntrinsicsFromFov(double fov_h, double fov_w, int height, int width) {
+  // The official formula in float32 (pose_encoding.h): fx = (W/2)/tan(fov_w/2), cx = W/2.
+  PinholeIntrinsics k;
+  const float tw = std::max(std::tan(static_cast<float>(fov_w) / 2.0f), 1e-6f);
+  const float th = std::max(std::tan(static_cast<float>(fov_h) / 2.0f), 1e-6f);
+  k.fx = static_cast<double>((width / 2.0f) / tw);
+  k.fy = static_cast<double>((height / 2.0f) / th);
+  k.cx = width / 2.0;
+  k.cy = height / 2.0;
+  return k;
+}
+
+torch::Tensor FrameTensor(const SourceFrame& f, const torch::Device& device) {
+  RRR_CHECK(static_cast<int64_t>(f.network_input.size()) == 3LL * f.width * f.height) << "bad frame buffer";
+  return torch::from_blob(const_cast<float*>(f.network_input.data()), {1, 1, 3, f.height, f.width}, torch::kFloat32)
+      .clone()
+      .to(device);
+}
+
+void FillCommon(ReconstructedFrame& r, const SourceFrame& f, const torch::Tensor& depth, const torch::Tensor& conf,
+                const torch::Tensor& fov_hw, double scale, const ReconstructorOptions& o) {
+  r.frame = f.index;
+  r.source_index = f.source_index;
+  r.name = f.name;
+  r.width = f.width;
+  r.height = f.height;
+  r.color = f.color;
+  const std::vector<double> fov = ToDoubles(fov_hw);
+  r.fov_h = fov[0];
+  r.fov_w = fov[1];
+  r.predicted_intrinsics = IntrinsicsFromFov(r.fov_h, r.fov_w, f.height, f.width);
+  if (o.intrinsics.empty()) {
+    r.intrinsics = r.predicted_intrinsics;
+  } else {
+    PinholeIntrinsics k{o.intrinsics[0], o.intrinsics[1], o.intrinsics[2], o.intrinsics[3]};
+    r.intrinsics = f.TransformIntrinsics(k);
+  }
+  r.depth = ToVector(depth);
+  if (scale != 1.0) {
+    for (float& d : r.depth) d = static_cast<float>(d * scale);
+  }
+  r.confidence = ToVector(conf);
+}
+
+}  // namespace
+
+void ReconstructorOptions::Visit(OptionVisitor& v) {
+  v.Field("device", device, "cpu, cuda or cuda:N");
+  v.Field("intrinsics", intrinsics, "known fx, fy, cx, cy of the original images (empty = predicted focal)");
+  v.Field("keep_pair_edges", keep_pair_edges, "record every frame's edges in the results");
+}
+
+void ReconstructorOptions::Check() const {
+  RequireOption(device == "cpu" || device.rfind("cuda", 0) == 0, "reconstructor.device", "unknown device '" + device + "'",
+                "cpu, cuda or cuda:N");
+  RequireOption(intrinsics.empty() || intrinsics.size() == 4, "reconstructor.intrinsics",
+                std::to_string(intrinsics.size()) + " values", "fx,fy,cx,cy");
+  if (intrinsics.size() == 4) {
+    PinholeIntrinsics k{intrinsics[0], intrinsics[1], intrinsics[2], intrinsics[3]};
+    k.Check("--intrinsics");
+  }
+}
+
+struct Reconstructor::Impl {
+  std::shared_ptr<Da3NetworkImpl> network;
+  StreamOptions stream;
+  ReconstructorOptions options;
+  torch::Device device{torch::kCPU};
+  std::unique_ptr<StreamBackend> backend;
+  FrameKVCache cache;
+  std::map<int64_t, torch::Tensor> projected;  // z (1, C) of every cached frame
+  std::map<int64_t, torch::Tensor> images;     // network inputs kept for bridge replays
+  std::deque<int64_t> recent_ids;
+  bool resets_possible = false;
+  bool started = false;
+  bool finished = false;
+  int width = 0, height = 0;
+
+  void Start() {
+    backend = std::make_unique<StreamBackend>(stream);
+    cache.Clear();
+    projected.clear();
+    images.clear();
+    recent_ids.clear();
+    started = false;
+    finished = false;
+  }
+
+  void KeepImage(int64_t id, const torch::Tensor& image) {
+    if (!resets_possible) return;
+    images[id] = image;
+    recent_ids.push_back(id);
+    const std::size_t keep = std::max<std::size_t>(stream.segment.num_bridge_frames, stream.context.recent_frames) + 1;
+    while (recent_ids.size() > keep) recent_ids.pop_front();
+    // Bridges come from the cache order or the most recent frames: keep only those images.
+    const std::vector<int64_t>& context = backend->Context();
+    for (auto it = images.begin(); it != images.end();) {
+      const bool used = Contains(context, it->first) ||
+                        std::find(recent_ids.begin(), recent_ids.end(), it->first) != recent_ids.end();
+      it = used ? std::next(it) : images.erase(it);
+    }
+  }
+
+  // Replays the bridge frames with full attention on a fresh cache; returns the replay edges.
+  void ReplayBridge(const std::vector<int64_t>& bridge) {
+    cache.Clear();
+    projected.clear();
+    std::vector<torch::Tensor> frames;
+    for (int64_t id : bridge) {
+      auto it = images.find(id);
+      RRR_CHECK(it != images.end()) << "bridge frame " << id << " has no kept image";
+      frames.push_back(it->second);
+    }
+    NetworkForwardOptions fo;
+    fo.attention = GlobalAttentionMode::kFull;  // official fallback_replay_attention full
+    fo.compute_ray = false;
+    fo.cache = &cache;
+    fo.frame_ids = bridge;
+    fo.reference_frame = 0;  // the new reference frame is forced to the reference token
+    const NetworkOutput out = network->forward(torch::cat(frames, 1), fo);
+    const torch::Tensor z = out.relative.projected;  // (1, B, C)
+    for (std::size_t k = 0; k < bridge.size(); ++k) projected[bridge[k]] = z.select(1, k);
+    // Edges among the bridge frames, earlier -> later, for the new segment's scale.
+    std::vector<BridgeEdge> edges;
+    const int64_t n = static_cast<int64_t>(bridge.size());
+    std::vector<int64_t> src, dst;
+    for (int64_t i = 0; i < n; ++i) {
+      for (int64_t j = i + 1; j < n; ++j) {
+        src.push_back(i);
+        dst.push_back(j);
+      }
+    }
+    if (!src.empty()) {
+      const auto si = torch::tensor(src, torch::kLong).to(device), di = torch::tensor(dst, torch::kLong).to(device);
+      const RelativeEdges e = network->relative_decoder()->PairHead(z.index_select(1, si), z.index_select(1, di));
+      const std::vector<double> t = ToDoubles(e.rel_t), q = ToDoubles(e.rel_q), cr = ToDoubles(e.conf_r),
+                                ct = ToDoubles(e.conf_t);
+      for (std::size_t p = 0; p < src.size(); ++p) {
+        edges.push_back({bridge[dst[p]], MakeEdge(bridge[src[p]], &t[3 * p], &q[4 * p], cr[p], ct[p])});
+      }
+    }
+    backend->ReplayBridge(edges);
+    RRR_CHECK(cache.frame_ids() == backend->Context()) << "KV cache and back-end context differ after a replay";
+  }
+};
+
+Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const StreamOptions& stream,
+                             const ReconstructorOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  RRR_CHECK(network != nullptr) << "no network";
+  if (!network->config().relative()) {
+    throw InputError("model", "camera.decoder", "the streaming reconstructor needs an R^3 network",
+                     "a model with the relative camera decoder (family r3)");
+  }
+  options.Check();
+  stream.Check();
+  impl_->network = std::move(network);
+  impl_->stream = stream;
+  impl_->options = options;
+  impl_->device = torch::Device(options.device);
+  impl_->resets_possible = stream.segment.max_segment_frames > 0 || stream.segment.drought_enabled ||
+                           (stream.gate.enabled && stream.segment.reset_on_loss_of_track);
+  impl_->Start();
+}
+
+Reconstructor::~Reconstructor() = default;
+
+void Reconstructor::Reset() { impl_->Start(); }
+
+ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
+  Impl& m = *impl_;
+  if (m.finished) throw Error("Reconstructor::Push after Finish(); call Reset() first");
+  if (m.started && (frame.width != m.width || frame.height != m.height)) {
+    throw InputError(frame.name, "size",
+                     std::to_string(frame.width) + " x " + std::to_string(frame.height) + " differs from the stream's " +
+                         std::to_string(m.width) + " x " + std::to_string(m.height),
+                     "frames of one size (resize them with the same --size)");
+  }
+  torch::NoGradGuard no_grad;
+  const std::vector<int64_t> context = m.backend->Context();
+  RRR_CHECK(m.cache.frame_ids() == context) << "KV cache does not hold the back-end's context";
+  const torch::Tensor image = FrameTensor(frame, m.device);
+
+  NetworkForwardOptions fo;
+  fo.attention = GlobalAttentionMode::kCausal;
+  fo.compute_ray = false;  // the official code computes the ray branch and discards it
+  fo.cache = &m.cache;
+  fo.frame_ids = {frame.index};
+  // The reference camera token only for the stream's first frame (official frame_id == 0).
+  fo.reference_frame = m.started ? -1 : 0;
+  const NetworkOutput out = m.network->forward(image, fo);
+  const torch::Tensor z = out.relative.projected;  // (1, 1, C)
+
+  std::vector<PairEdge> edges;
+  if (!context.empty()) {
+    std::vector<torch::Tensor> memory;
+    for (int64_t id : context) memory.push_back(m.projected.at(id));
+    const torch::Tensor mem = torch::stack(memory, 1);  // (1, M, C)
+    const int64_t n = mem.size(1);
+    const RelativeEdges e =
+        m.network->relative_decoder()->PairHead(mem, z.expand({1, n, z.size(2)}));
+    const std::vector<double> t = ToDoubles(e.rel_t), q = ToDoubles(e.rel_q), cr = ToDoubles(e.conf_r),
+                              ct = ToDoubles(e.conf_t);
+    for (int64_t k = 0; k < n; ++k) edges.push_back(MakeEdge(context[k], &t[3 * k], &q[4 * k], cr[k], ct[k]));
+  }
+  const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
+  const FrameResult fr = m.backend->PushFrame(frame.index, token, edges);
+  const double scale = m.backend->scale_factor();
+  m.started = true;
+  m.width = frame.width;
+  m.height = frame.height;
+
+  // KV cache <- the back-end's decision.
+  m.projected[frame.index] = z.select(1, 0);
+  for (int64_t id : fr.evicted) {
+    if (m.cache.Contains(id)) m.cache.Evict(id);
+    m.projected.erase(id);
+  }
+  m.KeepImage(frame.index, image);
+
+  ReconstructedFrame r;
+  FillCommon(r, frame, out.depth.select(1, 0).select(0, 0), out.depth_conf.select(1, 0).select(0, 0),
+             out.relative.fov_hw.select(1, 0).select(0, 0), scale, m.options);
+  r.accepted = fr.accepted;
+  r.cam_from_world = fr.cam_from_world;
+  r.world_from_cam = fr.world_from_cam;
+  r.keyframe = fr.keyframe;
+  r.forced_keyframe = fr.forced_keyframe;
+  r.culled = fr.culled;
+  r.segment = fr.segment;
+  r.score = context.empty() ? 100.0 : fr.score;
+  r.scale_factor = scale;
+  r.references = context;
+  r.evicted = fr.evicted;
+  r.reset = fr.reset;
+  r.bridge = fr.bridge;
+  if (m.options.keep_pair_edges) r.edges = edges;
+  if (fr.reset != ResetReason::kNone) {
+    m.ReplayBridge(fr.bridge);
+  } else {
+    RRR_CHECK(m.cache.frame_ids() == fr.cache) << "KV cache and back-end context differ";
+  }
+  r.cache = m.cache.frame_ids();
+  return r;
+}
+
+StreamSummary Reconstructor::Finish() {
+  impl_->finished = true;
+  return impl_->backend->Finish();
+}
+
+std::vector<int64_t> Reconstructor::CacheFrameIds() const { return impl_->cache.frame_ids(); }
+int64_t Reconstructor::KvCacheBytes() const { return static_cast<int64_t>(impl_->cache.bytes()); }
+std::vector<int64_t> Reconstructor::KeyframeIds() const { return impl_->backend->KeyframeIds(); }
+const StreamOptions& Reconstructor::stream_options() const { return impl_->stream; }
+std::string Reconstructor::DeviceName() const { return impl_->device.str(); }
+
+FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network,
+                                         const std::vector<SourceFrame>& frames, const StreamOptions& stream,
+                                         const ReconstructorOptions& options) {
+  RRR_CHECK(network != nullptr) << "no network";
+  if (!network->config().relative()) {
+    throw InputError("model", "camera.decoder", "full-context mode needs an R^3 network",
+                     "a model with the relative camera decoder (family r3)");
+  }
+  if (frames.empty()) throw InputError("full-context mode", "", "no frames", "at least one frame");
+  options.Check();
+  torch::NoGradGuard no_grad;
+  const torch::Device device(options.device);
+  std::vector<torch::Tensor> images;
+  for (const SourceFrame& f : frames) {
+    if (f.width != frames[0].width || f.height != frames[0].height) {
+      throw InputError(f.name, "size", "differs from the first frame's", "frames of one size");
+    }
+    images.push_back(FrameTensor(f, device));
+  }
+  NetworkForwardOptions fo;
+  fo.attention = GlobalAttentionMode::kFull;  // no causal restriction at test time
+  fo.compute_ray = false;
+  fo.pairs = RelativePairSet::kAll;
+  fo.reference_frame = 0;
+  const NetworkOutput out = network->forward(torch::cat(images, 1), fo);
+  const RelativeCameraOutput& rel = out.relative;
+  const int64_t s = static_cast<int64_t>(frames.size());
+  const std::vector<double> t = ToDoubles(rel.rel_t), q = ToDoubles(rel.rel_q), cr = ToDoubles(rel.rel_conf_r),
+                            ct = ToDoubles(rel.rel_conf_t);
+  auto edge = [&](int64_t i, int64_t j) {
+    const int64_t p = i * s + j;
+    return MakeEdge(i, &t[3 * p], &q[4 * p], cr[p], ct[p]);
+  };
+
+  // Greedy initialisation: frame j fused from every earlier frame, as the stream does.
+  FullContextResult result;
+  result.initial_cam_from_world.push_back(Rigid3::Identity());
+  for (int64_t j = 1; j < s; ++j) {
+    std::vector<PoseCandidate> candidates;
+    for (int64_t i = 0; i < j; ++i) candidates.push_back({edge(i, j), result.initial_cam_from_world[i]});
+    result.initial_cam_from_world.push_back(AggregatePose(candidates, 1.0, stream.aggregation).cam_from_world);
+  }
+  // Pose graph over all ordered pairs.
+  PoseGraph graph;
+  graph.cam_from_world = result.initial_cam_from_world;
+  for (int64_t i = 0; i < s; ++i) {
+    for (int64_t j = 0; j < s; ++j) {
+      if (i == j) continue;
+      const PairEdge e = edge(i, j);
+      PoseGraphEdge g;
+      g.reference = static_cast<int>(i);
+      g.target = static_cast<int>(j);
+      g.target_from_reference = e.target_from_reference;
+      g.rotation_weight = PoseGraphEdgeWeight(e.rotation_logit, stream.refine);
+      g.translation_weight = PoseGraphEdgeWeight(e.translation_logit, stream.refine);
+      graph.edges.push_back(g);
+    }
+  }
+  if (s >= 2) result.refine_report = RefinePoseGraph(graph, stream.refine);
+
+  for (int64_t j = 0; j < s; ++j) {
+    ReconstructedFrame r;
+    FillCommon(r, frames[j], out.depth.select(1, j).select(0, 0), out.depth_conf.select(1, j).select(0, 0),
+               rel.fov_hw.select(1, j).select(0, 0), 1.0, options);
+    r.accepted = true;
+    r.cam_from_world = graph.cam_from_world[j];
+    r.world_from_cam = r.cam_from_world.Inverse();
+    for (int64_t i = 0; i < s; ++i) {
+      if (i != j) r.references.push_back(i);
+    }
+    if (options.keep_pair_edges) {
+      for (int64_t i = 0; i < s; ++i) {
+        if (i != j) r.edges.push_back(edge(i, j));
+      }
+    }
+    result.frames.push_back(std::move(r));
+  }
+  return result;
+}
+
+std::shared_ptr<Da3NetworkImpl> LoadReconstructionNetwork(const std::string& checkpoint,
+                                                          const std::string& model_config,
+                                                          const std::string& device) {
+  ModelConfig config;
+  if (model_config.empty()) {
+    // The released R^3 checkpoints carry no config: R^3-Large (DA3-Large + relative decoder).
+    config.family = "r3";
+    config.camera.decoder = "relative";
+    config.weights_prefix = "da3.";
+    config.Check();
+  } else {
+    config = LoadModelConfig(model_config);
+  }
+  if (!config.relative()) {
+    throw InputError(model_config.empty() ? checkpoint : model_config, "camera.decoder",
+                     "not an R^3 model (absolute camera decoder)", "a model config with camera.decoder: relative");
+  }
+  auto impl = std::make_shared<Da3NetworkImpl>(config, torch::TensorOptions().device(torch::Device(device)));
+  Da3Network network(impl);
+  const CheckpointLoadReport report = LoadCheckpoint(network, checkpoint);
+  RRR_LOG(kInfo) << checkpoint << ": " << report.loaded << " tensors loaded (prefix '" << report.prefix << "')";
+  network->eval();
+  return impl;
+}
+
+}  // namespace rrr

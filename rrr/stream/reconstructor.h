@@ -1,0 +1,124 @@
+// rrr/stream/reconstructor: the streaming reconstructor -- frames in, camera poses, intrinsics and
+// depth out -- running the R^3 network one frame at a time against a KV cache that holds exactly
+// the back-end's context (docs/streaming.md, "Reconstructor API").
+//
+// Per pushed frame j:
+//   1. the KV cache holds the frames of StreamBackend::Context() (checked);
+//   2. one network step of j against the cache (global blocks attend to the cached keys and
+//      values; the reference camera token only for the stream's first frame), j appended;
+//   3. the pair head on [z_i ; z_j] for every cached frame i gives the edges i -> j;
+//   4. StreamBackend::PushFrame fuses them into j's pose and applies the keyframe bank, gate and
+//      context policy; the frames it drops (rejected, culled, out of the context) are evicted from
+//      the KV cache by id, so memory is bounded by the context, not by the stream;
+//   5. on a segment reset the cache is cleared and the bridge frames (kept images of the last
+//      frames, bounded) are replayed with full attention on a fresh cache; their edges set the
+//      new segment's scale (StreamBackend::ReplayBridge).
+// Depth is multiplied by the segment's scale factor, as the official code does.
+// Full-context mode (ReconstructFullContext) runs a whole clip in one bidirectional forward,
+// evaluates the pair head on all ordered pairs, initialises poses by the streaming aggregation
+// over earlier frames and refines them with the pose graph.
+//
+// Torch stays out of this header: the network is held through a pointer to its module.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rrr/core/options.h"
+#include "rrr/geometry/camera.h"
+#include "rrr/geometry/rigid3.h"
+#include "rrr/io/pil_resize.h"
+#include "rrr/refine/pose_graph.h"
+#include "rrr/stream/frame_source.h"
+#include "rrr/stream/stream_backend.h"
+
+namespace rrr {
+
+class Da3NetworkImpl;
+
+struct ReconstructorOptions {
+  std::string device = "cpu";     // "cpu", "cuda", "cuda:N"
+  // Known pinhole intrinsics fx, fy, cx, cy of the *original* images (before resize / crop;
+  // for tensor inputs, of the tensor); empty = use the predicted focal (cx = W/2, cy = H/2).
+  std::vector<double> intrinsics;
+  bool keep_pair_edges = false;   // record every frame's edges in the result (tests, debugging)
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// The result of one pushed frame.
+struct ReconstructedFrame {
+  int64_t frame = -1;             // stream frame id (SourceFrame::index)
+  int64_t source_index = -1;
+  std::string name;
+  bool accepted = false;          // false: rejected by the outlier gate (no pose, no outputs)
+  Rigid3 world_from_cam;          // c2w, OpenCV axes, world = the first camera
+  Rigid3 cam_from_world;
+  PinholeIntrinsics intrinsics;            // used for unprojection and export
+  PinholeIntrinsics predicted_intrinsics;  // from the focal head
+  double fov_h = 0.0, fov_w = 0.0;         // predicted, radians
+  int width = 0, height = 0;
+  std::vector<float> depth;       // H x W z-depth, times the segment scale factor
+  std::vector<float> confidence;  // H x W depth confidence (exp + 1)
+  Image8 color;                   // the network input image
+  bool keyframe = false, forced_keyframe = false;
+  std::optional<int64_t> culled;  // keyframe culled from the bank by this frame's admission
+  int segment = 0;
+  double score = 0.0;             // back-end gate score (official post_score; 100 for frame 0)
+  double scale_factor = 1.0;
+  std::vector<int64_t> references;   // frames j was paired with (the context before j)
+  std::vector<int64_t> cache;        // KV cache after this step, cache order
+  std::vector<int64_t> evicted;      // frames evicted from the KV cache by this step
+  ResetReason reset = ResetReason::kNone;
+  std::vector<int64_t> bridge;       // on reset: the frames replayed
+  std::vector<PairEdge> edges;       // when keep_pair_edges: the edges reference -> j
+};
+
+class Reconstructor {
+ public:
+  Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const StreamOptions& stream,
+                const ReconstructorOptions& options);
+  ~Reconstructor();
+  Reconstructor(const Reconstructor&) = delete;
+  Reconstructor& operator=(const Reconstructor&) = delete;
+
+  // Frame ids (frame.index) must increase; all frames of a stream must have the same size.
+  ReconstructedFrame Push(const SourceFrame& frame);
+  // Optional pose-graph refinement (stream.refine_at_end); the stream can not be pushed after.
+  StreamSummary Finish();
+  // Forgets the stream (KV cache, back-end state): the next pushed frame starts a new one.
+  void Reset();
+
+  std::vector<int64_t> CacheFrameIds() const;   // KV cache contents, cache order
+  int64_t KvCacheBytes() const;                 // bytes allocated by the KV cache
+  std::vector<int64_t> KeyframeIds() const;
+  const StreamOptions& stream_options() const;
+  std::string DeviceName() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct FullContextResult {
+  std::vector<ReconstructedFrame> frames;  // refined poses
+  std::vector<Rigid3> initial_cam_from_world;  // greedy initialisation, per frame
+  PoseGraphReport refine_report;
+};
+
+// Full-context mode over `frames` (all of one size). Aggregation and refinement options come from
+// `stream` (aggregation.*, refine.*).
+FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network,
+                                         const std::vector<SourceFrame>& frames, const StreamOptions& stream,
+                                         const ReconstructorOptions& options);
+
+// Builds the network from a model config file (YAML / JSON; empty = the R^3-Large architecture)
+// and loads a checkpoint into it; InputError for a file of the wrong architecture.
+std::shared_ptr<Da3NetworkImpl> LoadReconstructionNetwork(const std::string& checkpoint,
+                                                          const std::string& model_config,
+                                                          const std::string& device);
+
+}  // namespace rrr

@@ -1,0 +1,56 @@
+// rrr/stream/run_stats: throughput, latency and memory of a reconstruction, sampled every N
+// frames into run_stats.jsonl (docs/outputs.md), so that "bounded memory" and "constant time per
+// frame" are measured on the real run, not claimed.
+//
+// Resident memory is the process's (Linux /proc/self/status: VmRSS now, VmHWM = peak so far);
+// latency is the wall time of one Reconstructor::Push (network step + back-end), measured by
+// the caller; frames per second count every pushed frame since Start().
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace rrr {
+
+// Resident set size of this process now / its peak so far, in bytes (0 where unavailable).
+int64_t CurrentResidentBytes();
+int64_t PeakResidentBytes();
+
+// One line of run_stats.jsonl.
+struct RunStatsSample {
+  int64_t frames = 0;              // frames pushed so far (the sample is taken after frame frames-1)
+  double elapsed_s = 0.0;          // since Start()
+  double frames_per_second = 0.0;  // frames / elapsed_s
+  double latency_ms = 0.0;         // the last frame's latency
+  double mean_latency_ms = 0.0;    // mean latency over the frames since the previous sample
+  double resident_mb = 0.0;        // VmRSS
+  double peak_resident_mb = 0.0;   // VmHWM
+  double kv_cache_mb = 0.0;        // bytes allocated by the network's KV cache
+  int64_t context_frames = 0;      // frames held in the KV cache
+  std::string device;              // "cpu" or the accelerator's name
+  std::string ToJson() const;      // one JSON object, no newline
+};
+
+class RunStats {
+ public:
+  // A sample every `every` frames (0 = never).
+  RunStats(int every, std::string device);
+  void Start();
+  // Records one frame's latency; returns true when a sample is due (then call Sample()).
+  bool FrameDone(double latency_s);
+  RunStatsSample Sample(int64_t kv_cache_bytes, int64_t context_frames);
+  int64_t frames() const { return frames_; }
+  double elapsed_s() const;
+  const std::string& device() const { return device_; }
+
+ private:
+  int every_;
+  std::string device_;
+  std::chrono::steady_clock::time_point start_;
+  int64_t frames_ = 0;
+  double last_latency_s_ = 0.0, window_latency_s_ = 0.0;
+  int64_t window_frames_ = 0;
+};
+
+}  // namespace rrr
