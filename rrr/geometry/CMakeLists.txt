@@ -3,3 +3,6 @@
 rrr_add_library(rrr_geometry
   SOURCES rotation.cpp rigid3.cpp alignment.cpp quaternion_average.cpp camera.cpp trajectory.cpp
   DEPS rrr_core Eigen3::Eigen)
+# rrr_geometry_torch: the one tensor <-> Eigen bridge (network outputs -> geometry), kept out of
+# rrr_geometry so the Eigen-only code does not pull in LibTorch.
+rrr_add_library(rrr_geometry_torch SOURCES tensor_bridge.cpp DEPS rrr_geometry ${TORCH_LIBRARIES})
