@@ -61,7 +61,7 @@ struct TrainModelOptions {
   std::string init_checkpoint;      // weights to start from (DA3 for stage 1, the stage-1 export for stage 2)
   // Parameters that are trained (regexes on state-dict names); everything else is frozen.
   std::vector<std::string> trainable = {"^backbone\\.pretrained\\.blocks\\.(9|11|13|15|17|19|21|23)\\.",
-                                        "^cam_dec\\."};
+                                        "^cam_dec\\.(rel_backbone|fc_rel_|fc_fov\\.)"};
 
   void Visit(OptionVisitor& v) {
     v.Field("config", config, "model configuration YAML (configs/model/*.yaml)");
