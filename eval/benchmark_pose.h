@@ -1,0 +1,90 @@
+// eval/benchmark_pose: the camera-pose benchmarks (Sintel, TUM-dynamics, ScanNet) of CUT3R /
+// MonST3R run over a method's outputs in the per-frame layout (docs/outputs.md).
+//
+// Per sequence (docs/eval_metrics.md section 1): the ground truth comes from the dataset reader
+// with its evaluation subset (data_loaders/eval_readers), the prediction from
+// <predictions>/<sequence>/camera/NNNNNN.npz (`pose` = world_from_cam) or trajectory.tum. When
+// both have the same length the prediction takes the ground-truth timestamps (as CUT3R's
+// launch.py does); then EvaluateTrajectory (evo-exact ATE / RPE, Sim(3), association within
+// 0.01 s). Per-sequence values are rounded to 6 decimals (evo's result files) before the
+// dataset mean over sequences. Sequences whose alignment is degenerate are skipped, as CUT3R does.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eval/trajectory_metrics.h"
+#include "rrr/core/options.h"
+#include "rrr/geometry/trajectory.h"
+
+namespace rrr {
+
+struct PoseBenchmarkOptions {
+  std::string dataset;                      // reader registry name: sintel | tum_rgbd | scannet_test
+  std::vector<std::string> dataset_params;  // reader params ("stride=3", "max_frames=90", ...)
+  std::vector<std::string> sequences;       // restrict to these (empty = all the reader lists)
+  std::string prediction_source = "camera"; // camera: camera/*.npz; trajectory: trajectory.tum
+  bool gt_timestamps_when_lengths_match = true;  // CUT3R: the prediction takes the GT stamps
+  TrajectoryMetricsOptions metrics;
+
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// The built-in options of a pose benchmark by name (the values of configs/eval/<name>.yaml):
+// "sintel_pose", "tum_dynamics_pose", "scannet_pose". InputError for another name.
+PoseBenchmarkOptions PoseBenchmarkPreset(const std::string& benchmark);
+std::vector<std::string> PoseBenchmarkNames();
+
+// Throughput of a run, from the last line of its run_stats.jsonl (docs/outputs.md).
+struct RunStats {
+  bool present = false;
+  double frames_per_second = 0.0;
+  double peak_resident_mb = 0.0;
+};
+// Absent file -> present = false; a malformed line is an InputError naming the file and line.
+RunStats ReadRunStats(const std::string& path);
+
+// The predicted trajectory of one per-frame output folder. "camera": every camera/NNNNNN.npz in
+// index order (indices must be 0..N-1 without gaps), timestamps = indices; "trajectory":
+// trajectory.tum as written.
+Trajectory ReadPredictedTrajectory(const std::string& dir, const std::string& source);
+
+// Rounds like Python's "{:.6f}" and float() back (evo's result files).
+double RoundTo6Decimals(double value);
+
+struct PoseSequenceResult {
+  std::string name;
+  std::size_t gt_frames = 0, predicted_frames = 0;
+  bool evaluated = false;
+  std::string skip_reason;          // when !evaluated
+  double ate = 0.0, rpe_trans = 0.0, rpe_rot_deg = 0.0;  // rounded to 6 decimals
+  TrajectoryMetrics metrics;        // unrounded
+  RunStats stats;
+  Trajectory ground_truth, estimate;  // the inputs handed to EvaluateTrajectory
+};
+
+struct PoseBenchmarkResult {
+  std::string benchmark;
+  PoseBenchmarkOptions options;
+  std::vector<PoseSequenceResult> sequences;
+  std::size_t num_evaluated = 0;
+  double ate = 0.0, rpe_trans = 0.0, rpe_rot_deg = 0.0;  // means over evaluated sequences
+  double mean_fps = 0.0, peak_memory_mb = 0.0;           // over sequences with run stats
+  std::size_t num_with_stats = 0;
+};
+
+// Runs the benchmark over `root` (the dataset in its native layout) and `predictions_dir`
+// (one per-frame output folder per sequence, named like the reader's sequence). A missing or
+// malformed prediction is an InputError naming the file.
+PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBenchmarkOptions& options,
+                                     const std::string& root, const std::string& predictions_dir);
+
+// Writes (atomically) <out>/results.json, <out>/results.md (the paper's layout: ATE, RPE trans,
+// RPE rot, FPS, peak memory; one row per sequence and the mean), and per evaluated sequence
+// <out>/<seq>/metrics.json plus gt.tum / est.tum, the exact inputs of the metric, so that
+// `rrr eval-traj --gt <out>/<seq>/gt.tum --est <out>/<seq>/est.tum` reproduces its numbers.
+void WritePoseBenchmarkResult(const PoseBenchmarkResult& result, const std::string& out_dir);
+std::string PoseBenchmarkMarkdown(const PoseBenchmarkResult& result);
+
+}  // namespace rrr
