@@ -111,5 +111,19 @@ TEST(Registry, OpensByNameAndRejectsUnknownNamesAndParams) {
                Error);
 }
 
+TEST(Options, DatasetOptionsFromYaml) {
+  DatasetOptions o;
+  ApplyYamlText(VisitOf(o), "name: tum_rgbd\nroot: /data/tum\nsplit: test\nparams: [subset=90]\n", "cfg.yaml");
+  EXPECT_EQ(o.name, "tum_rgbd");
+  EXPECT_EQ(o.root, "/data/tum");
+  EXPECT_EQ(o.Param("subset"), "90");
+  EXPECT_EQ(o.IntParam("subset", 0), 90);
+  EXPECT_THROW(ApplyYamlText(VisitOf(o), "rooot: /x\n", "cfg.yaml"), InputError);
+  o.params = {"stride=abc"};
+  EXPECT_THROW(o.IntParam("stride", 1), InputError);
+  o.params = {"stride=0"};
+  EXPECT_THROW(o.IntParam("stride", 1, 1), InputError);
+}
+
 }  // namespace
 }  // namespace rrr
