@@ -11,12 +11,14 @@ add_executable(rrr
   cmd_synth.cpp
   cmd_data_check.cpp
   cmd_simulate_stream.cpp
+  cmd_reconstruct.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval
   rrr_train
   rrr_model
   rrr_data
+  rrr_reconstruct
   rrr_stream
   rrr_io
   rrr_core

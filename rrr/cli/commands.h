@@ -18,5 +18,6 @@ void RegisterEvalPointmap(CLI::App& app);
 void RegisterSynth(CLI::App& app);
 void RegisterDataCheck(CLI::App& app);
 void RegisterSimulateStream(CLI::App& app);
+void RegisterReconstruct(CLI::App& app);
 
 }  // namespace rrr::cli

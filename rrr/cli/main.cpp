@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterSynth(app);
   rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
+  rrr::cli::RegisterReconstruct(app);
 
   try {
     app.parse(argc, argv);

@@ -7,7 +7,7 @@
 // frame 100 and before the last frame, with their ratios. The `paper` preset keeps a bounded
 // context (anchor + bank, M_max = 100); `official-test` keeps every frame, so it must grow.
 //
-//   reconstruct_memory_bench [FRAMES=300] [PRESET...]
+//   reconstruct_memory_bench [FRAMES=300] [PRESET...] [stream.name=value...]
 // Results are recorded in docs/streaming.md ("Bounded memory").
 #include <algorithm>
 #include <cmath>
@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::stoi(argv[1]) : 300;
-  std::vector<std::string> presets;
-  for (int k = 2; k < argc; ++k) presets.push_back(argv[k]);
+  std::vector<std::string> presets, sets;  // arguments with '=' are --set overrides for every preset
+  for (int k = 2; k < argc; ++k) (std::string(argv[k]).find('=') != std::string::npos ? sets : presets).push_back(argv[k]);
   if (presets.empty()) presets = {"paper", "official-test"};
   const std::string data = RRR_TEST_DATA_DIR;
   const fs::path dir = fs::temp_directory_path() / "rrr_reconstruct_memory_bench";
@@ -58,9 +58,11 @@ int main(int argc, char** argv) {
     o.model_config = data + "/parity/r3_tiny_a/model.json";
     o.out_dir = (dir / preset).string();
     o.preset = preset;
-    rrr::ResolveReconstructOptions(o, {"output.color=false", "output.depth=false", "output.cameras=false",
-                                       "output.points=false", "output.colmap=false", "output.progress=false",
-                                       "output.stats_every=10"});
+    std::vector<std::string> overrides = {"output.color=false",  "output.depth=false",    "output.cameras=false",
+                                          "output.points=false", "output.colmap=false",   "output.progress=false",
+                                          "output.stats_every=10"};
+    overrides.insert(overrides.end(), sets.begin(), sets.end());
+    rrr::ResolveReconstructOptions(o, overrides);
     rrr::RunReconstruction(o);
     std::ifstream in(dir / preset / "run_stats.jsonl");
     nlohmann::json at100, last;

@@ -1,0 +1,99 @@
+// rrr reconstruct: a video, an image folder or an image tensor in; camera poses, intrinsics,
+// depth maps, a point cloud and a COLMAP model out (docs/outputs.md), streamed frame by frame
+// through the R^3 network with bounded memory, or in full-context mode.
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "rrr/cli/commands.h"
+#include "rrr/core/error.h"
+#include "rrr/io/text_format.h"
+#include "rrr/stream/reconstruct_run.h"
+
+namespace rrr::cli {
+namespace {
+
+std::vector<double> ParseIntrinsics(const std::string& text) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    values.push_back(ParseDouble(item, "--intrinsics", "value " + std::to_string(values.size() + 1)));
+  }
+  if (values.size() != 4) {
+    throw InputError("--intrinsics", text, std::to_string(values.size()) + " values", "fx,fy,cx,cy in pixels");
+  }
+  return values;
+}
+
+}  // namespace
+
+void RegisterReconstruct(CLI::App& app) {
+  struct Args {
+    ReconstructRunOptions run;
+    std::string intrinsics;
+    std::vector<std::string> sets;
+  };
+  auto args = std::make_shared<Args>();
+  ReconstructRunOptions& r = args->run;
+  CLI::App* cmd = app.add_subcommand(
+      "reconstruct",
+      "Streaming 3D reconstruction with R^3: camera poses (c2w, OpenCV axes), intrinsics, depth and confidence "
+      "maps, a coloured point cloud and a COLMAP text model, written frame by frame into --out "
+      "(layout in docs/outputs.md). Stream mode runs the network one frame at a time against a KV cache of "
+      "the active context only, so memory is bounded by the context, not by the video.");
+  cmd->add_option("--input", r.input,
+                  "an image folder (.jpg/.jpeg/.png, sorted by name), a video file (every frame), or a .safetensors "
+                  "file with an image tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is")
+      ->required();
+  cmd->add_option("--input-key", r.input_options.input_key, "safetensors input: name of the image tensor")
+      ->capture_default_str();
+  cmd->add_option("--checkpoint", r.checkpoint,
+                  "R^3 safetensors checkpoint (the official r3.safetensors / r3_long.safetensors, or one of ours)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--model-config", r.model_config,
+                  "model config (YAML/JSON, configs/model/) for checkpoints of another architecture; default: "
+                  "R^3-Large")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", r.out_dir, "output folder (created; existing files of the same names are replaced)")
+      ->required();
+  cmd->add_option("--mode", r.mode,
+                  "stream: causal, one frame at a time, bounded memory; full: the whole clip in one bidirectional "
+                  "forward, edges for all ordered pairs, pose-graph refinement (memory grows with the clip)")
+      ->check(CLI::IsMember({"stream", "full"}))
+      ->capture_default_str();
+  cmd->add_option("--preset", r.preset,
+                  "stream preset: paper, official-test, official-local, official-long, official-strided, or a YAML "
+                  "file of stream options (docs/streaming.md)")
+      ->capture_default_str();
+  cmd->add_option("--frame-stride", r.input_options.frame_stride, "use every N-th frame")->capture_default_str();
+  cmd->add_option("--max-frames", r.input_options.max_frames, "stop after N frames (0 = all)")->capture_default_str();
+  cmd->add_option("--size", r.input_options.size,
+                  "resize the long edge to this and crop to multiples of 14, as the official code does (image "
+                  "folders and videos; tensors are used as is)")
+      ->capture_default_str();
+  cmd->add_option("--intrinsics", args->intrinsics,
+                  "known pinhole intrinsics fx,fy,cx,cy of the input images (before resize/crop): they replace the "
+                  "predicted focal for unprojection and export");
+  cmd->add_option("--device", r.reconstructor.device, "cpu, cuda or cuda:N")->capture_default_str();
+  cmd->add_option("--set", args->sets,
+                  "override any option by its dotted name, e.g. --set stream.keyframes.novelty_threshold=0.99 "
+                  "--set output.voxel_size=0.02 (the names are those of options.yaml); repeatable");
+  cmd->callback([args] {
+    ReconstructRunOptions run = args->run;
+    if (!args->intrinsics.empty()) run.reconstructor.intrinsics = ParseIntrinsics(args->intrinsics);
+    ResolveReconstructOptions(run, args->sets);
+    const ReconstructRunReport report = RunReconstruction(run);
+    std::printf("%lld frames (%lld written, %lld rejected, %lld unreadable and skipped), %lld keyframe admissions, "
+                "%lld segment resets, %lld points; %.2f s (%.2f frames/s) on %s -> %s\n",
+                static_cast<long long>(report.frames), static_cast<long long>(report.written),
+                static_cast<long long>(report.rejected), static_cast<long long>(report.skipped),
+                static_cast<long long>(report.keyframes), static_cast<long long>(report.resets),
+                static_cast<long long>(report.points), report.seconds,
+                report.seconds > 0 ? report.frames / report.seconds : 0.0, report.device.c_str(),
+                run.out_dir.c_str());
+  });
+}
+
+}  // namespace rrr::cli
