@@ -1,0 +1,130 @@
+// tests/eval/benchmark_test_fixtures: tiny native-format datasets (TUM / Bonn, ScanNet, Sintel)
+// and per-frame predictions (camera/NNNNNN.npz, depth/NNNNNN.npy) for the benchmark-runner tests.
+#pragma once
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "data_loaders/conversions.h"
+#include "data_loaders/readers/reader_util.h"
+#include "rrr/core/file_util.h"
+#include "rrr/io/npy.h"
+#include "rrr/io/npz.h"
+#include "rrr/io/text_format.h"
+#include "rrr/io/trajectory_io.h"
+
+namespace rrr::testing {
+
+constexpr int kW = 8, kH = 6;
+
+// A curved, rotating camera path (non-degenerate for Umeyama).
+inline Rigid3 GtPose(int i) {
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d(0.2, 1.0, -0.3).normalized()));
+  return Rigid3(q.toRotationMatrix(), Eigen::Vector3d(std::cos(0.3 * i), 0.5 * std::sin(0.3 * i), 0.1 * i));
+}
+
+inline cv::Mat Rgb() { return cv::Mat(kH, kW, CV_8UC3, cv::Scalar(10, 100, 200)); }
+inline cv::Mat Depth16(uint16_t v) { return cv::Mat(kH, kW, CV_16UC1, cv::Scalar(v)); }
+
+inline void WriteText(const std::string& path, const std::string& text) {
+  CreateDirectories(std::filesystem::path(path).parent_path().string());
+  WriteFileAtomic(path, text);
+}
+
+// TUM native layout: rgb.txt / depth.txt / groundtruth.txt, 30 Hz, `frames` frames.
+inline void WriteTumSequence(const std::string& dir, int frames, uint16_t depth_base = 5000) {
+  std::string rgb, depth;
+  Trajectory gt;
+  for (int i = 0; i < frames; ++i) {
+    const double t = 100.0 + i / 30.0;
+    const std::string stamp = FormatDouble(t);
+    rgb += stamp + " rgb/" + stamp + ".png\n";
+    depth += stamp + " depth/" + stamp + ".png\n";
+    WriteRgbImage(dir + "/rgb/" + stamp + ".png", Rgb());
+    WriteSingleChannelImage(dir + "/depth/" + stamp + ".png", Depth16(static_cast<uint16_t>(depth_base + 100 * i)));
+    gt.Append(t + 0.001, GtPose(i));
+  }
+  WriteText(dir + "/rgb.txt", rgb);
+  WriteText(dir + "/depth.txt", depth);
+  WriteTumTrajectory(dir + "/groundtruth.txt", gt);
+}
+
+inline std::string MatrixText(const Eigen::Matrix4d& m) {
+  std::string s;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) s += FormatDouble(m(r, c)) + (c < 3 ? " " : "\n");
+  }
+  return s;
+}
+
+// ScanNet SensReader export: color/, depth/, pose/ per frame id, intrinsic/intrinsic_depth.txt.
+inline void WriteScanNetScene(const std::string& scene, int frames) {
+  Eigen::Matrix4d k = Eigen::Matrix4d::Identity();
+  k(0, 0) = 577.6, k(1, 1) = 578.7, k(0, 2) = 318.9, k(1, 2) = 242.7;
+  WriteText(scene + "/intrinsic/intrinsic_depth.txt", MatrixText(k));
+  for (int i = 0; i < frames; ++i) {
+    WriteRgbImage(scene + "/color/" + std::to_string(i) + ".jpg", Rgb());
+    WriteSingleChannelImage(scene + "/depth/" + std::to_string(i) + ".png", Depth16(1000));
+    WriteText(scene + "/pose/" + std::to_string(i) + ".txt", MatrixText(GtPose(i).Matrix()));
+  }
+}
+
+// Sintel: final/<seq>/frame_NNNN.png, depth/<seq>/*.dpt, camdata_left/<seq>/*.cam (w2c).
+inline void WriteSintelSequence(const std::string& root, const std::string& seq, int frames) {
+  CreateDirectories(root + "/depth/" + seq);
+  CreateDirectories(root + "/camdata_left/" + seq);
+  for (int i = 1; i <= frames; ++i) {
+    const std::string stem = "frame_" + ZeroPad(i, 4);
+    WriteRgbImage(root + "/final/" + seq + "/" + stem + ".png", Rgb());
+    WriteSintelDepth(root + "/depth/" + seq + "/" + stem + ".dpt", cv::Mat(kH, kW, CV_32FC1, cv::Scalar(2.0f + 0.5f * i)));
+    SintelCamera cam;
+    cam.K << 1120.0, 0, 511.5, 0, 1120.0, 217.5, 0, 0, 1;
+    cam.cam_from_world = GtPose(i - 1).Inverse();
+    WriteSintelCamera(root + "/camdata_left/" + seq + "/" + stem + ".cam", cam);
+  }
+}
+
+// camera/NNNNNN.npz with `pose` (float64 keeps ideal predictions exact; float32 as rrr writes).
+inline void WritePrediction(const std::string& dir, const std::vector<Rigid3>& poses, bool float64) {
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> m = poses[i].Matrix();
+    std::map<std::string, NpyArray> arrays;
+    if (float64) {
+      arrays["pose"] = MakeNpyFloat64({4, 4}, m.data());
+    } else {
+      const Eigen::Matrix<float, 4, 4, Eigen::RowMajor> f = m.cast<float>();
+      arrays["pose"] = MakeNpyFloat32({4, 4}, f.data());
+    }
+    const Eigen::Matrix<float, 3, 3, Eigen::RowMajor> k = Eigen::Matrix3f::Identity();
+    arrays["intrinsics"] = MakeNpyFloat32({3, 3}, k.data());
+    CreateDirectories(dir + "/camera");
+    WriteNpz(dir + "/camera/" + ZeroPad(static_cast<long long>(i), 6) + ".npz", arrays);
+  }
+}
+
+// The pose of GT frame `frame` moved by a Sim(3) and a small deterministic wobble.
+inline Rigid3 NoisyPose(int frame, double wobble) {
+  const Rigid3 g = GtPose(frame);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t = 2.5 * (r * g.translation()) + Eigen::Vector3d(1, -2, 0.5) +
+                            wobble * Eigen::Vector3d(std::sin(7.0 * frame), std::cos(5.0 * frame), std::sin(3.0 * frame));
+  const Eigen::Matrix3d jitter = Eigen::AngleAxisd(wobble * std::sin(2.0 * frame), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return Rigid3(r * g.rotation() * jitter, t);
+}
+
+// depth/NNNNNN.npy, float32, one map per entry.
+inline void WriteDepthPrediction(const std::string& dir, const std::vector<cv::Mat>& maps) {
+  CreateDirectories(dir + "/depth");
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    cv::Mat m = maps[i].isContinuous() ? maps[i] : maps[i].clone();
+    WriteNpy(dir + "/depth/" + ZeroPad(static_cast<long long>(i), 6) + ".npy",
+             MakeNpyFloat32({m.rows, m.cols}, m.ptr<float>()));
+  }
+}
+
+}  // namespace rrr::testing
