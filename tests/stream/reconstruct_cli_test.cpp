@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "rrr/cli/commands.h"
 #include "rrr/core/error.h"
@@ -52,6 +54,71 @@ TEST(ReconstructCli, RunsOnATensorInputWithPresetStrideAndSets) {
   const std::string yaml = ReadFileToString((out / "options.yaml").string());
   EXPECT_NE(yaml.find("voxel_size: 0.05"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("frame_stride: 2"), std::string::npos) << yaml;
+  fs::remove_all(out);
+}
+
+fs::path TempOut(const std::string& tag) {
+  return fs::temp_directory_path() /
+         ("rrr_reconstruct_cli_" + tag + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+}
+
+std::vector<std::string> TinyModelArgs() {
+  return {"--checkpoint", kData + "/parity/r3_tiny_a/weights.safetensors", "--model-config",
+          kData + "/parity/r3_tiny_a/model.json", "--set", "output.progress=false"};
+}
+
+nlohmann::json Keyframes(const fs::path& out) {
+  std::ifstream in(out / "keyframes.json");
+  return nlohmann::json::parse(in);
+}
+
+// An image folder with a corrupt file in the middle streams through; the file is skipped and recorded.
+TEST(ReconstructCli, CorruptFrameInTheMiddleIsSkippedAndRecorded) {
+  const fs::path in = TempOut("folder_in"), out = TempOut("folder_out");
+  fs::create_directories(in);
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat m(84, 112, CV_8UC3);
+    for (int y = 0; y < 84; ++y)
+      for (int x = 0; x < 112; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b((x * 2 + 9 * k) % 256, (y * 3 + k) % 256, (x + y) % 256);
+    cv::imwrite((in / ("f" + std::to_string(k < 2 ? k : k + 1) + ".png")).string(), m);
+  }
+  std::ofstream(in / "f2.png", std::ios::binary) << "\x89PNG broken";
+  std::vector<std::string> args = {"reconstruct", "--input", in.string(), "--out", out.string(), "--size", "56",
+                                   "--preset", "official-test"};
+  for (const auto& a : TinyModelArgs()) args.push_back(a);
+  RunCli(args);
+  const nlohmann::json kf = Keyframes(out);
+  std::vector<std::string> names;
+  std::string skipped;
+  for (const auto& e : kf["events"]) {
+    if (e["type"] == "frame") names.push_back(e["name"]);
+    if (e["type"] == "skipped") skipped = e["name"];
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"f0.png", "f1.png", "f3.png", "f4.png"}));
+  EXPECT_EQ(skipped, "f2.png");
+  EXPECT_TRUE(fs::exists(out / "depth/000003.npy"));
+  const cv::Mat color = cv::imread((out / "color/000000.png").string());
+  EXPECT_EQ(color.cols, 56);  // 112 x 84 -> long edge 56: 56 x 42
+  EXPECT_EQ(color.rows, 42);
+  fs::remove_all(in);
+  fs::remove_all(out);
+}
+
+// A real clip (Debian opencv-doc) decodes, is resized as the official code does and reaches every output.
+TEST(ReconstructCli, RealVideoStreamsThroughToEveryOutput) {
+  const std::string clip = "/usr/share/doc/opencv-doc/examples/data/tree.avi";
+  if (!fs::exists(clip)) GTEST_SKIP() << clip << " absent (install opencv-doc)";
+  const fs::path out = TempOut("video");
+  std::vector<std::string> args = {"reconstruct", "--input", clip, "--out", out.string(), "--size", "56",
+                                   "--max-frames", "3", "--preset", "official-local"};
+  for (const auto& a : TinyModelArgs()) args.push_back(a);
+  RunCli(args);
+  for (const char* f : {"color/000002.png", "depth/000002.npy", "conf/000002.npy", "camera/000002.npz",
+                        "trajectory.tum", "points.ply", "colmap/cameras.txt", "colmap/images.txt",
+                        "colmap/points3D.txt", "keyframes.json", "run_stats.jsonl", "options.yaml"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  EXPECT_EQ(ReadTumTrajectory((out / "trajectory.tum").string()).size(), 3u);
   fs::remove_all(out);
 }
 
