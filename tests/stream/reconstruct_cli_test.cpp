@@ -122,6 +122,24 @@ TEST(ReconstructCli, RealVideoStreamsThroughToEveryOutput) {
   fs::remove_all(out);
 }
 
+// --mode full: the whole clip in one bidirectional forward, refined poses written like a stream's.
+TEST(ReconstructCli, FullContextModeWritesTheSameLayout) {
+  const fs::path out = TempOut("full");
+  std::vector<std::string> args = {"reconstruct", "--input", kData + "/reconstruct/r3_tiny_a/inputs.safetensors",
+                                   "--input-key", "stream_images", "--out", out.string(), "--mode", "full",
+                                   "--max-frames", "5"};
+  for (const auto& a : TinyModelArgs()) args.push_back(a);
+  RunCli(args);
+  const Trajectory traj = ReadTumTrajectory((out / "trajectory.tum").string());
+  ASSERT_EQ(traj.size(), 5u);
+  EXPECT_TRUE(traj.world_from_cam[0].Matrix().isIdentity(1e-12));  // T_1 fixed by the pose graph
+  EXPECT_GT(traj.world_from_cam[4].translation().norm(), 0.0);
+  EXPECT_EQ(ReadNpz((out / "camera/000004.npz").string()).at("pose").shape, (std::vector<int64_t>{4, 4}));
+  const std::string yaml = ReadFileToString((out / "options.yaml").string());
+  EXPECT_NE(yaml.find("mode: full"), std::string::npos) << yaml;
+  fs::remove_all(out);
+}
+
 TEST(ReconstructCli, BadArgumentsAreClearErrors) {
   const std::string ckpt = kData + "/parity/r3_tiny_a/weights.safetensors";
   EXPECT_THROW(RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", "/tmp/x", "--mode", "offline"}),
