@@ -1,0 +1,243 @@
+// eval/benchmark_robustness: distractor-robustness runner (see the header).
+#include "eval/benchmark_robustness.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "data_loaders/registry.h"
+#include "rrr/core/error.h"
+#include "rrr/core/file_util.h"
+
+namespace rrr {
+
+void RobustnessBenchmarkOptions::Visit(OptionVisitor& v) {
+  v.Field("dataset", dataset, "reader registry name (eth3d, robustnerf)");
+  v.Field("dataset_params", dataset_params, "reader params");
+  v.Field("sequences", sequences, "scenes (empty = all the reader lists)");
+  v.Field("num_clean", num_clean, "N_c: clean frames per stream");
+  v.Field("num_distractors", num_distractors, "N_n of each setting");
+  v.Field("calibration_prefix", calibration_prefix, "first stream frames that are always clean");
+  v.Field("trials", trials, "trials per setting; trial t uses seed base_seed + t");
+  v.Field("base_seed", base_seed, "seed of trial 0");
+}
+
+void RobustnessBenchmarkOptions::Check() const {
+  RequireOption(!dataset.empty(), "dataset", "is empty", "a reader registry name");
+  RequireOption(num_clean > 0, "num_clean", "must be positive", "> 0");
+  RequireOption(!num_distractors.empty(), "num_distractors", "is empty", "at least one setting");
+  for (int n : num_distractors) RequireOption(n > 0, "num_distractors", "must be positive", "> 0");
+  RequireOption(calibration_prefix >= 0 && calibration_prefix <= num_clean, "calibration_prefix", "out of range",
+                "0 <= prefix <= num_clean");
+  RequireOption(trials > 0, "trials", "must be positive", "> 0");
+  RequireOption(base_seed >= 0, "base_seed", "must be non-negative", ">= 0");
+}
+
+std::vector<std::string> RobustnessBenchmarkNames() { return {"eth3d_robustness", "robustnerf_robustness"}; }
+
+RobustnessBenchmarkOptions RobustnessBenchmarkPreset(const std::string& benchmark) {
+  RobustnessBenchmarkOptions o;
+  if (benchmark == "eth3d_robustness") {
+    o.dataset = "eth3d";
+    o.num_clean = 14;
+    o.num_distractors = {5, 14, 30};
+  } else if (benchmark == "robustnerf_robustness") {
+    o.dataset = "robustnerf";
+    o.num_clean = 30;
+    o.num_distractors = {10, 30, 50};
+  } else {
+    throw InputError("option", "benchmark", "unknown robustness benchmark '" + benchmark + "'",
+                     "eth3d_robustness, robustnerf_robustness");
+  }
+  return o;
+}
+
+std::string PlannedStream::RelativeDir() const {
+  return scene + "/n" + std::to_string(num_distractors) + "/trial_" + std::to_string(trial);
+}
+
+std::vector<PlannedStream> PlanRobustnessStreams(const RobustnessBenchmarkOptions& options, const std::string& root) {
+  options.Check();
+  DatasetOptions d;
+  d.name = options.dataset;
+  d.root = root;
+  d.params = options.dataset_params;
+  const DatasetPtr dataset = OpenDataset(d);  // all scenes: distractors come from the others
+  std::vector<std::string> scenes = dataset->ListSequences();
+  std::vector<std::vector<PlannedFrame>> clean(scenes.size());
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    const SequencePtr seq = dataset->OpenSequence(scenes[s]);
+    for (const FrameRecord& r : seq->records()) {
+      if (r.distractor) continue;
+      const auto it = r.files.find("image");
+      clean[s].push_back({false, scenes[s], r.name, it == r.files.end() ? "" : it->second});
+    }
+  }
+  std::vector<PlannedStream> streams;
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    if (!options.sequences.empty() &&
+        std::find(options.sequences.begin(), options.sequences.end(), scenes[s]) == options.sequences.end()) {
+      continue;
+    }
+    std::vector<PlannedFrame> pool;
+    for (std::size_t o = 0; o < scenes.size(); ++o) {
+      if (o != s) pool.insert(pool.end(), clean[o].begin(), clean[o].end());
+    }
+    for (int n : options.num_distractors) {
+      for (int t = 0; t < options.trials; ++t) {
+        DistractorSamplerOptions so;
+        so.num_clean = options.num_clean;
+        so.num_distractors = n;
+        so.calibration_prefix = options.calibration_prefix;
+        so.seed = static_cast<uint64_t>(options.base_seed) + static_cast<uint64_t>(t);
+        PlannedStream ps;
+        ps.scene = scenes[s];
+        ps.num_distractors = n;
+        ps.trial = t;
+        ps.seed = so.seed;
+        for (const StreamFrame& f : SampleDistractorStream(static_cast<int>(clean[s].size()),
+                                                           static_cast<int>(pool.size()), so)) {
+          PlannedFrame p = f.is_distractor ? pool[f.index] : clean[s][f.index];
+          p.is_distractor = f.is_distractor;
+          ps.frames.push_back(p);
+        }
+        streams.push_back(std::move(ps));
+      }
+    }
+  }
+  if (streams.empty()) throw InputError(root, "", "no scenes selected", "the dataset's layout");
+  return streams;
+}
+
+void WriteRobustnessStreams(const std::vector<PlannedStream>& streams, const std::string& out_dir) {
+  for (const PlannedStream& s : streams) {
+    std::string text = "# scene " + s.scene + ", N_n " + std::to_string(s.num_distractors) + ", trial " +
+                       std::to_string(s.trial) + ", seed " + std::to_string(s.seed) + "\n";
+    for (const PlannedFrame& f : s.frames) text += std::string(f.is_distractor ? "distractor" : "clean") + "\t" + f.image + "\n";
+    const std::string path = out_dir + "/streams/" + s.RelativeDir() + ".txt";
+    CreateDirectories(out_dir + "/streams/" + s.scene + "/n" + std::to_string(s.num_distractors));
+    WriteFileAtomic(path, text);
+  }
+}
+
+std::vector<bool> ReadDecisions(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot be opened", "decisions.txt of the method's run on the stream");
+  std::vector<bool> accepted;
+  std::string line;
+  long number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const auto a = line.find_first_not_of(" \t\r");
+    if (a == std::string::npos || line[a] == '#') continue;
+    const std::string word = line.substr(a, line.find_last_not_of(" \t\r") - a + 1);
+    if (word == "1" || word == "accept") {
+      accepted.push_back(true);
+    } else if (word == "0" || word == "reject") {
+      accepted.push_back(false);
+    } else {
+      throw InputError(path, LineLocation(number), "'" + word + "' is not a decision", "1 / accept or 0 / reject");
+    }
+  }
+  return accepted;
+}
+
+RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
+                                                 const RobustnessBenchmarkOptions& options,
+                                                 const std::string& root, const std::string& predictions_dir) {
+  const std::vector<PlannedStream> streams = PlanRobustnessStreams(options, root);
+  RobustnessBenchmarkResult result;
+  result.benchmark = benchmark;
+  result.options = options;
+  for (int n : options.num_distractors) {
+    RobustnessSetting setting;
+    setting.num_distractors = n;
+    std::vector<FilteringScore> trials;
+    std::string scene;
+    auto flush = [&] {
+      if (trials.empty()) return;
+      setting.scenes.push_back(scene);
+      setting.per_scene.push_back(AverageFilteringScores(trials));
+      trials.clear();
+    };
+    for (const PlannedStream& s : streams) {
+      if (s.num_distractors != n) continue;
+      if (s.scene != scene) flush();
+      scene = s.scene;
+      const std::string path = predictions_dir + "/" + s.RelativeDir() + "/decisions.txt";
+      const std::vector<bool> accepted = ReadDecisions(path);
+      if (accepted.size() != s.frames.size()) {
+        throw InputError(path, "", std::to_string(accepted.size()) + " decisions",
+                         std::to_string(s.frames.size()) + ", one per stream frame");
+      }
+      std::vector<bool> is_distractor;
+      for (const PlannedFrame& f : s.frames) is_distractor.push_back(f.is_distractor);
+      trials.push_back(ScoreFiltering(is_distractor, accepted));
+    }
+    flush();
+    setting.mean = AverageFilteringScores(setting.per_scene);
+    result.settings.push_back(std::move(setting));
+  }
+  return result;
+}
+
+namespace {
+std::string Fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+}  // namespace
+
+std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& r) {
+  std::ostringstream md;
+  md << "## " << r.benchmark << " (" << r.options.dataset << ", N_c " << r.options.num_clean << ", "
+     << r.options.trials << " trials)\n\n| scene |";
+  for (const auto& s : r.settings) md << " SR N_n=" << s.num_distractors << " | BFS N_n=" << s.num_distractors << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < r.settings.size(); ++i) md << "---:|---:|";
+  md << "\n";
+  for (std::size_t k = 0; !r.settings.empty() && k < r.settings[0].scenes.size(); ++k) {
+    md << "| " << r.settings[0].scenes[k] << " |";
+    for (const auto& s : r.settings) md << " " << Fixed(s.per_scene[k].success_rate, 3) << " | " << Fixed(s.per_scene[k].bfs, 3) << " |";
+    md << "\n";
+  }
+  md << "| **mean** |";
+  for (const auto& s : r.settings) md << " **" << Fixed(s.mean.success_rate, 3) << "** | **" << Fixed(s.mean.bfs, 3) << "** |";
+  md << "\n";
+  return md.str();
+}
+
+void WriteRobustnessBenchmarkResult(const RobustnessBenchmarkResult& r, const std::string& out_dir) {
+  CreateDirectories(out_dir);
+  nlohmann::json j;
+  j["benchmark"] = r.benchmark;
+  j["dataset"] = r.options.dataset;
+  j["num_clean"] = r.options.num_clean;
+  j["trials"] = r.options.trials;
+  j["base_seed"] = r.options.base_seed;
+  j["settings"] = nlohmann::json::array();
+  auto score = [](const FilteringScore& f) {
+    return nlohmann::json{{"success_rate", f.success_rate}, {"clean_accept", f.clean_accept}, {"bfs", f.bfs},
+                          {"distractors_rejected", f.distractors_rejected}, {"num_distractors", f.num_distractors},
+                          {"clean_accepted", f.clean_accepted}, {"num_clean", f.num_clean}};
+  };
+  for (const auto& s : r.settings) {
+    nlohmann::json js = score(s.mean);
+    js["num_distractors_per_stream"] = s.num_distractors;
+    js["scenes"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < s.scenes.size(); ++k) {
+      nlohmann::json sc = score(s.per_scene[k]);
+      sc["name"] = s.scenes[k];
+      js["scenes"].push_back(sc);
+    }
+    j["settings"].push_back(js);
+  }
+  WriteFileAtomic(out_dir + "/results.json", j.dump(2) + "\n");
+  WriteFileAtomic(out_dir + "/results.md", RobustnessBenchmarkMarkdown(r));
+}
+
+}  // namespace rrr

@@ -1,0 +1,79 @@
+// eval/benchmark_robustness: the distractor-robustness benchmarks (ETH3D, RobustNeRF) of the R^3
+// paper's appendix "Robustness Details" (docs/eval_metrics.md section 4), over a method's
+// per-frame accept / reject decisions.
+//
+// Streams: for each scene, the clean pool is that scene's frames not flagged as distractors and
+// the distractor pool is the clean frames of every other scene of the dataset (scene order of
+// the reader, frames in order); each trial t of a setting N_n is SampleDistractorStream(N_c, N_n,
+// prefix 3, seed base_seed + t). PlanRobustnessStreams lists them; WriteRobustnessStreams writes
+// <out>/streams/<scene>/n<N_n>/trial_<t>.txt ("clean|distractor <TAB> image path" per line, in
+// stream order) so that any method can be run on exactly these streams.
+// Decisions: <predictions>/<scene>/n<N_n>/trial_<t>/decisions.txt, one line per stream frame,
+// "1" / "accept" or "0" / "reject" ('#' comments). Scores: ScoreFiltering per trial (SR, clean
+// accept, BFS), averaged over trials, then the mean over scenes per setting.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eval/robustness_metrics.h"
+#include "rrr/core/options.h"
+
+namespace rrr {
+
+struct RobustnessBenchmarkOptions {
+  std::string dataset;                      // eth3d | robustnerf
+  std::vector<std::string> dataset_params;
+  std::vector<std::string> sequences;       // scenes (empty = all)
+  int num_clean = 14;                       // N_c
+  std::vector<int> num_distractors = {5, 14, 30};  // settings Small / Medium / Large
+  int calibration_prefix = 3;
+  int trials = 10;
+  int64_t base_seed = 0;
+
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
+// "eth3d_robustness" (N_c 14, N_n 5/14/30), "robustnerf_robustness" (N_c 30, N_n 10/30/50).
+RobustnessBenchmarkOptions RobustnessBenchmarkPreset(const std::string& benchmark);
+std::vector<std::string> RobustnessBenchmarkNames();
+
+struct PlannedFrame {
+  bool is_distractor = false;
+  std::string scene, name, image;  // source scene, frame name, image file
+};
+struct PlannedStream {
+  std::string scene;
+  int num_distractors = 0, trial = 0;
+  uint64_t seed = 0;
+  std::vector<PlannedFrame> frames;
+  std::string RelativeDir() const;  // "<scene>/n<N>/trial_<t>"
+};
+
+std::vector<PlannedStream> PlanRobustnessStreams(const RobustnessBenchmarkOptions& options, const std::string& root);
+void WriteRobustnessStreams(const std::vector<PlannedStream>& streams, const std::string& out_dir);
+
+// Reads decisions.txt (accepted per line); InputError naming the file and line.
+std::vector<bool> ReadDecisions(const std::string& path);
+
+struct RobustnessSetting {
+  int num_distractors = 0;
+  std::vector<std::string> scenes;
+  std::vector<FilteringScore> per_scene;  // averaged over trials
+  FilteringScore mean;                    // over scenes (success_rate, clean_accept, bfs)
+};
+struct RobustnessBenchmarkResult {
+  std::string benchmark;
+  RobustnessBenchmarkOptions options;
+  std::vector<RobustnessSetting> settings;
+};
+
+RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
+                                                 const RobustnessBenchmarkOptions& options,
+                                                 const std::string& root, const std::string& predictions_dir);
+// <out>/results.json and results.md (SR and BFS per scene and setting), atomically.
+void WriteRobustnessBenchmarkResult(const RobustnessBenchmarkResult& result, const std::string& out_dir);
+std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& result);
+
+}  // namespace rrr
