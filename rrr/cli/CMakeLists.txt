@@ -12,8 +12,10 @@ add_executable(rrr
   cmd_data_check.cpp
   cmd_simulate_stream.cpp
   cmd_reconstruct.cpp
+  cmd_eval.cpp
 )
 target_link_libraries(rrr PRIVATE
+  rrr_eval_benchmarks
   rrr_eval
   rrr_train
   rrr_model

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
   rrr::cli::RegisterReconstruct(app);
+  rrr::cli::RegisterEval(app);
 
   try {
     app.parse(argc, argv);
