@@ -18,3 +18,5 @@ target_precompile_headers(rrr_train PRIVATE <torch/torch.h>)
 # Debian's libtorch is built with Gloo; its c10d Gloo header is guarded by this macro and needs the
 # gloo headers of libgloo-dev (scripts/setup.sh).
 set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+# rrr_trainer: the weight export (needs the network, so kept out of rrr_train).
+rrr_add_library(rrr_trainer SOURCES export.cpp DEPS rrr_train rrr_model rrr_data ${TORCH_LIBRARIES})

@@ -12,11 +12,13 @@ add_executable(rrr
   cmd_data_check.cpp
   cmd_simulate_stream.cpp
   cmd_reconstruct.cpp
+  cmd_export.cpp
   cmd_eval.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval_benchmarks
   rrr_eval
+  rrr_trainer
   rrr_train
   rrr_model
   rrr_data

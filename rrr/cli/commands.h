@@ -19,6 +19,7 @@ void RegisterSynth(CLI::App& app);
 void RegisterDataCheck(CLI::App& app);
 void RegisterSimulateStream(CLI::App& app);
 void RegisterReconstruct(CLI::App& app);
+void RegisterExport(CLI::App& app);
 void RegisterEval(CLI::App& app);
 
 }  // namespace rrr::cli

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterSynth(app);
   rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
-  rrr::cli::RegisterReconstruct(app);
+X
+  rrr::cli::RegisterExport(app);
   rrr::cli::RegisterEval(app);
 
   try {
