@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterSynth(app);
   rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
-X
+  rrr::cli::RegisterReconstruct(app);
   rrr::cli::RegisterExport(app);
   rrr::cli::RegisterEval(app);
 
