@@ -142,16 +142,17 @@ TEST(ReconstructCli, FullContextModeWritesTheSameLayout) {
 
 TEST(ReconstructCli, BadArgumentsAreClearErrors) {
   const std::string ckpt = kData + "/parity/r3_tiny_a/weights.safetensors";
-  EXPECT_THROW(RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", "/tmp/x", "--mode", "offline"}),
+  const std::string out = TempOut("bad_arguments").string();  // never written: each call fails first
+  EXPECT_THROW(RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", out, "--mode", "offline"}),
                CLI::ValidationError);
   try {
-    RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", "/tmp/x", "--intrinsics", "1,2,3"});
+    RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", out, "--intrinsics", "1,2,3"});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fx,fy,cx,cy"), std::string::npos) << e.what();
   }
   try {
-    RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", "/tmp/x", "--set", "stream.nope=1"});
+    RunCli({"reconstruct", "--input", "x", "--checkpoint", ckpt, "--out", out, "--set", "stream.nope=1"});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("stream.nope"), std::string::npos) << e.what();
