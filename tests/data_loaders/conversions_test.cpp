@@ -9,7 +9,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {

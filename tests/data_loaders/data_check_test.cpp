@@ -10,7 +10,7 @@
 #include "data_loaders/readers/reader_util.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/text_format.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {

@@ -16,7 +16,7 @@
 #include "rrr/io/colmap_model.h"
 #include "rrr/io/text_format.h"
 #include "rrr/io/trajectory_io.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {

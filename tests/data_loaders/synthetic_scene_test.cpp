@@ -13,7 +13,7 @@
 #include "rrr/core/error.h"
 #include "rrr/io/npz.h"
 #include "rrr/io/trajectory_io.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {

@@ -22,7 +22,7 @@
 #include "rrr/core/file_util.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/io/npy.h"
-#include "test_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {

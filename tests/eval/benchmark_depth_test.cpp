@@ -10,7 +10,7 @@
 
 #include "eval/benchmark_depth.h"
 #include "rrr/core/error.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
 namespace rrr {

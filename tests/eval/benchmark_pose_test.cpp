@@ -21,7 +21,7 @@
 #include "rrr/io/npz.h"
 #include "rrr/io/text_format.h"
 #include "rrr/io/trajectory_io.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
 namespace rrr {

@@ -11,7 +11,7 @@
 #include "eval/benchmark_robustness.h"
 #include "rrr/core/error.h"
 #include "rrr/io/colmap_model.h"
-#include "tests/data_loaders/test_util.h"
+#include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
 namespace rrr {

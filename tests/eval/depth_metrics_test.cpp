@@ -15,6 +15,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/npy.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
@@ -23,19 +24,7 @@ namespace fs = std::filesystem;
 
 const std::string kDataDir = std::string(RRR_TEST_DATA_DIR) + "/depth_eval";
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("rrr_depth_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  fs::path path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 void ExpectRelativeNear(double actual, double expected, double tolerance, const std::string& what) {
   EXPECT_LE(std::abs(actual - expected), tolerance * std::abs(expected))

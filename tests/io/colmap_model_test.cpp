@@ -11,25 +11,14 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("rrr_colmap_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string Dir(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 // The example of COLMAP's "Output Format" documentation (abridged).
 const char kCamerasTxt[] =
@@ -111,8 +100,8 @@ TEST(ColmapModel, BinaryLayoutMatchesColmap) {
   TempDir dir;
   ColmapModel model;
   model.cameras = cameras;
-  WriteColmapModelBinary(dir.Dir("m"), model);
-  EXPECT_EQ(ReadFileToString(dir.Dir("m") + "/cameras.bin"), bytes);
+  WriteColmapModelBinary(dir.Sub("m"), model);
+  EXPECT_EQ(ReadFileToString(dir.Sub("m") + "/cameras.bin"), bytes);
 }
 
 ColmapModel SampleModel() {
@@ -156,17 +145,17 @@ void ExpectSameModel(const ColmapModel& a, const ColmapModel& b) {
 TEST(ColmapModel, TextAndBinaryRoundTrips) {
   TempDir dir;
   const ColmapModel model = SampleModel();
-  WriteColmapModelText(dir.Dir("txt"), model);
-  WriteColmapModelBinary(dir.Dir("bin"), model);
-  const ColmapModel from_text = ReadColmapModel(dir.Dir("txt"));
-  const ColmapModel from_binary = ReadColmapModel(dir.Dir("bin"));
+  WriteColmapModelText(dir.Sub("txt"), model);
+  WriteColmapModelBinary(dir.Sub("bin"), model);
+  const ColmapModel from_text = ReadColmapModel(dir.Sub("txt"));
+  const ColmapModel from_binary = ReadColmapModel(dir.Sub("bin"));
   ExpectSameModel(model, from_text);
   ExpectSameModel(model, from_binary);
   // Binary -> text -> binary gives the same bytes.
-  WriteColmapModelText(dir.Dir("txt2"), from_binary);
-  WriteColmapModelBinary(dir.Dir("bin2"), ReadColmapModelText(dir.Dir("txt2")));
+  WriteColmapModelText(dir.Sub("txt2"), from_binary);
+  WriteColmapModelBinary(dir.Sub("bin2"), ReadColmapModelText(dir.Sub("txt2")));
   for (const char* f : {"/cameras.bin", "/images.bin", "/points3D.bin"}) {
-    EXPECT_EQ(ReadFileToString(dir.Dir("bin") + f), ReadFileToString(dir.Dir("bin2") + f)) << f;
+    EXPECT_EQ(ReadFileToString(dir.Sub("bin") + f), ReadFileToString(dir.Sub("bin2") + f)) << f;
   }
 }
 
@@ -218,7 +207,7 @@ TEST(ColmapModel, RejectsMalformedFiles) {
   image += "no terminator";
   ExpectInputError([&] { ParseColmapImagesBinary(image, "i.bin"); }, "");
   TempDir dir;
-  ExpectInputError([&] { ReadColmapModel(dir.Dir("")); }, "no COLMAP model");
+  ExpectInputError([&] { ReadColmapModel(dir.Sub("")); }, "no COLMAP model");
 }
 
 }  // namespace

@@ -10,25 +10,14 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("rrr_image_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 Image8 Gradient(int w, int h) {
   Image8 image(w, h, 3);
@@ -46,8 +35,8 @@ Image8 Gradient(int w, int h) {
 TEST(ImageIo, Png8RoundTripIsExactAndRgb) {
   TempDir dir;
   const Image8 image = Gradient(16, 8);
-  WriteImage8(dir.File("a.png"), image);
-  const Image8 back = ReadImageRgb8(dir.File("a.png"));
+  WriteImage8(dir.Sub("a.png"), image);
+  const Image8 back = ReadImageRgb8(dir.Sub("a.png"));
   EXPECT_EQ(back.width, 16);
   EXPECT_EQ(back.height, 8);
   EXPECT_EQ(back.channels, 3);
@@ -58,8 +47,8 @@ TEST(ImageIo, Png8RoundTripIsExactAndRgb) {
 TEST(ImageIo, JpegRoundTripIsClose) {
   TempDir dir;
   const Image8 image = Gradient(32, 32);
-  WriteImage8(dir.File("a.jpg"), image);
-  const Image8 back = ReadImageRgb8(dir.File("a.jpg"));
+  WriteImage8(dir.Sub("a.jpg"), image);
+  const Image8 back = ReadImageRgb8(dir.Sub("a.jpg"));
   ASSERT_EQ(back.pixels.size(), image.pixels.size());
   double error = 0.0;
   for (size_t i = 0; i < image.pixels.size(); ++i) error += std::abs(int(back.pixels[i]) - int(image.pixels[i]));
@@ -73,44 +62,44 @@ TEST(ImageIo, Png16RoundTripAndDepthValidation) {
   depth.width = 5;
   depth.height = 3;
   for (int i = 0; i < 15; ++i) depth.pixels.push_back(static_cast<uint16_t>(i * 4000 + 1));
-  WriteImage16(dir.File("d.png"), depth);
-  const Image16 back = ReadImage16(dir.File("d.png"));
+  WriteImage16(dir.Sub("d.png"), depth);
+  const Image16 back = ReadImage16(dir.Sub("d.png"));
   EXPECT_EQ(back.pixels, depth.pixels);
-  EXPECT_THROW(ReadImageRgb8(dir.File("d.png")), InputError);  // no silent 16 -> 8 bit conversion
-  EXPECT_THROW(ReadImageGray8(dir.File("d.png")), InputError);
-  WriteImage8(dir.File("c.png"), Gradient(4, 4));
-  EXPECT_THROW(ReadImage16(dir.File("c.png")), InputError);
-  EXPECT_THROW(ReadImageGray8(dir.File("c.png")), InputError);
-  EXPECT_THROW(WriteImage16(dir.File("d.jpg"), depth), InputError);
+  EXPECT_THROW(ReadImageRgb8(dir.Sub("d.png")), InputError);  // no silent 16 -> 8 bit conversion
+  EXPECT_THROW(ReadImageGray8(dir.Sub("d.png")), InputError);
+  WriteImage8(dir.Sub("c.png"), Gradient(4, 4));
+  EXPECT_THROW(ReadImage16(dir.Sub("c.png")), InputError);
+  EXPECT_THROW(ReadImageGray8(dir.Sub("c.png")), InputError);
+  EXPECT_THROW(WriteImage16(dir.Sub("d.jpg"), depth), InputError);
 }
 
 TEST(ImageIo, GrayReadsAndReplicatesToRgb) {
   TempDir dir;
   Image8 gray(3, 2, 1);
   for (size_t i = 0; i < gray.pixels.size(); ++i) gray.pixels[i] = static_cast<uint8_t>(40 * i);
-  WriteImage8(dir.File("g.png"), gray);
-  EXPECT_EQ(ReadImageGray8(dir.File("g.png")).pixels, gray.pixels);
-  const Image8 rgb = ReadImageRgb8(dir.File("g.png"));
+  WriteImage8(dir.Sub("g.png"), gray);
+  EXPECT_EQ(ReadImageGray8(dir.Sub("g.png")).pixels, gray.pixels);
+  const Image8 rgb = ReadImageRgb8(dir.Sub("g.png"));
   EXPECT_EQ(rgb.channels, 3);
   EXPECT_EQ(rgb.Row(1)[3 * 2 + 1], 200);
 }
 
 TEST(ImageIo, CorruptAndMissingFilesAreInputErrors) {
   TempDir dir;
-  WriteImage8(dir.File("a.png"), Gradient(16, 16));
-  const std::string bytes = ReadFileToString(dir.File("a.png"));
-  WriteFileAtomic(dir.File("garbage.png"), "this is not an image");
-  WriteFileAtomic(dir.File("empty.png"), "");
-  WriteFileAtomic(dir.File("half.png"), bytes.substr(0, 40));
+  WriteImage8(dir.Sub("a.png"), Gradient(16, 16));
+  const std::string bytes = ReadFileToString(dir.Sub("a.png"));
+  WriteFileAtomic(dir.Sub("garbage.png"), "this is not an image");
+  WriteFileAtomic(dir.Sub("empty.png"), "");
+  WriteFileAtomic(dir.Sub("half.png"), bytes.substr(0, 40));
   for (const char* name : {"garbage.png", "empty.png", "half.png", "missing.png"}) {
     try {
-      ReadImageRgb8(dir.File(name));
+      ReadImageRgb8(dir.Sub(name));
       ADD_FAILURE() << "decoded " << name;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(WriteImage8(dir.File("a.bmp"), Gradient(2, 2)), InputError);
+  EXPECT_THROW(WriteImage8(dir.Sub("a.bmp"), Gradient(2, 2)), InputError);
 }
 
 }  // namespace

@@ -13,25 +13,14 @@
 #include "rrr/core/file_util.h"
 #include "rrr/io/npy.h"
 #include "rrr/io/npz.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("rrr_npy_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 // The .npy bytes numpy 1.23+ writes: magic, version 1.0, little-endian uint16 header length,
 // the dict with sorted keys, growth-axis padding (21 - digits of shape[0]), spaces to make
@@ -150,8 +139,8 @@ TEST(Npy, FileRoundTrip) {
   TempDir dir;
   std::vector<float> values(5 * 7);
   for (size_t i = 0; i < values.size(); ++i) values[i] = 0.1f * static_cast<float>(i) - 1.f;
-  WriteNpy(dir.File("a.npy"), MakeNpyFloat32({5, 7}, values.data()));
-  const NpyArray back = ReadNpy(dir.File("a.npy"));
+  WriteNpy(dir.Sub("a.npy"), MakeNpyFloat32({5, 7}, values.data()));
+  const NpyArray back = ReadNpy(dir.Sub("a.npy"));
   EXPECT_EQ(back.dtype, "<f4");
   EXPECT_EQ(back.shape, (std::vector<int64_t>{5, 7}));
   EXPECT_FALSE(back.fortran_order);
@@ -227,7 +216,7 @@ TEST(Npz, RoundTripStoredAndCompressed) {
   std::map<std::string, NpyArray> arrays{{"pose", MakeNpyFloat64({4, 4}, pose)},
                                          {"intrinsics", MakeNpyFloat32({3, 3}, intrinsics)}};
   for (bool compressed : {false, true}) {
-    const std::string path = dir.File(compressed ? "c.npz" : "s.npz");
+    const std::string path = dir.Sub(compressed ? "c.npz" : "s.npz");
     WriteNpz(path, arrays, compressed);
     const auto back = ReadNpz(path);
     ASSERT_EQ(back.size(), 2u);
@@ -251,11 +240,11 @@ TEST(Npz, RoundTripStoredAndCompressed) {
 TEST(Npz, RejectsCorruptArchives) {
   TempDir dir;
   const float v[4] = {1, 2, 3, 4};
-  const std::string path = dir.File("a.npz");
+  const std::string path = dir.Sub("a.npz");
   WriteNpz(path, {{"depth", MakeNpyFloat32({2, 2}, v)}}, true);
   std::string bytes = ReadFileToString(path);
   auto expect_input_error = [&](const std::string& contents, const std::string& name) {
-    const std::string p = dir.File(name);
+    const std::string p = dir.Sub(name);
     WriteFileAtomic(p, contents);
     try {
       ReadNpz(p);
@@ -273,7 +262,7 @@ TEST(Npz, RejectsCorruptArchives) {
   {
     zip_error_t error;
     zip_error_init(&error);
-    const std::string p = dir.File("other.npz");
+    const std::string p = dir.Sub("other.npz");
     int err = 0;
     zip_t* z = zip_open(p.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
     ASSERT_NE(z, nullptr);
@@ -283,7 +272,7 @@ TEST(Npz, RejectsCorruptArchives) {
     ASSERT_EQ(zip_close(z), 0);
     EXPECT_THROW(ReadNpz(p), InputError);
   }
-  EXPECT_THROW(ReadNpz(dir.File("missing.npz")), InputError);
+  EXPECT_THROW(ReadNpz(dir.Sub("missing.npz")), InputError);
 }
 
 }  // namespace

@@ -10,25 +10,14 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("rrr_ply_test_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 PointCloud SampleCloud() {
   PointCloud cloud;
@@ -41,15 +30,15 @@ PointCloud SampleCloud() {
 TEST(Ply, RoundTripWithColorsAndConfidence) {
   TempDir dir;
   const PointCloud cloud = SampleCloud();
-  WritePly(dir.File("a.ply"), cloud);
-  const std::string bytes = ReadFileToString(dir.File("a.ply"));
+  WritePly(dir.Sub("a.ply"), cloud);
+  const std::string bytes = ReadFileToString(dir.Sub("a.ply"));
   const std::string expected_header =
       "ply\nformat binary_little_endian 1.0\ncomment written by rrr\nelement vertex 000000000003\n"
       "property float x\nproperty float y\nproperty float z\n"
       "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float confidence\nend_header\n";
   ASSERT_EQ(bytes.substr(0, expected_header.size()), expected_header);
   EXPECT_EQ(bytes.size(), expected_header.size() + 3 * (12 + 3 + 4));
-  const PointCloud back = ReadPly(dir.File("a.ply"));
+  const PointCloud back = ReadPly(dir.Sub("a.ply"));
   ASSERT_EQ(back.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
     for (int k = 0; k < 3; ++k) EXPECT_EQ(back.points[i][k], static_cast<double>(static_cast<float>(cloud.points[i][k])));
@@ -64,8 +53,8 @@ TEST(Ply, DoublePrecisionAndPlainPoints) {
   cloud.points = {{0.1, 0.2, 0.3}, {1.0 / 3.0, -2.0 / 7.0, 1e10}};
   PlyWriteOptions options;
   options.double_precision = true;
-  WritePly(dir.File("d.ply"), cloud, options);
-  const PointCloud back = ReadPly(dir.File("d.ply"));
+  WritePly(dir.Sub("d.ply"), cloud, options);
+  const PointCloud back = ReadPly(dir.Sub("d.ply"));
   EXPECT_EQ(back.points, cloud.points);
   EXPECT_TRUE(back.colors.empty());
   EXPECT_TRUE(back.confidence.empty());
@@ -74,20 +63,20 @@ TEST(Ply, DoublePrecisionAndPlainPoints) {
 TEST(Ply, StreamWriterPatchesCountAndIsAtomic) {
   TempDir dir;
   {
-    PlyStreamWriter writer(dir.File("s.ply"), true, false);
+    PlyStreamWriter writer(dir.Sub("s.ply"), true, false);
     for (int i = 0; i < 1000; ++i) writer.Add(Eigen::Vector3d(i, 2 * i, -i), {static_cast<uint8_t>(i % 256), 0, 7});
-    EXPECT_FALSE(fs::exists(dir.File("s.ply")));  // nothing at the path until Finish
+    EXPECT_FALSE(fs::exists(dir.Sub("s.ply")));  // nothing at the path until Finish
     writer.Finish();
   }
-  const PointCloud back = ReadPly(dir.File("s.ply"));
+  const PointCloud back = ReadPly(dir.Sub("s.ply"));
   ASSERT_EQ(back.size(), 1000u);
   EXPECT_EQ(back.points[999], Eigen::Vector3d(999, 1998, -999));
   EXPECT_EQ(back.colors[300], (std::array<uint8_t, 3>{44, 0, 7}));
   {
-    PlyStreamWriter abandoned(dir.File("t.ply"), false, false);
+    PlyStreamWriter abandoned(dir.Sub("t.ply"), false, false);
     abandoned.Add(Eigen::Vector3d(1, 2, 3));
   }
-  EXPECT_FALSE(fs::exists(dir.File("t.ply")));
+  EXPECT_FALSE(fs::exists(dir.Sub("t.ply")));
 }
 
 TEST(Ply, ReadsOpen3dWrittenFile) {

@@ -1,4 +1,4 @@
-// tests/data_loaders/test_util: a unique temporary folder per test, removed afterwards.
+// tests/common/temp_dir: a unique temporary folder per test, removed afterwards (shared by every suite).
 #pragma once
 
 #include <atomic>
@@ -12,7 +12,7 @@ namespace rrr::testing {
 
 class TempDir {
  public:
-  explicit TempDir(const std::string& tag = "rrr_data_test") {
+  explicit TempDir(const std::string& tag = "rrr_test") {
     static std::atomic<int> counter{0};
     const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
     path_ = std::filesystem::temp_directory_path() /
