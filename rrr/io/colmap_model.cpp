@@ -351,36 +351,36 @@ std::map<int64_t, ColmapPoint3D> ParseColmapPoints3DBinary(const std::string& by
   return points;
 }
 
-ColmapModel ReadColmapModelText(const std::string& dir) {
+namespace {
+// Reads the three files of one model in one encoding ("txt" or "bin") and checks that every
+// image refers to a known camera.
+template <typename CamerasParser, typename ImagesParser, typename PointsParser>
+ColmapModel ReadColmapModelFiles(const std::string& dir, const std::string& extension, CamerasParser cameras,
+                                 ImagesParser images, PointsParser points) {
+  const std::string c = (fs::path(dir) / ("cameras." + extension)).string();
+  const std::string i = (fs::path(dir) / ("images." + extension)).string();
+  const std::string p = (fs::path(dir) / ("points3D." + extension)).string();
   ColmapModel model;
-  const std::string c = (fs::path(dir) / "cameras.txt").string(), i = (fs::path(dir) / "images.txt").string(),
-                    p = (fs::path(dir) / "points3D.txt").string();
-  model.cameras = ParseColmapCamerasText(ReadFileToString(c), c);
-  model.images = ParseColmapImagesText(ReadFileToString(i), i);
-  model.points3D = ParseColmapPoints3DText(ReadFileToString(p), p);
+  model.cameras = cameras(ReadFileToString(c), c);
+  model.images = images(ReadFileToString(i), i);
+  model.points3D = points(ReadFileToString(p), p);
   for (const auto& [id, image] : model.images) {
     if (model.cameras.count(image.camera_id) == 0) {
       throw InputError(i, "image " + std::to_string(id), "unknown camera id " + std::to_string(image.camera_id),
-                       "a camera of cameras.txt");
+                       "a camera of cameras." + extension);
     }
   }
   return model;
 }
+}  // namespace
+
+ColmapModel ReadColmapModelText(const std::string& dir) {
+  return ReadColmapModelFiles(dir, "txt", ParseColmapCamerasText, ParseColmapImagesText, ParseColmapPoints3DText);
+}
 
 ColmapModel ReadColmapModelBinary(const std::string& dir) {
-  ColmapModel model;
-  const std::string c = (fs::path(dir) / "cameras.bin").string(), i = (fs::path(dir) / "images.bin").string(),
-                    p = (fs::path(dir) / "points3D.bin").string();
-  model.cameras = ParseColmapCamerasBinary(ReadFileToString(c), c);
-  model.images = ParseColmapImagesBinary(ReadFileToString(i), i);
-  model.points3D = ParseColmapPoints3DBinary(ReadFileToString(p), p);
-  for (const auto& [id, image] : model.images) {
-    if (model.cameras.count(image.camera_id) == 0) {
-      throw InputError(i, "image " + std::to_string(id), "unknown camera id " + std::to_string(image.camera_id),
-                       "a camera of cameras.bin");
-    }
-  }
-  return model;
+  return ReadColmapModelFiles(dir, "bin", ParseColmapCamerasBinary, ParseColmapImagesBinary,
+                              ParseColmapPoints3DBinary);
 }
 
 ColmapModel ReadColmapModel(const std::string& dir) {
