@@ -12,6 +12,7 @@
 
 #include "data_loaders/readers/reader_util.h"
 #include "data_loaders/registry.h"
+#include "eval/benchmark_common.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/npy.h"
@@ -81,26 +82,14 @@ DepthMap ReadPredictedDepth(const std::string& path, int height, int width) {
   return m;
 }
 
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
 
 }  // namespace
 
 DepthBenchmarkResult RunDepthBenchmark(const std::string& benchmark, const DepthBenchmarkOptions& options,
                                        const std::string& root, const std::string& predictions_dir) {
   options.Check();
-  if (!fs::is_directory(predictions_dir)) {
-    throw InputError(predictions_dir, "", "is not a folder", "one per-frame output folder per sequence");
-  }
-  DatasetOptions d;
-  d.name = options.dataset;
-  d.root = root;
-  d.params = options.dataset_params;
-  d.sequences = options.sequences;
-  const DatasetPtr dataset = OpenDataset(d);
+  RequirePredictionsFolder(predictions_dir);
+  const DatasetPtr dataset = OpenBenchmarkDataset(options.dataset, root, options.dataset_params, options.sequences);
   DepthBenchmarkResult result;
   result.benchmark = benchmark;
   result.options = options;
@@ -147,14 +136,14 @@ std::string DepthBenchmarkMarkdown(const DepthBenchmarkResult& r) {
   md << "| sequence | frames | Abs Rel ↓ | δ<1.25 ↑ | FPS | peak memory (MB) |\n|---|---:|---:|---:|---:|---:|\n";
   for (std::size_t i = 0; i < r.evaluation.sequences.size(); ++i) {
     const DepthMetrics& m = r.evaluation.sequences[i];
-    md << "| " << m.name << " | " << m.num_frames << " | " << Fixed(m.abs_rel, 3) << " | " << Fixed(100 * m.delta_1_25, 1)
-       << " | " << (r.stats[i].present ? Fixed(r.stats[i].frames_per_second, 2) : "n/a") << " | "
-       << (r.stats[i].present ? Fixed(r.stats[i].peak_resident_mb, 0) : "n/a") << " |\n";
+    md << "| " << m.name << " | " << m.num_frames << " | " << FormatFixed(m.abs_rel, 3) << " | " << FormatFixed(100 * m.delta_1_25, 1)
+       << " | " << (r.stats[i].present ? FormatFixed(r.stats[i].frames_per_second, 2) : "n/a") << " | "
+       << (r.stats[i].present ? FormatFixed(r.stats[i].peak_resident_mb, 0) : "n/a") << " |\n";
   }
   const DepthMetrics& a = r.evaluation.average;
-  md << "| **weighted mean** | | **" << Fixed(a.abs_rel, 3) << "** | **" << Fixed(100 * a.delta_1_25, 1) << "** | "
-     << (r.num_with_stats ? Fixed(r.mean_fps, 2) : "n/a") << " | "
-     << (r.num_with_stats ? Fixed(r.peak_memory_mb, 0) + " (max)" : "n/a") << " |\n";
+  md << "| **weighted mean** | | **" << FormatFixed(a.abs_rel, 3) << "** | **" << FormatFixed(100 * a.delta_1_25, 1) << "** | "
+     << (r.num_with_stats ? FormatFixed(r.mean_fps, 2) : "n/a") << " | "
+     << (r.num_with_stats ? FormatFixed(r.peak_memory_mb, 0) + " (max)" : "n/a") << " |\n";
   return md.str();
 }
 

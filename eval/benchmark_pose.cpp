@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "data_loaders/registry.h"
+#include "eval/benchmark_common.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/geometry/rotation.h"
@@ -160,15 +161,8 @@ double RoundTo6Decimals(double value) {
 PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBenchmarkOptions& options,
                                      const std::string& root, const std::string& predictions_dir) {
   options.Check();
-  if (!fs::is_directory(predictions_dir)) {
-    throw InputError(predictions_dir, "", "is not a folder", "one per-frame output folder per sequence");
-  }
-  DatasetOptions d;
-  d.name = options.dataset;
-  d.root = root;
-  d.params = options.dataset_params;
-  d.sequences = options.sequences;
-  const DatasetPtr dataset = OpenDataset(d);
+  RequirePredictionsFolder(predictions_dir);
+  const DatasetPtr dataset = OpenBenchmarkDataset(options.dataset, root, options.dataset_params, options.sequences);
 
   PoseBenchmarkResult result;
   result.benchmark = benchmark;
@@ -224,16 +218,6 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
   return result;
 }
 
-namespace {
-
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
-
-}  // namespace
-
 std::string PoseBenchmarkMarkdown(const PoseBenchmarkResult& r) {
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ")\n\n";
@@ -242,20 +226,20 @@ std::string PoseBenchmarkMarkdown(const PoseBenchmarkResult& r) {
   for (const PoseSequenceResult& s : r.sequences) {
     md << "| " << s.name << " | " << s.gt_frames << " | ";
     if (s.evaluated) {
-      md << Fixed(s.ate, 5) << " | " << Fixed(s.rpe_trans, 5) << " | " << Fixed(s.rpe_rot_deg, 5) << " | ";
+      md << FormatFixed(s.ate, 5) << " | " << FormatFixed(s.rpe_trans, 5) << " | " << FormatFixed(s.rpe_rot_deg, 5) << " | ";
     } else {
       md << "skipped | | | ";
     }
     if (s.stats.present) {
-      md << Fixed(s.stats.frames_per_second, 2) << " | " << Fixed(s.stats.peak_resident_mb, 0) << " |\n";
+      md << FormatFixed(s.stats.frames_per_second, 2) << " | " << FormatFixed(s.stats.peak_resident_mb, 0) << " |\n";
     } else {
       md << "n/a | n/a |\n";
     }
   }
-  md << "| **mean (" << r.num_evaluated << " sequences)** | | **" << Fixed(r.ate, 5) << "** | **"
-     << Fixed(r.rpe_trans, 5) << "** | **" << Fixed(r.rpe_rot_deg, 5) << "** | "
-     << (r.num_with_stats ? Fixed(r.mean_fps, 2) : "n/a") << " | "
-     << (r.num_with_stats ? Fixed(r.peak_memory_mb, 0) + " (max)" : "n/a") << " |\n";
+  md << "| **mean (" << r.num_evaluated << " sequences)** | | **" << FormatFixed(r.ate, 5) << "** | **"
+     << FormatFixed(r.rpe_trans, 5) << "** | **" << FormatFixed(r.rpe_rot_deg, 5) << "** | "
+     << (r.num_with_stats ? FormatFixed(r.mean_fps, 2) : "n/a") << " | "
+     << (r.num_with_stats ? FormatFixed(r.peak_memory_mb, 0) + " (max)" : "n/a") << " |\n";
   return md.str();
 }
 

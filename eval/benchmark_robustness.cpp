@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "data_loaders/registry.h"
+#include "eval/benchmark_common.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 
@@ -61,11 +62,8 @@ std::string PlannedStream::RelativeDir() const {
 
 std::vector<PlannedStream> PlanRobustnessStreams(const RobustnessBenchmarkOptions& options, const std::string& root) {
   options.Check();
-  DatasetOptions d;
-  d.name = options.dataset;
-  d.root = root;
-  d.params = options.dataset_params;
-  const DatasetPtr dataset = OpenDataset(d);  // all scenes: distractors come from the others
+  // All scenes, whatever options.sequences says: distractors come from the other scenes.
+  const DatasetPtr dataset = OpenBenchmarkDataset(options.dataset, root, options.dataset_params, {});
   std::vector<std::string> scenes = dataset->ListSequences();
   std::vector<std::vector<PlannedFrame>> clean(scenes.size());
   for (std::size_t s = 0; s < scenes.size(); ++s) {
@@ -184,14 +182,6 @@ RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
   return result;
 }
 
-namespace {
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
-}  // namespace
-
 std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& r) {
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ", N_c " << r.options.num_clean << ", "
@@ -202,11 +192,11 @@ std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& r) {
   md << "\n";
   for (std::size_t k = 0; !r.settings.empty() && k < r.settings[0].scenes.size(); ++k) {
     md << "| " << r.settings[0].scenes[k] << " |";
-    for (const auto& s : r.settings) md << " " << Fixed(s.per_scene[k].success_rate, 3) << " | " << Fixed(s.per_scene[k].bfs, 3) << " |";
+    for (const auto& s : r.settings) md << " " << FormatFixed(s.per_scene[k].success_rate, 3) << " | " << FormatFixed(s.per_scene[k].bfs, 3) << " |";
     md << "\n";
   }
   md << "| **mean** |";
-  for (const auto& s : r.settings) md << " **" << Fixed(s.mean.success_rate, 3) << "** | **" << Fixed(s.mean.bfs, 3) << "** |";
+  for (const auto& s : r.settings) md << " **" << FormatFixed(s.mean.success_rate, 3) << "** | **" << FormatFixed(s.mean.bfs, 3) << "** |";
   md << "\n";
   return md.str();
 }
