@@ -4,6 +4,7 @@ rrr_add_library(rrr_eval
     depth_metrics.cpp
     pointmap_metrics.cpp
     robustness_metrics.cpp
+    pair_metrics.cpp
   DEPS rrr_io
   PRIVATE_DEPS nlohmann_json::nlohmann_json
     opencv_imgproc opencv_core
@@ -12,3 +13,7 @@ rrr_add_library(rrr_eval
 set_source_files_properties(depth_metrics.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # Benchmark runners (rrr eval --benchmark): metrics over dataset readers and per-frame predictions.
 rrr_add_library(rrr_eval_benchmarks SOURCES benchmark_common.cpp benchmark_pose.cpp benchmark_depth.cpp benchmark_robustness.cpp DEPS rrr_eval PRIVATE_DEPS rrr_data rrr_io nlohmann_json::nlohmann_json opencv_imgproc)
+# --checkpoint runs of the benchmark runners: dataset sequences streamed through the reconstructor
+# (links LibTorch through rrr_reconstruct; kept apart so the metric-only targets stay torch-free).
+rrr_add_library(rrr_eval_reconstruct SOURCES sequence_frame_source.cpp benchmark_reconstruct.cpp
+  DEPS rrr_eval_benchmarks rrr_reconstruct rrr_data PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,75 @@
+// tests/eval/pair_metrics_test: the pairwise relative-pose statistics on hand-checked cases --
+// geodesic and direction angles (incl. near 180 degrees and degenerate vectors), numpy's median,
+// scipy's Spearman with ties, VGGT's histogram AUC, and the summary of a small pair set.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "eval/pair_metrics.h"
+
+namespace rrr {
+namespace {
+
+Eigen::Matrix3d Rz(double degrees) {
+  return Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+TEST(PairMetrics, RotationAndDirectionAngles) {
+  EXPECT_NEAR(RotationErrorDegrees(Eigen::Matrix3d::Identity(), Rz(30)), 30.0, 1e-12);
+  EXPECT_NEAR(RotationErrorDegrees(Rz(10), Rz(-25)), 35.0, 1e-12);
+  EXPECT_NEAR(RotationErrorDegrees(Eigen::Matrix3d::Identity(), Rz(179.9999)), 179.9999, 1e-9);
+  EXPECT_NEAR(RotationErrorDegrees(Rz(1e-7), Eigen::Matrix3d::Identity()), 1e-7, 1e-15);
+  EXPECT_NEAR(DirectionErrorDegrees({1, 0, 0}, {0, 2, 0}), 90.0, 1e-12);
+  EXPECT_NEAR(DirectionErrorDegrees({1, 0, 0}, {-3, 0, 0}), 180.0, 1e-12);  // no sign folding
+  EXPECT_NEAR(DirectionErrorDegrees({1, 1, 0}, {5, 5, 0}), 0.0, 1e-12);
+  EXPECT_TRUE(std::isnan(DirectionErrorDegrees({0, 0, 0}, {1, 0, 0})));
+}
+
+TEST(PairMetrics, MedianSpearmanAndAuc) {
+  EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2.0);
+  EXPECT_DOUBLE_EQ(Median({4, 1, 3, 2}), 2.5);  // numpy: mean of the middle two
+  EXPECT_TRUE(std::isnan(Median({})));
+  // scipy.stats.spearmanr([1,2,3,4,5], [5,6,7,8,7]).correlation (a tie in y).
+  EXPECT_NEAR(SpearmanCorrelation({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 0.8207826816681233, 1e-15);
+  EXPECT_NEAR(SpearmanCorrelation({1, 2, 3}, {30, 20, 10}), -1.0, 1e-15);
+  EXPECT_TRUE(std::isnan(SpearmanCorrelation({1, 1, 1}, {1, 2, 3})));
+  // Bins [0,1) [1,2) ... [29,30]: 0.5 -> bin 0, 1.5 -> bin 1, 29.5 -> bin 29, 31 outside.
+  // Cumulated fractions 0.25, then 0.5 for bins 1..28, then 0.75: mean (0.25 + 28*0.5 + 0.75)/30.
+  EXPECT_NEAR(AreaUnderAccuracyCurve({0.5, 1.5, 29.5, 31.0}), 0.5, 1e-15);
+  EXPECT_NEAR(AreaUnderAccuracyCurve({30.0}), 1.0 / 30.0, 1e-15);  // the last bin is closed
+  EXPECT_NEAR(AreaUnderAccuracyCurve({0.0, 0.0}), 1.0, 1e-15);
+}
+
+TEST(PairMetrics, SummaryOfAPairSet) {
+  std::vector<PairErrorRecord> pairs(4);
+  const double rot[] = {2, 4, 10, 40}, trans[] = {1, 20, NAN, 50}, ident[] = {10, 20, 30, 40};
+  const double conf[] = {4, 3, 2, 1};
+  for (int k = 0; k < 4; ++k) {
+    pairs[k].rot_err_deg = rot[k];
+    pairs[k].trans_dir_err_deg = trans[k];
+    pairs[k].identity_rot_err_deg = ident[k];
+    pairs[k].rot_conf = conf[k];
+    pairs[k].trans_conf = conf[k];
+  }
+  const PairAccuracy a = SummarisePairErrors(pairs);
+  EXPECT_EQ(a.num_pairs, 4);
+  EXPECT_EQ(a.num_trans_pairs, 3);
+  EXPECT_DOUBLE_EQ(a.median_rot_err_deg, 7.0);
+  EXPECT_DOUBLE_EQ(a.median_trans_dir_err_deg, 20.0);
+  EXPECT_DOUBLE_EQ(a.rra_5, 0.5);
+  EXPECT_DOUBLE_EQ(a.rra_15, 0.75);
+  EXPECT_DOUBLE_EQ(a.rta_5, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(a.rta_30, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(a.spearman_rot_conf_err, -1.0);
+  EXPECT_DOUBLE_EQ(a.median_identity_rot_err_deg, 25.0);
+  EXPECT_DOUBLE_EQ(a.identity_rra_15, 0.25);
+  // max errors 2, 20, 10 (rotation only), 50: bins 2, 20, 10; cumulated 0.25 from bin 2, 0.5 from
+  // 10, 0.75 from 20: (8*0.25 + 10*0.5 + 10*0.75) / 30.
+  EXPECT_NEAR(a.auc30, (8 * 0.25 + 10 * 0.5 + 10 * 0.75) / 30.0, 1e-15);
+  EXPECT_THROW(SummarisePairErrors({}), std::exception);
+}
+
+}  // namespace
+}  // namespace rrr
