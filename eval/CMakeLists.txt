@@ -12,7 +12,7 @@ rrr_add_library(rrr_eval
 # Bit-exact reproduction of numpy's float64 arithmetic (CUT3R's IRLS is chaotic): no FMA contraction.
 set_source_files_properties(depth_metrics.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # Benchmark runners (rrr eval --benchmark): metrics over dataset readers and per-frame predictions.
-rrr_add_library(rrr_eval_benchmarks SOURCES benchmark_common.cpp benchmark_pose.cpp benchmark_depth.cpp benchmark_robustness.cpp DEPS rrr_eval PRIVATE_DEPS rrr_data rrr_io nlohmann_json::nlohmann_json opencv_imgproc)
+rrr_add_library(rrr_eval_benchmarks SOURCES benchmark_common.cpp benchmark_pose.cpp benchmark_depth.cpp benchmark_robustness.cpp benchmark_pointmap.cpp benchmark_long_sequence.cpp DEPS rrr_eval PRIVATE_DEPS rrr_data rrr_io nlohmann_json::nlohmann_json opencv_imgproc)
 # --checkpoint runs of the benchmark runners: dataset sequences streamed through the reconstructor
 # (links LibTorch through rrr_reconstruct; kept apart so the metric-only targets stay torch-free).
 rrr_add_library(rrr_eval_reconstruct SOURCES sequence_frame_source.cpp benchmark_reconstruct.cpp

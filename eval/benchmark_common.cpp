@@ -2,9 +2,12 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "data_loaders/registry.h"
 #include "rrr/core/error.h"
+#include "rrr/core/file_util.h"
+#include "rrr/io/text_format.h"
 
 namespace rrr {
 
@@ -23,6 +26,40 @@ void RequirePredictionsFolder(const std::string& dir) {
   if (!std::filesystem::is_directory(dir)) {
     throw InputError(dir, "", "is not a folder", "one per-frame output folder per sequence");
   }
+}
+
+std::vector<PlannedSequence> PlanBenchmarkFrames(const std::string& dataset, const std::string& root,
+                                                 const std::vector<std::string>& params,
+                                                 const std::vector<std::string>& sequences,
+                                                 const BenchmarkFrameSelection& select) {
+  const DatasetPtr data = OpenBenchmarkDataset(dataset, root, params, sequences);
+  std::vector<PlannedSequence> plan;
+  for (const std::string& name : data->ListSequences()) {
+    const SequencePtr seq = select ? select(data->OpenSequence(name)) : data->OpenSequence(name);
+    plan.push_back({name, seq->records()});
+  }
+  if (plan.empty()) throw InputError(root, "", "no sequences", "the dataset's layout (docs/benchmarks.md)");
+  return plan;
+}
+
+std::string WriteFramePlan(const std::vector<PlannedSequence>& plan, const std::string& dir) {
+  std::ostringstream md;
+  md << "| sequence | frames | first | last |\n|---|---:|---|---|\n";
+  for (const PlannedSequence& s : plan) {
+    std::string text;
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      const FrameRecord& r = s.frames[i];
+      const auto image = r.files.find("image");
+      text += std::to_string(i) + "\t" + r.name + "\t" + FormatDouble(r.timestamp) + "\t" +
+              (image == r.files.end() ? std::string() : image->second) + "\n";
+    }
+    const std::string path = dir + "/" + s.name + ".txt";
+    CreateDirectories(std::filesystem::path(path).parent_path().string());
+    WriteFileAtomic(path, text);
+    md << "| " << s.name << " | " << s.frames.size() << " | " << (s.frames.empty() ? "" : s.frames.front().name)
+       << " | " << (s.frames.empty() ? "" : s.frames.back().name) << " |\n";
+  }
+  return md.str();
 }
 
 std::string FormatFixed(double value, int decimals) {

@@ -1,7 +1,9 @@
 // eval/benchmark_common: pieces every benchmark runner shares — opening the benchmark's dataset
-// through the registry, checking the predictions folder, and fixed-decimal table cells.
+// through the registry, checking the predictions folder, fixed-decimal table cells, and the frame
+// plan that --plan-only writes (which frames of which sequence a benchmark evaluates).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,5 +21,25 @@ void RequirePredictionsFolder(const std::string& dir);
 
 // printf("%.*f"): the markdown tables' cells.
 std::string FormatFixed(double value, int decimals);
+
+// Picks a benchmark's frames from a sequence as the reader opened it (e.g. the point-map
+// keyframes); empty = the sequence as opened.
+using BenchmarkFrameSelection = std::function<SequencePtr(const SequencePtr&)>;
+
+// The frames a benchmark evaluates in one sequence, in output order (output NNNNNN = frames[N]).
+struct PlannedSequence {
+  std::string name;
+  std::vector<FrameRecord> frames;
+};
+
+std::vector<PlannedSequence> PlanBenchmarkFrames(const std::string& dataset, const std::string& root,
+                                                 const std::vector<std::string>& params,
+                                                 const std::vector<std::string>& sequences,
+                                                 const BenchmarkFrameSelection& select = {});
+
+// Writes <dir>/<sequence>.txt per sequence -- one line per frame in output order:
+// "output<TAB>name<TAB>timestamp<TAB>image file" -- atomically, and returns a markdown summary
+// (sequence, frames, first and last frame name).
+std::string WriteFramePlan(const std::vector<PlannedSequence>& plan, const std::string& dir);
 
 }  // namespace rrr

@@ -116,11 +116,11 @@ DepthBenchmarkResult RunDepthBenchmark(const std::string& benchmark, const Depth
     DepthMetrics m = EvaluateDepthSequence(pred, gt, options.depth, pred_dir);
     m.name = name;
     result.evaluation.sequences.push_back(m);
-    result.stats.push_back(ReadRunStats(pred_dir + "/run_stats.jsonl"));
+    result.stats.push_back(ReadSequenceRunStats(pred_dir));
   }
   if (result.evaluation.sequences.empty()) throw InputError(root, "", "no sequences", "the dataset's layout");
   result.evaluation.average = AverageDepthMetrics(result.evaluation.sequences);
-  for (const RunStats& s : result.stats) {
+  for (const SequenceRunStats& s : result.stats) {
     if (!s.present) continue;
     ++result.num_with_stats;
     result.mean_fps += s.frames_per_second;
@@ -153,6 +153,11 @@ void WriteDepthBenchmarkResult(const DepthBenchmarkResult& r, const std::string&
   j["benchmark"] = r.benchmark;
   j["dataset"] = r.options.dataset;
   j["dataset_params"] = r.options.dataset_params;
+  for (std::size_t i = 0; i < r.stats.size() && i < j["sequences"].size(); ++i) {
+    if (!r.stats[i].present) continue;
+    j["sequences"][i]["frames_per_second"] = r.stats[i].frames_per_second;
+    j["sequences"][i]["peak_resident_mb"] = r.stats[i].peak_resident_mb;
+  }
   if (r.num_with_stats) {
     j["mean_frames_per_second"] = r.mean_fps;
     j["peak_resident_mb"] = r.peak_memory_mb;

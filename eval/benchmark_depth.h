@@ -37,7 +37,7 @@ struct DepthBenchmarkResult {
   std::string benchmark;
   DepthBenchmarkOptions options;
   DepthEvaluation evaluation;             // per sequence + weighted average
-  std::vector<RunStats> stats;            // per sequence, same order
+  std::vector<SequenceRunStats> stats;            // per sequence, same order
   double mean_fps = 0.0, peak_memory_mb = 0.0;
   std::size_t num_with_stats = 0;
 };

@@ -13,6 +13,7 @@
 
 #include "data_loaders/registry.h"
 #include "eval/benchmark_common.h"
+#include "eval/robustness_metrics.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/geometry/rotation.h"
@@ -29,16 +30,23 @@ void PoseBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("prediction_source", prediction_source, "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum");
   v.Field("gt_timestamps_when_lengths_match", gt_timestamps_when_lengths_match,
           "equal lengths: the prediction takes the ground-truth timestamps (CUT3R)");
+  v.Field("sample_sequences", sample_sequences, "> 0: a seeded random subset of this many listed sequences");
+  v.Field("sample_seed", sample_seed, "seed of the sequence subset");
+  v.Field("table", table, "markdown columns: relpose (ATE, RPE) or dl3dv (ATE-norm, ATE, Rot RMSE)");
   v.Section("metrics", metrics);
 }
 
 void PoseBenchmarkOptions::Check() const {
   RequireOption(!dataset.empty(), "dataset", "is empty", "a reader registry name");
   RequireOneOf(prediction_source, {"camera", "trajectory"}, "prediction_source");
+  RequireOption(sample_sequences >= 0, "sample_sequences", "is negative", "0 (all) or a count");
+  RequireOneOf(table, {"relpose", "dl3dv"}, "table");
   metrics.Check();
 }
 
-std::vector<std::string> PoseBenchmarkNames() { return {"scannet_pose", "sintel_pose", "tum_dynamics_pose"}; }
+std::vector<std::string> PoseBenchmarkNames() {
+  return {"dl3dv_pose", "scannet_pose", "sintel_pose", "tum_dynamics_pose"};
+}
 
 PoseBenchmarkOptions PoseBenchmarkPreset(const std::string& benchmark) {
   PoseBenchmarkOptions o;  // metrics: sim3, association by timestamp within 0.01 s (evo / CUT3R)
@@ -51,6 +59,10 @@ PoseBenchmarkOptions PoseBenchmarkPreset(const std::string& benchmark) {
   } else if (benchmark == "scannet_pose") {
     o.dataset = "scannet_test";  // pose_90: frames [:270:3]
     o.dataset_params = {"stride=3", "max_frames=90"};
+  } else if (benchmark == "dl3dv_pose") {
+    o.dataset = "dl3dv_benchmark";  // every frame of 25 seeded random scenes
+    o.sample_sequences = 25;
+    o.table = "dl3dv";
   } else {
     std::string names;
     for (const auto& n : PoseBenchmarkNames()) names += (names.empty() ? "" : ", ") + n;
@@ -59,8 +71,28 @@ PoseBenchmarkOptions PoseBenchmarkPreset(const std::string& benchmark) {
   return o;
 }
 
-RunStats ReadRunStats(const std::string& path) {
-  RunStats stats;
+std::vector<std::string> PoseBenchmarkSequenceList(const PoseBenchmarkOptions& options, const std::string& root) {
+  const DatasetPtr dataset = OpenBenchmarkDataset(options.dataset, root, options.dataset_params, options.sequences);
+  std::vector<std::string> names = dataset->ListSequences();
+  if (options.sample_sequences <= 0) return names;
+  if (static_cast<int>(names.size()) < options.sample_sequences) {
+    throw InputError(root, "", "lists " + std::to_string(names.size()) + " sequences",
+                     "at least sample_sequences = " + std::to_string(options.sample_sequences));
+  }
+  DistractorSamplerOptions draw;
+  draw.num_clean = options.sample_sequences;
+  draw.num_distractors = 0;
+  draw.calibration_prefix = 0;
+  draw.seed = static_cast<uint64_t>(options.sample_seed);
+  std::vector<std::string> sampled;
+  for (const StreamFrame& f : SampleDistractorStream(static_cast<int>(names.size()), 0, draw)) {
+    sampled.push_back(names[static_cast<std::size_t>(f.index)]);
+  }
+  return sampled;
+}
+
+SequenceRunStats ReadRunStats(const std::string& path) {
+  SequenceRunStats stats;
   if (!fs::exists(path)) return stats;
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot be opened", "a readable run_stats.jsonl");
@@ -83,6 +115,27 @@ RunStats ReadRunStats(const std::string& path) {
     if (!j.is_object() || !j.contains(key) || !j[key].is_number() || !std::isfinite(j[key].get<double>())) {
       throw InputError(path, LineLocation(last_number), std::string("no finite number '") + key + "'",
                        "the fields of docs/outputs.md");
+    }
+  }
+  stats.present = true;
+  stats.frames_per_second = j["frames_per_second"].get<double>();
+  stats.peak_resident_mb = j["peak_resident_mb"].get<double>();
+  return stats;
+}
+
+SequenceRunStats ReadSequenceRunStats(const std::string& dir) {
+  const std::string path = dir + "/eval_run.json";
+  if (!fs::exists(path)) return ReadRunStats(dir + "/run_stats.jsonl");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFileToString(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "", std::string("not JSON: ") + e.what(), "the eval_run.json of a --checkpoint run");
+  }
+  SequenceRunStats stats;
+  for (const char* key : {"frames_per_second", "peak_resident_mb"}) {
+    if (!j.is_object() || !j.contains(key) || !j[key].is_number() || !std::isfinite(j[key].get<double>())) {
+      throw InputError(path, key, "missing or not a finite number", "the eval_run.json of a --checkpoint run");
     }
   }
   stats.present = true;
@@ -167,7 +220,7 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
   PoseBenchmarkResult result;
   result.benchmark = benchmark;
   result.options = options;
-  for (const std::string& name : dataset->ListSequences()) {
+  for (const std::string& name : PoseBenchmarkSequenceList(options, root)) {
     const SequencePtr seq = dataset->OpenSequence(name);
     PoseSequenceResult s;
     s.name = name;
@@ -183,7 +236,7 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
     if (options.gt_timestamps_when_lengths_match && s.estimate.size() == s.ground_truth.size()) {
       s.estimate.timestamps = s.ground_truth.timestamps;
     }
-    s.stats = ReadRunStats(pred_dir + "/run_stats.jsonl");
+    s.stats = ReadSequenceRunStats(pred_dir);
     try {
       s.metrics = EvaluateTrajectory(s.ground_truth, s.estimate, options.metrics, "ground truth of " + name, pred_dir);
       s.evaluated = true;
@@ -202,6 +255,8 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
       result.ate += s.ate;
       result.rpe_trans += s.rpe_trans;
       result.rpe_rot_deg += s.rpe_rot_deg;
+      result.ate_norm_pct += s.metrics.ate_norm_pct;
+      result.rot_rmse_deg += s.metrics.rot_deg.rmse;
     }
     if (s.stats.present) {
       ++result.num_with_stats;
@@ -213,12 +268,42 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
     result.ate /= result.num_evaluated;
     result.rpe_trans /= result.num_evaluated;
     result.rpe_rot_deg /= result.num_evaluated;
+    result.ate_norm_pct /= result.num_evaluated;
+    result.rot_rmse_deg /= result.num_evaluated;
   }
   if (result.num_with_stats > 0) result.mean_fps /= result.num_with_stats;
   return result;
 }
 
+namespace {
+
+std::string Dl3dvMarkdown(const PoseBenchmarkResult& r) {
+  std::ostringstream md;
+  md << "## " << r.benchmark << " (" << r.options.dataset << ")\n\n";
+  md << "| scene | frames | ATE-norm (%) ↓ | ATE-RMSE ↓ | Rot RMSE (deg) ↓ | FPS | peak memory (MB) |\n";
+  md << "|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const PoseSequenceResult& s : r.sequences) {
+    md << "| " << s.name << " | " << s.gt_frames << " | ";
+    if (s.evaluated) {
+      md << FormatFixed(s.metrics.ate_norm_pct, 3) << " | " << FormatFixed(s.metrics.ate.rmse, 4) << " | "
+         << FormatFixed(s.metrics.rot_deg.rmse, 3) << " | ";
+    } else {
+      md << "skipped | | | ";
+    }
+    md << (s.stats.present ? FormatFixed(s.stats.frames_per_second, 2) : "n/a") << " | "
+       << (s.stats.present ? FormatFixed(s.stats.peak_resident_mb, 0) : "n/a") << " |\n";
+  }
+  md << "| **mean (" << r.num_evaluated << " scenes)** | | **" << FormatFixed(r.ate_norm_pct, 3) << "** | **"
+     << FormatFixed(r.ate, 4) << "** | **" << FormatFixed(r.rot_rmse_deg, 3) << "** | "
+     << (r.num_with_stats ? FormatFixed(r.mean_fps, 2) : "n/a") << " | "
+     << (r.num_with_stats ? FormatFixed(r.peak_memory_mb, 0) + " (max)" : "n/a") << " |\n";
+  return md.str();
+}
+
+}  // namespace
+
 std::string PoseBenchmarkMarkdown(const PoseBenchmarkResult& r) {
+  if (r.options.table == "dl3dv") return Dl3dvMarkdown(r);
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ")\n\n";
   md << "| sequence | frames | ATE ↓ | RPE trans ↓ | RPE rot (deg) ↓ | FPS | peak memory (MB) |\n";
@@ -255,6 +340,10 @@ void WritePoseBenchmarkResult(const PoseBenchmarkResult& r, const std::string& o
   all["ate"] = r.ate;
   all["rpe_trans"] = r.rpe_trans;
   all["rpe_rot_deg"] = r.rpe_rot_deg;
+  all["ate_norm_pct"] = r.ate_norm_pct;
+  all["rot_rmse_deg"] = r.rot_rmse_deg;
+  all["sample_sequences"] = r.options.sample_sequences;
+  all["sample_seed"] = r.options.sample_seed;
   if (r.num_with_stats) {
     all["mean_frames_per_second"] = r.mean_fps;
     all["peak_resident_mb"] = r.peak_memory_mb;

@@ -25,6 +25,9 @@ struct PoseBenchmarkOptions {
   std::vector<std::string> sequences;       // restrict to these (empty = all the reader lists)
   std::string prediction_source = "camera"; // camera: camera/*.npz; trajectory: trajectory.tum
   bool gt_timestamps_when_lengths_match = true;  // CUT3R: the prediction takes the GT stamps
+  int sample_sequences = 0;   // > 0: evaluate a seeded random subset of this many listed sequences
+  int64_t sample_seed = 0;    // seed of that subset (the robustness sampler's clean draw)
+  std::string table = "relpose";  // markdown columns: relpose (ATE, RPE) | dl3dv (ATE-norm, ATE, Rot RMSE)
   TrajectoryMetricsOptions metrics;
 
   void Visit(OptionVisitor& v);
@@ -32,18 +35,32 @@ struct PoseBenchmarkOptions {
 };
 
 // The built-in options of a pose benchmark by name (the values of configs/eval/<name>.yaml):
-// "sintel_pose", "tum_dynamics_pose", "scannet_pose". InputError for another name.
+// "sintel_pose", "tum_dynamics_pose", "scannet_pose", "dl3dv_pose". InputError for another name.
+//
+// dl3dv_pose (the paper's DL3DV-Benchmark table; no public code): every frame of a seeded random
+// subset of 25 of the listed scenes (sample_sequences / sample_seed: indices drawn by the first
+// step of SampleDistractorStream, eval/robustness_metrics.h, and sorted; the paper's own subset is
+// not published), Sim(3) ATE, ATE-norm = 100 ATE / GT path length and the RMSE of the absolute
+// rotation error after alignment (docs/evaluation.md), means over scenes without rounding.
 PoseBenchmarkOptions PoseBenchmarkPreset(const std::string& benchmark);
 std::vector<std::string> PoseBenchmarkNames();
 
+// The sequences the benchmark evaluates: the reader's list (restricted to options.sequences),
+// then the seeded subset when sample_sequences > 0 (InputError when fewer are listed).
+std::vector<std::string> PoseBenchmarkSequenceList(const PoseBenchmarkOptions& options, const std::string& root);
+
 // Throughput of a run, from the last line of its run_stats.jsonl (docs/outputs.md).
-struct RunStats {
+struct SequenceRunStats {
   bool present = false;
   double frames_per_second = 0.0;
   double peak_resident_mb = 0.0;
 };
 // Absent file -> present = false; a malformed line is an InputError naming the file and line.
-RunStats ReadRunStats(const std::string& path);
+SequenceRunStats ReadRunStats(const std::string& path);
+// The run stats of one per-frame output folder: <dir>/eval_run.json when present (written by a
+// `rrr eval --checkpoint` run: per-run frames / s and peak memory, eval/benchmark_reconstruct.h),
+// else the last line of <dir>/run_stats.jsonl, else present = false.
+SequenceRunStats ReadSequenceRunStats(const std::string& dir);
 
 // The predicted trajectory of one per-frame output folder. "camera": every camera/NNNNNN.npz in
 // index order (indices must be 0..N-1 without gaps), timestamps = indices; "trajectory":
@@ -60,7 +77,7 @@ struct PoseSequenceResult {
   std::string skip_reason;          // when !evaluated
   double ate = 0.0, rpe_trans = 0.0, rpe_rot_deg = 0.0;  // rounded to 6 decimals
   TrajectoryMetrics metrics;        // unrounded
-  RunStats stats;
+  SequenceRunStats stats;
   Trajectory ground_truth, estimate;  // the inputs handed to EvaluateTrajectory
 };
 
@@ -70,6 +87,7 @@ struct PoseBenchmarkResult {
   std::vector<PoseSequenceResult> sequences;
   std::size_t num_evaluated = 0;
   double ate = 0.0, rpe_trans = 0.0, rpe_rot_deg = 0.0;  // means over evaluated sequences
+  double ate_norm_pct = 0.0, rot_rmse_deg = 0.0;         // unrounded means (the DL3DV table)
   double mean_fps = 0.0, peak_memory_mb = 0.0;           // over sequences with run stats
   std::size_t num_with_stats = 0;
 };

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -143,6 +144,77 @@ std::vector<bool> ReadDecisions(const std::string& path) {
   return accepted;
 }
 
+std::vector<bool> ReadKeyframesDecisions(const std::string& path, std::size_t num_frames) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFileToString(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "", std::string("not JSON: ") + e.what(), "the keyframes.json of rrr reconstruct");
+  }
+  if (!j.is_object() || !j.contains("events") || !j["events"].is_array()) {
+    throw InputError(path, "events", "missing or not an array", "the keyframes.json of rrr reconstruct");
+  }
+  // Readable source frames take the stream ids 0, 1, ... in order; skipped ones take none.
+  std::vector<bool> skipped(num_frames, false);
+  for (const nlohmann::json& e : j["events"]) {
+    if (e.is_object() && e.value("type", "") == "skipped") {
+      const int64_t source = e.value("source_index", int64_t{-1});
+      if (source < 0 || source >= static_cast<int64_t>(num_frames)) {
+        throw InputError(path, "events", "skipped frame with source_index " + std::to_string(source),
+                         "a source index below " + std::to_string(num_frames));
+      }
+      skipped[static_cast<std::size_t>(source)] = true;
+    }
+  }
+  std::vector<std::size_t> source_of_id;
+  for (std::size_t i = 0; i < num_frames; ++i) {
+    if (!skipped[i]) source_of_id.push_back(i);
+  }
+  std::vector<int> decided(num_frames, 0);  // 0 none, 1 accepted, 2 rejected
+  for (const nlohmann::json& e : j["events"]) {
+    if (!e.is_object()) throw InputError(path, "events", "an event is not an object", "{\"frame\": ..., \"type\": ...}");
+    const std::string type = e.value("type", "");
+    if (type != "frame" && type != "rejection") continue;
+    if (!e.contains("frame") || !e["frame"].is_number_integer()) {
+      throw InputError(path, "events", "a " + type + " event without an integer 'frame'", "docs/outputs.md");
+    }
+    const int64_t id = e["frame"].get<int64_t>();
+    if (id < 0 || id >= static_cast<int64_t>(source_of_id.size())) {
+      throw InputError(path, "events", "stream frame " + std::to_string(id) + " is outside the stream",
+                       std::to_string(source_of_id.size()) + " readable frames of " + std::to_string(num_frames));
+    }
+    const std::size_t source = source_of_id[static_cast<std::size_t>(id)];
+    if (type == "frame" && e.contains("source_index") && e["source_index"].get<int64_t>() != static_cast<int64_t>(source)) {
+      throw InputError(path, "events", "frame " + std::to_string(id) + " has source_index " +
+                                           std::to_string(e["source_index"].get<int64_t>()),
+                       "source index " + std::to_string(source) + " (a run on this stream, without --frame-stride)");
+    }
+    const int d = type == "frame" ? 1 : 2;
+    if (decided[source] != 0 && decided[source] != d) {
+      throw InputError(path, "events", "frame " + std::to_string(id) + " is both accepted and rejected", "one decision");
+    }
+    decided[source] = d;
+  }
+  std::vector<bool> accepted(num_frames, false);
+  for (std::size_t i = 0; i < num_frames; ++i) {
+    if (!skipped[i] && decided[i] == 0) {
+      throw InputError(path, "events", "no decision for stream frame " + std::to_string(i),
+                       "a frame or rejection event for each of the " + std::to_string(num_frames) + " frames");
+    }
+    accepted[i] = decided[i] == 1;
+  }
+  return accepted;
+}
+
+std::vector<bool> ReadTrialDecisions(const std::string& trial_dir, std::size_t num_frames) {
+  const std::string decisions = trial_dir + "/decisions.txt";
+  const std::string keyframes = trial_dir + "/keyframes.json";
+  if (std::filesystem::exists(decisions)) return ReadDecisions(decisions);
+  if (std::filesystem::exists(keyframes)) return ReadKeyframesDecisions(keyframes, num_frames);
+  throw InputError(trial_dir, "", "has neither decisions.txt nor keyframes.json",
+                   "the method's decisions on the stream (docs/benchmarks.md)");
+}
+
 RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
                                                  const RobustnessBenchmarkOptions& options,
                                                  const std::string& root, const std::string& predictions_dir) {
@@ -165,10 +237,10 @@ RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
       if (s.num_distractors != n) continue;
       if (s.scene != scene) flush();
       scene = s.scene;
-      const std::string path = predictions_dir + "/" + s.RelativeDir() + "/decisions.txt";
-      const std::vector<bool> accepted = ReadDecisions(path);
+      const std::string path = predictions_dir + "/" + s.RelativeDir();
+      const std::vector<bool> accepted = ReadTrialDecisions(path, s.frames.size());
       if (accepted.size() != s.frames.size()) {
-        throw InputError(path, "", std::to_string(accepted.size()) + " decisions",
+        throw InputError(path + "/decisions.txt", "", std::to_string(accepted.size()) + " decisions",
                          std::to_string(s.frames.size()) + ", one per stream frame");
       }
       std::vector<bool> is_distractor;

@@ -9,7 +9,10 @@
 // <out>/streams/<scene>/n<N_n>/trial_<t>.txt ("clean|distractor <TAB> image path" per line, in
 // stream order) so that any method can be run on exactly these streams.
 // Decisions: <predictions>/<scene>/n<N_n>/trial_<t>/decisions.txt, one line per stream frame,
-// "1" / "accept" or "0" / "reject" ('#' comments). Scores: ScoreFiltering per trial (SR, clean
+// "1" / "accept" or "0" / "reject" ('#' comments); where that file is absent, the
+// keyframes.json that `rrr reconstruct` wrote into that folder (docs/outputs.md) for a run on the
+// stream's images in stream order: a "frame" event accepts the frame, a "rejection" event rejects
+// it, a source frame listed as "skipped" (unreadable) counts as not accepted. Scores: ScoreFiltering per trial (SR, clean
 // accept, BFS), averaged over trials, then the mean over scenes per setting.
 #pragma once
 
@@ -56,6 +59,16 @@ void WriteRobustnessStreams(const std::vector<PlannedStream>& streams, const std
 
 // Reads decisions.txt (accepted per line); InputError naming the file and line.
 std::vector<bool> ReadDecisions(const std::string& path);
+
+// The accept decisions of a reconstruct run on a stream of `num_frames` source frames, from its
+// keyframes.json. Stream frame ids number the readable source frames in order (skipped ones take
+// no id); each of them must have exactly one "frame" or "rejection" event. InputError naming the
+// file otherwise (a run on another stream, a truncated file).
+std::vector<bool> ReadKeyframesDecisions(const std::string& path, std::size_t num_frames);
+
+// The decisions of one trial folder: decisions.txt, else keyframes.json (InputError naming both
+// when neither exists).
+std::vector<bool> ReadTrialDecisions(const std::string& trial_dir, std::size_t num_frames);
 
 struct RobustnessSetting {
   int num_distractors = 0;

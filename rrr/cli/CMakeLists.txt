@@ -16,6 +16,7 @@ add_executable(rrr
   cmd_eval.cpp
 )
 target_link_libraries(rrr PRIVATE
+  rrr_eval_reconstruct
   rrr_eval_benchmarks
   rrr_eval
   rrr_trainer

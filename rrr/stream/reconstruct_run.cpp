@@ -38,13 +38,19 @@ void ResolveReconstructOptions(ReconstructRunOptions& options, const std::vector
   options.Check();
 }
 
-ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in) {
+ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options) {
+  options.Check();
+  return RunReconstruction(options, OpenFrameSource(options.input, options.input_options));
+}
+
+ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, std::unique_ptr<FrameSource> source) {
   ReconstructRunOptions options = options_in;
   options.Check();
+  RRR_CHECK(source != nullptr);
   const auto start = std::chrono::steady_clock::now();
-  std::unique_ptr<FrameSource> source = OpenFrameSource(options.input, options.input_options);
   RRR_LOG(kInfo) << "input: " << source->Describe();
   auto network = LoadReconstructionNetwork(options.checkpoint, options.model_config, options.reconstructor.device);
+  const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ReconstructionWriter writer(options.out_dir, options.output, ToYaml(options), source->ExpectedFrames());
   ReconstructRunReport report;
   std::size_t skipped_reported = 0;
@@ -95,6 +101,7 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in) 
   report.keyframes = summary.keyframe_admissions;
   report.resets = summary.resets;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.load_seconds = load_seconds;
   return report;
 }
 

@@ -42,10 +42,16 @@ void ResolveReconstructOptions(ReconstructRunOptions& options, const std::vector
 struct ReconstructRunReport {
   int64_t frames = 0, written = 0, rejected = 0, skipped = 0, points = 0;
   int64_t keyframes = 0, resets = 0;
-  double seconds = 0.0;
+  double seconds = 0.0;       // the whole run: opening the source, loading the network, writing
+  double load_seconds = 0.0;  // of which loading the network (so frames / (seconds - load_seconds)
+                              // is the throughput of the reconstruction itself)
   std::string device;
 };
 
 ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options);
+
+// The same on an already opened frame source (e.g. a dataset sequence, eval/sequence_frame_source.h);
+// options.input only names it in options.yaml and messages, options.input_options is not re-applied.
+ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options, std::unique_ptr<FrameSource> source);
 
 }  // namespace rrr

@@ -29,6 +29,14 @@ int64_t ProcStatusKb(const std::string& key) {
 int64_t CurrentResidentBytes() { return ProcStatusKb("VmRSS"); }
 int64_t PeakResidentBytes() { return ProcStatusKb("VmHWM"); }
 
+bool ResetPeakResidentBytes() {
+  std::ofstream out("/proc/self/clear_refs");
+  if (!out) return false;
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
 std::string RunStatsSample::ToJson() const {
   nlohmann::json j;
   j["frames"] = frames;

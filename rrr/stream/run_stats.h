@@ -16,6 +16,10 @@ namespace rrr {
 // Resident set size of this process now / its peak so far, in bytes (0 where unavailable).
 int64_t CurrentResidentBytes();
 int64_t PeakResidentBytes();
+// Resets the peak (VmHWM) to the current resident size by writing "5" to /proc/self/clear_refs
+// (Linux >= 4.0), so the peak of one of several runs in a process can be measured. Returns false
+// where that is not possible; PeakResidentBytes() then stays the process's peak so far.
+bool ResetPeakResidentBytes();
 
 // One line of run_stats.jsonl.
 struct RunStatsSample {

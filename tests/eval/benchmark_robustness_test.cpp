@@ -2,47 +2,24 @@
 // ETH3D fixture (three scenes, COLMAP text models): the planned streams are deterministic per
 // seed, take distractors from the other scenes only and keep the calibration prefix clean; a
 // decisions file that rejects all but one distractor and accepts all but one clean frame scores
-// the hand count SR 1/2, CleanAccept 4/5, BFS 0.65.
+// the hand count SR 1/2, CleanAccept 4/5, BFS 0.65, and so do the same decisions given as the
+// keyframes.json of a reconstruct run (frame / rejection events, a skipped unreadable frame);
+// inconsistent keyframes.json files are errors naming the file.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "eval/benchmark_robustness.h"
 #include "rrr/core/error.h"
-#include "rrr/io/colmap_model.h"
 #include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
 namespace rrr {
 namespace {
 using namespace testing;  // NOLINT: the fixture writers
-
-// ETH3D: <scene>/dslr_calibration_jpg/{cameras,images,points3D}.txt, images/dslr_images/*.JPG,
-// ground_truth_depth/dslr_images/*.JPG (raw float32).
-void WriteEth3dScene(const std::string& scene, int images) {
-  ColmapModel m;
-  ColmapCamera cam;
-  cam.camera_id = 1;
-  cam.model = "PINHOLE";
-  cam.width = kW;
-  cam.height = kH;
-  cam.params = {10, 10, 4, 3};
-  m.cameras[1] = cam;
-  for (int i = 0; i < images; ++i) {
-    ColmapImage image;
-    image.image_id = 1 + i;
-    image.camera_id = 1;
-    image.name = "dslr_images/DSC_" + ZeroPad(i, 4) + ".JPG";
-    image.SetCamFromWorld(GtPose(i).Inverse());
-    m.images[image.image_id] = image;
-    WriteRgbImage(scene + "/images/" + image.name, Rgb());
-    std::vector<float> depth(kW * kH, 2.0f);
-    WriteText(scene + "/ground_truth_depth/" + image.name,
-              std::string(reinterpret_cast<const char*>(depth.data()), depth.size() * 4));
-  }
-  WriteColmapModelText(scene + "/dslr_calibration_jpg", m);
-}
 
 RobustnessBenchmarkOptions SmallOptions() {
   RobustnessBenchmarkOptions o = RobustnessBenchmarkPreset("eth3d_robustness");
@@ -126,6 +103,84 @@ TEST(RobustnessBenchmark, HandCountedDecisions) {
   EXPECT_THROW(RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred")), InputError);
   WriteText(tmp.Sub("pred/facade/n2/trial_2/decisions.txt"), "maybe\n");
   EXPECT_THROW(ReadDecisions(tmp.Sub("pred/facade/n2/trial_2/decisions.txt")), InputError);
+}
+
+// The keyframes.json events of a run that accepts `accepted[i]` for stream position i; positions
+// in `skipped` were unreadable (a "skipped" event, no stream id).
+std::string KeyframesJson(const std::vector<bool>& accepted, const std::set<int>& skipped = {}) {
+  nlohmann::json j;
+  j["events"] = nlohmann::json::array();
+  int id = 0, output = 0;
+  for (int i = 0; i < static_cast<int>(accepted.size()); ++i) {
+    if (skipped.count(i)) {
+      j["events"].push_back({{"type", "skipped"}, {"source_index", i}, {"name", "x.JPG"}, {"reason", "bad"}});
+      continue;
+    }
+    if (accepted[i]) {
+      j["events"].push_back({{"frame", id}, {"type", "frame"}, {"output", output++}, {"source_index", i}});
+      if (id == 0) j["events"].push_back({{"frame", id}, {"type", "admission"}, {"forced", false}});
+    } else {
+      j["events"].push_back({{"frame", id}, {"type", "rejection"}, {"name", "x.JPG"}, {"score", 0.1}});
+    }
+    ++id;
+  }
+  j["segments"] = nlohmann::json::array();
+  j["final_keyframes"] = {0};
+  return j.dump();
+}
+
+TEST(RobustnessBenchmark, KeyframesJsonOfReconstructGivesTheSameScores) {
+  TempDir tmp;
+  for (const std::string s : {"courtyard", "delivery_area", "facade"}) WriteEth3dScene(tmp.Sub("data/" + s), 6);
+  const RobustnessBenchmarkOptions o = SmallOptions();
+  for (const PlannedStream& s : PlanRobustnessStreams(o, tmp.Sub("data"))) {
+    std::vector<bool> accepted;
+    bool first_distractor = true;
+    int clean_left = 5;
+    for (const PlannedFrame& f : s.frames) {
+      if (f.is_distractor) {
+        accepted.push_back(first_distractor);
+        first_distractor = false;
+      } else {
+        accepted.push_back(--clean_left > 0);
+      }
+    }
+    // Trial 0's last frame is unreadable instead of rejected: it counts as not accepted too.
+    const bool last_clean_rejected = !s.frames.back().is_distractor && !accepted.back();
+    const std::set<int> skipped = s.trial == 0 && last_clean_rejected ? std::set<int>{6} : std::set<int>{};
+    WriteText(tmp.Sub("pred/" + s.RelativeDir() + "/keyframes.json"), KeyframesJson(accepted, skipped));
+  }
+  const RobustnessBenchmarkResult r = RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"));
+  ASSERT_EQ(r.settings[0].per_scene.size(), 3u);
+  for (const FilteringScore& f : r.settings[0].per_scene) {
+    EXPECT_DOUBLE_EQ(f.success_rate, 0.5);
+    EXPECT_DOUBLE_EQ(f.clean_accept, 0.8);
+    EXPECT_DOUBLE_EQ(f.bfs, 0.65);
+  }
+  // decisions.txt wins over keyframes.json in the same folder.
+  WriteText(tmp.Sub("pred/facade/n2/trial_2/decisions.txt"), "1\n1\n1\n1\n1\n1\n1\n");
+  const RobustnessBenchmarkResult all = RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"));
+  EXPECT_GT(all.settings[0].per_scene[2].clean_accept, 0.8);
+  // Inconsistent files.
+  const std::string path = tmp.Sub("k/keyframes.json");
+  WriteText(path, KeyframesJson({true, false, true}));
+  EXPECT_EQ(ReadKeyframesDecisions(path, 3), (std::vector<bool>{true, false, true}));
+  EXPECT_THROW(ReadKeyframesDecisions(path, 4), InputError);  // stream frame 3 undecided
+  EXPECT_THROW(ReadKeyframesDecisions(path, 2), InputError);  // frame 2 outside the stream
+  WriteText(path, KeyframesJson({true, true, true}, {1}));
+  EXPECT_EQ(ReadKeyframesDecisions(path, 3), (std::vector<bool>{true, false, true}));
+  WriteText(path, "{\"events\": [{\"frame\": 0, \"type\": \"frame\", \"source_index\": 5}]}");
+  EXPECT_THROW(ReadKeyframesDecisions(path, 1), InputError);  // a run with another stride
+  WriteText(path, "{\"segments\": []}");
+  try {
+    ReadKeyframesDecisions(path, 1);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("keyframes.json"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(tmp.Sub("pred/facade/n2/trial_2/decisions.txt"));
+  std::filesystem::remove(tmp.Sub("pred/facade/n2/trial_2/keyframes.json"));
+  EXPECT_THROW(RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred")), InputError);
 }
 
 TEST(RobustnessBenchmark, ConfigFilesHoldThePresets) {
