@@ -83,6 +83,12 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
       }
       if (i == o.alt_start) {
         // In place, as the official code does: local_x (the same tensor) sees the token too.
+        // When training, autograd has saved x for the pre-global outputs above; write into a copy
+        // so their saved tensors are not modified in place.
+        if (torch::GradMode::is_enabled()) {
+          x = x.clone();
+          local_x = x;
+        }
         if (fo.cam_tokens.defined()) {
           RRR_CHECK(fo.cam_tokens.dim() == 3 && fo.cam_tokens.size(0) == b && fo.cam_tokens.size(1) == s)
               << "cam_tokens must be (B, S, C)";
