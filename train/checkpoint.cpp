@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <regex>
 #include <sstream>
+#include <type_traits>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
@@ -17,7 +18,7 @@ namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr const char* kFormat = "rrr-train-checkpoint-v1";
+constexpr const char* kFormat = "rrr-train-checkpoint-v2";
 constexpr const char* kLatest = "latest";
 
 std::string CheckpointName(int64_t step) {
@@ -101,6 +102,76 @@ TrainingState ReadState(torch::serialize::InputArchive& archive) {
   return state;
 }
 
+// AdamW's per-parameter state (step count, first and second moments), stored by position in the
+// optimiser's parameter list. LibTorch's own optimiser archive keys the state by tensor address and
+// fills a parameter without saved state with a null entry that its step() then dereferences; an
+// explicit list avoids both and lets loading check every shape.
+// The optimiser's state-map key of a parameter: LibTorch 1.x keys by the TensorImpl address as a
+// string, 2.x by the address itself.
+template <typename Optimizer>
+auto StateKey(Optimizer& optimizer, const torch::Tensor& p) {
+  using Key = typename std::decay_t<decltype(optimizer.state())>::key_type;
+  if constexpr (std::is_same_v<Key, std::string>) {
+    return c10::guts::to_string(p.unsafeGetTensorImpl());
+  } else {
+    return static_cast<Key>(p.unsafeGetTensorImpl());
+  }
+}
+
+void WriteAdamWState(torch::optim::AdamW& optimizer, torch::serialize::OutputArchive& archive) {
+  int64_t k = 0;
+  for (auto& group : optimizer.param_groups()) {
+    for (auto& p : group.params()) {
+      const auto it = optimizer.state().find(StateKey(optimizer, p));
+      const bool present = it != optimizer.state().end() && it->second != nullptr;
+      const std::string key = "adamw_" + std::to_string(k);
+      archive.write(key + "_present", c10::IValue(present));
+      if (present) {
+        const auto& state = static_cast<const torch::optim::AdamWParamState&>(*it->second);
+        archive.write(key + "_step", c10::IValue(state.step()));
+        archive.write(key + "_exp_avg", state.exp_avg(), /*is_buffer=*/true);
+        archive.write(key + "_exp_avg_sq", state.exp_avg_sq(), /*is_buffer=*/true);
+      }
+      ++k;
+    }
+  }
+  archive.write("adamw_count", c10::IValue(k));
+}
+
+void ReadAdamWState(torch::serialize::InputArchive& archive, torch::optim::AdamW& optimizer, const std::string& path) {
+  c10::IValue value;
+  archive.read("adamw_count", value);
+  std::vector<torch::Tensor> params;
+  for (auto& group : optimizer.param_groups()) {
+    for (auto& p : group.params()) params.push_back(p);
+  }
+  if (value.toInt() != static_cast<int64_t>(params.size())) {
+    throw InputError(path, "optimizer", "holds the state of " + std::to_string(value.toInt()) + " parameters, the run trains " +
+                                            std::to_string(params.size()),
+                     "a checkpoint of the same model and trainable set");
+  }
+  optimizer.state().clear();
+  for (size_t k = 0; k < params.size(); ++k) {
+    const std::string key = "adamw_" + std::to_string(k);
+    archive.read(key + "_present", value);
+    if (!value.toBool()) continue;
+    auto state = std::make_unique<torch::optim::AdamWParamState>();
+    archive.read(key + "_step", value);
+    state->step(value.toInt());
+    torch::Tensor exp_avg, exp_avg_sq;
+    archive.read(key + "_exp_avg", exp_avg, /*is_buffer=*/true);
+    archive.read(key + "_exp_avg_sq", exp_avg_sq, /*is_buffer=*/true);
+    if (exp_avg.sizes() != params[k].sizes() || exp_avg_sq.sizes() != params[k].sizes()) {
+      std::ostringstream problem;
+      problem << "optimiser state " << k << " has shape " << exp_avg.sizes() << ", the parameter " << params[k].sizes();
+      throw InputError(path, "optimizer", problem.str(), "a checkpoint of the same model and trainable set");
+    }
+    state->exp_avg(exp_avg.to(params[k].options()));
+    state->exp_avg_sq(exp_avg_sq.to(params[k].options()));
+    optimizer.state()[StateKey(optimizer, params[k])] = std::move(state);
+  }
+}
+
 }  // namespace
 
 void CheckpointOptions::Check() const {
@@ -114,17 +185,15 @@ CheckpointManager::CheckpointManager(std::string directory, int keep_last)
   CreateDirectories(directory_);
 }
 
-std::string CheckpointManager::Save(torch::nn::Module& model, torch::optim::Optimizer& optimizer,
+std::string CheckpointManager::Save(torch::nn::Module& model, torch::optim::AdamW& optimizer,
                                     const TrainingState& state) const {
   torch::serialize::OutputArchive archive;
   archive.write("format", c10::IValue(std::string(kFormat)));
   archive.write("step", c10::IValue(state.step));
   archive.write("sampler_state", c10::IValue(state.sampler_state));
   archive.write("options_yaml", c10::IValue(state.options_yaml));
-  torch::serialize::OutputArchive optimizer_archive;
   WriteModelTensors(model, archive);
-  optimizer.save(optimizer_archive);
-  archive.write("optimizer", optimizer_archive);
+  WriteAdamWState(optimizer, archive);
   {
     auto generator = at::detail::getDefaultCPUGenerator();
     std::lock_guard<std::mutex> lock(generator.mutex());
@@ -174,16 +243,12 @@ std::string CheckpointManager::Latest() const {
   return all.empty() ? std::string() : all.back();
 }
 
-TrainingState LoadCheckpoint(const std::string& path, torch::nn::Module& model, torch::optim::Optimizer* optimizer) {
+TrainingState LoadCheckpoint(const std::string& path, torch::nn::Module& model, torch::optim::AdamW* optimizer) {
   torch::serialize::InputArchive archive = OpenArchive(path);
   TrainingState state = ReadState(archive);
   try {
     ReadModelTensors(archive, model, path);
-    if (optimizer != nullptr) {
-      torch::serialize::InputArchive optimizer_archive;
-      archive.read("optimizer", optimizer_archive);
-      optimizer->load(optimizer_archive);
-    }
+    if (optimizer != nullptr) ReadAdamWState(archive, *optimizer, path);
     torch::Tensor rng;
     archive.read("rng_cpu", rng, /*is_buffer=*/true);
     auto generator = at::detail::getDefaultCPUGenerator();

@@ -1,9 +1,9 @@
 // train/checkpoint: training checkpoints that resume the same run exactly.
 //
 // A checkpoint holds everything the next step depends on: the model's parameters and buffers, the
-// optimiser state (AdamW moments and step counts), the number of optimiser steps done (from which
-// the learning-rate schedule and the view-count curriculum follow), LibTorch's CPU random-number
-// generator, the clip sampler's state (an opaque string the data layer writes and reads) and the
+// optimiser state (AdamW moments and step counts, by position in its parameter list), the number
+// of optimiser steps done (from which the learning-rate schedule and the view-count curriculum
+// follow), LibTorch's CPU random-number generator, the clip sampler's state (an opaque string the data layer writes and reads) and the
 // run's resolved options. Files are `ckpt_<step, 8 digits>.pt` (LibTorch's archive format) written
 // through AtomicFileWriter (temporary file, fsync, rename); only after that rename is the `latest`
 // pointer file replaced, also atomically, so a process killed mid-write leaves the last good
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include <torch/nn/module.h>
-#include <torch/optim/optimizer.h>
+#include <torch/optim/adamw.h>
 
 #include "rrr/core/options.h"
 
@@ -46,7 +46,7 @@ class CheckpointManager {
   CheckpointManager(std::string directory, int keep_last);
 
   // Writes the checkpoint of `state.step` and returns its path; then prunes to keep_last.
-  std::string Save(torch::nn::Module& model, torch::optim::Optimizer& optimizer, const TrainingState& state) const;
+  std::string Save(torch::nn::Module& model, torch::optim::AdamW& optimizer, const TrainingState& state) const;
   // The newest complete checkpoint ("" when there is none).
   std::string Latest() const;
   // Complete checkpoints in the folder, oldest first.
@@ -60,7 +60,7 @@ class CheckpointManager {
 
 // Restores model, optimiser (when given) and the CPU generator from `path` and returns the state.
 // InputError naming the file when it is missing, torn, or made for a different model.
-TrainingState LoadCheckpoint(const std::string& path, torch::nn::Module& model, torch::optim::Optimizer* optimizer);
+TrainingState LoadCheckpoint(const std::string& path, torch::nn::Module& model, torch::optim::AdamW* optimizer);
 
 // Reads only the state (step, sampler, options) of a checkpoint.
 TrainingState ReadCheckpointState(const std::string& path);

@@ -84,7 +84,7 @@ struct AbsolutePoseLoss {
 };
 
 // Stage-1 absolute-pose loss of the frame-causal camera decoder: pred_pose_enc (B,S,9) = [t, q xyzw
-// raw, fov_h, fov_w] of w2c in the frame of the clip's first camera (frame 0 is the origin),
+// raw, fov_h, fov_w] of c2w in the frame of the clip's first camera (frame 0 is the origin),
 // target_pose_enc the same built by MakeAbsolutePoseTargets (translation / scene scale); valid
 // (B,S) bool. Plain L1 (the absolute branch has no confidence).
 AbsolutePoseLoss ComputeAbsolutePoseLoss(const torch::Tensor& pred_pose_enc, const torch::Tensor& target_pose_enc,

@@ -129,7 +129,8 @@ torch::Tensor MakeAbsolutePoseTargets(const std::vector<ClipCameras>& clips, con
     RRR_CHECK(clip.has_pose[0]) << "stage-1 targets need a pose for the first frame";
     for (int64_t f = 0; f < frames; ++f) {
       if (!clip.has_pose[f]) continue;
-      const Rigid3 pose = clip.world_from_cam[f].Inverse() * clip.world_from_cam[0];
+      // DA3's camera decoder encodes c2w: camera f's pose in the first camera's frame, w2c_0 * c2w_f.
+      const Rigid3 pose = clip.world_from_cam[0].Inverse() * clip.world_from_cam[f];
       const Eigen::Vector4d q = QuaternionToXyzw(QuaternionFromMatrix(pose.rotation()));
       for (int k = 0; k < 3; ++k) acc[b][f][k] = pose.translation()[k] / scene_scale[b];
       for (int k = 0; k < 4; ++k) acc[b][f][3 + k] = q[k];

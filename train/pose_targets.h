@@ -37,8 +37,9 @@ RelativePoseTargets MakeRelativePoseTargets(const std::vector<ClipCameras>& clip
                                             const std::vector<double>& scene_scale,
                                             torch::Dtype dtype = torch::kFloat32);
 
-// (B,S,9) stage-1 targets [t / s, q xyzw (unit), fov_h, fov_w]: w2c of each frame in the frame
-// of the clip's first camera, i.e. w2c_j * c2w_0 (frame 0 must have a pose).
+// (B,S,9) stage-1 targets [t / s, q xyzw (unit), fov_h, fov_w]: the c2w pose of each frame in the
+// frame of the clip's first camera, i.e. w2c_0 * c2w_j -- what DA3's absolute decoder encodes
+// (its pose_enc decodes to c2w; docs/model.md). Frame 0 must have a pose.
 torch::Tensor MakeAbsolutePoseTargets(const std::vector<ClipCameras>& clips, const std::vector<double>& scene_scale,
                                       torch::Dtype dtype = torch::kFloat32);
 

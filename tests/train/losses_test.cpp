@@ -221,7 +221,8 @@ TEST(PoseTargets, RelativeEdgeIsTargetFromSourceScaled) {
   EXPECT_TRUE(torch::allclose(targets.rel_t[0][1][0], torch::tensor({0.5, 0.0, 0.0}, kDouble), 0, 1e-12));
   EXPECT_TRUE(targets.valid.all().item<bool>());
   const torch::Tensor abs = MakeAbsolutePoseTargets({TwoCameraClip()}, {2.0}, torch::kDouble);
-  EXPECT_TRUE(torch::allclose(abs[0][1].slice(0, 0, 3), targets.rel_t[0][0][1], 0, 1e-12));
+  // Stage-1 targets are c2w in camera 0's frame, w2c_0 * c2w_1: the edge 1 -> 0.
+  EXPECT_TRUE(torch::allclose(abs[0][1].slice(0, 0, 3), targets.rel_t[0][1][0], 0, 1e-12));
   // fov_h = 2 atan(50 / 50) = 90 deg, fov_w = 2 atan(100 / 100) = 90 deg.
   EXPECT_NEAR(abs[0][0][7].item<double>(), M_PI / 2, 1e-12);
   EXPECT_NEAR(abs[0][0][8].item<double>(), M_PI / 2, 1e-12);
