@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "data_loaders/registry.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
@@ -60,6 +62,34 @@ std::string WriteFramePlan(const std::vector<PlannedSequence>& plan, const std::
        << " | " << (s.frames.empty() ? "" : s.frames.back().name) << " |\n";
   }
   return md.str();
+}
+
+std::vector<int64_t> ReadOutputStreamFrames(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFileToString(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "", std::string("not JSON: ") + e.what(), "the keyframes.json of rrr reconstruct");
+  }
+  if (!j.is_object() || !j.contains("events") || !j["events"].is_array()) {
+    throw InputError(path, "events", "missing or not an array", "the keyframes.json of rrr reconstruct");
+  }
+  std::vector<int64_t> frames;
+  for (const nlohmann::json& e : j["events"]) {
+    if (!e.is_object() || e.value("type", "") != "frame") continue;
+    if (!e.contains("output") || !e["output"].is_number_integer() || !e.contains("frame") ||
+        !e["frame"].is_number_integer()) {
+      throw InputError(path, "events", "a frame event without integer 'output' and 'frame'", "docs/outputs.md");
+    }
+    const int64_t output = e["output"].get<int64_t>();
+    if (output != static_cast<int64_t>(frames.size())) {
+      throw InputError(path, "events", "output " + std::to_string(output) + " follows output " +
+                                           std::to_string(static_cast<int64_t>(frames.size()) - 1),
+                       "outputs numbered 0, 1, 2, ... in stream order");
+    }
+    frames.push_back(e["frame"].get<int64_t>());
+  }
+  return frames;
 }
 
 std::string FormatFixed(double value, int decimals) {

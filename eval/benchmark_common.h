@@ -3,6 +3,7 @@
 // plan that --plan-only writes (which frames of which sequence a benchmark evaluates).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -18,6 +19,12 @@ DatasetPtr OpenBenchmarkDataset(const std::string& dataset, const std::string& r
 
 // InputError unless `dir` is a folder (one per-frame output folder per sequence).
 void RequirePredictionsFolder(const std::string& dir);
+
+// The stream frame of every output index of a `rrr reconstruct` run, from the "frame" events
+// ("output", "frame") of its keyframes.json (docs/outputs.md): element i is the stream frame
+// whose outputs are NNNNNN = i. InputError naming the file for a malformed file or a gap in the
+// output numbering.
+std::vector<int64_t> ReadOutputStreamFrames(const std::string& keyframes_json);
 
 // printf("%.*f"): the markdown tables' cells.
 std::string FormatFixed(double value, int decimals);

@@ -235,6 +235,24 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
     s.predicted_frames = s.estimate.size();
     if (options.gt_timestamps_when_lengths_match && s.estimate.size() == s.ground_truth.size()) {
       s.estimate.timestamps = s.ground_truth.timestamps;
+    } else if (options.prediction_source == "camera" && s.estimate.size() < s.ground_truth.size() &&
+               fs::exists(pred_dir + "/keyframes.json")) {
+      // Frames the run rejected have no outputs: its keyframes.json says which stream frame (= GT
+      // frame of the subset) each output is, so each pose takes that frame's GT timestamp.
+      const std::string kf = pred_dir + "/keyframes.json";
+      const std::vector<int64_t> frames = ReadOutputStreamFrames(kf);
+      if (frames.size() != s.estimate.size()) {
+        throw InputError(kf, "events", std::to_string(frames.size()) + " outputs",
+                         std::to_string(s.estimate.size()) + ", one per camera/NNNNNN.npz");
+      }
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        if (frames[i] < 0 || frames[i] >= static_cast<int64_t>(s.ground_truth.size())) {
+          throw InputError(kf, "events", "output " + std::to_string(i) + " is stream frame " + std::to_string(frames[i]),
+                           "a frame of the " + std::to_string(s.ground_truth.size()) + "-frame subset");
+        }
+        s.estimate.timestamps[i] = s.ground_truth.timestamps[static_cast<std::size_t>(frames[i])];
+      }
+      s.outputs_mapped_by_keyframes = true;
     }
     s.stats = ReadSequenceRunStats(pred_dir);
     try {
@@ -354,6 +372,7 @@ void WritePoseBenchmarkResult(const PoseBenchmarkResult& r, const std::string& o
     j["name"] = s.name;
     j["gt_frames"] = s.gt_frames;
     j["predicted_frames"] = s.predicted_frames;
+    j["outputs_mapped_by_keyframes"] = s.outputs_mapped_by_keyframes;
     j["evaluated"] = s.evaluated;
     if (s.evaluated) {
       j["ate"] = s.ate;

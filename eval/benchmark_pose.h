@@ -5,8 +5,10 @@
 // with its evaluation subset (data_loaders/eval_readers), the prediction from
 // <predictions>/<sequence>/camera/NNNNNN.npz (`pose` = world_from_cam) or trajectory.tum. When
 // both have the same length the prediction takes the ground-truth timestamps (as CUT3R's
-// launch.py does); then EvaluateTrajectory (evo-exact ATE / RPE, Sim(3), association within
-// 0.01 s). Per-sequence values are rounded to 6 decimals (evo's result files) before the
+// launch.py does); with fewer outputs than GT frames (frames the run rejected) and a
+// keyframes.json in the folder, output i takes the GT timestamp of the stream frame keyframes.json
+// gives it (reconstruct's runs on the subset: stream frame = GT frame); then EvaluateTrajectory
+// (evo-exact ATE / RPE, Sim(3), association within 0.01 s). Per-sequence values are rounded to 6 decimals (evo's result files) before the
 // dataset mean over sequences. Sequences whose alignment is degenerate are skipped, as CUT3R does.
 #pragma once
 
@@ -73,6 +75,7 @@ double RoundTo6Decimals(double value);
 struct PoseSequenceResult {
   std::string name;
   std::size_t gt_frames = 0, predicted_frames = 0;
+  bool outputs_mapped_by_keyframes = false;  // fewer outputs than GT frames, matched via keyframes.json
   bool evaluated = false;
   std::string skip_reason;          // when !evaluated
   double ate = 0.0, rpe_trans = 0.0, rpe_rot_deg = 0.0;  // rounded to 6 decimals

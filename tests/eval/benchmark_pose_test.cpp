@@ -167,6 +167,33 @@ TEST(PoseBenchmark, BadPredictionsAreInputErrors) {
   EXPECT_THROW(PoseBenchmarkPreset("kitti_pose"), InputError);
 }
 
+TEST(PoseBenchmark, RejectedFramesAreMatchedThroughKeyframesJson) {
+  testing::TempDir tmp;
+  WriteTumSequence(tmp.Sub("data/rgbd_dataset_freiburg3_walking_xyz"), 14);  // subset 0, 3, 6, 9, 12
+  // The run rejected stream frame 2 (GT frame 6): four outputs, for stream frames 0, 1, 3, 4.
+  const std::string dir = tmp.Sub("pred/rgbd_dataset_freiburg3_walking_xyz");
+  WritePrediction(dir, {NoisyPose(0, 0), NoisyPose(3, 0), NoisyPose(9, 0), NoisyPose(12, 0)}, true);
+  const PoseBenchmarkOptions o = PoseBenchmarkPreset("tum_dynamics_pose");
+  // Without keyframes.json the indices 0..3 are no TUM timestamps: nothing associates.
+  PoseBenchmarkResult r = RunPoseBenchmark("tum_dynamics_pose", o, tmp.Sub("data"), tmp.Sub("pred"));
+  EXPECT_FALSE(r.sequences[0].evaluated);
+  WriteText(dir + "/keyframes.json",
+            "{\"events\": [{\"frame\": 0, \"type\": \"frame\", \"output\": 0}, {\"frame\": 1, \"type\": \"frame\", "
+            "\"output\": 1}, {\"frame\": 2, \"type\": \"rejection\"}, {\"frame\": 3, \"type\": \"frame\", "
+            "\"output\": 2}, {\"frame\": 4, \"type\": \"frame\", \"output\": 3}]}");
+  r = RunPoseBenchmark("tum_dynamics_pose", o, tmp.Sub("data"), tmp.Sub("pred"));
+  ASSERT_TRUE(r.sequences[0].evaluated) << r.sequences[0].skip_reason;
+  EXPECT_TRUE(r.sequences[0].outputs_mapped_by_keyframes);
+  EXPECT_EQ(r.sequences[0].metrics.num_poses, 4u);
+  EXPECT_EQ(r.sequences[0].estimate.timestamps[2], r.sequences[0].ground_truth.timestamps[3]);
+  EXPECT_EQ(r.ate, 0.0);  // the Sim(3)-moved copy of the four frames
+  // An output pointing outside the subset is an error naming the file.
+  WriteText(dir + "/keyframes.json", "{\"events\": [{\"frame\": 0, \"type\": \"frame\", \"output\": 0}, "
+            "{\"frame\": 1, \"type\": \"frame\", \"output\": 1}, {\"frame\": 3, \"type\": \"frame\", \"output\": 2}, "
+            "{\"frame\": 9, \"type\": \"frame\", \"output\": 3}]}");
+  EXPECT_THROW(RunPoseBenchmark("tum_dynamics_pose", o, tmp.Sub("data"), tmp.Sub("pred")), InputError);
+}
+
 TEST(PoseBenchmark, ConfigFilesHoldThePresets) {
   for (const std::string& name : PoseBenchmarkNames()) {
     PoseBenchmarkOptions preset = PoseBenchmarkPreset(name);
