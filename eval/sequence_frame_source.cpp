@@ -2,6 +2,7 @@
 #include "eval/sequence_frame_source.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <opencv2/imgcodecs.hpp>
@@ -78,7 +79,7 @@ class ImageListFrameSource : public FrameSource {
         continue;
       }
       cv::Mat rgb_mat;
-      cv::cvtColor(bgr, rgb_mat, cv::COLOR_BGR2RGB);
+      cv::cvtColor(FitToFirstSize(bgr), rgb_mat, cv::COLOR_BGR2RGB);
       Image8 rgb(rgb_mat.cols, rgb_mat.rows, 3);
       for (int r = 0; r < rgb_mat.rows; ++r) {
         std::memcpy(rgb.Row(r), rgb_mat.ptr<uint8_t>(r), static_cast<std::size_t>(rgb_mat.cols) * 3);
@@ -92,6 +93,21 @@ class ImageListFrameSource : public FrameSource {
     return std::nullopt;
   }
 
+  // The first image fixes the size; another size is covered and centre-cropped to it.
+  cv::Mat FitToFirstSize(const cv::Mat& image) {
+    if (first_size_.area() == 0) first_size_ = image.size();
+    if (image.size() == first_size_) return image;
+    const double scale = std::max(static_cast<double>(first_size_.width) / image.cols,
+                                  static_cast<double>(first_size_.height) / image.rows);
+    const cv::Size covered(std::max(first_size_.width, static_cast<int>(std::lround(image.cols * scale))),
+                           std::max(first_size_.height, static_cast<int>(std::lround(image.rows * scale))));
+    cv::Mat resized;
+    cv::resize(image, resized, covered, 0, 0, scale < 1.0 ? cv::INTER_AREA : cv::INTER_CUBIC);
+    const cv::Rect crop((covered.width - first_size_.width) / 2, (covered.height - first_size_.height) / 2,
+                        first_size_.width, first_size_.height);
+    return resized(crop).clone();
+  }
+
   std::string Describe() const override {
     return "image list " + description_ + " (" + std::to_string(files_.size()) + " files)";
   }
@@ -102,6 +118,7 @@ class ImageListFrameSource : public FrameSource {
   std::string description_;
   std::size_t next_ = 0;
   int64_t kept_ = 0;
+  cv::Size first_size_;
 };
 
 }  // namespace

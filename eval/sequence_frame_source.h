@@ -13,7 +13,11 @@
 // Also an explicit image list (the robustness benchmarks' planned streams, whose frames come from
 // several scenes): each file read with OpenCV as an image folder reads it (EXIF orientation
 // applied), unreadable files skipped and recorded like an image folder's, so the run's
-// keyframes.json says which stream positions were skipped.
+// keyframes.json says which stream positions were skipped. A stream holds one frame size, but
+// distractors come from other scenes and cameras: an image whose size differs from the first
+// readable image's is first resized to cover that size (aspect kept; INTER_AREA when shrinking,
+// INTER_CUBIC when enlarging) and centre-cropped to it, so every frame reaches the network at the
+// first frame's size.
 #pragma once
 
 #include <memory>

@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "data_loaders/readers/reader_util.h"
 #include "data_loaders/registry.h"
@@ -103,6 +104,34 @@ TEST(SequenceFrameSource, FeedsTheNetworkWhatAnImageFolderOfTheSameImagesDoes) {
   EXPECT_EQ(strided->Next()->source_index, 0);
   EXPECT_EQ(strided->Next()->source_index, 2);
   EXPECT_FALSE(strided->Next());
+}
+
+TEST(SequenceFrameSource, ImageListBringsOtherCamerasToTheFirstFramesSize) {
+  TempDir tmp;
+  WriteRgbImage(tmp.Sub("a.png"), TexturedRgb(0));  // 64 x 48
+  cv::Mat portrait;
+  cv::resize(TexturedRgb(1), portrait, cv::Size(30, 40));
+  WriteRgbImage(tmp.Sub("b.png"), portrait);  // another camera, portrait
+  WriteText(tmp.Sub("c.png"), "not an image");
+  WriteRgbImage(tmp.Sub("d.png"), TexturedRgb(2));
+  FrameSourceOptions o;
+  o.size = 56;
+  auto list = OpenImageListFrameSource({tmp.Sub("a.png"), tmp.Sub("b.png"), tmp.Sub("c.png"), tmp.Sub("d.png")}, o, "list");
+  std::vector<SourceFrame> frames;
+  while (auto f = list->Next()) frames.push_back(*f);
+  ASSERT_EQ(frames.size(), 3u);
+  for (const SourceFrame& f : frames) {
+    EXPECT_EQ(f.width, 56);
+    EXPECT_EQ(f.height, 42);
+  }
+  EXPECT_EQ(frames[2].source_index, 3);
+  EXPECT_EQ(frames[2].index, 2);
+  ASSERT_EQ(list->skipped().size(), 1u);
+  EXPECT_EQ(list->skipped()[0].source_index, 2);
+  // A frame of the first size is used as an image folder would use it.
+  auto folder = OpenImageFolder(tmp.Sub(""), o);  // a.png, b.png (portrait, own size), c.png skipped, d.png
+  const auto a = folder->Next();
+  EXPECT_EQ(a->network_input, frames[0].network_input);
 }
 
 TEST(CheckpointBenchmark, TumPoseReconstructsEverySequenceAndMatchesEvalTraj) {
