@@ -166,6 +166,70 @@ LongSequenceRow LongRowFromPointmap(int64_t length, const PointmapBenchmarkResul
   return row;
 }
 
+LongSequenceResult RunLongPoseSweep(const std::string& benchmark, const LongPoseBenchmarkOptions& options,
+                                    const std::string& root, const std::string& predictions_dir,
+                                    const std::string& out_dir, const LongSequenceHook& hook) {
+  LongSequenceResult sweep;
+  sweep.benchmark = benchmark;
+  sweep.kind = "pose";
+  for (int n : options.selection.lengths) {
+    LongSequenceStage stage;
+    stage.length = n;
+    stage.tag = "n" + std::to_string(n);
+    PoseBenchmarkOptions o = PoseOptionsAtLength(options, root, n, &stage.too_short);
+    LongSequenceRow row;
+    row.length = n;
+    row.too_short = stage.too_short;
+    if (!o.sequences.empty()) {
+      o.sequences = PoseBenchmarkSequenceList(o, root);  // a seeded subset, resolved once
+      stage.dataset = o.dataset;
+      stage.params = o.dataset_params;
+      stage.sequences = o.sequences;
+      if (hook && !hook(stage)) {
+        sweep.rows.push_back(row);
+        continue;
+      }
+      const PoseBenchmarkResult r = RunPoseBenchmark(benchmark, o, root, predictions_dir + "/" + stage.tag);
+      WritePoseBenchmarkResult(r, out_dir + "/" + stage.tag);
+      row = LongRowFromPose(n, r, stage.too_short);
+    }
+    sweep.rows.push_back(row);
+  }
+  return sweep;
+}
+
+LongSequenceResult RunLongPointmapSweep(const std::string& benchmark, const LongPointmapBenchmarkOptions& options,
+                                        const std::string& root, const std::string& predictions_dir,
+                                        const std::string& out_dir, const LongSequenceHook& hook) {
+  LongSequenceResult sweep;
+  sweep.benchmark = benchmark;
+  sweep.kind = "pointmap";
+  for (int n : options.selection.lengths) {
+    LongSequenceStage stage;
+    stage.length = n;
+    stage.tag = "n" + std::to_string(n);
+    const PointmapBenchmarkOptions o = PointmapOptionsAtLength(options, root, n, &stage.too_short);
+    LongSequenceRow row;
+    row.length = n;
+    row.too_short = stage.too_short;
+    if (!o.sequences.empty()) {
+      stage.dataset = o.dataset;
+      stage.params = o.dataset_params;
+      stage.sequences = o.sequences;
+      stage.select = [o](const SequencePtr& seq) { return PointmapBenchmarkFrames(seq, o); };
+      if (hook && !hook(stage)) {
+        sweep.rows.push_back(row);
+        continue;
+      }
+      const PointmapBenchmarkResult r = RunPointmapBenchmark(benchmark, o, root, predictions_dir + "/" + stage.tag);
+      WritePointmapBenchmarkResult(r, out_dir + "/" + stage.tag);
+      row = LongRowFromPointmap(n, r, stage.too_short);
+    }
+    sweep.rows.push_back(row);
+  }
+  return sweep;
+}
+
 std::string LongSequenceMarkdown(const LongSequenceResult& r) {
   std::ostringstream md;
   const bool pose = r.kind == "pose";

@@ -91,6 +91,31 @@ LongSequenceRow LongRowFromPose(int64_t length, const PoseBenchmarkResult& r, st
 LongSequenceRow LongRowFromPointmap(int64_t length, const PointmapBenchmarkResult& r,
                                     std::vector<std::string> too_short);
 
+// One length's selection, handed to the sweep's hook before it is scored.
+struct LongSequenceStage {
+  int length = 0;
+  std::string tag;                       // "n<N>": the sub-folder of predictions and results
+  std::string dataset;                   // reader registry name
+  std::vector<std::string> params;       // reader params at this length
+  std::vector<std::string> sequences;    // the sequences long enough (never empty here)
+  BenchmarkFrameSelection select;        // point maps: the frames of each sequence
+  std::vector<std::string> too_short;    // left out at this length
+};
+// Returns false to stop before scoring (--plan-only writes the plan); --checkpoint reconstructs
+// the stage into <predictions>/<tag> and returns true.
+using LongSequenceHook = std::function<bool(const LongSequenceStage&)>;
+
+// The sweeps: per length, the short benchmark's options at that length (lengths with no
+// sequence long enough give an unevaluated row without calling the hook), `hook`, the short
+// runner over <predictions_dir>/n<N> with its results written to <out_dir>/n<N>/. Rows of
+// stopped lengths are not evaluated.
+LongSequenceResult RunLongPoseSweep(const std::string& benchmark, const LongPoseBenchmarkOptions& options,
+                                    const std::string& root, const std::string& predictions_dir,
+                                    const std::string& out_dir, const LongSequenceHook& hook);
+LongSequenceResult RunLongPointmapSweep(const std::string& benchmark, const LongPointmapBenchmarkOptions& options,
+                                        const std::string& root, const std::string& predictions_dir,
+                                        const std::string& out_dir, const LongSequenceHook& hook);
+
 // <out>/results.json and <out>/results.md (one row per length: frames, sequences, the metric
 // means, FPS, peak memory), atomically.
 void WriteLongSequenceResult(const LongSequenceResult& result, const std::string& out_dir);

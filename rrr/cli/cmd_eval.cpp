@@ -147,54 +147,22 @@ void RegisterEval(CLI::App& app) {
         pointmap_options = LongPointmapBenchmarkPreset(args->benchmark);
         load(pointmap_options);
       }
-      LongSequenceResult sweep;
-      sweep.benchmark = args->benchmark;
-      sweep.kind = pose ? "pose" : "pointmap";
-      for (int64_t n : pose ? pose_options.selection.lengths : pointmap_options.selection.lengths) {
-        const std::string tag = "n" + std::to_string(n);
-        std::vector<std::string> too_short;
-        LongSequenceRow row;
-        row.length = n;
-        auto report_short = [&] {
-          if (!args->plan_only) return;
-          std::cout << "## " << tag << "\n\n";
-          if (!too_short.empty()) {
-            std::cout << "left out (fewer than " << n << " frames):";
-            for (const auto& t : too_short) std::cout << " " << t;
+      // --plan-only: each length's frame lists; --checkpoint: one reconstruction per length.
+      auto hook = [&](const LongSequenceStage& stage) {
+        if (args->plan_only) {
+          std::cout << "## " << stage.tag << "\n\n";
+          if (!stage.too_short.empty()) {
+            std::cout << "left out (fewer than " << stage.length << " frames):";
+            for (const auto& t : stage.too_short) std::cout << " " << t;
             std::cout << "\n\n";
           }
-        };
-        if (pose) {
-          PoseBenchmarkOptions o = PoseOptionsAtLength(pose_options, args->root, n, &too_short);
-          report_short();
-          if (!o.sequences.empty()) {
-            o.sequences = PoseBenchmarkSequenceList(o, args->root);
-            if (!prepare(o.dataset, o.dataset_params, o.sequences, {}, args->out + "/plan/" + tag,
-                         predictions + "/" + tag)) {
-              continue;
-            }
-            const PoseBenchmarkResult r = RunPoseBenchmark(args->benchmark, o, args->root, predictions + "/" + tag);
-            WritePoseBenchmarkResult(r, args->out + "/" + tag);
-            row = LongRowFromPose(n, r, too_short);
-          }
-        } else {
-          const PointmapBenchmarkOptions o = PointmapOptionsAtLength(pointmap_options, args->root, n, &too_short);
-          report_short();
-          if (!o.sequences.empty()) {
-            if (!prepare(o.dataset, o.dataset_params, o.sequences,
-                         [o](const SequencePtr& seq) { return PointmapBenchmarkFrames(seq, o); },
-                         args->out + "/plan/" + tag, predictions + "/" + tag)) {
-              continue;
-            }
-            const PointmapBenchmarkResult r =
-                RunPointmapBenchmark(args->benchmark, o, args->root, predictions + "/" + tag);
-            WritePointmapBenchmarkResult(r, args->out + "/" + tag);
-            row = LongRowFromPointmap(n, r, too_short);
-          }
         }
-        row.too_short = too_short;
-        sweep.rows.push_back(row);
-      }
+        return prepare(stage.dataset, stage.params, stage.sequences, stage.select, args->out + "/plan/" + stage.tag,
+                       predictions + "/" + stage.tag);
+      };
+      const LongSequenceResult sweep =
+          pose ? RunLongPoseSweep(args->benchmark, pose_options, args->root, predictions, args->out, hook)
+               : RunLongPointmapSweep(args->benchmark, pointmap_options, args->root, predictions, args->out, hook);
       if (args->plan_only) return;
       WriteLongSequenceResult(sweep, args->out);
       std::cout << LongSequenceMarkdown(sweep);

@@ -15,6 +15,9 @@
 #include "eval/benchmark_long_sequence.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/io/npy.h"
+#include "rrr/io/npz.h"
+#include "rrr/io/trajectory_io.h"
 #include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
@@ -70,29 +73,31 @@ TEST(LongSequence, IdealPredictionsScoreZeroAtEveryLength) {
   WriteScanNetScene(tmp.Sub("data/scans_test/scene0707_00"), 24);
   LongPoseBenchmarkOptions o = LongPoseBenchmarkPreset("scannet_pose_long");
   o.selection.lengths = {8, 16, 32};
-  LongSequenceResult sweep;
-  sweep.benchmark = "scannet_pose_long";
-  sweep.kind = "pose";
-  for (int n : o.selection.lengths) {
-    std::vector<std::string> too_short;
-    const PoseBenchmarkOptions at = PoseOptionsAtLength(o, tmp.Sub("data"), n, &too_short);
-    if (at.sequences.empty()) {
-      LongSequenceRow row;
-      row.length = n;
-      row.too_short = too_short;
-      sweep.rows.push_back(row);
-      continue;
-    }
-    std::vector<Rigid3> poses;
-    for (int i = 0; i < n; ++i) poses.push_back(NoisyPose(i, 0.0));
-    const std::string pred = tmp.Sub("pred/n" + std::to_string(n) + "/scene0707_00");
-    WritePrediction(pred, poses, true);
-    const PoseBenchmarkResult r = RunPoseBenchmark("scannet_pose_long", at, tmp.Sub("data"), tmp.Sub("pred/n" + std::to_string(n)));
-    ASSERT_EQ(r.sequences.size(), 1u);
-    EXPECT_EQ(r.sequences[0].gt_frames, static_cast<std::size_t>(n));
-    EXPECT_EQ(r.ate, 0.0);
-    sweep.rows.push_back(LongRowFromPose(n, r, too_short));
-  }
+  // The hook sees each length's selection and writes the ideal (Sim(3)-moved) prediction for it.
+  std::vector<int> hooked;
+  const LongSequenceResult sweep = RunLongPoseSweep(
+      "scannet_pose_long", o, tmp.Sub("data"), tmp.Sub("pred"), tmp.Sub("out"), [&](const LongSequenceStage& stage) {
+        hooked.push_back(stage.length);
+        EXPECT_EQ(stage.tag, "n" + std::to_string(stage.length));
+        const auto plan = PlanBenchmarkFrames(stage.dataset, tmp.Sub("data"), stage.params, stage.sequences);
+        EXPECT_EQ(plan[0].frames.size(), static_cast<std::size_t>(stage.length));
+        std::vector<Rigid3> poses;
+        for (int i = 0; i < stage.length; ++i) poses.push_back(NoisyPose(i, 0.0));
+        WritePrediction(tmp.Sub("pred/" + stage.tag + "/scene0707_00"), poses, true);
+        return true;
+      });
+  EXPECT_EQ(hooked, (std::vector<int>{8, 16}));  // 32 > 24 frames: no sequence, no hook
+  ASSERT_EQ(sweep.rows.size(), 3u);
+  EXPECT_TRUE(sweep.rows[0].evaluated);
+  EXPECT_EQ(sweep.rows[0].ate, 0.0);
+  EXPECT_EQ(sweep.rows[1].num_sequences, 1u);
+  EXPECT_TRUE(std::filesystem::exists(tmp.Sub("out/n16/scene0707_00/gt.tum")));
+  EXPECT_EQ(ReadTumTrajectory(tmp.Sub("out/n16/scene0707_00/gt.tum")).size(), 16u);
+  // A hook that stops (--plan-only) leaves the rows unevaluated.
+  const LongSequenceResult stopped = RunLongPoseSweep("scannet_pose_long", o, tmp.Sub("data"), tmp.Sub("pred"),
+                                                      tmp.Sub("out2"), [](const LongSequenceStage&) { return false; });
+  EXPECT_FALSE(stopped.rows[0].evaluated);
+  EXPECT_FALSE(std::filesystem::exists(tmp.Sub("out2/n8")));
   WriteLongSequenceResult(sweep, tmp.Sub("out"));
   const nlohmann::json j = nlohmann::json::parse(ReadFileToString(tmp.Sub("out/results.json")));
   ASSERT_EQ(j["lengths"].size(), 3u);
@@ -120,6 +125,48 @@ TEST(LongSequence, PointmapLengthsAreConsecutiveFrames) {
                                         [at10](const SequencePtr& s) { return PointmapBenchmarkFrames(s, at10); });
   ASSERT_EQ(plan[0].frames.size(), 10u);
   EXPECT_EQ(plan[0].frames[9].name, "frame-000009");
+}
+
+TEST(LongSequence, PointmapSweepScoresIdealPredictionsPerLength) {
+  TempDir tmp;
+  WriteSevenScenesSequence(tmp.Sub("data"), "chess", 1, 12, 40, 30);
+  LongPointmapBenchmarkOptions o = LongPointmapBenchmarkPreset("sevenscenes_pointmap_long");
+  o.selection.lengths = {4, 8};
+  o.pointmap.crop_size = 0;
+  const LongSequenceResult sweep = RunLongPointmapSweep(
+      "sevenscenes_pointmap_long", o, tmp.Sub("data"), tmp.Sub("pred"), tmp.Sub("out"),
+      [&](const LongSequenceStage& stage) {
+        // Ideal predictions: the GT keyframes' own depth, pose and intrinsics.
+        DatasetOptions d;
+        d.name = stage.dataset;
+        d.root = tmp.Sub("data");
+        d.params = stage.params;
+        const SequencePtr k = stage.select(OpenDataset(d)->OpenSequence("chess/seq-01"));
+        EXPECT_EQ(k->size(), static_cast<std::size_t>(stage.length));
+        const std::string dir = tmp.Sub("pred/" + stage.tag + "/chess/seq-01");
+        for (std::size_t i = 0; i < k->size(); ++i) {
+          const Frame f = k->LoadFrame(i);
+          CreateDirectories(dir + "/depth");
+          CreateDirectories(dir + "/camera");
+          const cv::Mat depth = f.depth.clone();
+          WriteNpy(dir + "/depth/" + ZeroPad(static_cast<long long>(i), 6) + ".npy",
+                   MakeNpyFloat32({depth.rows, depth.cols}, depth.ptr<float>()));
+          const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> m = f.world_from_cam.Matrix();
+          const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> km = f.intrinsics.Matrix();
+          WriteNpz(dir + "/camera/" + ZeroPad(static_cast<long long>(i), 6) + ".npz",
+                   {{"pose", MakeNpyFloat64({4, 4}, m.data())}, {"intrinsics", MakeNpyFloat64({3, 3}, km.data())}});
+        }
+        return true;
+      });
+  ASSERT_EQ(sweep.rows.size(), 2u);
+  for (const LongSequenceRow& row : sweep.rows) {
+    ASSERT_TRUE(row.evaluated);
+    EXPECT_NEAR(row.pointmap.acc, 0.0, 1e-12);
+    EXPECT_NEAR(row.pointmap.comp, 0.0, 1e-12);
+  }
+  const nlohmann::json n8 = nlohmann::json::parse(ReadFileToString(tmp.Sub("out/n8/results.json")));
+  EXPECT_EQ(n8["scenes"][0]["frames"].get<int>(), 8);
+  EXPECT_EQ(n8["scenes"][0]["num_gt"].get<int>(), 8 * 40 * 30);
 }
 
 TEST(Dl3dvPose, SeededSceneSubsetIsReproducibleSortedAndSeedDependent) {
