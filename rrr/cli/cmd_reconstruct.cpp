@@ -53,8 +53,8 @@ void RegisterReconstruct(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--model-config", r.model_config,
-                  "model config (YAML/JSON, configs/model/) for checkpoints of another architecture; default: "
-                  "R^3-Large")
+                  "model config (YAML/JSON, configs/model/) for checkpoints of another architecture; default: the "
+                  "config stored in the checkpoint by rrr export / rrr train, else R^3-Large")
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", r.out_dir, "output folder (created; existing files of the same names are replaced)")
       ->required();

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <regex>
 #include <set>
@@ -115,6 +116,32 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
   }
   RRR_LOG(kDebug) << path << ": loaded " << report.loaded << " parameters, prefix '" << prefix << "'";
   return report;
+}
+
+ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config) {
+  if (!model_config.empty()) return LoadModelConfig(model_config);
+  const SafetensorsReader file(checkpoint);
+  const auto stored = file.metadata().find("rrr_model_config");
+  if (stored != file.metadata().end()) return ParseModelConfig(stored->second, checkpoint + " (metadata rrr_model_config)");
+  // R^3-Large: DA3-Large's backbone and head (the config defaults) with the relative decoder.
+  return ParseModelConfig("family: r3\ncamera:\n  decoder: relative\nweights_prefix: \"da3.\"\n",
+                          "the R^3-Large default config");
+}
+
+bool CheckpointInputSize(const std::string& checkpoint, int* width, int* height) {
+  const SafetensorsReader file(checkpoint);
+  const auto it = file.metadata().find("rrr_input_size");
+  if (it == file.metadata().end()) return false;
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(it->second.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w <= 0 || h <= 0 ||
+      w % 14 != 0 || h % 14 != 0) {
+    throw InputError(checkpoint, "metadata rrr_input_size", "'" + it->second + "' is not a valid size",
+                     "WxH with both sides multiples of 14");
+  }
+  *width = w;
+  *height = h;
+  return true;
 }
 
 }  // namespace rrr

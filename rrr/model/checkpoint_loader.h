@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "rrr/model/da3_network.h"
+#include "rrr/model/model_config.h"
 
 namespace rrr {
 
@@ -30,5 +31,15 @@ struct CheckpointLoadReport {
 };
 
 CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path);
+
+// The architecture to build for `checkpoint`: the config file `model_config` when given; else the
+// config rrr stored in the checkpoint's metadata (`rrr_model_config`, written by `rrr export` and
+// `rrr train`); else R^3-Large, the shape of the released R^3 checkpoints, which carry none.
+ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config);
+
+// The network input size the checkpoint was trained at (metadata `rrr_input_size`, "WxH", written by
+// `rrr train` / `rrr export`): true and the sides when stored; false when absent; InputError naming
+// the file when malformed.
+bool CheckpointInputSize(const std::string& checkpoint, int* width, int* height);
 
 }  // namespace rrr

@@ -45,12 +45,14 @@ NetworkOutput Da3NetworkImpl::forward(const torch::Tensor& images, const Network
   }
   out.backbone = backbone_->forward(images, bo);
 
-  const bool ray = fo.compute_ray && config_.head.ray_branch;
-  DualDptOutput dense = head_->forward(out.backbone.features, img_h, img_w, ray);
-  out.depth = dense.depth;
-  out.depth_conf = dense.depth_conf;
-  out.ray = dense.ray;
-  out.ray_conf = dense.ray_conf;
+  if (fo.compute_depth) {
+    const bool ray = fo.compute_ray && config_.head.ray_branch;
+    DualDptOutput dense = head_->forward(out.backbone.features, img_h, img_w, ray);
+    out.depth = dense.depth;
+    out.depth_conf = dense.depth_conf;
+    out.ray = dense.ray;
+    out.ray_conf = dense.ray_conf;
+  }
 
   if (fo.compute_camera) {
     if (cam_dec_abs_) {

@@ -30,6 +30,7 @@ namespace rrr {
 
 struct NetworkForwardOptions {
   GlobalAttentionMode attention = GlobalAttentionMode::kFull;
+  bool compute_depth = true;   // run the DualDPT head at all (false: pose-only forwards)
   bool compute_ray = true;     // run DualDPT's ray branch (only when the weights hold it)
   bool compute_camera = true;  // run the camera decoder
   // DA3 pose conditioning: (B, S, 4, 4) w2c and (B, S, 3, 3) pixel intrinsics, or undefined.

@@ -105,17 +105,31 @@ void ModelConfig::Check() const {
   head_check.Check();
 }
 
-ModelConfig LoadModelConfig(const std::string& path) {
-  ModelConfig config;
-  ApplyYamlFile(VisitOf(config), path);
+namespace {
+
+ModelConfig FinishModelConfig(ModelConfig config, const std::string& source) {
   try {
     config.Check();
   } catch (const InputError& e) {  // name the file, not just the option
-    throw InputError(path, e.location(), e.problem(), e.expected());
+    throw InputError(source, e.location(), e.problem(), e.expected());
   }
   config.head.dim_in = 2 * config.backbone.embed_dim;
   config.head.patch_size = config.backbone.patch_size;
   return config;
+}
+
+}  // namespace
+
+ModelConfig LoadModelConfig(const std::string& path) {
+  ModelConfig config;
+  ApplyYamlFile(VisitOf(config), path);
+  return FinishModelConfig(config, path);
+}
+
+ModelConfig ParseModelConfig(const std::string& yaml_text, const std::string& source) {
+  ModelConfig config;
+  ApplyYamlText(VisitOf(config), yaml_text, source);
+  return FinishModelConfig(config, source);
 }
 
 }  // namespace rrr

@@ -77,5 +77,7 @@ struct ModelConfig {
 
 // Reads and checks a model config file (YAML or JSON); InputError naming file and key.
 ModelConfig LoadModelConfig(const std::string& path);
+// The same from YAML text; errors name `source`.
+ModelConfig ParseModelConfig(const std::string& yaml_text, const std::string& source);
 
 }  // namespace rrr

@@ -11,7 +11,7 @@ namespace rrr {
 void ReconstructRunOptions::Visit(OptionVisitor& v) {
   v.Field("input", input, "image folder, video file or .safetensors file");
   v.Field("checkpoint", checkpoint, "R^3 safetensors checkpoint");
-  v.Field("model_config", model_config, "model config file (empty = R^3-Large)");
+  v.Field("model_config", model_config, "model config file (empty = the checkpoint's stored config, else R^3-Large)");
   v.Field("out_dir", out_dir, "output folder");
   v.Field("mode", mode, "stream or full");
   v.Field("preset", preset, "stream preset (or YAML file) the stream.* options started from");

@@ -384,16 +384,7 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
 std::shared_ptr<Da3NetworkImpl> LoadReconstructionNetwork(const std::string& checkpoint,
                                                           const std::string& model_config,
                                                           const std::string& device) {
-  ModelConfig config;
-  if (model_config.empty()) {
-    // The released R^3 checkpoints carry no config: R^3-Large (DA3-Large + relative decoder).
-    config.family = "r3";
-    config.camera.decoder = "relative";
-    config.weights_prefix = "da3.";
-    config.Check();
-  } else {
-    config = LoadModelConfig(model_config);
-  }
+  const ModelConfig config = ResolveCheckpointModelConfig(checkpoint, model_config);
   if (!config.relative()) {
     throw InputError(model_config.empty() ? checkpoint : model_config, "camera.decoder",
                      "not an R^3 model (absolute camera decoder)", "a model config with camera.decoder: relative");

@@ -115,7 +115,8 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
                                          const std::vector<SourceFrame>& frames, const StreamOptions& stream,
                                          const ReconstructorOptions& options);
 
-// Builds the network from a model config file (YAML / JSON; empty = the R^3-Large architecture)
+// Builds the network from a model config file (YAML / JSON; empty = the config stored in the
+// checkpoint's metadata, else the R^3-Large architecture; ResolveCheckpointModelConfig)
 // and loads a checkpoint into it; InputError for a file of the wrong architecture.
 std::shared_ptr<Da3NetworkImpl> LoadReconstructionNetwork(const std::string& checkpoint,
                                                           const std::string& model_config,
