@@ -41,7 +41,7 @@ void CheckExportDtype(const std::string& dtype, const std::string& source) {
 }
 
 int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& config, const std::string& path,
-                      const std::string& dtype) {
+                      const std::string& dtype, int input_width, int input_height) {
   CheckExportDtype(dtype, path);
   torch::NoGradGuard no_grad;
   std::vector<std::pair<std::string, torch::Tensor>> tensors;
@@ -50,8 +50,11 @@ int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& confi
     tensors.emplace_back("da3." + item.key(), item.value().detach().to(torch::kCPU, DtypeOf(dtype)).contiguous());
   }
   ModelConfig copy = config;
-  const std::map<std::string, std::string> metadata = {
+  std::map<std::string, std::string> metadata = {
       {"format", "pt"}, {"rrr_model_config", ToYaml(copy)}, {"rrr_dtype", dtype}};
+  if (input_width > 0 && input_height > 0) {
+    metadata["rrr_input_size"] = std::to_string(input_width) + "x" + std::to_string(input_height);
+  }
   SaveTensors(path, tensors, metadata);
   return static_cast<int64_t>(tensors.size());
 }
@@ -64,7 +67,7 @@ int64_t ExportCheckpoint(const std::string& checkpoint_path, const std::string& 
   const ModelConfig config = LoadModelConfig(options.model.config);
   Da3Network network(config);
   LoadCheckpoint(checkpoint_path, *network, /*optimizer=*/nullptr);
-  return ExportWeights(*network, config, out_path, dtype);
+  return ExportWeights(*network, config, out_path, dtype, options.data.image_width, options.data.image_height);
 }
 
 }  // namespace rrr

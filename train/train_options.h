@@ -26,6 +26,7 @@ struct TrainDataOptions {
   double curriculum_switch = 0.5;  // fraction of the run after which views_max_late applies
   int image_width = 518;         // network input size (multiples of 14)
   int image_height = 392;
+  bool cache_views = false;      // keep every preprocessed view in memory (small / synthetic datasets)
 
   TrainDataOptions() { dataset.split = "train"; }
   void Visit(OptionVisitor& v) {
@@ -37,6 +38,7 @@ struct TrainDataOptions {
     v.Field("curriculum_switch", curriculum_switch, "fraction of the steps after which views_max_late applies");
     v.Field("image_width", image_width, "input width in pixels (multiple of 14)");
     v.Field("image_height", image_height, "input height in pixels (multiple of 14)");
+    v.Field("cache_views", cache_views, "keep preprocessed views in memory (datasets that fit in RAM)");
   }
   void Check() const;
 };

@@ -1,44 +1,48 @@
-# A tiny CPU run on procedural synthetic scenes (data_loaders/synthetic_scene.h): small images,
-# 4-6 views per clip, the small R^3 model, relative-pose stage. No dataset download needed.
+# A tiny CPU run from scratch on procedural synthetic scenes (data_loaders/synthetic_scene.h): the
+# tiny R^3 (configs/model/r3_tiny.yaml, every parameter trained), 112x84 images, 4-8 views per
+# clip, the relative-pose stage with depth. No dataset download needed; about 10 minutes on 2 CPU
+# cores. `rrr eval-pairs --checkpoint OUT/final.safetensors --synthetic-seed 1000` checks it on
+# held-out scenes (training uses seeds 0..63).
 stage: 2
-steps: 300
+steps: 850
 seed: 0
 device: cpu
 model:
-  config: configs/model/r3_small.yaml
+  config: configs/model/r3_tiny.yaml
   init_checkpoint: ""
-  trainable: ['^backbone\.pretrained\.blocks\.', '^cam_dec\.']
+  trainable: ['^backbone\.', '^head\.', '^cam_dec\.']
 data:
   dataset:
     name: synthetic
     split: train
     params: ["scenes=64", "frames=24", "width=112", "height=84"]
-  clips_per_batch: 2
+  clips_per_batch: 4
   views_min: 4
-  views_max: 6
-  views_max_late: 6
+  views_max: 8
+  views_max_late: 8
   image_width: 112
   image_height: 84
+  cache_views: true
 loss:
   pairs: causal
   alpha: 0.2
   focal_weight: 1.0
-  depth_weight: 1.0
+  depth_weight: 0.5
 optimizer:
   weight_decay: 0.01
   grad_clip_norm: 1.0
   accumulation_steps: 1
   schedule:
     kind: cosine
-    base_lr: 3.0e-4
-    final_lr: 3.0e-5
-    warmup_steps: 20
-    total_steps: 300
+    base_lr: 1.0e-3
+    final_lr: 5.0e-5
+    warmup_steps: 50
+    total_steps: 850
 checkpoint:
-  every: 100
+  every: 200
   keep_last: 2
 log:
-  every: 5
+  every: 10
 distributed:
   backend: gloo
   bucket_mb: 25

@@ -1,0 +1,136 @@
+// tests/train/trainer_test: the training loop on a tiny R^3 network (the r3_tiny_a parity model)
+// and procedural synthetic scenes on the CPU: the loss falls when one batch is trained on
+// repeatedly (stage 1 and stage 2), and a run stopped at a checkpoint and resumed reproduces the
+// uninterrupted run's step losses (1e-6 relative) and final weights.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include "rrr/io/safetensors.h"
+#include "rrr/model/tensor_io.h"
+#include "train/trainer.h"
+
+namespace rrr {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ParityCase(const std::string& rel) { return std::string(RRR_TEST_DATA_DIR) + "/parity/" + rel; }
+
+class TrainerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rrr_trainer_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // 56x42 synthetic clips of 3-4 views, 2 clips per batch, the tiny R^3 model from its fixture weights.
+  static TrainOptions TinyOptions(int stage, int64_t steps) {
+    TrainOptions o;
+    o.stage = stage;
+    o.steps = steps;
+    o.seed = 3;
+    o.model.config = ParityCase("r3_tiny_a/model.json");
+    o.model.init_checkpoint = ParityCase("r3_tiny_a/weights.safetensors");
+    o.model.trainable = {"^backbone\\.pretrained\\.blocks\\.", "^cam_dec\\.", "^head\\."};
+    o.data.dataset.name = "synthetic";
+    o.data.dataset.split = "train";
+    o.data.dataset.params = {"scenes=2", "frames=8", "width=56", "height=42"};
+    o.data.clips_per_batch = 2;
+    o.data.views_min = 3;
+    o.data.views_max = 4;
+    o.data.views_max_late = 4;
+    o.data.image_width = 56;
+    o.data.image_height = 42;
+    o.optimizer.weight_decay = 0.0;
+    o.optimizer.schedule.kind = "constant";
+    o.optimizer.schedule.base_lr = 1e-3;
+    o.optimizer.schedule.total_steps = steps;
+    o.checkpoint.every = 2;
+    o.checkpoint.keep_last = 3;
+    o.log.every = 1;
+    o.log.progress = false;
+    return o;
+  }
+  fs::path dir_;
+};
+
+void ExpectLossFalls(const TrainerResult& r) {
+  ASSERT_GE(r.step_losses.size(), 2u);
+  for (double l : r.step_losses) EXPECT_TRUE(std::isfinite(l));
+  const double first = r.step_losses.front(), last = r.step_losses.back();
+  ::testing::Test::RecordProperty("first_loss", std::to_string(first));
+  ::testing::Test::RecordProperty("last_loss", std::to_string(last));
+  // The decrease must be well above float noise: at least 5% of the loss's magnitude.
+  EXPECT_LT(last, first - 0.05 * std::abs(first)) << "first " << first << " last " << last;
+}
+
+TEST_F(TrainerTest, Stage2LossFallsOnAFixedBatch) {
+  TrainOptions o = TinyOptions(2, 8);
+  TrainerControls c;
+  c.out_dir = Path("run");
+  c.fixed_batch = true;
+  const TrainerResult r = RunTraining(o, c);
+  ExpectLossFalls(r);
+  EXPECT_EQ(r.steps_done, 8);
+  EXPECT_GT(r.trainable_parameters, 0);
+  EXPECT_LT(r.trainable_parameters, r.total_parameters);  // the patch embed etc. stay frozen
+  // Final weights in the export format, one metrics record per step.
+  ASSERT_EQ(r.final_weights, Path("run/final.safetensors"));
+  const SafetensorsReader weights(r.final_weights);
+  EXPECT_NE(weights.Find("da3.cam_dec.fc_rel_t.weight"), nullptr);
+  EXPECT_TRUE(fs::exists(Path("run/metrics.jsonl")));
+}
+
+TEST_F(TrainerTest, Stage1LossFallsOnAFixedBatch) {
+  TrainOptions o = TinyOptions(1, 8);
+  TrainerControls c;
+  c.out_dir = Path("run");
+  c.fixed_batch = true;
+  ExpectLossFalls(RunTraining(o, c));
+}
+
+TEST_F(TrainerTest, ResumedRunReproducesTheUninterruptedOne) {
+  const TrainOptions o = TinyOptions(2, 5);
+  TrainerControls whole;
+  whole.out_dir = Path("whole");
+  const TrainerResult a = RunTraining(o, whole);
+  ASSERT_EQ(a.step_losses.size(), 5u);
+
+  TrainerControls part;
+  part.out_dir = Path("part");
+  part.stop_after_step = 3;  // checkpoint written at 3 (not a multiple of every = 2)
+  const TrainerResult b1 = RunTraining(o, part);
+  ASSERT_EQ(b1.step_losses.size(), 3u);
+  EXPECT_TRUE(b1.final_weights.empty());
+  part.stop_after_step = -1;
+  const TrainerResult b2 = RunTraining(o, part);
+  EXPECT_EQ(b2.first_step, 3);
+  ASSERT_EQ(b2.step_losses.size(), 2u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(b1.step_losses[i], a.step_losses[i], 1e-6 * std::abs(a.step_losses[i])) << "step " << i;
+  }
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(b2.step_losses[i], a.step_losses[3 + i], 1e-6 * std::abs(a.step_losses[3 + i])) << "step " << 3 + i;
+  }
+  // Different data per step (not a fixed batch): the losses are not all equal.
+  EXPECT_NE(a.step_losses[0], a.step_losses[1]);
+  const SafetensorsReader wa(a.final_weights), wb(b2.final_weights);
+  ASSERT_EQ(wa.tensors().size(), wb.tensors().size());
+  double max_diff = 0;
+  for (const auto& info : wa.tensors()) {
+    max_diff = std::max(max_diff, (LoadTensorF32(wa, info.name) - LoadTensorF32(wb, info.name)).abs().max().item<double>());
+  }
+  EXPECT_LT(max_diff, 1e-6);
+}
+
+}  // namespace
+}  // namespace rrr
