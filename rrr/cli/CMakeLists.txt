@@ -13,11 +13,16 @@ add_executable(rrr
   cmd_simulate_stream.cpp
   cmd_reconstruct.cpp
   cmd_export.cpp
+  cmd_train.cpp
+  cmd_eval_pairs.cpp
+  cmd_demo.cpp
   cmd_eval.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval_reconstruct
   rrr_eval_benchmarks
+  rrr_eval_pairs
+  rrr_eval_demo
   rrr_eval
   rrr_trainer
   rrr_train
@@ -31,3 +36,6 @@ target_link_libraries(rrr PRIVATE
 )
 target_include_directories(rrr PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(rrr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# `rrr demo`'s default checkpoint: the one bundled in the source tree, found from any folder.
+set_source_files_properties(cmd_demo.cpp PROPERTIES COMPILE_DEFINITIONS
+  RRR_BUNDLED_CHECKPOINT="${PROJECT_SOURCE_DIR}/models/r3_tiny_synthetic.safetensors")

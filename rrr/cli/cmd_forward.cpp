@@ -39,7 +39,6 @@ void RegisterForward(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->callback([args] {
-    at::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     const auto written = RunForwardExport(*args);
     std::printf("wrote %zu tensors to %s\n", written.size(), args->out.c_str());
     for (const auto& [name, shape] : written) {

@@ -20,6 +20,9 @@ void RegisterDataCheck(CLI::App& app);
 void RegisterSimulateStream(CLI::App& app);
 void RegisterReconstruct(CLI::App& app);
 void RegisterExport(CLI::App& app);
+void RegisterTrain(CLI::App& app);
+void RegisterEvalPairs(CLI::App& app);
+void RegisterDemo(CLI::App& app);
 void RegisterEval(CLI::App& app);
 
 }  // namespace rrr::cli

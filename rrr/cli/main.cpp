@@ -1,6 +1,10 @@
 // rrr: one program, one subcommand per job. `rrr --help` lists them.
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <thread>
+
+#include <ATen/Parallel.h>
 
 #include <CLI/CLI.hpp>
 
@@ -16,7 +20,15 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "debug, info, warning, error or silent")->capture_default_str();
   app.require_subcommand(1);
   app.fallthrough();
-  app.parse_complete_callback([&] { rrr::SetLogLevel(rrr::ParseLogLevel(log_level)); });
+  // LibTorch starts with one intra-op thread here; every non-BLAS op would run on one core.
+  int threads = 0;
+  app.add_option("--threads", threads, "LibTorch intra-op threads (0 = one per core)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.parse_complete_callback([&] {
+    rrr::SetLogLevel(rrr::ParseLogLevel(log_level));
+    at::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  });
 
   rrr::cli::RegisterEvalTraj(app);
   rrr::cli::RegisterModelInfo(app);
@@ -29,6 +41,9 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterSimulateStream(app);
   rrr::cli::RegisterReconstruct(app);
   rrr::cli::RegisterExport(app);
+  rrr::cli::RegisterTrain(app);
+  rrr::cli::RegisterEvalPairs(app);
+  rrr::cli::RegisterDemo(app);
   rrr::cli::RegisterEval(app);
 
   try {

@@ -7,3 +7,4 @@ rrr_add_test(test_eval_benchmarks SOURCES benchmark_pose_test.cpp benchmark_dept
 rrr_add_test(test_eval_checkpoint SOURCES benchmark_checkpoint_test.cpp
   ${PROJECT_SOURCE_DIR}/rrr/cli/cmd_eval.cpp ${PROJECT_SOURCE_DIR}/rrr/cli/cmd_eval_traj.cpp
   DEPS rrr_eval_reconstruct rrr_eval_benchmarks rrr_eval rrr_data rrr_io nlohmann_json::nlohmann_json CLI11::CLI11)
+rrr_add_test(test_eval_pairs SOURCES pair_evaluation_test.cpp DEPS rrr_eval_pairs rrr_data TIMEOUT 300)

@@ -1,0 +1,137 @@
+// eval/synthetic_demo: see synthetic_demo.h.
+#include "eval/synthetic_demo.h"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "data_loaders/frame_folder.h"
+#include "data_loaders/synthetic_scene.h"
+#include "rrr/core/error.h"
+#include "rrr/core/log.h"
+#include "rrr/geometry/rotation.h"
+#include "rrr/io/trajectory_io.h"
+#include "rrr/model/checkpoint_loader.h"
+#include "rrr/model/da3_network.h"
+#include "rrr/stream/reconstruct_run.h"
+#include "train/clip_batch.h"
+
+namespace rrr {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Ground truth with frame indices as timestamps (trajectory.tum's convention).
+Trajectory IndexedTrajectory(const SyntheticScene& scene) {
+  Trajectory t;
+  for (int i = 0; i < scene.num_frames(); ++i) t.Append(static_cast<double>(i), scene.Pose(i));
+  return t;
+}
+
+// The chaining baseline: two-frame clips (i-1, i), edges composed (see the header).
+Trajectory ChainConsecutiveEdges(const std::string& checkpoint, const std::string& model_config,
+                                 const SyntheticSceneOptions& scene_options, int width, int height) {
+  const ModelConfig config = ResolveCheckpointModelConfig(checkpoint, model_config);
+  Da3Network network(config);
+  LoadCheckpoint(network, checkpoint);
+  network->eval();
+  torch::NoGradGuard no_grad;
+  const std::vector<SequencePtr> sequences = {MakeSyntheticSequence(scene_options)};
+  Trajectory chained;
+  Rigid3 world_from_cam = Rigid3::Identity();
+  chained.Append(0.0, world_from_cam);
+  for (int i = 1; i < scene_options.frames; ++i) {
+    ClipRef pair;
+    pair.frames = {static_cast<std::size_t>(i - 1), static_cast<std::size_t>(i)};
+    const ClipTensors clip = LoadClipTensors(sequences, {pair}, 2, width, height);
+    NetworkForwardOptions forward;
+    forward.attention = GlobalAttentionMode::kCausal;
+    forward.compute_depth = false;  // poses only
+    forward.compute_ray = false;
+    forward.pairs = RelativePairSet::kCausal;
+    const NetworkOutput out = network->forward(clip.images, forward);
+    const torch::Tensor t = out.relative.rel_t[0][0][1].to(torch::kDouble);
+    const torch::Tensor q = out.relative.rel_q[0][0][1].to(torch::kDouble);
+    Eigen::Quaterniond rotation = QuaternionFromXyzw(q[0].item<double>(), q[1].item<double>(), q[2].item<double>(),
+                                                     q[3].item<double>());
+    rotation.normalize();
+    const Rigid3 edge(rotation, Eigen::Vector3d(t[0].item<double>(), t[1].item<double>(), t[2].item<double>()));
+    world_from_cam = world_from_cam * edge.Inverse();  // c2w_i = c2w_{i-1} (w2c_i c2w_{i-1})^-1
+    chained.Append(static_cast<double>(i), world_from_cam);
+  }
+  return chained;
+}
+
+}  // namespace
+
+void SyntheticDemoOptions::Check() const {
+  RequireOption(!checkpoint.empty(), "checkpoint", "no checkpoint given", "an R^3 safetensors file");
+  RequireOption(!out_dir.empty(), "out", "no output folder given", "a folder path");
+  RequireOption(frames >= 3, "frames", "too few frames for a trajectory", ">= 3");
+  RequireOption(seed >= 0, "seed", "must not be negative", ">= 0");
+  RequireOneOf(mode, {"stream", "full"}, "mode");
+}
+
+double IdentityBaselineAte(const std::vector<Eigen::Vector3d>& positions) {
+  RRR_CHECK(!positions.empty()) << "identity baseline of an empty trajectory";
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : positions) centroid += p;
+  centroid /= static_cast<double>(positions.size());
+  double sum = 0;
+  for (const auto& p : positions) sum += (p - centroid).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(positions.size()));
+}
+
+SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
+  options.Check();
+  SyntheticDemoResult result;
+  int width = 0, height = 0;
+  if (!CheckpointInputSize(options.checkpoint, &width, &height)) {
+    width = 518;
+    height = 392;
+  }
+  result.image_width = width;
+  result.image_height = height;
+  SyntheticSceneOptions scene_options;
+  scene_options.seed = options.seed;
+  scene_options.frames = options.frames;
+  scene_options.width = width;
+  scene_options.height = height;
+  scene_options.Check();
+
+  result.sequence_dir = (fs::path(options.out_dir) / "sequence").string();
+  result.reconstruction_dir = (fs::path(options.out_dir) / "reconstruction").string();
+  RRR_LOG(kInfo) << "rendering " << options.frames << " frames of synthetic scene " << options.seed << " at "
+                 << width << "x" << height << " into " << result.sequence_dir;
+  WriteSyntheticSequence(scene_options, result.sequence_dir);
+  const SyntheticScene scene(scene_options);
+  const Trajectory ground_truth = IndexedTrajectory(scene);
+
+  ReconstructRunOptions run;
+  run.input = (fs::path(result.sequence_dir) / "color").string();
+  run.checkpoint = options.checkpoint;
+  run.model_config = options.model_config;
+  run.out_dir = result.reconstruction_dir;
+  run.mode = options.mode;
+  run.preset = options.preset;
+  run.input_options.size = std::max(width, height);
+  ResolveReconstructOptions(run, options.overrides);
+  const auto start = std::chrono::steady_clock::now();
+  const ReconstructRunReport report = RunReconstruction(run);
+  result.reconstruct_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.frames = report.frames;
+  result.accepted = report.written;
+
+  TrajectoryMetricsOptions metrics;  // Sim(3), timestamps = frame indices
+  const std::string estimate_path = (fs::path(result.reconstruction_dir) / "trajectory.tum").string();
+  result.reconstruction = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), metrics,
+                                             "synthetic ground truth", estimate_path);
+  result.chaining = EvaluateTrajectory(
+      ground_truth, ChainConsecutiveEdges(options.checkpoint, options.model_config, scene_options, width, height),
+      metrics, "synthetic ground truth", "chaining baseline");
+  result.identity_ate_rmse = IdentityBaselineAte(ground_truth.Positions());
+  return result;
+}
+
+}  // namespace rrr

@@ -1,0 +1,50 @@
+// eval/synthetic_demo: `rrr demo`, the README's main job -- a real result without downloads.
+//
+// Renders a seeded procedural sequence (data_loaders/synthetic_scene.h) in the frame-folder layout,
+// reconstructs it with a checkpoint through the same code path as `rrr reconstruct`
+// (rrr/stream/reconstruct_run.h), and scores the trajectory against the ground truth (ATE after a
+// Sim(3) Umeyama fit, RPE; eval/trajectory_metrics.h) next to two baselines:
+//  * identity: every camera at one pose. A constant trajectory's best Sim(3) fit collapses it to the
+//    ground truth's centroid, so its ATE is the RMS distance of the ground-truth centres from their
+//    centroid (computed directly; Umeyama itself is degenerate on a constant trajectory);
+//  * chaining: the same network on each consecutive pair (i-1, i) alone, a two-frame clip, and the
+//    edges composed c2w_i = c2w_{i-1} T_{i-1 -> i}^{-1} (dead reckoning, no keyframes, no fusion).
+// Timestamps are frame indices on both sides (trajectory.tum's convention).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eval/trajectory_metrics.h"
+
+namespace rrr {
+
+struct SyntheticDemoOptions {
+  std::string checkpoint;      // R^3 safetensors (default in the command: the bundled one)
+  std::string model_config;    // empty: the checkpoint's stored config
+  std::string out_dir;         // sequence/ (the rendered input) and reconstruction/ (the outputs)
+  int64_t seed = 1000;         // scene seed; training used 0 .. scenes-1
+  int frames = 60;
+  std::string mode = "stream";  // stream | full
+  std::string preset = "paper";
+  std::vector<std::string> overrides;  // --set for the reconstruction ("stream.gate.enabled=false")
+  void Check() const;
+};
+
+struct SyntheticDemoResult {
+  TrajectoryMetrics reconstruction;  // rrr reconstruct's trajectory.tum vs ground truth
+  TrajectoryMetrics chaining;        // the chaining baseline
+  double identity_ate_rmse = 0.0;    // the identity baseline
+  int64_t frames = 0, accepted = 0;
+  int image_width = 0, image_height = 0;
+  double reconstruct_seconds = 0.0;
+  std::string sequence_dir, reconstruction_dir;
+};
+
+SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options);
+
+// RMS distance of the positions from their centroid: the ATE of a constant trajectory.
+double IdentityBaselineAte(const std::vector<Eigen::Vector3d>& ground_truth_positions);
+
+}  // namespace rrr

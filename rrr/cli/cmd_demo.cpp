@@ -1,0 +1,63 @@
+// rrr demo: the README's main job -- render a seeded synthetic sequence, reconstruct it with a
+// checkpoint (by default the one bundled in models/) and print the trajectory error next to the
+// identity and chaining baselines (eval/synthetic_demo.h).
+#include <cstdio>
+#include <iostream>
+
+#include "eval/synthetic_demo.h"
+#include "rrr/cli/commands.h"
+
+#ifndef RRR_BUNDLED_CHECKPOINT
+#define RRR_BUNDLED_CHECKPOINT "models/r3_tiny_synthetic.safetensors"
+#endif
+
+namespace rrr::cli {
+
+void RegisterDemo(CLI::App& app) {
+  auto options = std::make_shared<SyntheticDemoOptions>();
+  options->checkpoint = RRR_BUNDLED_CHECKPOINT;
+  auto json = std::make_shared<bool>(false);
+  CLI::App* cmd = app.add_subcommand(
+      "demo",
+      "Render a seeded synthetic sequence, reconstruct it with `rrr reconstruct`'s pipeline and print its "
+      "trajectory error (ATE after Sim(3) alignment) against the ground truth, next to the identity and chaining "
+      "baselines. No download needed: the default checkpoint is the one bundled in models/");
+  cmd->add_option("--out", options->out_dir, "output folder: sequence/ (input) and reconstruction/ (outputs)")
+      ->required();
+  cmd->add_option("--checkpoint", options->checkpoint, "R^3 safetensors checkpoint")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  cmd->add_option("--model-config", options->model_config, "model config (default: stored in the checkpoint)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--seed", options->seed, "scene seed (the bundled model was trained on seeds 0..63)")
+      ->capture_default_str();
+  cmd->add_option("--frames", options->frames, "frames to render")->capture_default_str();
+  cmd->add_option("--mode", options->mode, "stream or full")->check(CLI::IsMember({"stream", "full"}))
+      ->capture_default_str();
+  cmd->add_option("--preset", options->preset, "stream preset (rrr reconstruct --help)")->capture_default_str();
+  cmd->add_option("--set", options->overrides, "override a reconstruction option, name=value (repeatable)");
+  cmd->add_flag("--json", *json, "print one JSON object");
+  cmd->callback([options, json] {
+    const SyntheticDemoResult r = RunSyntheticDemo(*options);
+    if (*json) {
+      std::cout << "{\"frames\": " << r.frames << ", \"accepted\": " << r.accepted
+                << ", \"ate_rmse\": " << r.reconstruction.ate.rmse << ", \"chaining_ate_rmse\": " << r.chaining.ate.rmse
+                << ", \"identity_ate_rmse\": " << r.identity_ate_rmse
+                << ", \"rpe_rot_rmse_deg\": " << r.reconstruction.rpe_rot_deg.rmse
+                << ", \"chaining_rpe_rot_rmse_deg\": " << r.chaining.rpe_rot_deg.rmse
+                << ", \"reconstruct_seconds\": " << r.reconstruct_seconds << "}" << std::endl;
+      return;
+    }
+    std::printf("synthetic scene %lld: %lld frames at %dx%d, %lld accepted, reconstructed in %.1f s\n",
+                static_cast<long long>(options->seed), static_cast<long long>(r.frames), r.image_width,
+                r.image_height, static_cast<long long>(r.accepted), r.reconstruct_seconds);
+    std::printf("  input   %s\n  outputs %s\n", r.sequence_dir.c_str(), r.reconstruction_dir.c_str());
+    std::printf("%-28s %12s %16s\n", "trajectory (Sim(3)-aligned)", "ATE RMSE (m)", "RPE rot RMSE (deg)");
+    std::printf("%-28s %12.4f %16.3f\n", "rrr reconstruct", r.reconstruction.ate.rmse,
+                r.reconstruction.rpe_rot_deg.rmse);
+    std::printf("%-28s %12.4f %16.3f\n", "chaining baseline", r.chaining.ate.rmse, r.chaining.rpe_rot_deg.rmse);
+    std::printf("%-28s %12.4f %16s\n", "identity baseline", r.identity_ate_rmse, "-");
+  });
+}
+
+}  // namespace rrr::cli

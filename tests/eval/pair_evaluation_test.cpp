@@ -1,0 +1,100 @@
+// tests/eval/pair_evaluation_test: `rrr eval-pairs`' library on the tiny parity R^3 network and
+// seeded synthetic scenes -- pair counts, the identity baseline recomputed independently from the
+// scenes' ground-truth poses, determinism per seed, the rrr_input_size default and option errors.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "data_loaders/synthetic_scene.h"
+#include "eval/pair_evaluation.h"
+#include "rrr/core/error.h"
+
+namespace rrr {
+namespace {
+
+std::string ParityCase(const std::string& rel) { return std::string(RRR_TEST_DATA_DIR) + "/parity/" + rel; }
+
+PairEvaluationOptions TinyOptions() {
+  PairEvaluationOptions o;
+  o.checkpoint = ParityCase("r3_tiny_a/weights.safetensors");
+  o.model_config = ParityCase("r3_tiny_a/model.json");
+  o.synthetic_seed = 1000;
+  o.sequences = 2;
+  o.clips_per_sequence = 2;
+  o.views = 4;
+  o.stride = 3;
+  o.image_width = 56;
+  o.image_height = 42;
+  return o;
+}
+
+TEST(PairEvaluation, CountsBaselineAndDeterminism) {
+  const PairEvaluationResult r = EvaluatePairs(TinyOptions());
+  EXPECT_EQ(r.sequences, 2);
+  EXPECT_EQ(r.clips, 4);
+  EXPECT_EQ(r.accuracy.num_pairs, 4 * (4 * 3 / 2));  // causal pairs i < j of 4 views, 4 clips
+  EXPECT_EQ(r.accuracy.num_trans_pairs, r.accuracy.num_pairs);
+  for (const PairErrorRecord& p : r.pairs) {
+    EXPECT_GE(p.rot_err_deg, 0.0);
+    EXPECT_LE(p.rot_err_deg, 180.0);
+    EXPECT_GT(p.rot_conf, 0.0);  // softplus
+  }
+  // Identity baseline from the ground truth directly: clips of 4 views, stride 3, starting at 0
+  // and at frames - span (24 frames, span 10: starts 0 and 14).
+  std::vector<double> identity;
+  for (int k = 0; k < 2; ++k) {
+    SyntheticSceneOptions scene;
+    scene.seed = 1000 + k;
+    scene.width = 56;
+    scene.height = 42;
+    scene.frames = 24;
+    const SyntheticScene s(scene);
+    for (int start : {0, 14}) {
+      for (int j = 1; j < 4; ++j) {
+        for (int i = 0; i < j; ++i) {
+          const Eigen::Matrix3d rel = s.Pose(start + 3 * j).rotation().transpose() * s.Pose(start + 3 * i).rotation();
+          identity.push_back(Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI);
+        }
+      }
+    }
+  }
+  ASSERT_EQ(identity.size(), r.pairs.size());
+  for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(r.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
+  EXPECT_NEAR(r.accuracy.median_identity_rot_err_deg, Median(identity), 1e-6);
+
+  const PairEvaluationResult again = EvaluatePairs(TinyOptions());
+  ASSERT_EQ(again.pairs.size(), r.pairs.size());
+  for (size_t k = 0; k < r.pairs.size(); ++k) EXPECT_DOUBLE_EQ(again.pairs[k].rot_err_deg, r.pairs[k].rot_err_deg);
+
+  const std::string json = PairEvaluationJson(r);
+  for (const char* key : {"median_rot_err_deg", "median_trans_dir_err_deg", "auc30", "spearman_rot_conf_err",
+                          "median_identity_rot_err_deg", "num_pairs"}) {
+    EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key;
+  }
+}
+
+TEST(PairEvaluation, OptionErrorsNameTheOption) {
+  PairEvaluationOptions o = TinyOptions();
+  o.views = 1;
+  try {
+    EvaluatePairs(o);
+    FAIL() << "views = 1 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "views");
+  }
+  o = TinyOptions();
+  o.image_width = 50;
+  EXPECT_THROW(EvaluatePairs(o), InputError);
+  o = TinyOptions();
+  o.synthetic_seed = -1;  // and no dataset
+  EXPECT_THROW(EvaluatePairs(o), InputError);
+  o = TinyOptions();
+  o.views = 30;  // synthetic scenes are rendered long enough for any clip
+  o.stride = 1;
+  EXPECT_EQ(EvaluatePairs(o).accuracy.num_pairs, 4 * (30 * 29 / 2));
+}
+
+}  // namespace
+}  // namespace rrr
