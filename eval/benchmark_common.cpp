@@ -64,7 +64,7 @@ std::string WriteFramePlan(const std::vector<PlannedSequence>& plan, const std::
   return md.str();
 }
 
-std::vector<int64_t> ReadOutputStreamFrames(const std::string& path) {
+nlohmann::json ReadKeyframesEvents(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFileToString(path));
@@ -74,8 +74,12 @@ std::vector<int64_t> ReadOutputStreamFrames(const std::string& path) {
   if (!j.is_object() || !j.contains("events") || !j["events"].is_array()) {
     throw InputError(path, "events", "missing or not an array", "the keyframes.json of rrr reconstruct");
   }
+  return j["events"];
+}
+
+std::vector<int64_t> ReadOutputStreamFrames(const std::string& path) {
   std::vector<int64_t> frames;
-  for (const nlohmann::json& e : j["events"]) {
+  for (const nlohmann::json& e : ReadKeyframesEvents(path)) {
     if (!e.is_object() || e.value("type", "") != "frame") continue;
     if (!e.contains("output") || !e["output"].is_number_integer() || !e.contains("frame") ||
         !e["frame"].is_number_integer()) {

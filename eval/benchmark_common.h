@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "data_loaders/dataset.h"
 
 namespace rrr {
@@ -25,6 +27,10 @@ void RequirePredictionsFolder(const std::string& dir);
 // whose outputs are NNNNNN = i. InputError naming the file for a malformed file or a gap in the
 // output numbering.
 std::vector<int64_t> ReadOutputStreamFrames(const std::string& keyframes_json);
+
+// The parsed "events" array of a reconstruct keyframes.json (docs/outputs.md); InputError naming
+// the file when it is not JSON or has no events array.
+nlohmann::json ReadKeyframesEvents(const std::string& keyframes_json);
 
 // printf("%.*f"): the markdown tables' cells.
 std::string FormatFixed(double value, int decimals);

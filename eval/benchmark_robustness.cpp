@@ -145,18 +145,10 @@ std::vector<bool> ReadDecisions(const std::string& path) {
 }
 
 std::vector<bool> ReadKeyframesDecisions(const std::string& path, std::size_t num_frames) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileToString(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, "", std::string("not JSON: ") + e.what(), "the keyframes.json of rrr reconstruct");
-  }
-  if (!j.is_object() || !j.contains("events") || !j["events"].is_array()) {
-    throw InputError(path, "events", "missing or not an array", "the keyframes.json of rrr reconstruct");
-  }
+  const nlohmann::json events = ReadKeyframesEvents(path);
   // Readable source frames take the stream ids 0, 1, ... in order; skipped ones take none.
   std::vector<bool> skipped(num_frames, false);
-  for (const nlohmann::json& e : j["events"]) {
+  for (const nlohmann::json& e : events) {
     if (e.is_object() && e.value("type", "") == "skipped") {
       const int64_t source = e.value("source_index", int64_t{-1});
       if (source < 0 || source >= static_cast<int64_t>(num_frames)) {
@@ -171,7 +163,7 @@ std::vector<bool> ReadKeyframesDecisions(const std::string& path, std::size_t nu
     if (!skipped[i]) source_of_id.push_back(i);
   }
   std::vector<int> decided(num_frames, 0);  // 0 none, 1 accepted, 2 rejected
-  for (const nlohmann::json& e : j["events"]) {
+  for (const nlohmann::json& e : events) {
     if (!e.is_object()) throw InputError(path, "events", "an event is not an object", "{\"frame\": ..., \"type\": ...}");
     const std::string type = e.value("type", "");
     if (type != "frame" && type != "rejection") continue;
