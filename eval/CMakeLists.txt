@@ -19,7 +19,7 @@ rrr_add_library(rrr_eval_reconstruct SOURCES sequence_frame_source.cpp benchmark
   DEPS rrr_eval_benchmarks rrr_reconstruct rrr_data PRIVATE_DEPS nlohmann_json::nlohmann_json)
 # Pairwise relative-pose accuracy of a checkpoint (rrr eval-pairs): the network over clips of the
 # data layer, preprocessed as in training.
-rrr_add_library(rrr_eval_pairs SOURCES pair_evaluation.cpp DEPS rrr_eval rrr_train rrr_model rrr_data PRIVATE_DEPS nlohmann_json::nlohmann_json)
+rrr_add_library(rrr_eval_pairs SOURCES pair_evaluation.cpp DEPS rrr_eval rrr_reconstruct rrr_train rrr_model rrr_data PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_precompile_headers(rrr_eval_pairs PRIVATE <torch/torch.h>)
 # rrr demo: a synthetic sequence reconstructed by a checkpoint, scored with identity / chaining
 # baselines (the README's main job).

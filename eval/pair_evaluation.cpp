@@ -13,6 +13,8 @@
 #include "rrr/core/log.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
+#include "rrr/stream/pair_edge.h"  // Softplus, as the back-end ranks confidences
+#include "rrr/stream/reconstructor.h"
 #include "train/clip_batch.h"
 #include "train/pose_targets.h"
 
@@ -24,8 +26,6 @@ Eigen::Matrix3d RotationOfXyzw(double x, double y, double z, double w) {
   q.normalize();
   return q.toRotationMatrix();
 }
-
-double Softplus(double v) { return v > 20 ? v : std::log1p(std::exp(v)); }
 
 }  // namespace
 
@@ -68,15 +68,9 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
   if (options.sequences > 0 && static_cast<int>(names.size()) > options.sequences) names.resize(options.sequences);
   if (names.empty()) throw InputError(dataset_options.name, "sequences", "the dataset has no sequences", "at least one");
 
-  const ModelConfig config = ResolveCheckpointModelConfig(options.checkpoint, options.model_config);
-  if (!config.relative()) {
-    throw InputError(options.checkpoint, "camera.decoder", "not an R^3 model (absolute camera decoder)",
-                     "a checkpoint with the relative pair head");
-  }
-  const torch::Device device(options.device == "cuda" ? torch::kCUDA : torch::kCPU);
-  Da3Network network(config, torch::TensorOptions().device(device));
-  LoadCheckpoint(network, options.checkpoint);
-  network->eval();
+  // The reconstructor's loader: resolves the config, refuses absolute decoders, sets eval mode.
+  const Da3Network network(LoadReconstructionNetwork(options.checkpoint, options.model_config, options.device));
+  const torch::Device device(options.device);
   torch::NoGradGuard no_grad;
 
   const int span = (options.views - 1) * options.stride + 1;

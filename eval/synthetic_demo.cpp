@@ -15,6 +15,7 @@
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/stream/reconstruct_run.h"
+#include "rrr/stream/reconstructor.h"
 #include "train/clip_batch.h"
 
 namespace rrr {
@@ -32,10 +33,7 @@ Trajectory IndexedTrajectory(const SyntheticScene& scene) {
 // The chaining baseline: two-frame clips (i-1, i), edges composed (see the header).
 Trajectory ChainConsecutiveEdges(const std::string& checkpoint, const std::string& model_config,
                                  const SyntheticSceneOptions& scene_options, int width, int height) {
-  const ModelConfig config = ResolveCheckpointModelConfig(checkpoint, model_config);
-  Da3Network network(config);
-  LoadCheckpoint(network, checkpoint);
-  network->eval();
+  const Da3Network network(LoadReconstructionNetwork(checkpoint, model_config, "cpu"));
   torch::NoGradGuard no_grad;
   const std::vector<SequencePtr> sequences = {MakeSyntheticSequence(scene_options)};
   Trajectory chained;
