@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "eval/synthetic_demo.h"
 #include "rrr/cli/commands.h"
 
@@ -40,12 +42,15 @@ void RegisterDemo(CLI::App& app) {
   cmd->callback([options, json] {
     const SyntheticDemoResult r = RunSyntheticDemo(*options);
     if (*json) {
-      std::cout << "{\"frames\": " << r.frames << ", \"accepted\": " << r.accepted
-                << ", \"ate_rmse\": " << r.reconstruction.ate.rmse << ", \"chaining_ate_rmse\": " << r.chaining.ate.rmse
-                << ", \"identity_ate_rmse\": " << r.identity_ate_rmse
-                << ", \"rpe_rot_rmse_deg\": " << r.reconstruction.rpe_rot_deg.rmse
-                << ", \"chaining_rpe_rot_rmse_deg\": " << r.chaining.rpe_rot_deg.rmse
-                << ", \"reconstruct_seconds\": " << r.reconstruct_seconds << "}" << std::endl;
+      const nlohmann::json j = {{"frames", r.frames},
+                                {"accepted", r.accepted},
+                                {"ate_rmse", r.reconstruction.ate.rmse},
+                                {"chaining_ate_rmse", r.chaining.ate.rmse},
+                                {"identity_ate_rmse", r.identity_ate_rmse},
+                                {"rpe_rot_rmse_deg", r.reconstruction.rpe_rot_deg.rmse},
+                                {"chaining_rpe_rot_rmse_deg", r.chaining.rpe_rot_deg.rmse},
+                                {"reconstruct_seconds", r.reconstruct_seconds}};
+      std::cout << j.dump() << std::endl;  // full double precision
       return;
     }
     std::printf("synthetic scene %lld: %lld frames at %dx%d, %lld accepted, reconstructed in %.1f s\n",
