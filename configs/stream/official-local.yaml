@@ -30,7 +30,8 @@ segment:
   max_segment_frames: 0  # L_max: reset when a segment has this many frames (0 off)
   num_bridge_frames: 10  # frames shared by consecutive segments
   bridge_source: cache  # recent: last accepted frames; cache: last frames in cache order
-  scale: bridge  # bridge: median old/replayed translation ratio; carry: keep the scale factor
+  scale: bridge  # bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official
+  depth_ransac_seed: 0  # seed of the depth-RANSAC hypotheses (depth_ransac)
   drought_enabled: false  # official drought detector
   drought_length: 3  # consecutive low scores that make a drought
   drought_threshold: 0  # absolute drought score threshold

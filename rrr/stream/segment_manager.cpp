@@ -44,6 +44,10 @@ ResetReason SegmentManager::AfterFrame(bool accepted, bool scored, double frame_
 
 void SegmentManager::BeginSegment() {
   ++segment_;
+  RestartCount();
+}
+
+void SegmentManager::RestartCount() {
   frames_in_segment_ = 0;
   warmup_scores_.clear();
   recent_scores_.clear();

@@ -27,6 +27,9 @@ class SegmentManager {
   ResetReason AfterFrame(bool accepted, bool scored, double frame_score, bool loss_of_track);
   // Starts the next segment.
   void BeginSegment();
+  // A rejected replay: the segment goes on, but its length, warmup and drought window restart
+  // (the official last_fallback_frame_id moves to the attempt); the cooldown stays.
+  void RestartCount();
 
   // The bridge: the last num_bridge_frames of `recent_accepted` (bridge_source recent) or of
   // `cache_order` (bridge_source cache), oldest first.

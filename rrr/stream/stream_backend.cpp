@@ -8,6 +8,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/stream/context_policy.h"
+#include "rrr/stream/fallback_fusion.h"
 #include "rrr/stream/pose_aggregation.h"
 
 namespace rrr {
@@ -19,6 +20,16 @@ bool Contains(const std::vector<int64_t>& v, int64_t x) { return std::find(v.beg
 constexpr double kFirstFrameScore = 100.0;
 
 }  // namespace
+
+struct StreamBackend::Snapshot {
+  KeyframeBank bank;
+  OutlierGate gate;
+  SegmentManager segments;
+  std::vector<int64_t> cache, anchors;
+  std::deque<int64_t> recent;
+  std::map<int64_t, FrameState> frames;
+  std::map<std::pair<int64_t, int64_t>, BlendMotion> edge_log;
+};
 
 StreamBackend::StreamBackend(const StreamOptions& options)
     : options_(options), bank_(options.keyframes), gate_(options.gate), segments_(options.segment) {
@@ -52,6 +63,9 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
   }
   last_frame_ = frame;
   ++summary_.frames;
+  // A reset whose replay was never reported keeps its new segment (and the scale in force).
+  pending_bridge_.clear();
+  before_reset_.reset();
 
   FrameResult r;
   r.frame = frame;
@@ -113,6 +127,12 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     for (int64_t f : with_new) {
       if (!Contains(cache_, f)) r.evicted.push_back(f);
     }
+    if (options_.segment.scale == "depth_ransac") {
+      for (const PairEdge& e : edges) {
+        const Rigid3& m = e.target_from_reference;
+        edge_log_[{e.reference, frame}] = BlendMotion{Rigid3(m.rotation(), scale_factor_ * m.translation()), e.quaternion_norm};
+      }
+    }
     if (options_.refine_at_end) {
       log_frames_.push_back(frame);
       log_poses_.push_back(r.cam_from_world);
@@ -125,6 +145,11 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
   }
 
   r.reset = segments_.AfterFrame(r.accepted, !first, score, loss_of_track);
+  r.cache_before_reset = cache_;
+  if (r.reset == ResetReason::kDrought && options_.segment.scale == "depth_ransac") {
+    before_reset_ = std::make_shared<const Snapshot>(
+        Snapshot{bank_, gate_, segments_, cache_, anchors_, recent_, frames_, edge_log_});
+  }
   if (r.reset != ResetReason::kNone) {
     const std::vector<int64_t> recent(recent_.begin(), recent_.end());
     r.bridge = segments_.SelectBridge(recent, cache_);
@@ -132,6 +157,7 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
       if (!Contains(r.bridge, f) && !Contains(r.evicted, f)) r.evicted.push_back(f);
     }
     StartSegmentFromBridge(r.bridge);
+    pending_reason_ = r.reset;
     ++summary_.resets;
   }
   ForgetUnusedFrames();
@@ -163,19 +189,31 @@ void StreamBackend::ForgetUnusedFrames() {
     const bool used = Contains(cache_, it->first) || std::find(recent_.begin(), recent_.end(), it->first) != recent_.end();
     it = used ? std::next(it) : frames_.erase(it);
   }
+  for (auto it = edge_log_.begin(); it != edge_log_.end();) {
+    const bool used = frames_.count(it->first.first) > 0 && frames_.count(it->first.second) > 0;
+    it = used ? std::next(it) : edge_log_.erase(it);
+  }
 }
 
-double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
+void StreamBackend::CheckReplayEdges(const std::vector<BridgeEdge>& edges) const {
   if (pending_bridge_.empty()) {
     throw InputError("bridge replay", "", "no segment reset is pending", "a call right after a reset");
   }
-  std::vector<std::pair<double, double>> ratios;  // (ratio, weight)
   for (const BridgeEdge& b : edges) {
     const int64_t i = b.edge.reference, j = b.target;
     if (!Contains(pending_bridge_, i) || !Contains(pending_bridge_, j) || i == j) {
       throw InputError("bridge replay", "edge " + std::to_string(i) + " -> " + std::to_string(j),
                        "frame not in the bridge", "edges between two different bridge frames");
     }
+  }
+}
+
+double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
+  if (options_.segment.scale == "depth_ransac") return FuseBridgeReplay(edges, std::nullopt).scale;
+  CheckReplayEdges(edges);
+  std::vector<std::pair<double, double>> ratios;  // (ratio, weight)
+  for (const BridgeEdge& b : edges) {
+    const int64_t i = b.edge.reference, j = b.target;
     const Rigid3 old = frames_.at(j).cam_from_world * frames_.at(i).cam_from_world.Inverse();
     const double t_new = b.edge.target_from_reference.translation().norm();
     const double t_old = old.translation().norm();
@@ -196,6 +234,125 @@ double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
   }
   pending_bridge_.clear();
   return scale_factor_;
+}
+
+BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>& edges,
+                                                   std::optional<double> depth_scale) {
+  BridgeReplayReport report;
+  report.bridge = pending_bridge_;
+  report.reason = pending_reason_;
+  report.depth_scale = depth_scale;
+  if (options_.segment.scale != "depth_ransac") {
+    report.scale = ReplayBridge(edges);
+    report.cache = cache_;
+    return report;
+  }
+  CheckReplayEdges(edges);
+  const std::vector<int64_t> bridge = pending_bridge_;
+  const int64_t ref = bridge.front();
+  auto replay_edge = [&](int64_t reference, int64_t target) -> const PairEdge* {
+    for (const BridgeEdge& b : edges) {
+      if (b.target == target && b.edge.reference == reference) return &b.edge;
+    }
+    return nullptr;
+  };
+  // Poses inside the replay: bridge[0] is the identity, each later frame the aggregation of its
+  // edges from the earlier ones (a frame without edges keeps the previous pose, score 0).
+  std::map<int64_t, Rigid3> replay_pose;
+  for (std::size_t k = 0; k < bridge.size(); ++k) {
+    if (k == 0) {
+      replay_pose[ref] = Rigid3::Identity();
+      report.new_scores.push_back(kFirstFrameScore);
+      continue;
+    }
+    std::vector<PoseCandidate> candidates;
+    double score = 0.0;
+    for (std::size_t i = 0; i < k; ++i) {
+      if (const PairEdge* e = replay_edge(bridge[i], bridge[k])) {
+        candidates.push_back({*e, replay_pose.at(bridge[i])});
+        score += EdgeScore(*e);
+      }
+    }
+    replay_pose[bridge[k]] = candidates.empty() ? replay_pose.at(bridge[k - 1])
+                                                : AggregatePose(candidates, 1.0, options_.aggregation).cam_from_world;
+    report.new_scores.push_back(candidates.empty() ? 0.0 : score / candidates.size());
+  }
+  for (int64_t f : bridge) report.old_scores.push_back(frames_.at(f).score);
+
+  if (pending_reason_ == ResetReason::kDrought && before_reset_ &&
+      !FallbackImprovesBridgeScores(report.old_scores, report.new_scores)) {
+    // Rejected: back to the state before the reset; the segment goes on with its length count
+    // restarted. In keyframes mode the segment is re-anchored on bridge[0] (official dynamic cut).
+    const Snapshot& s = *before_reset_;
+    bank_ = s.bank;
+    gate_ = s.gate;
+    segments_ = s.segments;
+    cache_ = s.cache;
+    anchors_ = s.anchors;
+    recent_ = s.recent;
+    frames_ = s.frames;
+    edge_log_ = s.edge_log;
+    segments_.RestartCount();
+    if (options_.context.mode == "keyframes") {
+      anchors_.assign(bridge.begin(), bridge.begin() + std::min<std::size_t>(bridge.size(), options_.context.anchor_frames));
+      const std::vector<int64_t> recent(recent_.begin(), recent_.end());
+      cache_ = ApplyContextPolicy(options_.context, cache_, anchors_, bank_.Frames(), recent);
+    }
+    ForgetUnusedFrames();
+    --summary_.resets;
+    ++summary_.rejected_replays;
+    pending_bridge_.clear();
+    before_reset_.reset();
+    report.accepted = false;
+    report.scale = scale_factor_;
+    report.cache = cache_;
+    return report;
+  }
+
+  std::vector<Eigen::Vector3d> old_t, new_t;
+  std::vector<double> weights;
+  for (std::size_t k = 0; k < bridge.size(); ++k) {
+    old_t.push_back(frames_.at(bridge[k]).cam_from_world.translation());
+    new_t.push_back(replay_pose.at(bridge[k]).translation());
+    weights.push_back(std::max(report.new_scores[k], 1e-4));
+  }
+  report.pose_scale = PoseDistanceScale(old_t, new_t, weights);
+  const double scale = ResolveFallbackScale(report.pose_scale, depth_scale);
+
+  // Bridge poses: old and replayed motion from bridge[0], blended, on bridge[0]'s old pose.
+  const Rigid3 old_ref = frames_.at(ref).cam_from_world;
+  std::map<int64_t, Rigid3> fused;
+  for (std::size_t k = 0; k < bridge.size(); ++k) {
+    const int64_t f = bridge[k];
+    if (f == ref) {
+      fused[f] = old_ref;
+      continue;
+    }
+    const PairEdge* replayed = replay_edge(ref, f);
+    if (replayed == nullptr) continue;  // no replayed motion (only possible for a caller's partial replay): keep
+    const Rigid3& m = replayed->target_from_reference;
+    const auto old_edge = edge_log_.find({ref, f});
+    fused[f] = old_edge == edge_log_.end()
+                   ? Rigid3(m.rotation(), scale * m.translation()) * old_ref  // no old edge: the replayed motion alone
+                   : FuseBridgePose(old_ref, old_edge->second, BlendMotion{m, replayed->quaternion_norm},
+                                    report.old_scores[k], report.new_scores[k], scale);
+  }
+  for (std::size_t k = 0; k < bridge.size(); ++k) {
+    FrameState& state = frames_.at(bridge[k]);
+    if (fused.count(bridge[k]) > 0) state.cam_from_world = fused.at(bridge[k]);
+    state.score = report.new_scores[k];
+  }
+  // The log now holds the replay's edges, unscaled (the official replay logs them at scale 1).
+  edge_log_.clear();
+  for (const BridgeEdge& b : edges) {
+    edge_log_[{b.edge.reference, b.target}] = BlendMotion{b.edge.target_from_reference, b.edge.quaternion_norm};
+  }
+  scale_factor_ = scale;
+  pending_bridge_.clear();
+  before_reset_.reset();
+  report.scale = scale;
+  report.cache = cache_;
+  return report;
 }
 
 void StreamBackend::SetScaleFactor(double scale) {
@@ -234,6 +391,7 @@ StreamSummary StreamBackend::Finish() {
 std::size_t StreamBackend::MemoryBytes() const {
   std::size_t bytes = sizeof(*this) + bank_.MemoryBytes();
   bytes += (cache_.capacity() + anchors_.capacity() + recent_.size() + pending_bridge_.capacity()) * sizeof(int64_t);
+  bytes += edge_log_.size() * (sizeof(std::pair<int64_t, int64_t>) + sizeof(BlendMotion) + 32);
   for (const auto& [id, state] : frames_) bytes += sizeof(id) + sizeof(state) + state.token.capacity() * sizeof(double) + 32;
   return bytes;
 }

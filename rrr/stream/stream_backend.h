@@ -7,8 +7,9 @@
 //     run the network on j against the cache; pair j with every frame of refs
 //     FrameResult r = backend.PushFrame(j, token_j, edges);   // edges refs[k] -> j
 //     evict r.evicted from the KV cache (r.cache is what remains, in cache order)
-//     if (r.reset): clear the cache, replay r.bridge on a fresh cache, optionally pass the
-//                   replay's edges among the bridge frames to ReplayBridge() for the scale.
+//     if (r.reset): replay r.bridge on a fresh cache, pass the replay's edges among the bridge
+//                   frames to ReplayBridge() (or, segment.scale depth_ransac, with the depth scale
+//                   to FuseBridgeReplay()); keep the fresh cache unless the replay was rejected.
 //   StreamSummary s = backend.Finish();         // optional pose-graph refinement
 //
 // Memory is bounded by the context: the back-end keeps state only for frames in the cache and
@@ -18,11 +19,13 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "rrr/refine/pose_graph.h"
+#include "rrr/stream/fallback_fusion.h"
 #include "rrr/stream/keyframe_bank.h"
 #include "rrr/stream/outlier_gate.h"
 #include "rrr/stream/pair_edge.h"
@@ -47,6 +50,9 @@ struct FrameResult {
   std::vector<int64_t> evicted;   // frames to drop from the KV cache now (may include `frame`)
   ResetReason reset = ResetReason::kNone;  // a segment reset happened after this frame
   std::vector<int64_t> bridge;    // on reset: frames to replay on a fresh cache, in order
+  // The context after this frame before any reset (= cache without one): what the KV cache holds
+  // again if the replay is rejected (FuseBridgeReplay).
+  std::vector<int64_t> cache_before_reset;
 };
 
 // An edge of the bridge replay (both frames in the bridge).
@@ -55,8 +61,24 @@ struct BridgeEdge {
   PairEdge edge;   // edge.reference -> target
 };
 
+// What FuseBridgeReplay decided.
+struct BridgeReplayReport {
+  std::vector<int64_t> bridge;
+  ResetReason reason = ResetReason::kNone;
+  // false: a drought replay that lowered the bridge scores; the back-end is back in the state it
+  // had before the reset (the segment goes on, its length count restarts) and the caller must keep
+  // its pre-reset KV cache (FrameResult::cache_before_reset), trimmed to `cache`.
+  bool accepted = true;
+  double scale = 1.0;                 // the scale factor in use after the call
+  double pose_scale = 1.0;            // depth_ransac: pose-distance weighted median
+  std::optional<double> depth_scale;  // depth_ransac: the caller's depth-RANSAC scale
+  std::vector<double> old_scores, new_scores;  // depth_ransac: bridge frame scores before / in the replay
+  std::vector<int64_t> cache;         // the context after the call
+};
+
 struct StreamSummary {
   int64_t frames = 0, accepted = 0, rejected = 0, keyframe_admissions = 0, resets = 0;
+  int64_t rejected_replays = 0;      // drought replays rejected (not counted in resets)
   int peak_context = 0;              // max |C_t| any frame was paired with
   bool refined = false;
   PoseGraphReport refine_report;
@@ -75,7 +97,16 @@ class StreamBackend {
   // After a reset: the replay's edges among the bridge frames set the new segment's scale
   // factor (segment.scale "bridge": confidence-weighted median of |t_old| / |t_new| over the
   // edges, t_old from the bridge frames' stored poses). Returns the scale factor in use.
+  // segment.scale "depth_ransac": FuseBridgeReplay(edges, no depth scale).
   double ReplayBridge(const std::vector<BridgeEdge>& edges);
+  // The official fallback acceptance (segment.scale "depth_ransac"; other modes: as ReplayBridge):
+  // replay poses by the streaming aggregation over the replay edges (bridge[0] = identity), replay
+  // scores (bridge[0]: 100), a drought replay rejected unless FallbackImprovesBridgeScores, scale =
+  // ResolveFallbackScale(pose-distance scale, depth_scale), and each bridge frame's pose the blend of
+  // its old motion from bridge[0] (the edge logged at its step) and the replayed one times the scale,
+  // applied to bridge[0]'s old pose (rrr/stream/fallback_fusion.h). The new scale replaces the old
+  // (it is not multiplied by it), as in the official code.
+  BridgeReplayReport FuseBridgeReplay(const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale);
   // A known scale factor for the current segment's translations (e.g. metric depth).
   void SetScaleFactor(double scale);
   double scale_factor() const { return scale_factor_; }
@@ -97,6 +128,7 @@ class StreamBackend {
   double EdgeScore(const PairEdge& edge) const;
   void StartSegmentFromBridge(const std::vector<int64_t>& bridge);
   void ForgetUnusedFrames();
+  void CheckReplayEdges(const std::vector<BridgeEdge>& edges) const;
 
   StreamOptions options_;
   KeyframeBank bank_;
@@ -107,6 +139,13 @@ class StreamBackend {
   std::deque<int64_t> recent_;          // last accepted frames of the segment (bridge + recency)
   std::map<int64_t, FrameState> frames_;
   std::vector<int64_t> pending_bridge_;
+  ResetReason pending_reason_ = ResetReason::kNone;
+  // segment.scale depth_ransac: edges reference -> target among the kept frames, translation times
+  // the scale in force when logged (the replay's edges unscaled, as the official log holds them).
+  std::map<std::pair<int64_t, int64_t>, BlendMotion> edge_log_;
+  // A drought reset under depth_ransac: the state before it, restored if the replay is rejected.
+  struct Snapshot;
+  std::shared_ptr<const Snapshot> before_reset_;
   double scale_factor_ = 1.0;
   int64_t last_frame_ = -1;
   bool started_ = false;

@@ -71,7 +71,8 @@ void SegmentOptions::Visit(OptionVisitor& v) {
   v.Field("max_segment_frames", max_segment_frames, "L_max: reset when a segment has this many frames (0 off)");
   v.Field("num_bridge_frames", num_bridge_frames, "frames shared by consecutive segments");
   v.Field("bridge_source", bridge_source, "recent: last accepted frames; cache: last frames in cache order");
-  v.Field("scale", scale, "bridge: median old/replayed translation ratio; carry: keep the scale factor");
+  v.Field("scale", scale, "bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official");
+  v.Field("depth_ransac_seed", depth_ransac_seed, "seed of the depth-RANSAC hypotheses (depth_ransac)");
   v.Field("drought_enabled", drought_enabled, "official drought detector");
   v.Field("drought_length", drought_length, "consecutive low scores that make a drought");
   v.Field("drought_threshold", drought_threshold, "absolute drought score threshold");
@@ -86,7 +87,8 @@ void SegmentOptions::Check() const {
                 "segment.max_segment_frames", "not larger than num_bridge_frames",
                 "0 or more than segment.num_bridge_frames");
   RequireOneOf(bridge_source, {"recent", "cache"}, "segment.bridge_source");
-  RequireOneOf(scale, {"bridge", "carry"}, "segment.scale");
+  RequireOneOf(scale, {"bridge", "carry", "depth_ransac"}, "segment.scale");
+  RequireOption(depth_ransac_seed >= 0, "segment.depth_ransac_seed", "must be >= 0", "an integer >= 0");
   RequireOption(drought_length >= 1, "segment.drought_length", "must be >= 1", "an integer >= 1");
   RequireOption(drought_threshold_pct >= 0.0, "segment.drought_threshold_pct", "must be >= 0", "a number >= 0");
   RequireOption(drought_warmup_frames >= 1, "segment.drought_warmup_frames", "must be >= 1", "an integer >= 1");
@@ -153,6 +155,7 @@ StreamOptions StreamPreset(const std::string& name) {
   // The registry is filled only in dynamic mode or with the fallback on.
   o.keyframes.enabled = dynamic || fallback;
   o.segment.drought_enabled = fallback;
+  if (fallback) o.segment.scale = "depth_ransac";
   o.segment.max_segment_frames = name == "official-long" ? 300 : name == "official-strided" ? 100 : 0;
   return o;
 }

@@ -69,8 +69,12 @@ struct SegmentOptions {
   // "recent": the last accepted frames; "cache": the last frames of the KV cache order (official).
   std::string bridge_source = "recent";
   // Scale of the new segment: "bridge" = weighted median ratio of old to replayed bridge translations
-  // (when the caller supplies replayed bridge edges), "carry" = keep the previous scale factor.
+  // (when the caller supplies replayed bridge edges), "carry" = keep the previous scale factor,
+  // "depth_ransac" = the official fallback acceptance: depth-RANSAC scale (supplied by the caller)
+  // combined with the pose-distance scale, bridge poses blended old/new, drought replays accepted
+  // only when the bridge scores do not drop (rrr/stream/fallback_fusion.h).
   std::string scale = "bridge";
+  int depth_ransac_seed = 0;           // seed of the depth-RANSAC hypotheses (official: unseeded global RNG)
   bool drought_enabled = false;        // official drought detector (modes long / strided)
   int drought_length = 3;              // consecutive low scores that make a drought
   double drought_threshold = 0.0;      // absolute score threshold

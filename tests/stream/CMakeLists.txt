@@ -1,6 +1,6 @@
 rrr_add_test(test_stream
   SOURCES pose_aggregation_test.cpp keyframe_bank_test.cpp outlier_gate_test.cpp stream_backend_test.cpp
-    official_policy_test.cpp stream_options_test.cpp segment_manager_test.cpp
+    official_policy_test.cpp stream_options_test.cpp segment_manager_test.cpp fallback_fusion_test.cpp
   DEPS rrr_stream nlohmann_json::nlohmann_json)
 rrr_add_test(test_reconstruct
   SOURCES reconstruct_source_test.cpp reconstruct_parity_test.cpp reconstruct_outputs_test.cpp
