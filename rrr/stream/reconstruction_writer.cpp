@@ -230,7 +230,12 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   if (f.keyframe) m.Event({{"frame", f.frame}, {"type", "admission"}, {"forced", f.forced_keyframe}});
   if (f.culled) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", *f.culled}, {"reason", "culled"}});
   if (f.reset != ResetReason::kNone) {
-    m.Event({{"frame", f.frame}, {"type", "reset"}, {"reason", ResetName(f.reset)}, {"bridge", f.bridge}});
+    m.Event({{"frame", f.frame},
+             {"type", "reset"},
+             {"reason", ResetName(f.reset)},
+             {"bridge", f.bridge},
+             {"accepted", f.replay.accepted},
+             {"scale", f.replay.scale}});
   }
 
   const int64_t n = static_cast<int64_t>(f.width) * f.height;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <random>
 
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
@@ -37,8 +38,9 @@ std::vector<double> ToDoubles(const torch::Tensor& t) {
 PairEdge MakeEdge(int64_t reference, const double* t, const double* q, double conf_r, double conf_t) {
   PairEdge e;
   e.reference = reference;
-  const Eigen::Quaterniond quat = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
-  e.target_from_reference = Rigid3(quat.toRotationMatrix(), Eigen::Vector3d(t[0], t[1], t[2]));
+  const Eigen::Quaterniond raw(q[3], q[0], q[1], q[2]);
+  e.target_from_reference = Rigid3(raw.normalized().toRotationMatrix(), Eigen::Vector3d(t[0], t[1], t[2]));
+  e.quaternion_norm = raw.norm();
   e.rotation_logit = conf_r;
   e.translation_logit = conf_t;
   return e;
@@ -116,8 +118,14 @@ struct Reconstructor::Impl {
   FrameKVCache cache;
   std::map<int64_t, torch::Tensor> projected;  // z (1, C) of every cached frame
   std::map<int64_t, torch::Tensor> images;     // network inputs kept for bridge replays
+  struct KeptDepth {
+    std::vector<float> depth, confidence;  // raw (unscaled) network depth and its confidence
+  };
+  std::map<int64_t, KeptDepth> depths;         // depth_ransac: kept with the images
   std::deque<int64_t> recent_ids;
+  std::mt19937_64 random;                      // depth-RANSAC hypotheses
   bool resets_possible = false;
+  bool depth_ransac = false;
   bool started = false;
   bool finished = false;
   int width = 0, height = 0;
@@ -127,30 +135,34 @@ struct Reconstructor::Impl {
     cache.Clear();
     projected.clear();
     images.clear();
+    depths.clear();
     recent_ids.clear();
+    random.seed(static_cast<std::uint64_t>(stream.segment.depth_ransac_seed));
     started = false;
     finished = false;
   }
 
-  void KeepImage(int64_t id, const torch::Tensor& image) {
+  void KeepReplayInputs(int64_t id, const torch::Tensor& image, const torch::Tensor& depth, const torch::Tensor& conf) {
     if (!resets_possible) return;
     images[id] = image;
+    if (depth_ransac) depths[id] = KeptDepth{ToVector(depth), ToVector(conf)};
     recent_ids.push_back(id);
     const std::size_t keep = std::max<std::size_t>(stream.segment.num_bridge_frames, stream.context.recent_frames) + 1;
     while (recent_ids.size() > keep) recent_ids.pop_front();
     // Bridges come from the cache order or the most recent frames: keep only those images.
     const std::vector<int64_t>& context = backend->Context();
-    for (auto it = images.begin(); it != images.end();) {
-      const bool used = Contains(context, it->first) ||
-                        std::find(recent_ids.begin(), recent_ids.end(), it->first) != recent_ids.end();
-      it = used ? std::next(it) : images.erase(it);
-    }
+    auto used = [&](int64_t f) {
+      return Contains(context, f) || std::find(recent_ids.begin(), recent_ids.end(), f) != recent_ids.end();
+    };
+    for (auto it = images.begin(); it != images.end();) it = used(it->first) ? std::next(it) : images.erase(it);
+    for (auto it = depths.begin(); it != depths.end();) it = used(it->first) ? std::next(it) : depths.erase(it);
   }
 
-  // Replays the bridge frames with full attention on a fresh cache; returns the replay edges.
-  void ReplayBridge(const std::vector<int64_t>& bridge) {
-    cache.Clear();
-    projected.clear();
+  // Replays the bridge frames with full attention on a fresh cache and hands the replay to the
+  // back-end; the fresh cache replaces the live one unless the back-end rejects the replay.
+  void ReplayBridge(const std::vector<int64_t>& bridge, ReconstructedFrame& r) {
+    FrameKVCache fresh;
+    std::map<int64_t, torch::Tensor> fresh_projected;
     std::vector<torch::Tensor> frames;
     for (int64_t id : bridge) {
       auto it = images.find(id);
@@ -160,12 +172,12 @@ struct Reconstructor::Impl {
     NetworkForwardOptions fo;
     fo.attention = GlobalAttentionMode::kFull;  // official fallback_replay_attention full
     fo.compute_ray = false;
-    fo.cache = &cache;
+    fo.cache = &fresh;
     fo.frame_ids = bridge;
     fo.reference_frame = 0;  // the new reference frame is forced to the reference token
     const NetworkOutput out = network->forward(torch::cat(frames, 1), fo);
     const torch::Tensor z = out.relative.projected;  // (1, B, C)
-    for (std::size_t k = 0; k < bridge.size(); ++k) projected[bridge[k]] = z.select(1, k);
+    for (std::size_t k = 0; k < bridge.size(); ++k) fresh_projected[bridge[k]] = z.select(1, k);
     // Edges among the bridge frames, earlier -> later, for the new segment's scale.
     std::vector<BridgeEdge> edges;
     const int64_t n = static_cast<int64_t>(bridge.size());
@@ -185,7 +197,60 @@ struct Reconstructor::Impl {
         edges.push_back({bridge[dst[p]], MakeEdge(bridge[src[p]], &t[3 * p], &q[4 * p], cr[p], ct[p])});
       }
     }
-    backend->ReplayBridge(edges);
+    if (!depth_ransac) {
+      backend->ReplayBridge(edges);
+      r.replay.bridge = bridge;
+      r.replay.reason = r.reset;
+      r.replay.scale = backend->scale_factor();
+      r.replay.cache = backend->Context();
+      cache = std::move(fresh);
+      projected = std::move(fresh_projected);
+      RRR_CHECK(cache.frame_ids() == backend->Context()) << "KV cache and back-end context differ after a replay";
+      return;
+    }
+    // Depth-RANSAC scale of the kept raw depths (old) against the replayed ones (new).
+    std::map<int64_t, KeptDepth> replayed;
+    std::vector<DepthScalePair> pairs;
+    for (std::size_t k = 0; k < bridge.size(); ++k) {
+      KeptDepth& d = replayed[bridge[k]];
+      d.depth = ToVector(out.depth.select(1, k).select(0, 0));
+      d.confidence = ToVector(out.depth_conf.select(1, k).select(0, 0));
+      const auto old = depths.find(bridge[k]);
+      if (old == depths.end()) continue;
+      RRR_CHECK(old->second.depth.size() == d.depth.size());
+      pairs.push_back({old->second.depth.data(), d.depth.data(), d.confidence.data(), d.depth.size()});
+    }
+    std::optional<double> depth_scale;
+    if (!pairs.empty()) {
+      r.depth_estimate = EstimateDepthScaleRansac(pairs, DepthScaleOptions(), random);
+      depth_scale = r.depth_estimate.scale;
+    }
+    r.replay = backend->FuseBridgeReplay(edges, depth_scale);
+    if (r.replay.accepted) {
+      cache = std::move(fresh);
+      projected = std::move(fresh_projected);
+      // The kept raw depths of the bridge: old (in the new segment's raw scale) and new, blended.
+      for (int64_t id : bridge) {
+        KeptDepth& d = replayed.at(id);
+        const auto old = depths.find(id);
+        if (old != depths.end()) {
+          KeptDepth fused;
+          FuseBridgeDepth(old->second.depth, old->second.confidence, d.depth, d.confidence, r.replay.scale, fused.depth,
+                          fused.confidence);
+          d = std::move(fused);
+        }
+        depths[id] = std::move(d);
+      }
+    } else {
+      // Rejected: the live cache stays, trimmed to the back-end's context.
+      const std::vector<int64_t> held = cache.frame_ids();
+      for (int64_t id : held) {
+        if (!Contains(r.replay.cache, id)) {
+          cache.Evict(id);
+          projected.erase(id);
+        }
+      }
+    }
     RRR_CHECK(cache.frame_ids() == backend->Context()) << "KV cache and back-end context differ after a replay";
   }
 };
@@ -206,6 +271,7 @@ Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const Stre
   impl_->device = torch::Device(options.device);
   impl_->resets_possible = stream.segment.max_segment_frames > 0 || stream.segment.drought_enabled ||
                            (stream.gate.enabled && stream.segment.reset_on_loss_of_track);
+  impl_->depth_ransac = stream.segment.scale == "depth_ransac";
   impl_->Start();
 }
 
@@ -251,22 +317,33 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   }
   const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
   const FrameResult fr = m.backend->PushFrame(frame.index, token, edges);
-  const double scale = m.backend->scale_factor();
+  const double scale_before = m.backend->scale_factor();
   m.started = true;
   m.width = frame.width;
   m.height = frame.height;
 
-  // KV cache <- the back-end's decision.
+  // KV cache <- the back-end's decision. On a reset only the frames that left the context before it
+  // go now (a rejected replay keeps the rest); the replay then replaces the cache.
   m.projected[frame.index] = z.select(1, 0);
   for (int64_t id : fr.evicted) {
+    if (fr.reset != ResetReason::kNone && Contains(fr.cache_before_reset, id)) continue;
     if (m.cache.Contains(id)) m.cache.Evict(id);
     m.projected.erase(id);
   }
-  m.KeepImage(frame.index, image);
+  const torch::Tensor depth = out.depth.select(1, 0).select(0, 0), conf = out.depth_conf.select(1, 0).select(0, 0);
+  m.KeepReplayInputs(frame.index, image, depth, conf);
 
   ReconstructedFrame r;
-  FillCommon(r, frame, out.depth.select(1, 0).select(0, 0), out.depth_conf.select(1, 0).select(0, 0),
-             out.relative.fov_hw.select(1, 0).select(0, 0), scale, m.options);
+  r.reset = fr.reset;
+  r.bridge = fr.bridge;
+  if (fr.reset != ResetReason::kNone) {
+    m.ReplayBridge(fr.bridge, r);
+  } else {
+    RRR_CHECK(m.cache.frame_ids() == fr.cache) << "KV cache and back-end context differ";
+  }
+  // depth_ransac: the official fallback runs inside the step, before the depth is scaled.
+  const double scale = m.depth_ransac ? m.backend->scale_factor() : scale_before;
+  FillCommon(r, frame, depth, conf, out.relative.fov_hw.select(1, 0).select(0, 0), scale, m.options);
   r.accepted = fr.accepted;
   r.cam_from_world = fr.cam_from_world;
   r.world_from_cam = fr.world_from_cam;
@@ -277,16 +354,17 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   r.score = context.empty() ? 100.0 : fr.score;
   r.scale_factor = scale;
   r.references = context;
-  r.evicted = fr.evicted;
-  r.reset = fr.reset;
-  r.bridge = fr.bridge;
-  if (m.options.keep_pair_edges) r.edges = edges;
-  if (fr.reset != ResetReason::kNone) {
-    m.ReplayBridge(fr.bridge);
-  } else {
-    RRR_CHECK(m.cache.frame_ids() == fr.cache) << "KV cache and back-end context differ";
-  }
   r.cache = m.cache.frame_ids();
+  r.evicted = fr.evicted;
+  if (fr.reset != ResetReason::kNone && !r.replay.accepted) {  // only what left the kept cache
+    r.evicted.clear();
+    std::vector<int64_t> before = context;
+    before.push_back(frame.index);
+    for (int64_t id : before) {
+      if (!Contains(r.cache, id)) r.evicted.push_back(id);
+    }
+  }
+  if (m.options.keep_pair_edges) r.edges = edges;
   return r;
 }
 

@@ -10,10 +10,15 @@
 //   4. StreamBackend::PushFrame fuses them into j's pose and applies the keyframe bank, gate and
 //      context policy; the frames it drops (rejected, culled, out of the context) are evicted from
 //      the KV cache by id, so memory is bounded by the context, not by the stream;
-//   5. on a segment reset the cache is cleared and the bridge frames (kept images of the last
-//      frames, bounded) are replayed with full attention on a fresh cache; their edges set the
-//      new segment's scale (StreamBackend::ReplayBridge).
-// Depth is multiplied by the segment's scale factor, as the official code does.
+//   5. on a segment reset the bridge frames (kept images of the last frames, bounded) are replayed
+//      with full attention on a fresh cache, which replaces the old one unless the back-end rejects
+//      the replay; their edges set the new segment's scale (StreamBackend::ReplayBridge), or, with
+//      segment.scale depth_ransac (official), their edges and the depth-RANSAC scale of the kept
+//      raw depths against the replayed ones do, and the official bridge fusion runs
+//      (StreamBackend::FuseBridgeReplay; the kept raw depths of the bridge are blended as well).
+// Depth is multiplied by the segment's scale factor, as the official code does; with depth_ransac
+// the reset frame's depth already gets the new segment's scale (the official fallback runs inside
+// that frame's step, before its depth is scaled).
 // Full-context mode (ReconstructFullContext) runs a whole clip in one bidirectional forward,
 // evaluates the pair head on all ordered pairs, initialises poses by the streaming aggregation
 // over earlier frames and refines them with the pose graph.
@@ -32,6 +37,7 @@
 #include "rrr/geometry/rigid3.h"
 #include "rrr/io/pil_resize.h"
 #include "rrr/refine/pose_graph.h"
+#include "rrr/stream/fallback_fusion.h"
 #include "rrr/stream/frame_source.h"
 #include "rrr/stream/stream_backend.h"
 
@@ -61,19 +67,21 @@ struct ReconstructedFrame {
   PinholeIntrinsics predicted_intrinsics;  // from the focal head
   double fov_h = 0.0, fov_w = 0.0;         // predicted, radians
   int width = 0, height = 0;
-  std::vector<float> depth;       // H x W z-depth, times the segment scale factor
+  std::vector<float> depth;       // H x W z-depth, times scale_factor
   std::vector<float> confidence;  // H x W depth confidence (exp + 1)
   Image8 color;                   // the network input image
   bool keyframe = false, forced_keyframe = false;
   std::optional<int64_t> culled;  // keyframe culled from the bank by this frame's admission
   int segment = 0;
   double score = 0.0;             // back-end gate score (official post_score; 100 for frame 0)
-  double scale_factor = 1.0;
+  double scale_factor = 1.0;       // the scale factor applied to depth
   std::vector<int64_t> references;   // frames j was paired with (the context before j)
   std::vector<int64_t> cache;        // KV cache after this step, cache order
   std::vector<int64_t> evicted;      // frames evicted from the KV cache by this step
   ResetReason reset = ResetReason::kNone;
   std::vector<int64_t> bridge;       // on reset: the frames replayed
+  BridgeReplayReport replay;         // on reset: what the back-end made of the replay (accepted, scales)
+  DepthScaleEstimate depth_estimate; // on reset with depth_ransac: the depth-RANSAC fit
   std::vector<PairEdge> edges;       // when keep_pair_edges: the edges reference -> j
 };
 

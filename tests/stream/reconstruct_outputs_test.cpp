@@ -1,8 +1,9 @@
 // The output folder read back by real readers: points.ply through Open3D, trajectory.tum through
 // rrr's TUM reader, .npy / .npz through libzip (rrr/io) plus a raw header check, the COLMAP text
 // model through a parser of its documented format, keyframes.json / run_stats.jsonl as JSON. First
-// on hand-made frames with analytic values, then on a whole `rrr reconstruct` run of the official
-// local preset on the parity stream, whose camera/*.npz and depth/*.npy must match the recorded run.
+// on hand-made frames with analytic values, then on whole `rrr reconstruct` runs of the official
+// local and strided (fallback_small settings) presets on the parity stream, whose camera/*.npz and
+// depth/*.npy must match the recorded runs.
 #include "rrr/stream/reconstruct_run.h"
 
 #include <gtest/gtest.h>
@@ -226,23 +227,26 @@ TEST(ReconstructOutputs, VoxelGridAveragesPoints) {
   fs::remove_all(dir);
 }
 
-// `rrr reconstruct --preset official-local` on the parity stream, read back from disk.
-TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialLocalRun) {
-  const fs::path dir = TempDir("run");
+// `rrr reconstruct --preset <preset> --set <overrides>` on the parity stream, read back from disk:
+// camera/*.npz poses and depth/*.npy of every frame against the recorded official run `run`.
+nlohmann::json CheckWholeRun(const fs::path& dir, const std::string& preset, const std::string& run,
+                             const std::vector<std::string>& overrides) {
   ReconstructRunOptions o;
   o.input = kData + "/reconstruct/r3_tiny_a/inputs.safetensors";
   o.input_options.input_key = "stream_images";
   o.checkpoint = kData + "/parity/r3_tiny_a/weights.safetensors";
   o.model_config = kData + "/parity/r3_tiny_a/model.json";
   o.out_dir = dir.string();
-  o.preset = "official-local";
-  ResolveReconstructOptions(o, {"output.progress=false", "output.stats_every=5"});
+  o.preset = preset;
+  std::vector<std::string> sets = {"output.progress=false", "output.stats_every=5"};
+  sets.insert(sets.end(), overrides.begin(), overrides.end());
+  ResolveReconstructOptions(o, sets);
   const ReconstructRunReport report = RunReconstruction(o);
   EXPECT_EQ(report.frames, 10);
   EXPECT_EQ(report.written, 10);
 
   SafetensorsReader ref(kData + "/reconstruct/r3_tiny_a/streaming_run.safetensors");
-  const std::vector<float> c2w = ref.ReadFloat32("local.c2w_3x4"), depth = ref.ReadFloat32("local.depth");
+  const std::vector<float> c2w = ref.ReadFloat32(run + ".c2w_3x4"), depth = ref.ReadFloat32(run + ".depth");
   for (int j = 0; j < 10; ++j) {
     const auto cam = ReadNpz((dir / "camera" / (OutputIndexName(j) + ".npz")).string());
     const std::vector<float> pose = cam.at("pose").ToFloat32();
@@ -251,7 +255,7 @@ TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialLocalRun) {
       diff = std::max(diff, std::abs(double(pose[k]) - c2w[12 * j + k]));
       scale = std::max(scale, std::abs(double(c2w[12 * j + k])));
     }
-    EXPECT_LT(diff / scale, 1e-4) << "frame " << j;
+    EXPECT_LT(diff / scale, 1e-4) << run << " frame " << j;
     EXPECT_EQ(pose[12], 0.0f);
     EXPECT_EQ(pose[15], 1.0f);
     const std::vector<float> d = ReadNpy((dir / "depth" / (OutputIndexName(j) + ".npy")).string()).ToFloat32();
@@ -260,11 +264,8 @@ TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialLocalRun) {
       diff = std::max(diff, std::abs(double(d[k]) - depth[42 * 56 * j + k]));
       scale = std::max(scale, std::abs(double(depth[42 * 56 * j + k])));
     }
-    EXPECT_LT(diff / scale, 1e-4) << "frame " << j;
+    EXPECT_LT(diff / scale, 1e-4) << run << " frame " << j;
   }
-  std::ifstream kin(dir / "keyframes.json");
-  const nlohmann::json kf = nlohmann::json::parse(kin);
-  EXPECT_EQ(kf["final_keyframes"], nlohmann::json::array({0, 3, 6, 8}));
   int stats_lines = 0;
   std::ifstream sin(dir / "run_stats.jsonl");
   for (std::string line; std::getline(sin, line);) {
@@ -274,10 +275,40 @@ TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialLocalRun) {
   }
   EXPECT_EQ(stats_lines, 2);
   const std::string yaml = ReadFileToString((dir / "options.yaml").string());
-  EXPECT_NE(yaml.find("preset: official-local"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("preset: " + preset), std::string::npos) << yaml;
   open3d::geometry::PointCloud cloud;
-  ASSERT_TRUE(open3d::io::ReadPointCloud((dir / "points.ply").string(), cloud));
+  EXPECT_TRUE(open3d::io::ReadPointCloud((dir / "points.ply").string(), cloud));
   EXPECT_EQ(static_cast<int64_t>(cloud.points_.size()), report.points);
+  std::ifstream kin(dir / "keyframes.json");
+  return nlohmann::json::parse(kin);
+}
+
+TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialLocalRun) {
+  const fs::path dir = TempDir("run");
+  const nlohmann::json kf = CheckWholeRun(dir, "official-local", "local", {});
+  EXPECT_EQ(kf["final_keyframes"], nlohmann::json::array({0, 3, 6, 8}));
+  fs::remove_all(dir);
+}
+
+// The issue-5 must-show: `rrr reconstruct --preset official-strided` with the fallback_small run's
+// settings reproduces the official run at every frame, across its forced reset after frame 5.
+TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialFallbackRun) {
+  const fs::path dir = TempDir("fallback");
+  const nlohmann::json kf =
+      CheckWholeRun(dir, "official-strided", "fallback_small",
+                    {"stream.segment.max_segment_frames=6", "stream.segment.min_segment_frames=4",
+                     "stream.segment.num_bridge_frames=3"});
+  EXPECT_EQ(kf["final_keyframes"], nlohmann::json::array({3, 6, 8}));
+  bool reset_seen = false;
+  for (const auto& e : kf["events"]) {
+    if (e["type"] != "reset") continue;
+    reset_seen = true;
+    EXPECT_EQ(e["frame"], 5);
+    EXPECT_EQ(e["bridge"], nlohmann::json::array({3, 4, 5}));
+    EXPECT_EQ(e["accepted"], true);
+    EXPECT_NEAR(e["scale"].get<double>(), 1.0005171298980713, 1e-6);
+  }
+  EXPECT_TRUE(reset_seen);
   fs::remove_all(dir);
 }
 

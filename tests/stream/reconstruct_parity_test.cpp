@@ -67,12 +67,19 @@ RecordedRun LoadRun(const std::string& run) {
           reader.ReadFloat32(run + ".depth"), reader.ReadFloat32(run + ".depth_conf")};
 }
 
-// `overrides` on the preset; poses, intrinsics and depths are compared for frames < compare_before
-// (all by default); the keyframe bank after every step only when `bank_per_step`.
-void CheckRun(const std::string& preset, const std::string& run, const std::vector<std::string>& overrides = {},
-              size_t compare_before = 10, bool bank_per_step = true) {
+struct RunErrors {
+  double pose = 0.0, depth = 0.0;   // max relative errors over the frames after the first reset
+  std::vector<ReconstructedFrame> resets;  // the frames that reset the segment
+};
+
+// `overrides` on the preset; poses, intrinsics and depths of every frame are compared; the keyframe
+// bank after every step only when `bank_per_step`.
+RunErrors CheckRun(const std::string& preset, const std::string& run, const std::vector<std::string>& overrides = {},
+                   bool bank_per_step = true) {
+  RunErrors errors;
   const std::vector<SourceFrame> frames = StreamFrames();
-  ASSERT_EQ(frames.size(), 10u);
+  EXPECT_EQ(frames.size(), 10u);
+  if (frames.size() != 10u) return errors;
   const nlohmann::json rec = Runs()[run];
   const RecordedRun ref = LoadRun(run);
   ReconstructorOptions ro;
@@ -80,10 +87,13 @@ void CheckRun(const std::string& preset, const std::string& run, const std::vect
   Reconstructor reconstructor(Network(), ResolveStreamOptions(preset, overrides), ro);
   const size_t hw = 42 * 56;
   std::map<int64_t, Rigid3> poses;
+  bool after_reset = false;  // a frame at or after the first reset
   for (size_t j = 0; j < frames.size(); ++j) {
     SCOPED_TRACE(preset + " frame " + std::to_string(j));
     const ReconstructedFrame r = reconstructor.Push(frames[j]);
-    ASSERT_TRUE(r.accepted);
+    EXPECT_TRUE(r.accepted);
+    if (!r.accepted) return errors;
+    after_reset = after_reset || r.reset != ResetReason::kNone;
     const nlohmann::json& step = rec["per_step"][j];
     if (r.reset == ResetReason::kNone) {
       EXPECT_EQ(r.cache, step["cache_frame_ids"].get<std::vector<int64_t>>());
@@ -93,10 +103,12 @@ void CheckRun(const std::string& preset, const std::string& run, const std::vect
       std::vector<int64_t> before = r.references;
       before.push_back(static_cast<int64_t>(j));
       EXPECT_EQ(before, step["cache_frame_ids"].get<std::vector<int64_t>>());
-      ASSERT_FALSE(rec["fallback_events"].empty());
+      EXPECT_FALSE(rec["fallback_events"].empty());
+      if (rec["fallback_events"].empty()) return errors;
       EXPECT_EQ(rec["fallback_events"][0]["at_frame"].get<size_t>(), j);
       EXPECT_EQ(r.bridge, rec["fallback_events"][0]["bridge"].get<std::vector<int64_t>>());
       EXPECT_EQ(r.cache, r.bridge);
+      errors.resets.push_back(r);
     }
     EXPECT_EQ(reconstructor.CacheFrameIds(), r.cache);
     // The official registry admits a frame after its cache update, so the bank after frame j is the
@@ -114,23 +126,30 @@ void CheckRun(const std::string& preset, const std::string& run, const std::vect
     EXPECT_NEAR(r.score, post, 1e-4 * std::abs(post));
 
     poses[static_cast<int64_t>(j)] = r.cam_from_world;
-    if (j >= compare_before) continue;
     // camera/*.npz pose: c2w 3x4 (the top of our 4x4).
     const Eigen::Matrix<double, 3, 4> m = r.world_from_cam.Matrix3x4();
     std::vector<float> ours(12);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 4; ++b) ours[a * 4 + b] = static_cast<float>(m(a, b));
-    EXPECT_LT(RelativeError(ours, ref.c2w.data() + 12 * j, 12), 1e-4);
+    const double pose_error = RelativeError(ours, ref.c2w.data() + 12 * j, 12);
+    EXPECT_LT(pose_error, 1e-4);
     const Eigen::Matrix3d k = r.intrinsics.Matrix();
     std::vector<float> ko(9);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) ko[a * 3 + b] = static_cast<float>(k(a, b));
     EXPECT_LT(RelativeError(ko, ref.intrinsics.data() + 9 * j, 9), 1e-5);
-    EXPECT_LT(RelativeError(r.depth, ref.depth.data() + hw * j, hw), 1e-4);
+    const double depth_error = RelativeError(r.depth, ref.depth.data() + hw * j, hw);
+    EXPECT_LT(depth_error, 1e-4);
     EXPECT_LT(RelativeError(r.confidence, ref.depth_conf.data() + hw * j, hw), 1e-4);
+    if (after_reset) {
+      errors.pose = std::max(errors.pose, pose_error);
+      errors.depth = std::max(errors.depth, depth_error);
+    }
 
-    // The streamed pose is the back-end's aggregation of these very edges, recomputed offline.
-    if (j > 0) {
+    // The streamed pose is the back-end's aggregation of these very edges, recomputed offline
+    // (up to the first reset: after it the bridge frames' poses are the blended ones and the edges
+    // are scaled).
+    if (j > 0 && !after_reset) {
       std::vector<PoseCandidate> candidates;
       for (const PairEdge& e : r.edges) candidates.push_back({e, poses.at(e.reference)});
       const Rigid3 offline = AggregatePose(candidates, 1.0, reconstructor.stream_options().aggregation).cam_from_world;
@@ -138,6 +157,7 @@ void CheckRun(const std::string& preset, const std::string& run, const std::vect
     }
   }
   EXPECT_EQ(reconstructor.KeyframeIds(), rec["keyframe_ids"].get<std::vector<int64_t>>());
+  return errors;
 }
 
 // A generated 42 x 56 frame drifting with t (RGB in [0, 1], ImageNet-normalised like a tensor input).
@@ -186,15 +206,35 @@ TEST(ReconstructParity, OfficialTestRunIsReproduced) { CheckRun("official-test",
 TEST(ReconstructParity, OfficialLocalRunIsReproduced) { CheckRun("official-local", "local"); }
 
 // fallback_small: all-KV + fallback with a forced reset after frame 5 (bridge [3, 4, 5] replayed with
-// full attention). The cache contents, bridge, evaluated edges and post scores of every step (those
-// after the reset come from the replayed cache) and the final keyframes are reproduced; poses and
-// depths only before the reset frame, because the official new-segment scale (1.000517 here, which
-// it also applies to the reset frame's depth) comes from a depth-RANSAC estimate
-// (docs/r3_official.md b.3) that rrr does not implement (ours: bridge-replay translation ratios).
-TEST(ReconstructParity, OfficialFallbackSmallRunReproducesCacheAndScores) {
-  CheckRun("official-strided", "fallback_small",
-           {"segment.max_segment_frames=6", "segment.min_segment_frames=4", "segment.num_bridge_frames=3"},
-           /*compare_before=*/5, /*bank_per_step=*/false);
+// full attention). Everything is reproduced at every step: cache contents, bridge, evaluated edges,
+// post scores (those after the reset come from the replayed cache), the final keyframes, and the
+// poses and depths of all frames -- the reset frame's depth carries the new scale, and the later
+// frames compose on the blended bridge poses with the scaled edges (segment.scale depth_ransac).
+// The official RANSAC draws its hypotheses from torch's unseeded global generator, ours from a
+// seeded one (segment.depth_ransac_seed); the fixture still matches exactly because the ratio
+// old / replayed depth of all 7056 bridge pixels lies within a factor exp(0.2) of every other, so
+// every hypothesis has every pixel as inlier: the first one drawn wins and its least-squares refit
+// covers all pixels, whatever was drawn.
+TEST(ReconstructParity, OfficialFallbackSmallRunReproducesEveryFrame) {
+  const RunErrors e = CheckRun("official-strided", "fallback_small",
+                               {"segment.max_segment_frames=6", "segment.min_segment_frames=4",
+                                "segment.num_bridge_frames=3"},
+                               /*bank_per_step=*/false);
+  ASSERT_EQ(e.resets.size(), 1u);
+  const ReconstructedFrame& reset = e.resets[0];
+  EXPECT_EQ(reset.reset, ResetReason::kLengthCap);
+  EXPECT_TRUE(reset.replay.accepted);
+  const DepthScaleEstimate& fit = reset.depth_estimate;
+  EXPECT_EQ(fit.pixels, 3 * 42 * 56);  // every pixel of the 3 bridge frames passes the filters
+  EXPECT_TRUE(fit.independent_of_draws);
+  EXPECT_EQ(fit.best_inliers, fit.pixels);
+  const double recorded = Runs()["fallback_small"]["fallback_events"][0]["scale_factor_after"].get<double>();
+  EXPECT_NEAR(reset.replay.scale, recorded, 1e-6 * recorded);
+  EXPECT_EQ(reset.scale_factor, reset.replay.scale);  // applied to the reset frame's depth
+  std::printf("[fallback_small] scale %.9f (official %.9f; pose-distance %.7f, depth-RANSAC %.9f); after the "
+              "reset: max relative error pose %.3g, depth %.3g\n",
+              reset.replay.scale, recorded, reset.replay.pose_scale, reset.replay.depth_scale.value_or(0.0), e.pose,
+              e.depth);
 }
 
 // With every frame kept (official-test, kv_cache_mode all) each streamed step equals the batch
