@@ -2,7 +2,8 @@
 // random-weight parity model (tests/data/reconstruct/README.md): the same KV cache contents,
 // evaluated edges, post scores and keyframes at every step, and poses / intrinsics / depths within
 // 1e-4 relative; incremental KV steps equal a batch causal forward over the same context; the
-// streamed poses equal the back-end's aggregation recomputed offline from the same edges; and
+// streamed poses equal the back-end's aggregation recomputed offline from the same edges; drought
+// fallbacks (accepted and rejected replays) keep the KV cache and the context in step; and
 // full-context mode on the same clip.
 #include "rrr/stream/reconstructor.h"
 
@@ -235,6 +236,52 @@ TEST(ReconstructParity, OfficialFallbackSmallRunReproducesEveryFrame) {
               "reset: max relative error pose %.3g, depth %.3g\n",
               reset.replay.scale, recorded, reset.replay.pose_scale, reset.replay.depth_scale.value_or(0.0), e.pose,
               e.depth);
+}
+
+// Drought fallbacks on the network (no recorded official run has one): with an absolute drought
+// threshold above every score, droughts fire as soon as allowed; an accepted replay replaces the KV
+// cache by the bridge, a rejected one keeps the live cache (all-KV: the context and the frame), and
+// the KV cache always holds the back-end's context.
+TEST(ReconstructParity, DroughtFallbacksKeepTheKvCacheAndTheContextInStep) {
+  int total_rejected = 0;
+  for (const auto& [preset, bridge] : std::vector<std::pair<std::string, int>>{
+           {"official-strided", 3}, {"official-long", 3}, {"official-long", 8}}) {
+    Reconstructor reconstructor(Network(),
+                                ResolveStreamOptions(preset, {"segment.max_segment_frames=0", "segment.drought_threshold=5",
+                                                              "segment.min_segment_frames=4",
+                                                              "segment.num_bridge_frames=" + std::to_string(bridge)}),
+                                {});
+    int accepted = 0, rejected = 0;
+    for (int64_t t = 0; t < 24; ++t) {
+      SCOPED_TRACE(preset + " frame " + std::to_string(t));
+      const ReconstructedFrame r = reconstructor.Push(GeneratedFrame(t));
+      EXPECT_EQ(reconstructor.CacheFrameIds(), r.cache);
+      for (float d : r.depth) ASSERT_TRUE(std::isfinite(d));
+      ASSERT_TRUE(r.world_from_cam.AllFinite());
+      if (r.reset == ResetReason::kNone) continue;
+      EXPECT_EQ(r.reset, ResetReason::kDrought);
+      if (r.replay.accepted) {
+        ++accepted;
+        EXPECT_EQ(r.cache, r.bridge);
+        EXPECT_EQ(r.scale_factor, r.replay.scale);
+      } else {
+        ++rejected;
+        std::printf("[drought %s] rejected at %lld: last bridge score %.4f -> %.4f\n", preset.c_str(),
+                    static_cast<long long>(t), r.replay.old_scores.back(), r.replay.new_scores.back());
+        EXPECT_LT(r.replay.new_scores.back(), r.replay.old_scores.back());
+        std::vector<int64_t> before = r.references;
+        before.push_back(t);
+        if (preset == "official-strided") EXPECT_EQ(r.cache, before);
+        for (int64_t f : r.cache) EXPECT_NE(std::find(before.begin(), before.end(), f), before.end());
+      }
+    }
+    std::printf("[drought %s, bridge %d] %d replays accepted, %d rejected\n", preset.c_str(), bridge, accepted,
+                rejected);
+    EXPECT_GT(accepted + rejected, 0);
+    total_rejected += rejected;
+  }
+  // official-long with an 8-frame bridge rejects a replay on this clip (keyframes-mode rejection).
+  EXPECT_GT(total_rejected, 0);
 }
 
 // With every frame kept (official-test, kv_cache_mode all) each streamed step equals the batch
