@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -29,20 +30,36 @@
 namespace rrr {
 namespace {
 
-// Deterministic initial weights when no init checkpoint is given: matrices N(0, 0.02), biases 0,
-// other vectors (norm weights, layer scales) 1.
+// Deterministic initial weights when no init checkpoint is given: matrices N(0, 0.02) (the ViT's
+// DINOv2 scale), the camera heads' matrices LeCun normal, biases 0 (quaternion biases the identity
+// rotation), other vectors (norm weights, layer scales) 1.
 void InitializeWeights(torch::nn::Module& network, int64_t seed) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(static_cast<uint64_t>(seed));
   for (auto& item : network.named_parameters(true)) {
     torch::Tensor p = item.value();
     const std::string& name = item.key();
-    if (p.dim() >= 2) {
+    if (p.dim() == 2 && name.rfind("cam_dec.", 0) == 0) {
+      // The camera heads are plain MLPs (up to five linear maps deep on the pair path); N(0, 0.02)
+      // shrinks a narrow model's signal ~3x per layer (0.02 sqrt(256)), so they get LeCun normal.
+      p.normal_(0.0, 1.0 / std::sqrt(static_cast<double>(p.size(1))));
+    } else if (p.dim() >= 2) {
       p.normal_(0.0, 0.02);
     } else if (name.size() >= 4 && name.compare(name.size() - 4, 4, "bias") == 0) {
       p.zero_();
     } else {
       p.fill_(1.0);
+    }
+  }
+  // Quaternion heads start at the identity rotation (xyzw) rather than at a ~zero vector, whose
+  // normalisation in the loss would amplify the first steps' gradients by 1 / |q|.
+  for (auto& item : network.named_parameters(true)) {
+    const std::string& name = item.key();
+    const bool quaternion_bias = name.find("fc_rel_qvec.bias") != std::string::npos ||
+                                 name.find("fc_qvec.bias") != std::string::npos;
+    if (quaternion_bias && item.value().numel() == 4) {
+      item.value().zero_();
+      item.value()[3].fill_(1.0);
     }
   }
 }

@@ -13,6 +13,7 @@ void RegisterTrain(CLI::App& app) {
     std::string config, out;
     std::vector<std::string> overrides;
     int64_t stop_after = -1;
+    bool fixed_batch = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -28,11 +29,14 @@ void RegisterTrain(CLI::App& app) {
   cmd->add_option("--stop-after", args->stop_after,
                   "stop with a checkpoint after this many optimiser steps (resume later with the same command)")
       ->check(CLI::Range(int64_t{1}, INT64_MAX));
+  cmd->add_flag("--overfit-one-batch", args->fixed_batch,
+                "train on the first micro-batch at every step (a model that cannot fit it has a bug or no capacity)");
   cmd->callback([args] {
     const TrainOptions options = LoadTrainOptions(args->config, args->overrides);
     TrainerControls controls;
     controls.out_dir = args->out;
     controls.stop_after_step = args->stop_after;
+    controls.fixed_batch = args->fixed_batch;
     const TrainerResult r = RunTraining(options, controls);
     std::cout << "trained steps " << r.first_step << ".." << r.steps_done << " of " << options.steps
               << " (trainable parameters " << r.trainable_parameters << " of " << r.total_parameters << ")";

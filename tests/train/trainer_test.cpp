@@ -1,14 +1,18 @@
 // tests/train/trainer_test: the training loop on a tiny R^3 network (the r3_tiny_a parity model)
 // and procedural synthetic scenes on the CPU: the loss falls when one batch is trained on
 // repeatedly (stage 1 and stage 2), and a run stopped at a checkpoint and resumed reproduces the
-// uninterrupted run's step losses (1e-6 relative) and final weights.
+// uninterrupted run's step losses (1e-6 relative) and final weights; from the seeded initialisation the tiny
+// R^3 of configs/model/r3_tiny.yaml fits one batch of pairs.
 #include <gtest/gtest.h>
 
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include "rrr/io/safetensors.h"
 #include "rrr/model/tensor_io.h"
@@ -96,6 +100,55 @@ TEST_F(TrainerTest, Stage1LossFallsOnAFixedBatch) {
   c.out_dir = Path("run");
   c.fixed_batch = true;
   ExpectLossFalls(RunTraining(o, c));
+}
+
+// The mean over the logged steps [first, last] of one loss term in DIR/metrics.jsonl.
+double MeanLoggedLoss(const std::string& log_path, const std::string& term, int64_t first, int64_t last) {
+  std::ifstream in(log_path);
+  std::string line;
+  double sum = 0.0;
+  int count = 0;
+  while (std::getline(in, line)) {
+    const nlohmann::json record = nlohmann::json::parse(line);
+    const int64_t step = record.at("step").get<int64_t>();
+    if (step < first || step > last) continue;
+    sum += record.at("losses").at(term).get<double>();
+    ++count;
+  }
+  EXPECT_GT(count, 0) << term << " not logged in steps " << first << ".." << last;
+  return count > 0 ? sum / count : 0.0;
+}
+
+// From the seeded initialisation (no init checkpoint) the relative head of configs/model/r3_tiny.yaml
+// must be able to fit one batch. With N(0, 0.02) on every matrix it could not: the camera heads'
+// linear maps of width 256 shrank the signal ~3x each and the pair head settled on the best constant
+// edge (this batch: rotation L1 0.29 -> 0.21 in 80 steps; the tiny config's first batch: 0.146 ->
+// 0.128 in 200). With the heads' LeCun init: 0.22 -> 0.04 in 120 steps.
+TEST_F(TrainerTest, FromScratchTinyModelFitsOneBatchOfPairs) {
+  TrainOptions o = TinyOptions(2, 120);
+  o.model.config = std::string(RRR_TEST_DATA_DIR) + "/../../configs/model/r3_tiny.yaml";
+  o.model.init_checkpoint.clear();
+  o.model.trainable = {"^backbone\\.", "^head\\.", "^cam_dec\\."};
+  o.data.dataset.params = {"scenes=4", "frames=24", "width=112", "height=84"};
+  o.data.clips_per_batch = 4;
+  o.data.views_min = o.data.views_max = o.data.views_max_late = 8;
+  o.data.image_width = 112;
+  o.data.image_height = 84;
+  o.loss.depth_weight = 0.0;
+  o.optimizer.schedule.kind = "cosine";
+  o.optimizer.schedule.final_lr = 5e-5;
+  o.optimizer.schedule.warmup_steps = 20;
+  o.optimizer.grad_clip_norm = 1.0;
+  o.checkpoint.every = 1000;
+  TrainerControls c;
+  c.out_dir = Path("run");
+  c.fixed_batch = true;
+  RunTraining(o, c);
+  const double start = MeanLoggedLoss(Path("run/metrics.jsonl"), "rot_l1", 1, 5);
+  const double end = MeanLoggedLoss(Path("run/metrics.jsonl"), "rot_l1", 116, 120);
+  ::testing::Test::RecordProperty("rot_l1_start", std::to_string(start));
+  ::testing::Test::RecordProperty("rot_l1_end", std::to_string(end));
+  EXPECT_LT(end, 0.4 * start) << "rotation L1 " << start << " -> " << end;
 }
 
 TEST_F(TrainerTest, ResumedRunReproducesTheUninterruptedOne) {
