@@ -100,6 +100,7 @@ struct TrainOptions {
   int64_t steps = 25000;  // optimiser steps
   int64_t seed = 0;       // seeds the model init, the sampler and LibTorch's generator
   std::string device = "cpu";  // cpu or cuda
+  int threads = 0;        // intra-op CPU threads for the run; 0 = as the command line set them
   TrainModelOptions model;
   TrainDataOptions data;
   TrainLossOptions loss;
@@ -113,6 +114,7 @@ struct TrainOptions {
     v.Field("steps", steps, "optimiser steps");
     v.Field("seed", seed, "random seed");
     v.Field("device", device, "cpu or cuda");
+    v.Field("threads", threads, "intra-op CPU threads (0 = rrr --threads / one per core)");
     v.Section("model", model);
     v.Section("data", data);
     v.Section("loss", loss);

@@ -31,7 +31,7 @@ namespace rrr {
 namespace {
 
 // Deterministic initial weights when no init checkpoint is given: matrices N(0, 0.02) (the ViT's
-// DINOv2 scale), the camera heads' matrices LeCun normal, biases 0 (quaternion biases the identity
+// DINOv2 scale), the camera and depth heads' matrices and kernels LeCun normal, biases 0 (quaternion biases the identity
 // rotation), other vectors (norm weights, layer scales) 1.
 void InitializeWeights(torch::nn::Module& network, int64_t seed) {
   torch::NoGradGuard no_grad;
@@ -39,10 +39,11 @@ void InitializeWeights(torch::nn::Module& network, int64_t seed) {
   for (auto& item : network.named_parameters(true)) {
     torch::Tensor p = item.value();
     const std::string& name = item.key();
-    if (p.dim() == 2 && name.rfind("cam_dec.", 0) == 0) {
-      // The camera heads are plain MLPs (up to five linear maps deep on the pair path); N(0, 0.02)
-      // shrinks a narrow model's signal ~3x per layer (0.02 sqrt(256)), so they get LeCun normal.
-      p.normal_(0.0, 1.0 / std::sqrt(static_cast<double>(p.size(1))));
+    if (p.dim() >= 2 && (name.rfind("cam_dec.", 0) == 0 || name.rfind("head.", 0) == 0)) {
+      // The heads are plain MLP / conv stacks (five linear maps deep on the pair path); N(0, 0.02)
+      // shrinks a narrow model's signal ~3x per layer (0.02 sqrt(256)), so they get LeCun normal,
+      // std 1/sqrt(fan_in) with fan_in = size(1) x kernel size as torch computes it.
+      p.normal_(0.0, 1.0 / std::sqrt(static_cast<double>(p.numel() / p.size(0))));
     } else if (p.dim() >= 2) {
       p.normal_(0.0, 0.02);
     } else if (name.size() >= 4 && name.compare(name.size() - 4, 4, "bias") == 0) {
@@ -205,6 +206,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
     throw InputError("option", "device", "cuda requested but no CUDA device is available", "cpu");
   }
 
+  if (options.threads > 0) torch::set_num_threads(options.threads);
   const DistributedEnvironment environment = DistributedEnvironment::FromEnvironment();
   std::unique_ptr<DataParallel> parallel;
   if (environment.distributed()) parallel = std::make_unique<DataParallel>(environment, options.distributed.bucket_mb);

@@ -7,6 +7,10 @@ stage: 2
 steps: 850
 seed: 0
 device: cpu
+# One intra-op thread: for a model this small a second thread costs more in synchronisation than it
+# gains (measured: 47 vs 34 views/s per process), and one thread makes the run bit-reproducible
+# (the bundled models/r3_tiny_synthetic.safetensors is this config's output).
+threads: 1
 model:
   config: configs/model/r3_tiny.yaml
   init_checkpoint: ""
