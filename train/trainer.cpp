@@ -31,11 +31,14 @@ namespace rrr {
 namespace {
 
 // Deterministic initial weights when no init checkpoint is given: matrices N(0, 0.02) (the ViT's
-// DINOv2 scale), the camera and depth heads' matrices and kernels LeCun normal, biases 0 (quaternion biases the identity
-// rotation), other vectors (norm weights, layer scales) 1.
+// DINOv2 scale), the camera and depth heads' matrices and kernels LeCun normal, biases 0 (the
+// quaternion heads' the identity rotation), other vectors (norm weights, layer scales) 1.
 void InitializeWeights(torch::nn::Module& network, int64_t seed) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(static_cast<uint64_t>(seed));
+  auto ends_with = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
   for (auto& item : network.named_parameters(true)) {
     torch::Tensor p = item.value();
     const std::string& name = item.key();
@@ -46,21 +49,13 @@ void InitializeWeights(torch::nn::Module& network, int64_t seed) {
       p.normal_(0.0, 1.0 / std::sqrt(static_cast<double>(p.numel() / p.size(0))));
     } else if (p.dim() >= 2) {
       p.normal_(0.0, 0.02);
-    } else if (name.size() >= 4 && name.compare(name.size() - 4, 4, "bias") == 0) {
+    } else if (ends_with(name, "bias")) {
       p.zero_();
+      // Quaternion heads start at the identity rotation (xyzw) rather than at a ~zero vector,
+      // whose normalisation in the loss would amplify the first steps' gradients by 1 / |q|.
+      if ((ends_with(name, "fc_qvec.bias") || ends_with(name, "fc_rel_qvec.bias")) && p.numel() == 4) p[3].fill_(1.0);
     } else {
       p.fill_(1.0);
-    }
-  }
-  // Quaternion heads start at the identity rotation (xyzw) rather than at a ~zero vector, whose
-  // normalisation in the loss would amplify the first steps' gradients by 1 / |q|.
-  for (auto& item : network.named_parameters(true)) {
-    const std::string& name = item.key();
-    const bool quaternion_bias = name.find("fc_rel_qvec.bias") != std::string::npos ||
-                                 name.find("fc_qvec.bias") != std::string::npos;
-    if (quaternion_bias && item.value().numel() == 4) {
-      item.value().zero_();
-      item.value()[3].fill_(1.0);
     }
   }
 }

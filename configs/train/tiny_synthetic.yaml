@@ -8,8 +8,8 @@ steps: 850
 seed: 0
 device: cpu
 # One intra-op thread: for a model this small a second thread costs more in synchronisation than it
-# gains (measured: 47 vs 34 views/s per process), and one thread makes the run bit-reproducible
-# (the bundled models/r3_tiny_synthetic.safetensors is this config's output).
+# gains (measured on 2 cores: 5 min 00 s vs 8 min 59 s for the whole run), and one thread makes the
+# run bit-reproducible (the bundled models/r3_tiny_synthetic.safetensors is this config's output).
 threads: 1
 model:
   config: configs/model/r3_tiny.yaml
