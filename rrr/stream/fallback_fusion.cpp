@@ -99,15 +99,20 @@ double PoseDistanceScale(const std::vector<Eigen::Vector3d>& old_translations,
     }
   }
   if (ratios.size() < 2) return 1.0;
-  std::sort(ratios.begin(), ratios.end());
+  return WeightedMedian(std::move(ratios));
+}
+
+double WeightedMedian(std::vector<std::pair<double, double>> value_weight) {
+  if (value_weight.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(value_weight.begin(), value_weight.end());
   double total = 0.0;
-  for (const auto& r : ratios) total += r.second;
+  for (const auto& v : value_weight) total += v.second;
   double acc = 0.0;
-  for (const auto& r : ratios) {  // the first ratio whose cumulative weight reaches half
-    acc += r.second;
-    if (acc >= total / 2.0) return r.first;
+  for (const auto& v : value_weight) {
+    acc += v.second;
+    if (acc >= total / 2.0) return v.first;
   }
-  return ratios.back().first;
+  return value_weight.back().first;
 }
 
 double ResolveFallbackScale(double pose_scale, std::optional<double> depth_scale) {

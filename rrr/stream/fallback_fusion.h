@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "rrr/geometry/rigid3.h"
@@ -48,6 +49,10 @@ struct DepthScaleEstimate {
 // same draws on every platform). The official code draws from torch's global generator, unseeded.
 DepthScaleEstimate EstimateDepthScaleRansac(const std::vector<DepthScalePair>& pairs, const DepthScaleOptions& options,
                                             std::mt19937_64& random);
+
+// The lower weighted median of (value, weight) pairs: after sorting by value, the first value whose
+// cumulative weight reaches half of the total. Empty input: NaN.
+double WeightedMedian(std::vector<std::pair<double, double>> value_weight);
 
 // Weighted median of old / new pairwise distances of translations (pairs with a distance below
 // 1e-4 skipped), weights score_i * score_j; 1.0 when fewer than two pairs remain.

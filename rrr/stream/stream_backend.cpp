@@ -219,19 +219,7 @@ double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
     const double t_old = old.translation().norm();
     if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0) ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
   }
-  if (options_.segment.scale == "bridge" && !ratios.empty()) {
-    std::sort(ratios.begin(), ratios.end());
-    double total = 0.0;
-    for (const auto& r : ratios) total += r.second;
-    double acc = 0.0;
-    for (const auto& r : ratios) {  // weighted median: first ratio reaching half of the weight
-      acc += r.second;
-      if (acc >= 0.5 * total) {
-        scale_factor_ = r.first;
-        break;
-      }
-    }
-  }
+  if (options_.segment.scale == "bridge" && !ratios.empty()) scale_factor_ = WeightedMedian(std::move(ratios));
   pending_bridge_.clear();
   return scale_factor_;
 }

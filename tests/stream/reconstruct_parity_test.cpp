@@ -271,7 +271,9 @@ TEST(ReconstructParity, DroughtFallbacksKeepTheKvCacheAndTheContextInStep) {
         EXPECT_LT(r.replay.new_scores.back(), r.replay.old_scores.back());
         std::vector<int64_t> before = r.references;
         before.push_back(t);
-        if (preset == "official-strided") EXPECT_EQ(r.cache, before);
+        if (preset == "official-strided") {
+          EXPECT_EQ(r.cache, before);
+        }
         for (int64_t f : r.cache) EXPECT_NE(std::find(before.begin(), before.end(), f), before.end());
       }
     }
