@@ -16,6 +16,7 @@
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
 #include "rrr/model/checkpoint_loader.h"
+#include "rrr/model/compute_threads.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/model_config.h"
 #include "train/checkpoint.h"
@@ -201,7 +202,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
     throw InputError("option", "device", "cuda requested but no CUDA device is available", "cpu");
   }
 
-  if (options.threads > 0) torch::set_num_threads(options.threads);
+  if (options.threads > 0) SetComputeThreads(options.threads);
   const DistributedEnvironment environment = DistributedEnvironment::FromEnvironment();
   std::unique_ptr<DataParallel> parallel;
   if (environment.distributed()) parallel = std::make_unique<DataParallel>(environment, options.distributed.bucket_mb);
@@ -242,7 +243,9 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
     if (!latest.empty()) {
       const TrainingState loaded = LoadCheckpoint(latest, *network, &stepper.adamw());
       step = loaded.step;
-      if (is_main) RRR_LOG(kInfo) << "resumed from " << latest << " at step " << step;
+      if (is_main) {
+        RRR_LOG(kInfo) << "resumed from " << latest << " at step " << step;
+      }
     } else {
       torch::manual_seed(static_cast<uint64_t>(options.seed));
     }

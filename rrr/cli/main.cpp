@@ -1,10 +1,6 @@
 // rrr: one program, one subcommand per job. `rrr --help` lists them.
-#include <algorithm>
 #include <cstdio>
 #include <exception>
-#include <thread>
-
-#include <ATen/Parallel.h>
 
 #include <CLI/CLI.hpp>
 
@@ -12,6 +8,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
 #include "rrr/core/version.h"
+#include "rrr/model/compute_threads.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rrr: streaming feed-forward 3D reconstruction by relative-pose regression (R^3)"};
@@ -21,13 +18,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   // LibTorch starts with one intra-op thread here; every non-BLAS op would run on one core.
+  // SetComputeThreads also keeps OpenBLAS's own pool from fighting LibTorch's for the cores.
   int threads = 0;
   app.add_option("--threads", threads, "LibTorch intra-op threads (0 = one per core)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.parse_complete_callback([&] {
     rrr::SetLogLevel(rrr::ParseLogLevel(log_level));
-    at::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    rrr::SetComputeThreads(threads);
   });
 
   rrr::cli::RegisterEvalTraj(app);

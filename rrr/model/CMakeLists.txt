@@ -23,5 +23,6 @@ rrr_add_library(rrr_model
     da3_network.cpp
     checkpoint_loader.cpp
     forward_export.cpp
-  DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES})
+    compute_threads.cpp
+  DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "rrr/model/compute_threads.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/kv_cache.h"
 #include "rrr/model/model_config.h"
@@ -147,21 +148,23 @@ int main(int argc, char** argv) {
   using namespace rrr;
   CLI::App app{"DA3 / R^3 network benchmark: streaming step latency, whole-clip forward, GFLOP/s vs matmul peak"};
   std::string config_path, json_path;
-  int height = 210, width = 280, stream_frames = 7, clip_frames = 4, threads = 0, peak_n = 2048;
+  int height = 210, width = 280, stream_frames = 7, clip_frames = 4, threads = 0, blas_threads = 1, peak_n = 2048;
   bool ray = false, skip_clip = false;
   app.add_option("--model-config", config_path, "configs/model/*.yaml")->required()->check(CLI::ExistingFile);
   app.add_option("--height", height, "image height (multiple of the patch size)")->capture_default_str();
   app.add_option("--width", width, "image width (multiple of the patch size)")->capture_default_str();
   app.add_option("--stream-frames", stream_frames, "frames pushed through the KV cache")->capture_default_str();
   app.add_option("--clip-frames", clip_frames, "frames of the whole-clip causal forward")->capture_default_str();
-  app.add_option("--threads", threads, "intra-op threads (0: LibTorch default)")->capture_default_str();
+  app.add_option("--threads", threads, "intra-op threads (0: one per core)")->capture_default_str();
+  app.add_option("--blas-threads", blas_threads, "OpenBLAS threads (see rrr/model/compute_threads.h)")
+      ->capture_default_str();
   app.add_option("--peak-size", peak_n, "n of the n x n x n matmul peak measurement")->capture_default_str();
   app.add_flag("--ray", ray, "also run DualDPT's ray branch in the streaming steps");
   app.add_flag("--skip-clip", skip_clip, "skip the whole-clip forward");
   app.add_option("--json", json_path, "also write the results as JSON to this file");
   CLI11_PARSE(app, argc, argv);
 
-  if (threads > 0) torch::set_num_threads(threads);
+  const ComputeThreads pools = SetComputeThreads(threads, blas_threads);
   torch::NoGradGuard no_grad;
   const ModelConfig config = LoadModelConfig(config_path);
   const int64_t p = config.backbone.patch_size;
@@ -173,10 +176,11 @@ int main(int argc, char** argv) {
   out["model_config"] = config_path;
   out["image"] = {height, width};
   out["threads"] = torch::get_num_threads();
+  out["blas_threads"] = pools.blas;
   const double peak = MatmulPeakGflops(peak_n, 5);
   out["matmul_peak_gflops"] = peak;
-  std::printf("%s  %dx%d  threads %d  matmul peak %.1f GFLOP/s (n=%d)\n", config_path.c_str(), width, height,
-              torch::get_num_threads(), peak, peak_n);
+  std::printf("%s  %dx%d  threads %d (OpenBLAS %d)  matmul peak %.1f GFLOP/s (n=%d)\n", config_path.c_str(), width, height,
+              torch::get_num_threads(), pools.blas, peak, peak_n);
 
   const auto t_build = Clock::now();
   Da3Network net(config);

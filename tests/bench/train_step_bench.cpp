@@ -18,6 +18,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "rrr/model/compute_threads.h"
 #include "train/train_options.h"
 #include "train/trainer.h"
 
@@ -26,16 +27,18 @@ int main(int argc, char** argv) {
   std::string config = "configs/train/tiny_synthetic.yaml", json_path;
   std::vector<std::string> overrides;
   int64_t steps = 20, warmup = 3;
-  int threads = 0;
+  int threads = 0, blas_threads = 1;
   app.add_option("--config", config, "training config YAML")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--set", overrides, "override a config field, name=value (repeatable)");
   app.add_option("--steps", steps, "optimiser steps to run")->check(CLI::Range(int64_t{2}, int64_t{100000}))
       ->capture_default_str();
   app.add_option("--warmup", warmup, "first steps left out of the statistics")->capture_default_str();
   app.add_option("--threads", threads, "intra-op threads (0 = all cores)");
+  app.add_option("--blas-threads", blas_threads, "OpenBLAS threads (see rrr/model/compute_threads.h; a config's threads > 0 sets it back to 1)")
+      ->capture_default_str();
   app.add_option("--json", json_path, "also write the results as JSON");
   CLI11_PARSE(app, argc, argv);
-  torch::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
+  rrr::SetComputeThreads(threads, blas_threads);
 
   overrides.push_back("steps=" + std::to_string(steps));
   overrides.push_back("log.progress=false");
