@@ -42,6 +42,8 @@ void TrainDataOptions::Check() const {
   RequireOption(views_max >= views_min, "views_max", "must not be below views_min", ">= views_min");
   RequireOption(views_max_late >= views_min, "views_max_late", "must not be below views_min", ">= views_min");
   RequireOption(curriculum_switch >= 0 && curriculum_switch <= 1, "curriculum_switch", "out of range", "in [0, 1]");
+  RequireOption(!strides.empty(), "strides", "empty", "at least one stride >= 1");
+  for (const int stride : strides) RequireOption(stride >= 1, "strides", "holds " + std::to_string(stride), "strides >= 1");
   RequireOption(image_width >= 14 && image_width % 14 == 0, "image_width", "must be a positive multiple of 14",
                 "14, 28, ...");
   RequireOption(image_height >= 14 && image_height % 14 == 0, "image_height", "must be a positive multiple of 14",
@@ -53,6 +55,8 @@ void TrainLossOptions::Check() const {
   RequireOption(alpha > 0 && std::isfinite(alpha), "alpha", "must be positive", "> 0");
   RequireOption(focal_weight >= 0, "focal_weight", "must not be negative", ">= 0");
   RequireOption(depth_weight >= 0, "depth_weight", "must not be negative", ">= 0");
+  RequireOption(absolute_pose_weight >= 0 && std::isfinite(absolute_pose_weight), "absolute_pose_weight",
+                "must not be negative", ">= 0");
 }
 
 void TrainModelOptions::Check() const {

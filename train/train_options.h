@@ -24,6 +24,7 @@ struct TrainDataOptions {
   int views_max = 16;
   int views_max_late = 16;       // views_max after curriculum_switch (stage 2 of the paper: 32)
   double curriculum_switch = 0.5;  // fraction of the run after which views_max_late applies
+  std::vector<int> strides = {1, 2, 3};  // temporal strides inside a clip, one drawn per clip
   int image_width = 518;         // network input size (multiples of 14)
   int image_height = 392;
   bool cache_views = false;      // keep every preprocessed view in memory (small / synthetic datasets)
@@ -36,6 +37,7 @@ struct TrainDataOptions {
     v.Field("views_max", views_max, "most views per clip (first part of the run)");
     v.Field("views_max_late", views_max_late, "most views per clip after curriculum_switch");
     v.Field("curriculum_switch", curriculum_switch, "fraction of the steps after which views_max_late applies");
+    v.Field("strides", strides, "temporal strides inside a clip (frames s, s + k, s + 2k, ...), one drawn per clip");
     v.Field("image_width", image_width, "input width in pixels (multiple of 14)");
     v.Field("image_height", image_height, "input height in pixels (multiple of 14)");
     v.Field("cache_views", cache_views, "keep preprocessed views in memory (datasets that fit in RAM)");
@@ -48,12 +50,16 @@ struct TrainLossOptions {
   double alpha = 0.2;            // -alpha log c regulariser
   double focal_weight = 1.0;     // weight of the L1 focal (fov) term
   double depth_weight = 1.0;     // weight of the depth loss (0: no depth supervision)
+  // Stage 2 only: weight of the stage-1 absolute-pose loss on the relative decoder's absolute branch
+  // (fc_t / fc_qvec, whose token the pair head reads), trained alongside the pairs; 0 = off.
+  double absolute_pose_weight = 0.0;
 
   void Visit(OptionVisitor& v) {
     v.Field("pairs", pairs, "causal or all");
     v.Field("alpha", alpha, "confidence regulariser weight");
     v.Field("focal_weight", focal_weight, "weight of the focal term");
     v.Field("depth_weight", depth_weight, "weight of the depth loss");
+    v.Field("absolute_pose_weight", absolute_pose_weight, "stage 2: weight of the auxiliary absolute-pose loss");
   }
   void Check() const;
 };

@@ -74,6 +74,7 @@ class ClipSource {
     sampler_options.min_views = options.data.views_min;
     sampler_options.max_views = std::max(options.data.views_max, options.data.views_max_late);
     sampler_options.frames_per_batch = std::max(64, sampler_options.max_views);
+    sampler_options.strides = options.data.strides;
     sampler_options.seed = options.seed;
     sampler_options.rank = rank;
     sampler_options.world_size = world_size;
@@ -177,6 +178,13 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
     terms["trans_l1"] = rel.trans_l1;
     terms["focal"] = focal;
     total = rel.total + options.loss.focal_weight * focal;
+    if (options.loss.absolute_pose_weight > 0) {
+      RRR_CHECK(out.relative.abs_pose_enc.defined()) << "the relative decoder has no absolute branch output";
+      const AbsolutePoseLoss abs = ComputeAbsolutePoseLoss(
+          out.relative.abs_pose_enc, MakeAbsolutePoseTargets(batch.cameras, scale).to(device), valid);
+      terms["abs_pose"] = abs.total;
+      total = total + options.loss.absolute_pose_weight * abs.total;
+    }
   }
   if (options.loss.depth_weight > 0) {
     const DepthLoss depth = ComputeDepthLoss(out.depth, out.depth_conf, batch.depth.to(device),

@@ -80,6 +80,10 @@ TEST_F(TrainOptionsTest, BadConfigsFailNamingTheKey) {
   EXPECT_EQ(FailingKey(base, {"data.dataset.name=imagenet"}), "data.dataset.name");
   EXPECT_EQ(FailingKey("model:\n  config: configs/model/r3_small.yaml\n"), "data.dataset.name");
   EXPECT_EQ(FailingKey(base, {"model.config=configs/model/none.yaml"}), "model.config");
+  EXPECT_EQ(FailingKey(base, {"data.strides=[1,0]"}), "data.strides");
+  EXPECT_EQ(FailingKey(base, {"data.strides=[]"}), "data.strides");
+  EXPECT_EQ(FailingKey(base, {"loss.absolute_pose_weight=-1"}), "loss.absolute_pose_weight");
+  EXPECT_EQ(FailingKey(base, {"data.strides=[2, 4]", "loss.absolute_pose_weight=0.5"}), "");
 }
 
 }  // namespace

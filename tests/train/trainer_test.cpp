@@ -119,6 +119,27 @@ double MeanLoggedLoss(const std::string& log_path, const std::string& term, int6
   return count > 0 ? sum / count : 0.0;
 }
 
+// loss.absolute_pose_weight adds the stage-1 absolute-pose loss of the relative decoder's absolute
+// branch to stage 2: at the first step (same weights, same batch) the total grows by exactly the
+// logged abs_pose term times its weight, and nothing else changes.
+TEST_F(TrainerTest, Stage2AbsolutePoseTermAddsToTheTotal) {
+  TrainOptions o = TinyOptions(2, 1);
+  o.checkpoint.every = 100;
+  TrainerControls c;
+  c.out_dir = Path("plain");
+  const TrainerResult plain = RunTraining(o, c);
+  o.loss.absolute_pose_weight = 0.5;
+  c.out_dir = Path("with_abs");
+  const TrainerResult with_abs = RunTraining(o, c);
+  const double abs_pose = MeanLoggedLoss(Path("with_abs/metrics.jsonl"), "abs_pose", 1, 1);
+  EXPECT_GT(abs_pose, 0.0);
+  EXPECT_NEAR(MeanLoggedLoss(Path("with_abs/metrics.jsonl"), "rot", 1, 1),
+              MeanLoggedLoss(Path("plain/metrics.jsonl"), "rot", 1, 1), 1e-7);
+  ASSERT_EQ(plain.step_losses.size(), 1u);
+  ASSERT_EQ(with_abs.step_losses.size(), 1u);
+  EXPECT_NEAR(with_abs.step_losses[0], plain.step_losses[0] + 0.5 * abs_pose, 1e-6);
+}
+
 // From the seeded initialisation (no init checkpoint) the relative head of configs/model/r3_tiny.yaml
 // must be able to fit one batch. With N(0, 0.02) on every matrix it could not: the camera heads'
 // linear maps of width 256 shrank the signal ~3x each and the pair head settled on the best constant
