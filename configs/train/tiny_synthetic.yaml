@@ -7,9 +7,9 @@ stage: 2
 steps: 850
 seed: 0
 device: cpu
-# One intra-op thread: for a model this small a second thread costs more in synchronisation than it
-# gains (measured on 2 cores: 5 min 00 s vs 8 min 59 s for the whole run), and one thread makes the
-# run bit-reproducible (the bundled models/r3_tiny_synthetic.safetensors is this config's output).
+# One intra-op thread (and one OpenBLAS thread): for a model this small a second thread gains little
+# (train_step_bench on 2 cores: 0.269 vs 0.267 s per step), and one thread makes the run
+# bit-reproducible (the bundled models/r3_tiny_synthetic.safetensors is this config's output).
 threads: 1
 model:
   config: configs/model/r3_tiny.yaml
@@ -32,6 +32,9 @@ loss:
   alpha: 0.2
   focal_weight: 1.0
   depth_weight: 0.5
+  # No stage 1 from DA3 weights here, so the stage-1 absolute-pose loss runs alongside the pairs
+  # (docs/training.md): rotation 11.7 vs 15.0 deg on held-out seed 1000 without it.
+  absolute_pose_weight: 1.0
 optimizer:
   weight_decay: 0.01
   grad_clip_norm: 1.0

@@ -76,16 +76,17 @@ TEST(CliTrain, ShortRunExportsAndEvalPairsReadsItsInputSize) {
   EXPECT_NE(no_data.err.find("--synthetic-seed"), std::string::npos) << no_data.err;
 }
 
-// The README's main job: the bundled checkpoint on the default demo sequence. It must beat the
-// identity trajectory. It does not beat chaining here (0.666 vs 0.600 m; it does on seeds
-// 1001-1004): that must-show of the trainer issue is open (docs/training.md).
-TEST(CliDemo, BundledCheckpointBeatsTheIdentityBaseline) {
+// The README's main job: the bundled checkpoint on the default demo sequence must beat both
+// baselines it prints (measured 0.521 m against chaining's 0.733 m and identity's 0.803 m; on
+// seeds 1001, 1003 and 1004 chaining wins, docs/training.md).
+TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   TempDir dir("rrr_cli_demo");
   const auto r = RunRrr("demo --out '" + dir.path().string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const double ate = j.at("ate_rmse").get<double>();
   EXPECT_LT(ate, j.at("identity_ate_rmse").get<double>()) << r.out;
+  EXPECT_LT(ate, j.at("chaining_ate_rmse").get<double>()) << r.out;
   EXPECT_GT(j.at("accepted").get<int>(), 50) << r.out;  // of 60 frames
   EXPECT_TRUE(fs::exists(dir.path() / "reconstruction" / "trajectory.tum"));
   EXPECT_TRUE(fs::exists(dir.path() / "sequence" / "trajectory.tum"));
@@ -93,7 +94,7 @@ TEST(CliDemo, BundledCheckpointBeatsTheIdentityBaseline) {
 
 // The bundled checkpoint's pairwise accuracy on held-out scenes: the two learning targets it meets
 // (translation direction below 30 deg, rotation confidence ranking its errors, Spearman below -0.3;
-// measured 25.6 deg and -0.326 on seed 1000). Its rotation error (14.9 deg vs identity 23.2) does
+// measured 28.3 deg and -0.501 on seed 1000). Its rotation error (11.7 deg vs identity 23.2) does
 // not meet the third (a third of identity's).
 TEST(CliDemo, BundledCheckpointLearntTranslationDirectionsAndConfidences) {
   const std::string bundled = std::string(RRR_TEST_DATA_DIR) + "/../../models/r3_tiny_synthetic.safetensors";
