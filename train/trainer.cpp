@@ -153,11 +153,15 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
   const torch::Tensor valid = PoseValidity(batch.cameras).to(device);
   std::map<std::string, torch::Tensor> terms;
   torch::Tensor total;
-  if (options.stage == 1) {
+  // The stage-1 loss on the absolute decoder (DA3's pose_enc, or R^3's absolute branch); stage 2
+  // adds it with loss.absolute_pose_weight.
+  auto absolute_pose_loss = [&] {
     const torch::Tensor pred = out.pose_enc.defined() ? out.pose_enc : out.relative.abs_pose_enc;
     RRR_CHECK(pred.defined()) << "the network has no absolute pose output";
-    const AbsolutePoseLoss abs =
-        ComputeAbsolutePoseLoss(pred, MakeAbsolutePoseTargets(batch.cameras, scale).to(device), valid);
+    return ComputeAbsolutePoseLoss(pred, MakeAbsolutePoseTargets(batch.cameras, scale).to(device), valid);
+  };
+  if (options.stage == 1) {
+    const AbsolutePoseLoss abs = absolute_pose_loss();
     terms["trans"] = abs.trans;
     terms["rot"] = abs.rot;
     terms["fov"] = abs.fov;
@@ -179,9 +183,7 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
     terms["focal"] = focal;
     total = rel.total + options.loss.focal_weight * focal;
     if (options.loss.absolute_pose_weight > 0) {
-      RRR_CHECK(out.relative.abs_pose_enc.defined()) << "the relative decoder has no absolute branch output";
-      const AbsolutePoseLoss abs = ComputeAbsolutePoseLoss(
-          out.relative.abs_pose_enc, MakeAbsolutePoseTargets(batch.cameras, scale).to(device), valid);
+      const AbsolutePoseLoss abs = absolute_pose_loss();
       terms["abs_pose"] = abs.total;
       total = total + options.loss.absolute_pose_weight * abs.total;
     }

@@ -15,7 +15,6 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "rrr/model/compute_threads.h"
