@@ -111,6 +111,25 @@ class YamlApplier : public OptionVisitor {
     frames_.pop_back();
     path_.pop_back();
   }
+  int BeginList(const char* name, int current_size, const char* doc) override {
+    const YAML::Node list = Lookup(name);
+    lists_.push_back(list);
+    if (!list.IsDefined()) return -1;
+    if (!list.IsSequence()) {
+      throw InputError(source_, Key(name), "wrong type: got " + Describe(list), "a list of mappings");
+    }
+    return static_cast<int>(list.size());
+  }
+  void BeginListItem(const char* item_name, int index) override {
+    const YAML::Node& list = lists_.back();
+    YAML::Node item = list.IsDefined() ? list[static_cast<std::size_t>(index)] : YAML::Node(YAML::NodeType::Undefined);
+    if (item.IsDefined() && !item.IsMap()) {
+      throw InputError(source_, Key(item_name), "wrong type: got " + Describe(item), "a mapping");
+    }
+    path_.push_back(item_name);
+    frames_.push_back({item, {}});
+  }
+  void EndList() override { lists_.pop_back(); }
 
  private:
   struct Frame {
@@ -147,6 +166,7 @@ class YamlApplier : public OptionVisitor {
   std::string source_;
   std::vector<std::string> path_;
   std::vector<Frame> frames_;
+  std::vector<YAML::Node> lists_;
 };
 
 // Finds the field with a dotted name and sets it from a YAML-parsed value.
@@ -179,6 +199,9 @@ class DottedSetter : public OptionVisitor {
  protected:
   void BeginSection(const char* name, const char* doc) override { path_.push_back(name); }
   void EndSection() override { path_.pop_back(); }
+  int BeginList(const char* name, int current_size, const char* doc) override { return -1; }
+  void BeginListItem(const char* item_name, int index) override { path_.push_back(item_name); }
+  void EndList() override {}
 
  private:
   bool Match(const char* name) {
@@ -220,6 +243,9 @@ class Lister : public OptionVisitor {
  protected:
   void BeginSection(const char* name, const char* doc) override { path_.push_back(name); }
   void EndSection() override { path_.pop_back(); }
+  int BeginList(const char* name, int current_size, const char* doc) override { return -1; }
+  void BeginListItem(const char* item_name, int index) override { path_.push_back(item_name); }
+  void EndList() override {}
 
  private:
   template <typename T>
@@ -260,6 +286,12 @@ class YamlWriter : public OptionVisitor {
     out_ << YAML::Key << name << YAML::Value << YAML::BeginMap;
   }
   void EndSection() override { out_ << YAML::EndMap; }
+  int BeginList(const char* name, int current_size, const char* doc) override {
+    out_ << YAML::Key << name << YAML::Value << YAML::BeginSeq;
+    return -1;
+  }
+  void BeginListItem(const char* item_name, int index) override { out_ << YAML::BeginMap; }
+  void EndList() override { out_ << YAML::EndSeq; }
 
  private:
   template <typename T>

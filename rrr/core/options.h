@@ -15,7 +15,9 @@
 //
 // Nested structs are visited with v.Section("bank", bank) and addressed by dotted names
 // ("bank.novelty_threshold") in YAML files, in --set name=value overrides and in the
-// resolved-options YAML that every run writes. Unknown keys and wrongly typed values are
+// resolved-options YAML that every run writes. A list of structs (v.SectionList("mixture",
+// entries)) is a YAML sequence of mappings; a file replaces the whole list, and its items are
+// addressed as "mixture[2].weight" in overrides and error messages. Unknown keys and wrongly typed values are
 // InputErrors that name the key, so a typo never silently falls back to a default.
 #pragma once
 
@@ -46,9 +48,29 @@ class OptionVisitor {
     EndSection();
   }
 
+  // A list of nested options structs, each item visited as a section named "<name>[i]".
+  template <typename T>
+  void SectionList(const char* name, std::vector<T>& items, const char* doc = "") {
+    const int replace = BeginList(name, static_cast<int>(items.size()), doc);
+    if (replace >= 0) items.assign(static_cast<std::size_t>(replace), T{});
+    for (int i = 0; i < static_cast<int>(items.size()); ++i) {
+      const std::string item = std::string(name) + "[" + std::to_string(i) + "]";
+      BeginListItem(item.c_str(), i);
+      items[static_cast<std::size_t>(i)].Visit(*this);
+      EndSection();
+    }
+    EndList();
+  }
+
  protected:
   virtual void BeginSection(const char* name, const char* doc) = 0;
   virtual void EndSection() = 0;
+  // Lists: BeginList returns -1 to visit the items as they are, or N >= 0 to replace them with N
+  // default items first (a visitor that reads a new list returns its length); each item is
+  // visited between BeginListItem and EndSection.
+  virtual int BeginList(const char* name, int current_size, const char* doc) = 0;
+  virtual void BeginListItem(const char* item_name, int index) = 0;
+  virtual void EndList() = 0;
 };
 
 using OptionsVisit = std::function<void(OptionVisitor&)>;

@@ -123,6 +123,63 @@ TEST(Options, ListOptionsGivesDottedNamesTypesAndDocs) {
   EXPECT_EQ(list[3].value, "[11, 15, 19, 23]");
 }
 
+struct PoolOptions {
+  std::string label = "default";
+  std::vector<BankOptions> banks;
+  void Visit(OptionVisitor& v) {
+    v.Field("label", label, "label");
+    v.SectionList("banks", banks, "one entry per bank");
+  }
+};
+
+TEST(Options, ListOfSectionsFromYamlReplacesTheListAndResetsItems) {
+  PoolOptions o;
+  o.banks.resize(3);
+  o.banks[0].max_keyframes = 5;
+  ApplyYamlText(VisitOf(o), "banks:\n  - {novelty_threshold: 0.5}\n  - {max_keyframes: 7}\n", "test.yaml");
+  ASSERT_EQ(o.banks.size(), 2u);
+  EXPECT_EQ(o.banks[0].novelty_threshold, 0.5);
+  EXPECT_EQ(o.banks[0].max_keyframes, 100);  // reset to the default, not the old 5
+  EXPECT_EQ(o.banks[1].max_keyframes, 7);
+  // A file without the key leaves the list alone.
+  ApplyYamlText(VisitOf(o), "label: x\n", "test.yaml");
+  EXPECT_EQ(o.banks.size(), 2u);
+  // Items are addressed as name[i] in overrides, listings and the resolved YAML.
+  SetOption(VisitOf(o), "banks[1].novelty_threshold", "0.25");
+  EXPECT_EQ(o.banks[1].novelty_threshold, 0.25);
+  const auto list = ListOptions(VisitOf(o));
+  ASSERT_EQ(list.size(), 5u);
+  EXPECT_EQ(list[3].name, "banks[1].novelty_threshold");
+  PoolOptions round;
+  ApplyYamlText(VisitOf(round), ToYaml(o), "roundtrip");
+  ASSERT_EQ(round.banks.size(), 2u);
+  EXPECT_EQ(round.banks[1].novelty_threshold, 0.25);
+  EXPECT_EQ(round.banks[1].max_keyframes, 7);
+  EXPECT_EQ(ToYaml(round), ToYaml(o));
+  PoolOptions empty;
+  PoolOptions empty_round;
+  empty_round.banks.resize(1);
+  ApplyYamlText(VisitOf(empty_round), ToYaml(empty), "roundtrip");
+  EXPECT_TRUE(empty_round.banks.empty());
+}
+
+TEST(Options, ListOfSectionsErrorsNameTheItem) {
+  PoolOptions o;
+  auto message = [&](const std::string& yaml) {
+    try {
+      ApplyYamlText(VisitOf(o), yaml, "pool.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("banks:\n  - {max_keyframes: 3}\n  - {capacity: 4}\n").find("banks[1].capacity"), std::string::npos);
+  EXPECT_NE(message("banks:\n  - {max_keyframes: many}\n").find("banks[0].max_keyframes"), std::string::npos);
+  EXPECT_NE(message("banks: {max_keyframes: 3}\n").find("a list of mappings"), std::string::npos);
+  EXPECT_NE(message("banks:\n  - 3\n").find("banks[0]"), std::string::npos);
+  EXPECT_THROW(SetOption(VisitOf(o), "banks[5].max_keyframes", "1"), InputError);
+}
+
 TEST(Options, CheckRejectsBadChoice) {
   StreamOptions o;
   o.mode = "offline";
