@@ -127,4 +127,70 @@ std::vector<ClipBatch> ClipSampler::Batches(int64_t epoch) const {
   return batches;
 }
 
+MixtureClipSampler::MixtureClipSampler(std::vector<ClipSampler> components, std::vector<double> weights,
+                                       int64_t seed)
+    : components_(std::move(components)), seed_(seed) {
+  RRR_CHECK(!components_.empty() && components_.size() == weights.size())
+      << components_.size() << " components, " << weights.size() << " weights";
+  double weight_sum = 0.0;
+  for (const double w : weights) {
+    RRR_CHECK(std::isfinite(w) && w > 0) << "mixture weight " << w;
+    weight_sum += w;
+  }
+  epoch_sizes_.resize(components_.size());
+  int64_t total = 0;
+  for (std::size_t c = 0; c < components_.size(); ++c) {
+    offsets_.push_back(sequences_.size());
+    for (const SequencePtr& s : components_[c].sequences()) sequences_.push_back(s);
+    total += EpochSize(c, 0);
+  }
+  for (std::size_t c = 0; c < components_.size(); ++c) {
+    per_epoch_.push_back(std::max<int64_t>(1, std::llround(static_cast<double>(total) * weights[c] / weight_sum)));
+  }
+}
+
+int64_t MixtureClipSampler::EpochSize(std::size_t c, int64_t k) const {
+  std::vector<int64_t>& sizes = epoch_sizes_[c];
+  while (static_cast<int64_t>(sizes.size()) <= k) {
+    sizes.push_back(static_cast<int64_t>(components_[c].Clips(static_cast<int64_t>(sizes.size())).size()));
+  }
+  return sizes[static_cast<std::size_t>(k)];
+}
+
+std::size_t MixtureClipSampler::ComponentOf(std::size_t sequence) const {
+  RRR_CHECK(sequence < sequences_.size()) << "sequence " << sequence << " of " << sequences_.size();
+  const auto next = std::upper_bound(offsets_.begin(), offsets_.end(), sequence);
+  return static_cast<std::size_t>(next - offsets_.begin()) - 1;
+}
+
+std::vector<ClipRef> MixtureClipSampler::Clips(int64_t epoch) const {
+  if (components_.size() == 1) return components_[0].Clips(epoch);
+  std::vector<ClipRef> clips;
+  for (std::size_t c = 0; c < components_.size(); ++c) {
+    // Stream positions [begin, end) of component c, read from its epochs in order.
+    const int64_t begin = epoch * per_epoch_[c], end = begin + per_epoch_[c];
+    int64_t k = 0, start = 0;
+    while (start + EpochSize(c, k) <= begin) {
+      if (EpochSize(c, k) == 0) {  // a component without clips never fills its share
+        RRR_CHECK(k < 1000) << "mixture component " << c << " produces no clips";
+      }
+      start += EpochSize(c, k);
+      ++k;
+    }
+    for (int64_t position = begin; position < end; ++k) {
+      std::vector<ClipRef> part = components_[c].Clips(k);
+      for (int64_t i = position - start; i < static_cast<int64_t>(part.size()) && position < end; ++i, ++position) {
+        ClipRef clip = std::move(part[static_cast<std::size_t>(i)]);
+        clip.sequence += offsets_[c];
+        clips.push_back(std::move(clip));
+      }
+      start += static_cast<int64_t>(part.size());
+      RRR_CHECK(!part.empty() || k < 1000) << "mixture component " << c << " produces no clips";
+    }
+  }
+  Random rng(static_cast<uint64_t>(seed_) * 0xD1B54A32D192ED03ull ^ static_cast<uint64_t>(epoch) * 0x94D049BB133111EBull);
+  rng.Shuffle(clips);
+  return clips;
+}
+
 }  // namespace rrr

@@ -59,4 +59,35 @@ class ClipSampler {
   ClipSamplerOptions options_;
 };
 
+// Clips of several datasets in weighted shares: the training mixture. Each component is a
+// ClipSampler over one dataset's sequences (its own seed, the same rank and world size). Epoch e
+// of the mixture takes n_c clips from component c, where n_c = max(1, round(N * w_c / sum w)) and N
+// is the components' total epoch-0 clip count; component c's clips are read as one stream over
+// its own epochs (0, 1, ...), so epoch e holds its stream positions [e n_c, (e + 1) n_c). The
+// clips are then shuffled by (seed, e). Sequence indices in the returned clips address
+// sequences(), the components' sequences concatenated in order. With one component, the mixture
+// is that sampler, unchanged. Every rank gets the same count, as with ClipSampler.
+class MixtureClipSampler {
+ public:
+  MixtureClipSampler(std::vector<ClipSampler> components, std::vector<double> weights, int64_t seed);
+
+  std::vector<ClipRef> Clips(int64_t epoch) const;
+  const std::vector<SequencePtr>& sequences() const { return sequences_; }
+  // The component whose sequences hold global sequence index `sequence`.
+  std::size_t ComponentOf(std::size_t sequence) const;
+  std::size_t num_components() const { return components_.size(); }
+  int64_t clips_per_epoch(std::size_t component) const { return per_epoch_[component]; }
+
+ private:
+  // Clip count of component c's epoch k (computed once; generating an epoch is cheap but not free).
+  int64_t EpochSize(std::size_t c, int64_t k) const;
+
+  std::vector<ClipSampler> components_;
+  std::vector<SequencePtr> sequences_;
+  std::vector<std::size_t> offsets_;  // first global sequence index of each component
+  std::vector<int64_t> per_epoch_;    // n_c
+  int64_t seed_ = 0;
+  mutable std::vector<std::vector<int64_t>> epoch_sizes_;
+};
+
 }  // namespace rrr

@@ -19,7 +19,7 @@ target_precompile_headers(rrr_train PRIVATE <torch/torch.h>)
 # Debian's libtorch is built with Gloo; its c10d Gloo header is guarded by this macro and needs the
 # gloo headers of libgloo-dev (scripts/setup.sh).
 set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
-# rrr_trainer: the training loop (`rrr train`) and the weight export -- the parts that need the
-# network, so kept out of rrr_train.
-rrr_add_library(rrr_trainer SOURCES export.cpp trainer.cpp DEPS rrr_train rrr_model rrr_data ${TORCH_LIBRARIES})
+# rrr_trainer: the training loop (`rrr train`), the depth teacher and the weight export -- the
+# parts that need the network, so kept out of rrr_train.
+rrr_add_library(rrr_trainer SOURCES export.cpp depth_teacher.cpp trainer.cpp DEPS rrr_train rrr_model rrr_data ${TORCH_LIBRARIES})
 target_precompile_headers(rrr_trainer PRIVATE <torch/torch.h>)

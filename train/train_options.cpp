@@ -20,22 +20,56 @@ void CheckSection(const T& section, const std::string& prefix) {
   }
 }
 
-}  // namespace
+// A relative root is taken under data_root (when set).
+std::string ResolveRoot(const std::string& root, const std::string& data_root) {
+  if (root.empty() || data_root.empty() || std::filesystem::path(root).is_absolute()) return root;
+  return (std::filesystem::path(data_root) / root).string();
+}
 
-void TrainDataOptions::Check() const {
-  CheckSection(dataset, "dataset");
+// The registry name, the root folder and the depth target of one dataset; `prefix` names it in errors.
+void CheckDataset(const DatasetOptions& dataset, const std::string& depth_target, const std::string& data_root,
+                  const std::string& prefix, const std::string& depth_target_key) {
+  CheckSection(dataset, prefix);
   const std::string& name = dataset.name;
   const DatasetRegistry& registry = DatasetRegistry::Builtin();
   if (name.empty() || !registry.Contains(name)) {
     std::string names;
     for (const auto& n : registry.Names()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError("option", "dataset.name", "unknown dataset '" + name + "'", "one of: " + names);
+    throw InputError("option", prefix + ".name", "unknown dataset '" + name + "'", "one of: " + names);
   }
   if (name != "synthetic") {
-    RequireOption(!dataset.root.empty(), "dataset.root", "missing: dataset '" + name + "' needs its root folder",
+    const std::string root = ResolveRoot(dataset.root, data_root);
+    RequireOption(!root.empty(), prefix + ".root", "missing: dataset '" + name + "' needs its root folder",
                   "the folder holding the dataset");
-    RequireOption(std::filesystem::is_directory(dataset.root), "dataset.root",
-                  "'" + dataset.root + "' is not a directory", "an existing folder");
+    RequireOption(std::filesystem::is_directory(root), prefix + ".root", "'" + root + "' is not a directory",
+                  "an existing folder");
+  }
+  RequireOneOf(depth_target, {"ground_truth", "teacher"}, depth_target_key);
+}
+
+}  // namespace
+
+void TrainDatasetEntry::Check() const {
+  RequireOption(std::isfinite(weight) && weight > 0, "weight", "must be positive", "> 0");
+  RequireOneOf(depth_target, {"ground_truth", "teacher"}, "depth_target");
+  RequireOption(max_sequences >= 0, "max_sequences", "must not be negative", ">= 0 (0 = all)");
+}
+
+void TrainDepthTeacherOptions::Check() const {
+  RequireOption(mask_quantile >= 0 && mask_quantile < 1, "mask_quantile", "out of range", "in [0, 1)");
+}
+
+void TrainDataOptions::Check() const {
+  if (mixture.empty()) {
+    CheckDataset(dataset, depth_target, data_root, "dataset", "depth_target");
+  } else {
+    RequireOption(dataset.name.empty(), "dataset.name", "set together with data.mixture",
+                  "either data.dataset or data.mixture");
+    for (std::size_t i = 0; i < mixture.size(); ++i) {
+      const std::string prefix = "mixture[" + std::to_string(i) + "]";
+      CheckSection(mixture[i], prefix);
+      CheckDataset(mixture[i].dataset, mixture[i].depth_target, data_root, prefix, prefix + ".depth_target");
+    }
   }
   RequireOption(clips_per_batch >= 1, "clips_per_batch", "must be at least 1", ">= 1");
   RequireOption(views_min >= 2, "views_min", "must be at least 2 (pairs need two views)", ">= 2");
@@ -50,6 +84,24 @@ void TrainDataOptions::Check() const {
                 "14, 28, ...");
 }
 
+std::vector<TrainDatasetEntry> TrainDataOptions::Datasets() const {
+  std::vector<TrainDatasetEntry> entries = mixture;
+  if (entries.empty()) {
+    entries.emplace_back();
+    entries.back().dataset = dataset;
+    entries.back().depth_target = depth_target;
+  }
+  for (TrainDatasetEntry& entry : entries) entry.dataset.root = ResolveRoot(entry.dataset.root, data_root);
+  return entries;
+}
+
+bool TrainDataOptions::UsesDepthTeacher() const {
+  for (const TrainDatasetEntry& entry : Datasets()) {
+    if (entry.depth_target == "teacher") return true;
+  }
+  return false;
+}
+
 void TrainLossOptions::Check() const {
   RequireOneOf(pairs, {"causal", "all"}, "pairs");
   RequireOption(alpha > 0 && std::isfinite(alpha), "alpha", "must be positive", "> 0");
@@ -57,6 +109,7 @@ void TrainLossOptions::Check() const {
   RequireOption(depth_weight >= 0, "depth_weight", "must not be negative", ">= 0");
   RequireOption(absolute_pose_weight >= 0 && std::isfinite(absolute_pose_weight), "absolute_pose_weight",
                 "must not be negative", ">= 0");
+  CheckSection(depth_teacher, "depth_teacher");
 }
 
 void TrainModelOptions::Check() const {
@@ -89,6 +142,15 @@ void TrainOptions::Check() const {
   CheckSection(checkpoint, "checkpoint");
   CheckSection(log, "log");
   CheckSection(distributed, "distributed");
+  if (loss.depth_weight > 0 && data.UsesDepthTeacher()) {
+    const TrainDepthTeacherOptions& teacher = loss.depth_teacher;
+    RequireOption(!teacher.checkpoint.empty(), "loss.depth_teacher.checkpoint",
+                  "missing: a dataset has depth_target teacher", "DA3 weights (safetensors)");
+    RequireOption(std::filesystem::is_regular_file(teacher.checkpoint), "loss.depth_teacher.checkpoint",
+                  "'" + teacher.checkpoint + "' does not exist", "a safetensors file");
+    RequireOption(std::filesystem::is_regular_file(teacher.model_config), "loss.depth_teacher.model_config",
+                  "model configuration '" + teacher.model_config + "' not found", "a configs/model/da3_*.yaml file");
+  }
 }
 
 TrainOptions LoadTrainOptions(const std::string& path, const std::vector<std::string>& overrides) {

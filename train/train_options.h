@@ -17,8 +17,30 @@
 
 namespace rrr {
 
+// One dataset of a training mixture: the dataset's fields (name, root, split, sequences, params),
+// its share of the clips and where its depth supervision comes from.
+struct TrainDatasetEntry {
+  DatasetOptions dataset;
+  double weight = 1.0;                     // share of the training clips (relative to the other entries)
+  std::string depth_target = "ground_truth";  // ground_truth, or teacher (loss.depth_teacher's depth)
+  int64_t max_sequences = 0;               // read only the first N sequences (0 = all)
+
+  TrainDatasetEntry() { dataset.split = "train"; }
+  void Visit(OptionVisitor& v) {
+    dataset.Visit(v);
+    v.Field("max_sequences", max_sequences, "read only the first N sequences of the dataset (0 = all)");
+    v.Field("weight", weight, "share of the training clips, relative to the other entries");
+    v.Field("depth_target", depth_target, "depth supervision: ground_truth or teacher");
+  }
+  void Check() const;
+};
+
 struct TrainDataOptions {
+  // Either one dataset (`dataset`, `depth_target`) or a mixture (`mixture`, one entry per dataset).
   DatasetOptions dataset;        // which dataset (registry name, root, split = train, reader params)
+  std::string depth_target = "ground_truth";  // depth supervision of `dataset`: ground_truth or teacher
+  std::vector<TrainDatasetEntry> mixture;     // datasets sampled by weight (instead of `dataset`)
+  std::string data_root;         // relative dataset roots are resolved against this folder
   int clips_per_batch = 1;       // clips in one micro-batch (global, split across ranks)
   int views_min = 4;             // views per clip are drawn uniformly in [views_min, views_max]
   int views_max = 16;
@@ -32,6 +54,9 @@ struct TrainDataOptions {
   TrainDataOptions() { dataset.split = "train"; }
   void Visit(OptionVisitor& v) {
     v.Section("dataset", dataset, "the training dataset");
+    v.Field("depth_target", depth_target, "depth supervision of data.dataset: ground_truth or teacher");
+    v.SectionList("mixture", mixture, "datasets sampled by weight, instead of data.dataset");
+    v.Field("data_root", data_root, "folder that relative dataset roots are resolved against");
     v.Field("clips_per_batch", clips_per_batch, "clips per micro-batch over all ranks");
     v.Field("views_min", views_min, "fewest views per clip");
     v.Field("views_max", views_max, "most views per clip (first part of the run)");
@@ -41,6 +66,26 @@ struct TrainDataOptions {
     v.Field("image_width", image_width, "input width in pixels (multiple of 14)");
     v.Field("image_height", image_height, "input height in pixels (multiple of 14)");
     v.Field("cache_views", cache_views, "keep preprocessed views in memory (datasets that fit in RAM)");
+  }
+  void Check() const;
+  // The datasets of the run, roots resolved against data_root: the mixture's entries, or
+  // `dataset` as one entry of weight 1.
+  std::vector<TrainDatasetEntry> Datasets() const;
+  // Whether any dataset takes its depth supervision from the teacher.
+  bool UsesDepthTeacher() const;
+};
+
+// The frozen DA3 depth teacher of real-world data (the paper's §3.4): its depth is the target and
+// its confidence decides the supervised pixels (train/depth_teacher.h).
+struct TrainDepthTeacherOptions {
+  std::string checkpoint;    // DA3 weights (safetensors), e.g. DA3-Large
+  std::string model_config;  // its configs/model/*.yaml (family da3)
+  double mask_quantile = 0.3;  // per frame, pixels below this quantile of the teacher's confidence are left out
+
+  void Visit(OptionVisitor& v) {
+    v.Field("checkpoint", checkpoint, "teacher weights (DA3 safetensors)");
+    v.Field("model_config", model_config, "teacher model configuration (configs/model/da3_*.yaml)");
+    v.Field("mask_quantile", mask_quantile, "per-frame confidence quantile below which teacher pixels are not supervised");
   }
   void Check() const;
 };
@@ -53,6 +98,7 @@ struct TrainLossOptions {
   // Stage 2 only: weight of the stage-1 absolute-pose loss on the relative decoder's absolute branch
   // (fc_t / fc_qvec, whose token the pair head reads), trained alongside the pairs; 0 = off.
   double absolute_pose_weight = 0.0;
+  TrainDepthTeacherOptions depth_teacher;  // used by datasets whose depth_target is teacher
 
   void Visit(OptionVisitor& v) {
     v.Field("pairs", pairs, "causal or all");
@@ -60,6 +106,7 @@ struct TrainLossOptions {
     v.Field("focal_weight", focal_weight, "weight of the focal term");
     v.Field("depth_weight", depth_weight, "weight of the depth loss");
     v.Field("absolute_pose_weight", absolute_pose_weight, "stage 2: weight of the auxiliary absolute-pose loss");
+    v.Section("depth_teacher", depth_teacher, "frozen DA3 network whose depth supervises real-world datasets");
   }
   void Check() const;
 };

@@ -12,6 +12,7 @@
 
 #include "data_loaders/clip_sampler.h"
 #include "data_loaders/registry.h"
+#include "train/depth_teacher.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
@@ -61,24 +62,49 @@ void InitializeWeights(torch::nn::Module& network, int64_t seed) {
   }
 }
 
+// One micro-batch: the clips' tensors and, per clip, whether its depth target is the teacher's.
+struct MicroBatch {
+  ClipTensors tensors;
+  std::vector<bool> teacher_depth;
+};
+
 class ClipSource {
  public:
   ClipSource(const TrainOptions& options, int rank, int world_size) : options_(options) {
-    const DatasetPtr dataset = OpenDataset(options.data.dataset);
-    std::vector<SequencePtr> sequences;
-    for (const std::string& name : dataset->ListSequences()) sequences.push_back(dataset->OpenSequence(name));
-    if (sequences.empty()) {
-      throw InputError("option", "data.dataset", "the dataset has no sequences", "at least one training sequence");
+    std::vector<ClipSampler> components;
+    std::vector<double> weights;
+    const std::vector<TrainDatasetEntry> entries = options.data.Datasets();
+    for (std::size_t c = 0; c < entries.size(); ++c) {
+      const TrainDatasetEntry& entry = entries[c];
+      const std::string key = options.data.mixture.empty() ? "data.dataset" : "data.mixture[" + std::to_string(c) + "]";
+      const DatasetPtr dataset = OpenDataset(entry.dataset);
+      std::vector<SequencePtr> sequences;
+      for (const std::string& name : dataset->ListSequences()) {
+        if (entry.max_sequences > 0 && static_cast<int64_t>(sequences.size()) >= entry.max_sequences) break;
+        sequences.push_back(dataset->OpenSequence(name));
+      }
+      if (sequences.empty()) {
+        throw InputError("option", key, "the dataset has no sequences", "at least one training sequence");
+      }
+      ClipSamplerOptions sampler_options;
+      sampler_options.min_views = options.data.views_min;
+      sampler_options.max_views = std::max(options.data.views_max, options.data.views_max_late);
+      sampler_options.frames_per_batch = std::max(64, sampler_options.max_views);
+      sampler_options.strides = options.data.strides;
+      // The first dataset keeps the run's seed, so a one-dataset run samples as it always has.
+      sampler_options.seed = options.seed + static_cast<int64_t>(c) * 1000003;
+      sampler_options.rank = rank;
+      sampler_options.world_size = world_size;
+      ClipSampler sampler(std::move(sequences), sampler_options);
+      if (sampler.Clips(0).empty()) {
+        throw InputError("option", key, "the sampler produced no clips",
+                         "sequences with at least data.views_min frames");
+      }
+      components.push_back(std::move(sampler));
+      weights.push_back(entry.weight);
+      teacher_.push_back(entry.depth_target == "teacher");
     }
-    ClipSamplerOptions sampler_options;
-    sampler_options.min_views = options.data.views_min;
-    sampler_options.max_views = std::max(options.data.views_max, options.data.views_max_late);
-    sampler_options.frames_per_batch = std::max(64, sampler_options.max_views);
-    sampler_options.strides = options.data.strides;
-    sampler_options.seed = options.seed;
-    sampler_options.rank = rank;
-    sampler_options.world_size = world_size;
-    sampler_ = std::make_unique<ClipSampler>(std::move(sequences), sampler_options);
+    sampler_ = std::make_unique<MixtureClipSampler>(std::move(components), std::move(weights), options.seed);
     clips_per_rank_ =
         static_cast<int64_t>(RankShard(options.data.clips_per_batch, rank, world_size).size());
     RRR_CHECK(clips_per_rank_ > 0) << "clips_per_batch " << options.data.clips_per_batch << " < world size "
@@ -86,7 +112,7 @@ class ClipSource {
   }
 
   // The clips of global micro-batch `index` (epoch-ordered, cut to a common view count).
-  ClipTensors Get(int64_t index, int64_t step) {
+  MicroBatch Get(int64_t index, int64_t step) {
     std::vector<ClipRef> refs;
     int64_t cursor = index * clips_per_rank_;
     while (static_cast<int64_t>(refs.size()) < clips_per_rank_) {
@@ -102,8 +128,11 @@ class ClipSource {
                                                                views_max - options_.data.views_min + 1));
     for (const ClipRef& r : refs) views = std::min(views, static_cast<int>(r.frames.size()));
 
-    return LoadClipTensors(sampler_->sequences(), refs, views, options_.data.image_width,
-                           options_.data.image_height, options_.data.cache_views ? &cache_ : nullptr);
+    MicroBatch batch;
+    batch.tensors = LoadClipTensors(sampler_->sequences(), refs, views, options_.data.image_width,
+                                    options_.data.image_height, options_.data.cache_views ? &cache_ : nullptr);
+    for (const ClipRef& r : refs) batch.teacher_depth.push_back(teacher_[sampler_->ComponentOf(r.sequence)]);
+    return batch;
   }
 
  private:
@@ -130,7 +159,8 @@ class ClipSource {
   }
 
   const TrainOptions& options_;
-  std::unique_ptr<ClipSampler> sampler_;
+  std::unique_ptr<MixtureClipSampler> sampler_;
+  std::vector<bool> teacher_;  // per component: depth target is the teacher's
   int64_t clips_per_rank_ = 1;
   bool loaded_ = false;
   int64_t epoch_ = 0, epoch_start_ = 0;
@@ -139,8 +169,11 @@ class ClipSource {
 };
 
 // Loss terms of one micro-batch; "total" is the optimised sum.
+// `teacher` is null when no dataset of the run takes its depth from it.
 std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, const Da3Network& network,
-                                                   const ClipTensors& batch, const torch::Device& device) {
+                                                   const MicroBatch& micro_batch, const DepthTeacher* teacher,
+                                                   const torch::Device& device) {
+  const ClipTensors& batch = micro_batch.tensors;
   const SupervisedPairs pairs = options.loss.pairs == "all" ? SupervisedPairs::kAll : SupervisedPairs::kCausal;
   NetworkForwardOptions forward;
   forward.attention = GlobalAttentionMode::kCausal;
@@ -189,8 +222,16 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
     }
   }
   if (options.loss.depth_weight > 0) {
-    const DepthLoss depth = ComputeDepthLoss(out.depth, out.depth_conf, batch.depth.to(device),
-                                             batch.mask.to(device), options.loss.alpha);
+    // Ground truth, or the teacher's depth for clips of datasets with depth_target teacher; the
+    // scene scale above stays the ground truth's.
+    torch::Tensor depth_target = batch.depth, depth_mask = batch.mask;
+    if (teacher != nullptr) {
+      const TeacherDepth targets = teacher->Targets(batch, micro_batch.teacher_depth);
+      depth_target = targets.depth;
+      depth_mask = targets.mask;
+    }
+    const DepthLoss depth = ComputeDepthLoss(out.depth, out.depth_conf, depth_target.to(device),
+                                             depth_mask.to(device), options.loss.alpha);
     terms["depth"] = depth.total;
     terms["depth_l1"] = depth.l1;
     total = total + options.loss.depth_weight * depth.total;
@@ -268,6 +309,11 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   if (is_main) log = std::make_unique<MetricsLog>((fs::path(controls.out_dir) / "metrics.jsonl").string(),
                                                   step > 0 ? step : -1);
   ClipSource source(options, environment.rank, environment.world_size);
+  std::unique_ptr<DepthTeacher> teacher;
+  if (options.loss.depth_weight > 0 && options.data.UsesDepthTeacher()) {
+    teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device);
+    if (is_main) RRR_LOG(kInfo) << "depth teacher: " << options.loss.depth_teacher.checkpoint;
+  }
   const int accumulation = options.optimizer.accumulation_steps;
   const auto start = std::chrono::steady_clock::now();
   int64_t views_seen = 0;
@@ -284,9 +330,9 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
     std::map<std::string, double> sums;
     for (int m = 0; m < accumulation; ++m) {
       const int64_t index = controls.fixed_batch ? 0 : step * accumulation + m;
-      const ClipTensors batch = source.Get(index, step);
-      views_seen += batch.images.size(0) * batch.images.size(1);
-      const std::map<std::string, torch::Tensor> terms = ComputeLosses(options, network, batch, device);
+      const MicroBatch batch = source.Get(index, step);
+      views_seen += batch.tensors.images.size(0) * batch.tensors.images.size(1);
+      const std::map<std::string, torch::Tensor> terms = ComputeLosses(options, network, batch, teacher.get(), device);
       const double total = terms.at("total").item<double>();
       if (!std::isfinite(total)) throw Error("training loss is not finite at step " + std::to_string(step));
       stepper.Backward(terms.at("total"));

@@ -1,8 +1,10 @@
 # Stage 1 of the paper (appendix "Training details"): adapt DA3-Large into a frame-causal
 # absolute-pose checkpoint. AdamW, constant LR 1e-4, 15k iterations, 4-16 views per clip.
 # Only the global attention blocks and the heads are trained (about 110M of 372M parameters).
-# The paper trains on 15 datasets; this schema reads one dataset per run: set its root with
-#   rrr train --config configs/train/stage1_large.yaml --out DIR --set data.dataset.root=/data/scannet
+# The paper's 15 training datasets under one folder (data.data_root):
+#   rrr train --config configs/train/stage1_large.yaml --out DIR --set data.data_root=/data \
+#     --set model.init_checkpoint=DA3-LARGE/model.safetensors \
+#     --set loss.depth_teacher.checkpoint=DA3-LARGE/model.safetensors
 stage: 1
 steps: 15000
 seed: 0
@@ -13,10 +15,27 @@ model:
   # global blocks + the absolute camera branch (shared MLP, fc_t, fc_qvec, fc_fov)
   trainable: ['^backbone\.pretrained\.blocks\.(9|11|13|15|17|19|21|23)\.', '^cam_dec\.(backbone|fc_t|fc_qvec|fc_fov)\.']
 data:
-  dataset:
-    name: scannet
-    root: ""                 # required: the dataset root folder
-    split: train
+  # The paper's 15 training datasets (appendix, table "Training datasets"), each in the layout of
+  # docs/datasets.md under data_root (--set data.data_root=/data). Depth: ground truth on the
+  # synthetic ones, the frozen DA3 teacher (loss.depth_teacher) on the LiDAR / RGB-D and COLMAP ones.
+  # The paper publishes no sampling weights; every dataset gets the same share of the clips here.
+  data_root: ""
+  mixture:
+    - {name: ase, root: ase, split: train, weight: 1.0, depth_target: ground_truth, max_sequences: 2000}
+    - {name: arkitscenes, root: arkitscenes, split: train, weight: 1.0, depth_target: teacher}
+    - {name: co3dv2, root: co3dv2, split: train, weight: 1.0, depth_target: teacher}
+    - {name: dl3dv, root: dl3dv, split: train, weight: 1.0, depth_target: teacher}
+    - {name: hypersim, root: hypersim, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: mapfree, root: mapfree, split: train, weight: 1.0, depth_target: teacher}
+    - {name: mvs_synth, root: mvs_synth, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: omniworld_game, root: omniworld_game, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: scannet, root: scannet, split: train, weight: 1.0, depth_target: teacher}
+    - {name: scannetpp, root: scannetpp, split: train, weight: 1.0, depth_target: teacher}
+    - {name: spring, root: spring, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: tartanair, root: tartanair, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: dynamic_replica, root: dynamic_replica, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: vkitti2, root: vkitti2, split: train, weight: 1.0, depth_target: ground_truth}
+    - {name: wildrgbd, root: wildrgbd, split: train, weight: 1.0, depth_target: teacher}
   clips_per_batch: 1
   views_min: 4
   views_max: 16
@@ -28,6 +47,10 @@ loss:
   alpha: 0.2
   focal_weight: 1.0
   depth_weight: 1.0
+  depth_teacher:
+    checkpoint: ""           # DA3-LARGE model.safetensors: --set loss.depth_teacher.checkpoint=FILE
+    model_config: configs/model/da3_large.yaml
+    mask_quantile: 0.3
 optimizer:
   weight_decay: 0.05
   grad_clip_norm: 1.0

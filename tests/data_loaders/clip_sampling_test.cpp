@@ -1,5 +1,7 @@
 // Tests of clip sampling, view preprocessing, scene normalisation and the prefetcher
 // (data_loaders/{clip_sampler,view_preprocess,clip_prefetcher}).
+#include <algorithm>
+#include <cmath>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -105,6 +107,89 @@ TEST(ClipSampler, OverlapCriterionCutsAtCameraJumps) {
       EXPECT_FALSE(before && after) << "clip " << c.frames.front() << ".." << c.frames.back() << " crosses the jump";
     }
   }
+}
+
+TEST(MixtureClipSampler, SharesFollowTheWeightsAndEachComponentIsReadInOrder) {
+  ClipSamplerOptions o;
+  o.min_views = 4;
+  o.max_views = 4;
+  o.strides = {1};
+  ClipSamplerOptions o2 = o;
+  o2.seed = 5;
+  // Component 0: 100 frames (about 25 clips per epoch); component 1: 2 x 40 frames (about 20).
+  const ClipSampler big({PosedSequence(100)}, o), small({PosedSequence(40), PosedSequence(41)}, o2);
+  const MixtureClipSampler mixture({big, small}, {1.0, 3.0}, 11);
+  ASSERT_EQ(mixture.sequences().size(), 3u);
+  EXPECT_EQ(mixture.ComponentOf(0), 0u);
+  EXPECT_EQ(mixture.ComponentOf(1), 1u);
+  EXPECT_EQ(mixture.ComponentOf(2), 1u);
+  const int64_t total = static_cast<int64_t>(big.Clips(0).size() + small.Clips(0).size());
+  EXPECT_EQ(mixture.clips_per_epoch(0), std::llround(total * 0.25));
+  EXPECT_EQ(mixture.clips_per_epoch(1), std::llround(total * 0.75));
+  // Component 1's clips over mixture epochs 0..3 are its own epochs' clips, in order, without a gap.
+  std::vector<std::vector<std::size_t>> expected, got;
+  for (int64_t k = 0; k < 8; ++k) {
+    for (const ClipRef& c : small.Clips(k)) {
+      expected.push_back(c.frames);
+      expected.back().push_back(c.sequence);
+    }
+  }
+  for (int64_t e = 0; e < 4; ++e) {
+    const std::vector<ClipRef> clips = mixture.Clips(e);
+    EXPECT_EQ(static_cast<int64_t>(clips.size()), mixture.clips_per_epoch(0) + mixture.clips_per_epoch(1));
+    // The order inside an epoch is shuffled; component 1's clips are recovered by their position in
+    // its stream, which is what matters: every clip once, none skipped.
+    std::vector<std::vector<std::size_t>> mine;
+    for (const ClipRef& c : clips) {
+      if (mixture.ComponentOf(c.sequence) != 1) continue;
+      mine.push_back(c.frames);
+      mine.back().push_back(c.sequence - 1);
+    }
+    EXPECT_EQ(static_cast<int64_t>(mine.size()), mixture.clips_per_epoch(1));
+    got.insert(got.end(), mine.begin(), mine.end());
+  }
+  auto sorted = [](std::vector<std::vector<std::size_t>> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  expected.resize(got.size());
+  EXPECT_EQ(sorted(got), sorted(expected));
+  // Deterministic.
+  const MixtureClipSampler again({big, small}, {1.0, 3.0}, 11);
+  ASSERT_EQ(again.Clips(2).size(), mixture.Clips(2).size());
+  for (std::size_t i = 0; i < again.Clips(2).size(); ++i) {
+    EXPECT_EQ(again.Clips(2)[i].frames, mixture.Clips(2)[i].frames);
+    EXPECT_EQ(again.Clips(2)[i].sequence, mixture.Clips(2)[i].sequence);
+  }
+  // One component: exactly that sampler.
+  const MixtureClipSampler single({big}, {2.0}, 11);
+  ASSERT_EQ(single.Clips(3).size(), big.Clips(3).size());
+  for (std::size_t i = 0; i < big.Clips(3).size(); ++i) EXPECT_EQ(single.Clips(3)[i].frames, big.Clips(3)[i].frames);
+}
+
+// Ranks step in lockstep: every rank's mixture epoch has the same length (each rank reads its own
+// shard of every component, as the first test checks for one rank).
+TEST(MixtureClipSampler, RanksGetEqualCounts) {
+  ClipSamplerOptions o;
+  o.min_views = 4;
+  o.max_views = 6;
+  std::vector<std::vector<std::vector<std::size_t>>> per_rank;
+  for (int rank = 0; rank < 2; ++rank) {
+    ClipSamplerOptions a = o, b = o;
+    a.rank = b.rank = rank;
+    a.world_size = b.world_size = 2;
+    b.seed = 9;
+    const MixtureClipSampler mixture({ClipSampler({PosedSequence(120)}, a), ClipSampler({PosedSequence(90)}, b)},
+                                     {1.0, 1.0}, 3);
+    per_rank.emplace_back();
+    for (const ClipRef& c : mixture.Clips(1)) {
+      per_rank.back().push_back(c.frames);
+      per_rank.back().back().push_back(c.sequence);
+    }
+  }
+  ASSERT_GT(per_rank[0].size(), 10u);
+  EXPECT_EQ(per_rank[0].size(), per_rank[1].size());
+  EXPECT_NE(per_rank[0], per_rank[1]);
 }
 
 TEST(ViewPreprocess, TargetSizesOfBothRules) {

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -39,6 +41,10 @@ class TrainOptionsTest : public ::testing::Test {
     }
     return "";
   }
+  static std::string ReadAll(const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   fs::path previous_;
 };
 
@@ -46,16 +52,45 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   const TrainOptions tiny = LoadTrainOptions("configs/train/tiny_synthetic.yaml");
   EXPECT_EQ(tiny.data.dataset.name, "synthetic");
   EXPECT_EQ(tiny.device, "cpu");
-  // The large configs need a dataset root, which a user passes on the command line.
-  const std::string root = fs::temp_directory_path().string();
-  const TrainOptions stage1 = LoadTrainOptions("configs/train/stage1_large.yaml", {"data.dataset.root=" + root});
+  // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
+  // weights, which a user passes on the command line.
+  const fs::path data_root = fs::temp_directory_path() / "rrr_train_cfg_datasets";
+  const std::vector<std::string> names = {"ase", "arkitscenes", "co3dv2", "dl3dv", "hypersim",
+                                          "mapfree", "mvs_synth", "omniworld_game", "scannet", "scannetpp",
+                                          "spring", "tartanair", "dynamic_replica", "vkitti2", "wildrgbd"};
+  for (const std::string& name : names) fs::create_directories(data_root / name);
+  const std::string teacher = (data_root / "da3_large.safetensors").string();
+  std::ofstream(teacher) << "x";
+  const std::vector<std::string> overrides = {"data.data_root=" + data_root.string(),
+                                              "loss.depth_teacher.checkpoint=" + teacher};
+  EXPECT_EQ(FailingKey("", {}), "data.dataset.name");
+  for (const std::string config : {"configs/train/stage1_large.yaml", "configs/train/stage2_large.yaml"}) {
+    const TrainOptions o = LoadTrainOptions(config, overrides);
+    ASSERT_EQ(o.data.mixture.size(), 15u) << config;
+    const std::vector<TrainDatasetEntry> datasets = o.data.Datasets();
+    const std::set<std::string> synthetic = {"ase", "hypersim", "mvs_synth", "omniworld_game", "spring",
+                                             "tartanair", "dynamic_replica", "vkitti2"};
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      EXPECT_EQ(datasets[i].dataset.name, names[i]);
+      EXPECT_EQ(datasets[i].dataset.root, (data_root / names[i]).string());
+      EXPECT_EQ(datasets[i].dataset.split, "train");
+      EXPECT_EQ(datasets[i].depth_target, synthetic.count(names[i]) ? "ground_truth" : "teacher") << names[i];
+    }
+    EXPECT_EQ(datasets[0].max_sequences, 2000);  // "the first 2,000 scenes" of AriaSyntheticENV
+    EXPECT_TRUE(o.data.UsesDepthTeacher());
+    EXPECT_EQ(o.loss.depth_teacher.model_config, "configs/model/da3_large.yaml");
+    // Without the teacher's weights the run fails before training, naming the key.
+    EXPECT_EQ(FailingKey(ReadAll(config), {"data.data_root=" + data_root.string()}), "loss.depth_teacher.checkpoint");
+    EXPECT_EQ(FailingKey(ReadAll(config), {"loss.depth_teacher.checkpoint=" + teacher}), "data.mixture[0].root");
+  }
+  const TrainOptions stage1 = LoadTrainOptions("configs/train/stage1_large.yaml", overrides);
   EXPECT_EQ(stage1.stage, 1);
   EXPECT_EQ(stage1.steps, 15000);
   EXPECT_EQ(stage1.optimizer.schedule.kind, "constant");
   EXPECT_DOUBLE_EQ(stage1.optimizer.schedule.base_lr, 1e-4);
   EXPECT_EQ(stage1.data.views_min, 4);
   EXPECT_EQ(stage1.data.views_max, 16);
-  const TrainOptions stage2 = LoadTrainOptions("configs/train/stage2_large.yaml", {"data.dataset.root=" + root});
+  const TrainOptions stage2 = LoadTrainOptions("configs/train/stage2_large.yaml", overrides);
   EXPECT_EQ(stage2.steps, 25000);
   EXPECT_EQ(stage2.optimizer.schedule.kind, "cosine");
   EXPECT_DOUBLE_EQ(stage2.optimizer.schedule.final_lr, 1e-5);
@@ -84,6 +119,38 @@ TEST_F(TrainOptionsTest, BadConfigsFailNamingTheKey) {
   EXPECT_EQ(FailingKey(base, {"data.strides=[]"}), "data.strides");
   EXPECT_EQ(FailingKey(base, {"loss.absolute_pose_weight=-1"}), "loss.absolute_pose_weight");
   EXPECT_EQ(FailingKey(base, {"data.strides=[2, 4]", "loss.absolute_pose_weight=0.5"}), "");
+  EXPECT_EQ(FailingKey(base, {"data.depth_target=lidar"}), "data.depth_target");
+}
+
+TEST_F(TrainOptionsTest, MixturesAndTheDepthTeacherFailNamingTheKey) {
+  const std::string model = "model:\n  config: configs/model/r3_small.yaml\n";
+  const std::string mixture = model +
+                              "data:\n  mixture:\n"
+                              "    - {name: synthetic, params: [scenes=2]}\n"
+                              "    - {name: synthetic, weight: 3, params: [scenes=3, seed=100]}\n";
+  EXPECT_EQ(FailingKey(mixture), "");
+  const TrainOptions o = LoadTrainOptions(WriteConfig(mixture));
+  ASSERT_EQ(o.data.Datasets().size(), 2u);
+  EXPECT_EQ(o.data.Datasets()[1].weight, 3.0);
+  EXPECT_EQ(o.data.Datasets()[1].dataset.split, "train");
+  EXPECT_FALSE(o.data.UsesDepthTeacher());
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].weight=0"}), "data.mixture[1].weight");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[0].name=imagenet"}), "data.mixture[0].name");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].name=scannet"}), "data.mixture[1].root");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[0].depth_target=lidar"}), "data.mixture[0].depth_target");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].max_sequences=-2"}), "data.mixture[1].max_sequences");
+  EXPECT_EQ(FailingKey(mixture + "    - {name: synthetic, wieght: 2}\n"), "data.mixture[2].wieght");
+  EXPECT_EQ(FailingKey(mixture, {"data.dataset.name=synthetic"}), "data.dataset.name");  // both set
+  // A teacher target needs the teacher's weights and model configuration (unless depth is off).
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].depth_target=teacher"}), "loss.depth_teacher.checkpoint");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].depth_target=teacher", "loss.depth_weight=0"}), "");
+  const std::string weights = WriteConfig("not a checkpoint");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].depth_target=teacher", "loss.depth_teacher.checkpoint=" + weights}),
+            "loss.depth_teacher.model_config");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].depth_target=teacher", "loss.depth_teacher.checkpoint=" + weights,
+                                 "loss.depth_teacher.model_config=configs/model/da3_small.yaml"}),
+            "");
+  EXPECT_EQ(FailingKey(mixture, {"loss.depth_teacher.mask_quantile=1"}), "loss.depth_teacher.mask_quantile");
 }
 
 }  // namespace

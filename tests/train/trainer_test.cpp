@@ -15,7 +15,11 @@
 #include <nlohmann/json.hpp>
 
 #include "rrr/io/safetensors.h"
+#include "rrr/model/checkpoint_loader.h"
+#include "rrr/model/da3_network.h"
+#include "rrr/model/model_config.h"
 #include "rrr/model/tensor_io.h"
+#include "train/depth_teacher.h"
 #include "train/trainer.h"
 
 namespace rrr {
@@ -138,6 +142,78 @@ TEST_F(TrainerTest, Stage2AbsolutePoseTermAddsToTheTotal) {
   ASSERT_EQ(plain.step_losses.size(), 1u);
   ASSERT_EQ(with_abs.step_losses.size(), 1u);
   EXPECT_NEAR(with_abs.step_losses[0], plain.step_losses[0] + 0.5 * abs_pose, 1e-6);
+}
+
+// The DA3 depth teacher (da3_tiny_a's weights): its depth is the network's full-attention depth, its
+// mask keeps each frame's pixels at or above the confidence quantile, and Targets replaces only the
+// flagged clips.
+TEST_F(TrainerTest, DepthTeacherGivesTheFrozenNetworksDepthAndAConfidenceMask) {
+  TrainDepthTeacherOptions options;
+  options.checkpoint = ParityCase("da3_tiny_a/weights.safetensors");
+  options.model_config = ParityCase("da3_tiny_a/model.json");
+  options.mask_quantile = 0.25;
+  const DepthTeacher teacher(options, torch::kCPU);
+  torch::manual_seed(5);
+  ClipTensors batch;
+  batch.images = torch::randn({3, 2, 3, 42, 56});
+  batch.depth = torch::rand({3, 2, 42, 56}) + 1.0;
+  batch.mask = torch::ones({3, 2, 42, 56}, torch::kBool);
+  const TeacherDepth predicted = teacher.Predict(batch.images);
+  Da3Network reference(LoadModelConfig(options.model_config));
+  LoadCheckpoint(reference, options.checkpoint);
+  reference->eval();
+  torch::NoGradGuard no_grad;
+  NetworkForwardOptions forward;
+  forward.compute_ray = false;
+  const NetworkOutput out = reference->forward(batch.images, forward);
+  EXPECT_TRUE(torch::equal(predicted.depth, out.depth));
+  ASSERT_EQ(predicted.mask.sizes(), out.depth_conf.sizes());
+  for (int64_t b = 0; b < 3; ++b) {
+    for (int64_t f = 0; f < 2; ++f) {
+      const double kept = predicted.mask[b][f].to(torch::kDouble).mean().item<double>();
+      EXPECT_NEAR(kept, 0.75, 2.0 / (42 * 56)) << b << " " << f;
+      const torch::Tensor conf = out.depth_conf[b][f];
+      // Every kept pixel is at least as confident as every dropped one.
+      EXPECT_GE(conf.masked_select(predicted.mask[b][f]).min().item<float>(),
+                conf.masked_select(~predicted.mask[b][f]).max().item<float>());
+    }
+  }
+  const TeacherDepth targets = teacher.Targets(batch, {false, true, false});
+  EXPECT_TRUE(torch::equal(targets.depth[0], batch.depth[0]));
+  EXPECT_TRUE(torch::equal(targets.mask[2], batch.mask[2]));
+  EXPECT_TRUE(torch::equal(targets.depth[1], teacher.Predict(batch.images.narrow(0, 1, 1)).depth[0]));
+  EXPECT_FALSE(torch::equal(targets.mask[1], batch.mask[1]));
+}
+
+// A two-dataset mixture whose second dataset takes its depth from the teacher: the first step's pose
+// terms equal those of the same run on ground truth (the teacher touches only depth), its depth term
+// does not.
+TEST_F(TrainerTest, MixtureWithATeacherDatasetChangesOnlyTheDepthTerm) {
+  TrainOptions o = TinyOptions(2, 1);
+  o.checkpoint.every = 100;
+  o.data.dataset = DatasetOptions();
+  o.data.mixture.resize(2);
+  o.data.mixture[0].dataset.name = "synthetic";
+  o.data.mixture[0].dataset.params = {"scenes=2", "frames=8", "width=56", "height=42"};
+  o.data.mixture[1].dataset.name = "synthetic";
+  o.data.mixture[1].dataset.params = {"scenes=2", "frames=8", "width=56", "height=42", "seed=500"};
+  o.data.clips_per_batch = 4;
+  o.loss.depth_teacher.checkpoint = ParityCase("da3_tiny_a/weights.safetensors");
+  o.loss.depth_teacher.model_config = ParityCase("da3_tiny_a/model.json");
+  TrainerControls c;
+  c.out_dir = Path("ground_truth");
+  RunTraining(o, c);
+  o.data.mixture[1].depth_target = "teacher";
+  c.out_dir = Path("teacher");
+  RunTraining(o, c);
+  for (const std::string term : {"rot", "trans", "focal"}) {
+    EXPECT_EQ(MeanLoggedLoss(Path("teacher/metrics.jsonl"), term, 1, 1),
+              MeanLoggedLoss(Path("ground_truth/metrics.jsonl"), term, 1, 1))
+        << term;
+  }
+  EXPECT_GT(std::abs(MeanLoggedLoss(Path("teacher/metrics.jsonl"), "depth_l1", 1, 1) -
+                     MeanLoggedLoss(Path("ground_truth/metrics.jsonl"), "depth_l1", 1, 1)),
+            1e-4);
 }
 
 // From the seeded initialisation (no init checkpoint) the relative head of configs/model/r3_tiny.yaml
