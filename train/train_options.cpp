@@ -134,6 +134,7 @@ void TrainOptions::Check() const {
   RequireOption(steps >= 1, "steps", "must be at least 1", ">= 1");
   RequireOption(seed >= 0, "seed", "must not be negative", ">= 0");
   RequireOneOf(device, {"cpu", "cuda"}, "device");
+  RequireOneOf(precision, {"fp32", "bf16"}, "precision");
   RequireOption(threads >= 0 && threads <= 1024, "threads", "out of range", "0..1024 (0 = as the command line set)");
   CheckSection(model, "model");
   CheckSection(data, "data");

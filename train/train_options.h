@@ -153,6 +153,8 @@ struct TrainOptions {
   int64_t steps = 25000;  // optimiser steps
   int64_t seed = 0;       // seeds the model init, the sampler and LibTorch's generator
   std::string device = "cpu";  // cpu or cuda
+  std::string precision = "fp32";  // network forward in fp32, or bf16 autocast (mixed precision)
+  bool gradient_checkpointing = false;  // recompute each backbone block in the backward pass
   int threads = 0;        // intra-op CPU threads for the run; 0 = as the command line set them
   TrainModelOptions model;
   TrainDataOptions data;
@@ -167,6 +169,9 @@ struct TrainOptions {
     v.Field("steps", steps, "optimiser steps");
     v.Field("seed", seed, "random seed");
     v.Field("device", device, "cpu or cuda");
+    v.Field("precision", precision, "fp32, or bf16: the network forward under bf16 autocast (losses stay fp32)");
+    v.Field("gradient_checkpointing", gradient_checkpointing,
+            "recompute each backbone block in the backward pass instead of keeping its activations");
     v.Field("threads", threads, "intra-op CPU threads (0 = rrr --threads / one per core)");
     v.Section("model", model);
     v.Section("data", data);

@@ -3,6 +3,8 @@
 
 #include <torch/torch.h>
 
+#include <ATen/autocast_mode.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -169,6 +171,39 @@ class ClipSource {
 };
 
 // Loss terms of one micro-batch; "total" is the optimised sum.
+// Mixed precision: LibTorch's autocast to bf16 on the run's device while it lives (matrix products
+// and convolutions in bf16, reductions and norms in fp32, as torch.autocast does).
+class BfloatAutocast {
+ public:
+  BfloatAutocast(bool enabled, const torch::Device& device) : enabled_(enabled), cuda_(device.is_cuda()) {
+    if (!enabled_) return;
+    if (cuda_) {
+      previous_ = at::autocast::is_enabled();
+      at::autocast::set_autocast_gpu_dtype(at::kBFloat16);
+      at::autocast::set_enabled(true);
+    } else {
+      previous_ = at::autocast::is_cpu_enabled();
+      at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+      at::autocast::set_cpu_enabled(true);
+    }
+    at::autocast::increment_nesting();
+  }
+  ~BfloatAutocast() {
+    if (!enabled_) return;
+    if (at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
+    if (cuda_) {
+      at::autocast::set_enabled(previous_);
+    } else {
+      at::autocast::set_cpu_enabled(previous_);
+    }
+  }
+  BfloatAutocast(const BfloatAutocast&) = delete;
+  BfloatAutocast& operator=(const BfloatAutocast&) = delete;
+
+ private:
+  bool enabled_, cuda_, previous_ = false;
+};
+
 // `teacher` is null when no dataset of the run takes its depth from it.
 std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, const Da3Network& network,
                                                    const MicroBatch& micro_batch, const DepthTeacher* teacher,
@@ -179,8 +214,18 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
   forward.attention = GlobalAttentionMode::kCausal;
   forward.compute_depth = options.loss.depth_weight > 0;
   forward.compute_ray = false;
+  forward.checkpoint_blocks = options.gradient_checkpointing;
   forward.pairs = pairs == SupervisedPairs::kAll ? RelativePairSet::kAll : RelativePairSet::kCausal;
-  const NetworkOutput out = network->forward(batch.images.to(device), forward);
+  NetworkOutput out;
+  {
+    const BfloatAutocast autocast(options.precision == "bf16", device);
+    out = network->forward(batch.images.to(device), forward);
+  }
+  // The losses run in fp32 whatever the forward's precision.
+  for (torch::Tensor* t : {&out.depth, &out.depth_conf, &out.pose_enc, &out.relative.abs_pose_enc, &out.relative.rel_t,
+                           &out.relative.rel_q, &out.relative.rel_conf_r, &out.relative.rel_conf_t, &out.relative.fov_hw}) {
+    if (t->defined() && t->scalar_type() != torch::kFloat32) *t = t->to(torch::kFloat32);
+  }
 
   const std::vector<double> scale = SceneScales(batch.depth, batch.mask, batch.cameras);
   const torch::Tensor valid = PoseValidity(batch.cameras).to(device);

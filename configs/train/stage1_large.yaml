@@ -9,6 +9,9 @@ stage: 1
 steps: 15000
 seed: 0
 device: cuda
+# The paper fits long clips with bf16 mixed precision and gradient checkpointing.
+precision: bf16
+gradient_checkpointing: true
 model:
   config: configs/model/r3_large.yaml
   init_checkpoint: ""        # DA3-LARGE model.safetensors: --set model.init_checkpoint=FILE

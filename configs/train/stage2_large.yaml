@@ -8,6 +8,9 @@ stage: 2
 steps: 25000
 seed: 0
 device: cuda
+# The paper fits long clips with bf16 mixed precision and gradient checkpointing.
+precision: bf16
+gradient_checkpointing: true
 model:
   config: configs/model/r3_large.yaml
   init_checkpoint: ""

@@ -16,6 +16,7 @@ rrr_add_library(rrr_model
     kv_cache.cpp
     attention.cpp
     transformer_block.cpp
+    activation_checkpoint.cpp
     patch_embed.cpp
     position_embedding.cpp
     dino_backbone.cpp

@@ -35,6 +35,7 @@ NetworkOutput Da3NetworkImpl::forward(const torch::Tensor& images, const Network
   bo.cache = fo.cache;
   bo.frame_ids = fo.frame_ids;
   bo.commit_to_cache = fo.commit_to_cache;
+  bo.checkpoint_blocks = fo.checkpoint_blocks;
   if (fo.cond_extrinsics.defined()) {
     if (!cam_enc_) {
       throw InputError("model", "camera.encoder", "pose conditioning needs a camera encoder",

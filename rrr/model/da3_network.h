@@ -42,6 +42,8 @@ struct NetworkForwardOptions {
   FrameKVCache* cache = nullptr;
   std::vector<int64_t> frame_ids;
   bool commit_to_cache = true;
+  // Training: recompute each backbone block in the backward pass (BackboneForwardOptions).
+  bool checkpoint_blocks = false;
 };
 
 struct NetworkOutput {

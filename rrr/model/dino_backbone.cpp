@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "rrr/core/error.h"
+#include "rrr/model/activation_checkpoint.h"
 #include "rrr/model/position_embedding.h"
 #include "rrr/model/rotary_embedding_2d.h"
 
@@ -59,6 +60,8 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
   }
 
   FrameKVCache* cache = fo.cache;
+  // Streaming steps (a cache) are inference: nothing to checkpoint.
+  const bool checkpoint = fo.checkpoint_blocks && cache == nullptr && torch::GradMode::is_enabled();
   if (cache != nullptr) {
     std::vector<int64_t> ids = fo.frame_ids;
     if (ids.empty()) {
@@ -107,12 +110,28 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
         layout.tokens_per_frame = n;
         layout.mode = fo.attention;
         layout.cache = cache != nullptr ? &cache->layer(global_index) : nullptr;
-        x = blocks[i]->forward(x.reshape({b, s * n, c}), rope_here ? &rope_global : nullptr, &layout)
-                .view({b, s, n, c});
+        if (checkpoint) {
+          const Block block = blocks[i];
+          const RopeTable rope = rope_here ? rope_global : RopeTable();
+          x = CheckpointedCall([block, rope, layout](const torch::Tensor& in) {
+                return block->forward(in, rope.defined() ? &rope : nullptr, &layout);
+              }, x.reshape({b, s * n, c})).view({b, s, n, c});
+        } else {
+          x = blocks[i]->forward(x.reshape({b, s * n, c}), rope_here ? &rope_global : nullptr, &layout)
+                  .view({b, s, n, c});
+        }
         ++global_index;
       } else {
-        x = blocks[i]->forward(x.reshape({b * s, n, c}), rope_here ? &rope_local : nullptr, nullptr)
-                .view({b, s, n, c});
+        if (checkpoint) {
+          const Block block = blocks[i];
+          const RopeTable rope = rope_here ? rope_local : RopeTable();
+          x = CheckpointedCall([block, rope](const torch::Tensor& in) {
+                return block->forward(in, rope.defined() ? &rope : nullptr, nullptr);
+              }, x.reshape({b * s, n, c})).view({b, s, n, c});
+        } else {
+          x = blocks[i]->forward(x.reshape({b * s, n, c}), rope_here ? &rope_local : nullptr, nullptr)
+                  .view({b, s, n, c});
+        }
         local_x = x;
       }
       if (std::find(o.out_layers.begin(), o.out_layers.end(), i) != o.out_layers.end()) {

@@ -44,6 +44,9 @@ struct BackboneForwardOptions {
   FrameKVCache* cache = nullptr;
   std::vector<int64_t> frame_ids;  // ids of the S frames for the cache (default 0..S-1 after the held ones)
   bool commit_to_cache = true;     // keep the frames in the cache after the call
+  // Training: run every block through CheckpointedCall (rrr/model/activation_checkpoint.h), so
+  // the backward pass recomputes it instead of keeping its activations. Ignored with a cache.
+  bool checkpoint_blocks = false;
 };
 
 struct BackboneOutput {

@@ -41,6 +41,9 @@ LayerNormLayerImpl::LayerNormLayerImpl(int64_t dim, double eps_, const torch::Te
 }
 
 torch::Tensor LayerNormLayerImpl::forward(const torch::Tensor& x) const {
+  // Under bf16 autocast a bf16 input meets fp32 weights; normalise in the weights' precision, as
+  // CUDA autocast does for layer_norm (LibTorch 1.13's CPU kernel rejects mixed dtypes).
+  if (x.scalar_type() != weight.scalar_type()) return torch::layer_norm(x.to(weight.scalar_type()), {weight.size(0)}, weight, bias, eps);
   return torch::layer_norm(x, {weight.size(0)}, weight, bias, eps);
 }
 

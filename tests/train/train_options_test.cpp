@@ -78,6 +78,8 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
     }
     EXPECT_EQ(datasets[0].max_sequences, 2000);  // "the first 2,000 scenes" of AriaSyntheticENV
     EXPECT_TRUE(o.data.UsesDepthTeacher());
+    EXPECT_EQ(o.precision, "bf16");
+    EXPECT_TRUE(o.gradient_checkpointing);
     EXPECT_EQ(o.loss.depth_teacher.model_config, "configs/model/da3_large.yaml");
     // Without the teacher's weights the run fails before training, naming the key.
     EXPECT_EQ(FailingKey(ReadAll(config), {"data.data_root=" + data_root.string()}), "loss.depth_teacher.checkpoint");
@@ -120,6 +122,8 @@ TEST_F(TrainOptionsTest, BadConfigsFailNamingTheKey) {
   EXPECT_EQ(FailingKey(base, {"loss.absolute_pose_weight=-1"}), "loss.absolute_pose_weight");
   EXPECT_EQ(FailingKey(base, {"data.strides=[2, 4]", "loss.absolute_pose_weight=0.5"}), "");
   EXPECT_EQ(FailingKey(base, {"data.depth_target=lidar"}), "data.depth_target");
+  EXPECT_EQ(FailingKey(base, {"precision=fp16"}), "precision");
+  EXPECT_EQ(FailingKey(base, {"gradient_checkpointing=sometimes"}), "gradient_checkpointing");
 }
 
 TEST_F(TrainOptionsTest, MixturesAndTheDepthTeacherFailNamingTheKey) {

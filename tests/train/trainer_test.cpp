@@ -7,6 +7,8 @@
 
 #include <torch/torch.h>
 
+#include <ATen/autocast_mode.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -142,6 +144,32 @@ TEST_F(TrainerTest, Stage2AbsolutePoseTermAddsToTheTotal) {
   ASSERT_EQ(plain.step_losses.size(), 1u);
   ASSERT_EQ(with_abs.step_losses.size(), 1u);
   EXPECT_NEAR(with_abs.step_losses[0], plain.step_losses[0] + 0.5 * abs_pose, 1e-6);
+}
+
+// precision: bf16 runs the forward under bf16 autocast: the first step's losses differ from fp32's
+// (autocast is on) by bf16 rounding only, and a few steps train (finite, falling on a fixed batch).
+TEST_F(TrainerTest, Bf16AutocastStepMatchesFp32ToBf16Rounding) {
+  TrainOptions o = TinyOptions(2, 1);
+  o.checkpoint.every = 100;
+  TrainerControls c;
+  c.out_dir = Path("fp32");
+  const TrainerResult fp32 = RunTraining(o, c);
+  o.precision = "bf16";
+  c.out_dir = Path("bf16");
+  const TrainerResult bf16 = RunTraining(o, c);
+  ASSERT_EQ(bf16.step_losses.size(), 1u);
+  for (const std::string term : {"rot_l1", "trans_l1", "focal", "depth_l1"}) {
+    const double a = MeanLoggedLoss(Path("fp32/metrics.jsonl"), term, 1, 1);
+    const double b = MeanLoggedLoss(Path("bf16/metrics.jsonl"), term, 1, 1);
+    EXPECT_NE(a, b) << term << ": autocast did not change the forward";
+    EXPECT_NEAR(b, a, 0.05 * std::abs(a) + 1e-3) << term;
+  }
+  EXPECT_FALSE(at::autocast::is_cpu_enabled());  // the guard restored the state
+  o.steps = 8;
+  o.optimizer.schedule.total_steps = 8;
+  c.out_dir = Path("bf16_fixed");
+  c.fixed_batch = true;
+  ExpectLossFalls(RunTraining(o, c));
 }
 
 // The DA3 depth teacher (da3_tiny_a's weights): its depth is the network's full-attention depth, its
