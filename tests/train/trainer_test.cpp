@@ -244,6 +244,36 @@ TEST_F(TrainerTest, MixtureWithATeacherDatasetChangesOnlyTheDepthTerm) {
             1e-4);
 }
 
+// A mixture run resumed after step 2 continues the same data order across several mixture epochs
+// (one 8-frame scene per dataset gives two or three clips per epoch).
+TEST_F(TrainerTest, ResumedMixtureRunReproducesTheUninterruptedOne) {
+  TrainOptions o = TinyOptions(2, 5);
+  o.data.dataset = DatasetOptions();
+  o.data.mixture.resize(2);
+  o.data.mixture[0].dataset.name = "synthetic";
+  o.data.mixture[0].dataset.params = {"scenes=1", "frames=8", "width=56", "height=42"};
+  o.data.mixture[1].dataset.name = "synthetic";
+  o.data.mixture[1].dataset.params = {"scenes=1", "frames=8", "width=56", "height=42", "seed=300"};
+  o.data.mixture[1].weight = 2.0;
+  o.loss.depth_weight = 0.0;
+  TrainerControls whole;
+  whole.out_dir = Path("whole");
+  const TrainerResult a = RunTraining(o, whole);
+  ASSERT_EQ(a.step_losses.size(), 5u);
+  TrainerControls part;
+  part.out_dir = Path("part");
+  part.stop_after_step = 2;
+  RunTraining(o, part);
+  part.stop_after_step = -1;
+  const TrainerResult b = RunTraining(o, part);
+  EXPECT_EQ(b.first_step, 2);
+  ASSERT_EQ(b.step_losses.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(b.step_losses[i], a.step_losses[2 + i], 1e-6 * std::abs(a.step_losses[2 + i])) << "step " << 2 + i;
+  }
+  EXPECT_NE(a.step_losses[2], a.step_losses[3]);
+}
+
 // From the seeded initialisation (no init checkpoint) the relative head of configs/model/r3_tiny.yaml
 // must be able to fit one batch. With N(0, 0.02) on every matrix it could not: the camera heads'
 // linear maps of width 256 shrank the signal ~3x each and the pair head settled on the best constant
