@@ -37,6 +37,7 @@ void ClipSamplerOptions::Visit(OptionVisitor& v) {
           "overlap criterion: largest angle between consecutive optical axes (0 = off)");
   v.Field("max_baseline", max_baseline, "overlap criterion: largest distance between consecutive centres (0 = off)");
   v.Field("frames_per_batch", frames_per_batch, "dynamic-batch budget of frames");
+  v.Field("reverse_probability", reverse_probability, "chance that a clip is played backwards");
   v.Field("seed", seed, "sampling seed");
   v.Field("rank", rank, "this process's rank");
   v.Field("world_size", world_size, "number of ranks");
@@ -51,6 +52,7 @@ void ClipSamplerOptions::Check() const {
                 "out of range", "0..180");
   RequireOption(max_baseline >= 0, "max_baseline", "is negative", ">= 0");
   RequireOption(frames_per_batch >= max_views, "frames_per_batch", "is below max_views", ">= max_views");
+  RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range", "in [0, 1]");
   RequireOption(world_size >= 1, "world_size", "must be positive", ">= 1");
   RequireOption(rank >= 0 && rank < world_size, "rank", "out of range", "0..world_size-1");
 }
@@ -97,7 +99,14 @@ std::vector<ClipRef> ClipSampler::Clips(int64_t epoch) const {
         clip.frames.push_back(f);
       }
       const std::size_t used = clip.frames.empty() ? 1 : (clip.frames.back() - start + 1);
-      if (clip.frames.size() >= static_cast<std::size_t>(options_.min_views)) clips.push_back(std::move(clip));
+      if (clip.frames.size() >= static_cast<std::size_t>(options_.min_views)) {
+        // Drawn only when enabled, so runs without reversal sample as before it existed.
+        if (options_.reverse_probability > 0 &&
+            static_cast<double>(rng.Below(1ull << 30)) < options_.reverse_probability * static_cast<double>(1ull << 30)) {
+          std::reverse(clip.frames.begin(), clip.frames.end());
+        }
+        clips.push_back(std::move(clip));
+      }
       start += std::max<std::size_t>(used, 1);
     }
   }

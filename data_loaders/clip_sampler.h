@@ -4,7 +4,9 @@
 // order: frames s, s + k, s + 2k, ... with the stride k drawn from `strides`. Clips of an epoch
 // tile each sequence from a random offset; an optional overlap criterion (consecutive views'
 // optical axes within max_view_angle_degrees and centres within max_baseline) cuts a clip where
-// the camera jumps, and drops it if fewer than min_views remain. Clips are then shuffled, sharded
+// the camera jumps, and drops it if fewer than min_views remain. With reverse_probability > 0 a
+// clip is played backwards with that chance: a camera path run in reverse is a camera path too,
+// and it keeps a causal model from reading the motion's direction off the frame order alone. Clips are then shuffled, sharded
 // by rank (clip i goes to rank i % world_size; every rank gets the same count, so steps stay in
 // lockstep) and packed into dynamic batches: consecutive clips while the total number of frames
 // stays within frames_per_batch. Everything is a deterministic function of (seed, epoch).
@@ -26,6 +28,7 @@ struct ClipSamplerOptions {
   double max_view_angle_degrees = 0.0;   // overlap criterion on consecutive views (0 = off)
   double max_baseline = 0.0;             // overlap criterion: largest centre distance (0 = off)
   int frames_per_batch = 64;             // dynamic-batch frame budget (>= max_views)
+  double reverse_probability = 0.0;      // chance that a clip is played backwards (time reversal)
   int64_t seed = 0;
   int rank = 0;        // this process's rank
   int world_size = 1;  // number of ranks
@@ -36,7 +39,7 @@ struct ClipSamplerOptions {
 
 struct ClipRef {
   std::size_t sequence = 0;        // index into the sampler's sequences
-  std::vector<std::size_t> frames;  // frame indices, increasing
+  std::vector<std::size_t> frames;  // frame indices in clip order: increasing, or decreasing when reversed
 };
 
 using ClipBatch = std::vector<ClipRef>;

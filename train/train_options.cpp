@@ -76,6 +76,8 @@ void TrainDataOptions::Check() const {
   RequireOption(views_max >= views_min, "views_max", "must not be below views_min", ">= views_min");
   RequireOption(views_max_late >= views_min, "views_max_late", "must not be below views_min", ">= views_min");
   RequireOption(curriculum_switch >= 0 && curriculum_switch <= 1, "curriculum_switch", "out of range", "in [0, 1]");
+  RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range",
+                "in [0, 1]");
   RequireOption(!strides.empty(), "strides", "empty", "at least one stride >= 1");
   for (const int stride : strides) RequireOption(stride >= 1, "strides", "holds " + std::to_string(stride), "strides >= 1");
   RequireOption(image_width >= 14 && image_width % 14 == 0, "image_width", "must be a positive multiple of 14",

@@ -47,6 +47,7 @@ struct TrainDataOptions {
   int views_max_late = 16;       // views_max after curriculum_switch (stage 2 of the paper: 32)
   double curriculum_switch = 0.5;  // fraction of the run after which views_max_late applies
   std::vector<int> strides = {1, 2, 3};  // temporal strides inside a clip, one drawn per clip
+  double reverse_probability = 0.0;      // chance that a clip is played backwards (rrr option; 0 = never)
   int image_width = 518;         // network input size (multiples of 14)
   int image_height = 392;
   bool cache_views = false;      // keep every preprocessed view in memory (small / synthetic datasets)
@@ -63,6 +64,7 @@ struct TrainDataOptions {
     v.Field("views_max_late", views_max_late, "most views per clip after curriculum_switch");
     v.Field("curriculum_switch", curriculum_switch, "fraction of the steps after which views_max_late applies");
     v.Field("strides", strides, "temporal strides inside a clip (frames s, s + k, s + 2k, ...), one drawn per clip");
+    v.Field("reverse_probability", reverse_probability, "chance that a training clip is played backwards");
     v.Field("image_width", image_width, "input width in pixels (multiple of 14)");
     v.Field("image_height", image_height, "input height in pixels (multiple of 14)");
     v.Field("cache_views", cache_views, "keep preprocessed views in memory (datasets that fit in RAM)");

@@ -93,6 +93,7 @@ class ClipSource {
       sampler_options.max_views = std::max(options.data.views_max, options.data.views_max_late);
       sampler_options.frames_per_batch = std::max(64, sampler_options.max_views);
       sampler_options.strides = options.data.strides;
+      sampler_options.reverse_probability = options.data.reverse_probability;
       // The first dataset keeps the run's seed, so a one-dataset run samples as it always has.
       sampler_options.seed = options.seed + static_cast<int64_t>(c) * 1000003;
       sampler_options.rank = rank;
@@ -102,16 +103,25 @@ class ClipSource {
         throw InputError("option", key, "the sampler produced no clips",
                          "sequences with at least data.views_min frames");
       }
+      descriptions_.push_back(entry.dataset.name + (entry.dataset.root.empty() ? "" : " (" + entry.dataset.root + ")") +
+                              ": " + std::to_string(sampler.sequences().size()) + " sequences");
       components.push_back(std::move(sampler));
       weights.push_back(entry.weight);
       teacher_.push_back(entry.depth_target == "teacher");
     }
     sampler_ = std::make_unique<MixtureClipSampler>(std::move(components), std::move(weights), options.seed);
+    for (std::size_t c = 0; c < descriptions_.size(); ++c) {
+      descriptions_[c] += ", " + std::to_string(sampler_->clips_per_epoch(c)) + " clips per epoch" +
+                          (teacher_[c] ? ", depth from the teacher" : "");
+    }
     clips_per_rank_ =
         static_cast<int64_t>(RankShard(options.data.clips_per_batch, rank, world_size).size());
     RRR_CHECK(clips_per_rank_ > 0) << "clips_per_batch " << options.data.clips_per_batch << " < world size "
                                    << world_size;
   }
+
+  // One line per dataset: name, root, sequences, clips per (mixture) epoch, depth target.
+  const std::vector<std::string>& descriptions() const { return descriptions_; }
 
   // The clips of global micro-batch `index` (epoch-ordered, cut to a common view count).
   MicroBatch Get(int64_t index, int64_t step) {
@@ -163,6 +173,7 @@ class ClipSource {
   const TrainOptions& options_;
   std::unique_ptr<MixtureClipSampler> sampler_;
   std::vector<bool> teacher_;  // per component: depth target is the teacher's
+  std::vector<std::string> descriptions_;
   int64_t clips_per_rank_ = 1;
   bool loaded_ = false;
   int64_t epoch_ = 0, epoch_start_ = 0;
@@ -354,6 +365,9 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   if (is_main) log = std::make_unique<MetricsLog>((fs::path(controls.out_dir) / "metrics.jsonl").string(),
                                                   step > 0 ? step : -1);
   ClipSource source(options, environment.rank, environment.world_size);
+  if (is_main) {
+    for (const std::string& line : source.descriptions()) RRR_LOG(kInfo) << "data: " << line;
+  }
   std::unique_ptr<DepthTeacher> teacher;
   if (options.loss.depth_weight > 0 && options.data.UsesDepthTeacher()) {
     teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device);

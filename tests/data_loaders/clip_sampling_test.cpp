@@ -109,6 +109,30 @@ TEST(ClipSampler, OverlapCriterionCutsAtCameraJumps) {
   }
 }
 
+TEST(ClipSampler, ReverseProbabilityPlaysClipsBackwards) {
+  ClipSamplerOptions o;
+  o.seed = 4;
+  const std::vector<SequencePtr> seqs = {PosedSequence(120), PosedSequence(80)};
+  const std::vector<ClipRef> forward = ClipSampler(seqs, o).Clips(0);
+  o.reverse_probability = 1.0;
+  const std::vector<ClipRef> backward = ClipSampler(seqs, o).Clips(1);
+  ASSERT_FALSE(backward.empty());
+  for (const ClipRef& c : backward) EXPECT_GT(c.frames.front(), c.frames.back());
+  o.reverse_probability = 0.5;
+  const std::vector<ClipRef> mixed = ClipSampler(seqs, o).Clips(0), again = ClipSampler(seqs, o).Clips(0);
+  int reversed = 0;
+  for (std::size_t i = 0; i < mixed.size(); ++i) {
+    EXPECT_EQ(mixed[i].frames, again[i].frames);
+    reversed += mixed[i].frames.front() > mixed[i].frames.back() ? 1 : 0;
+  }
+  EXPECT_GT(reversed, static_cast<int>(mixed.size()) / 5);
+  EXPECT_LT(reversed, static_cast<int>(mixed.size()) * 4 / 5);
+  // Off (the default): every clip in time order.
+  for (const ClipRef& c : forward) EXPECT_LT(c.frames.front(), c.frames.back());
+  o.reverse_probability = 1.5;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 TEST(MixtureClipSampler, SharesFollowTheWeightsAndEachComponentIsReadInOrder) {
   ClipSamplerOptions o;
   o.min_views = 4;

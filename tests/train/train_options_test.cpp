@@ -123,6 +123,7 @@ TEST_F(TrainOptionsTest, BadConfigsFailNamingTheKey) {
   EXPECT_EQ(FailingKey(base, {"data.strides=[2, 4]", "loss.absolute_pose_weight=0.5"}), "");
   EXPECT_EQ(FailingKey(base, {"data.depth_target=lidar"}), "data.depth_target");
   EXPECT_EQ(FailingKey(base, {"precision=fp16"}), "precision");
+  EXPECT_EQ(FailingKey(base, {"data.reverse_probability=-0.1"}), "data.reverse_probability");
   EXPECT_EQ(FailingKey(base, {"gradient_checkpointing=sometimes"}), "gradient_checkpointing");
 }
 
