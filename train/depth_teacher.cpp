@@ -4,13 +4,14 @@
 #include <limits>
 
 #include "rrr/core/error.h"
+#include "rrr/model/autocast.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/model_config.h"
 
 namespace rrr {
 
-DepthTeacher::DepthTeacher(const TrainDepthTeacherOptions& options, const torch::Device& device)
-    : options_(options), device_(device) {
+DepthTeacher::DepthTeacher(const TrainDepthTeacherOptions& options, const torch::Device& device, bool bf16)
+    : options_(options), device_(device), bf16_(bf16) {
   const ModelConfig config = LoadModelConfig(options.model_config);
   network_ = Da3Network(config, torch::TensorOptions().device(device));
   LoadCheckpoint(network_, options.checkpoint);
@@ -26,7 +27,11 @@ TeacherDepth DepthTeacher::Predict(const torch::Tensor& images) const {
   forward.compute_depth = true;
   forward.compute_ray = false;
   forward.compute_camera = false;
-  const NetworkOutput out = network_->forward(images.to(device_), forward);
+  NetworkOutput out;
+  {
+    const BfloatAutocast autocast(bf16_, device_);
+    out = network_->forward(images.to(device_), forward);
+  }
   RRR_CHECK(out.depth.defined() && out.depth_conf.defined()) << "the teacher network has no depth output";
   TeacherDepth result;
   result.depth = out.depth.to(torch::kFloat32);

@@ -28,8 +28,9 @@ struct TeacherDepth {
 
 class DepthTeacher {
  public:
-  // Builds the network of options.model_config (family da3) on `device` and loads options.checkpoint.
-  DepthTeacher(const TrainDepthTeacherOptions& options, const torch::Device& device);
+  // Builds the network of options.model_config (family da3) on `device` and loads options.checkpoint;
+  // with `bf16` its forward runs under bf16 autocast (the run's precision), its outputs in fp32.
+  DepthTeacher(const TrainDepthTeacherOptions& options, const torch::Device& device, bool bf16 = false);
 
   // Depth and supervision mask for (B, S, 3, H, W) ImageNet-normalised images.
   TeacherDepth Predict(const torch::Tensor& images) const;
@@ -41,6 +42,7 @@ class DepthTeacher {
  private:
   TrainDepthTeacherOptions options_;
   torch::Device device_;
+  bool bf16_ = false;
   Da3Network network_{nullptr};
 };
 

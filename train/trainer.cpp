@@ -3,8 +3,6 @@
 
 #include <torch/torch.h>
 
-#include <ATen/autocast_mode.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +16,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
+#include "rrr/model/autocast.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/compute_threads.h"
 #include "rrr/model/da3_network.h"
@@ -182,39 +181,6 @@ class ClipSource {
 };
 
 // Loss terms of one micro-batch; "total" is the optimised sum.
-// Mixed precision: LibTorch's autocast to bf16 on the run's device while it lives (matrix products
-// and convolutions in bf16, reductions and norms in fp32, as torch.autocast does).
-class BfloatAutocast {
- public:
-  BfloatAutocast(bool enabled, const torch::Device& device) : enabled_(enabled), cuda_(device.is_cuda()) {
-    if (!enabled_) return;
-    if (cuda_) {
-      previous_ = at::autocast::is_enabled();
-      at::autocast::set_autocast_gpu_dtype(at::kBFloat16);
-      at::autocast::set_enabled(true);
-    } else {
-      previous_ = at::autocast::is_cpu_enabled();
-      at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-      at::autocast::set_cpu_enabled(true);
-    }
-    at::autocast::increment_nesting();
-  }
-  ~BfloatAutocast() {
-    if (!enabled_) return;
-    if (at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
-    if (cuda_) {
-      at::autocast::set_enabled(previous_);
-    } else {
-      at::autocast::set_cpu_enabled(previous_);
-    }
-  }
-  BfloatAutocast(const BfloatAutocast&) = delete;
-  BfloatAutocast& operator=(const BfloatAutocast&) = delete;
-
- private:
-  bool enabled_, cuda_, previous_ = false;
-};
-
 // `teacher` is null when no dataset of the run takes its depth from it.
 std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, const Da3Network& network,
                                                    const MicroBatch& micro_batch, const DepthTeacher* teacher,
@@ -370,7 +336,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   }
   std::unique_ptr<DepthTeacher> teacher;
   if (options.loss.depth_weight > 0 && options.data.UsesDepthTeacher()) {
-    teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device);
+    teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device, options.precision == "bf16");
     if (is_main) RRR_LOG(kInfo) << "depth teacher: " << options.loss.depth_teacher.checkpoint;
   }
   const int accumulation = options.optimizer.accumulation_steps;

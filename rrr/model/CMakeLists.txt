@@ -17,6 +17,7 @@ rrr_add_library(rrr_model
     attention.cpp
     transformer_block.cpp
     activation_checkpoint.cpp
+    autocast.cpp
     patch_embed.cpp
     position_embedding.cpp
     dino_backbone.cpp

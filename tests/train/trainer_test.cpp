@@ -206,6 +206,13 @@ TEST_F(TrainerTest, DepthTeacherGivesTheFrozenNetworksDepthAndAConfidenceMask) {
                 conf.masked_select(~predicted.mask[b][f]).max().item<float>());
     }
   }
+  // Under the run's bf16 precision: fp32 outputs, bf16 rounding away from the fp32 teacher.
+  const DepthTeacher teacher16(options, torch::kCPU, /*bf16=*/true);
+  const TeacherDepth predicted16 = teacher16.Predict(batch.images);
+  EXPECT_EQ(predicted16.depth.scalar_type(), torch::kFloat32);
+  EXPECT_FALSE(torch::equal(predicted16.depth, predicted.depth));
+  EXPECT_LT(((predicted16.depth - predicted.depth).abs() / predicted.depth).median().item<double>(), 0.05);
+  EXPECT_FALSE(at::autocast::is_cpu_enabled());
   const TeacherDepth targets = teacher.Targets(batch, {false, true, false});
   EXPECT_TRUE(torch::equal(targets.depth[0], batch.depth[0]));
   EXPECT_TRUE(torch::equal(targets.mask[2], batch.mask[2]));
