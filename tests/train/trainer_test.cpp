@@ -41,6 +41,12 @@ class TrainerTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  // Trains `o` into the folder `name` (a fresh run).
+  TrainerResult Run(const TrainOptions& o, const std::string& name) const {
+    TrainerControls c;
+    c.out_dir = Path(name);
+    return RunTraining(o, c);
+  }
 
   // 56x42 synthetic clips of 3-4 views, 2 clips per batch, the tiny R^3 model from its fixture weights.
   static TrainOptions TinyOptions(int stage, int64_t steps) {
@@ -131,12 +137,9 @@ double MeanLoggedLoss(const std::string& log_path, const std::string& term, int6
 TEST_F(TrainerTest, Stage2AbsolutePoseTermAddsToTheTotal) {
   TrainOptions o = TinyOptions(2, 1);
   o.checkpoint.every = 100;
-  TrainerControls c;
-  c.out_dir = Path("plain");
-  const TrainerResult plain = RunTraining(o, c);
+  const TrainerResult plain = Run(o, "plain");
   o.loss.absolute_pose_weight = 0.5;
-  c.out_dir = Path("with_abs");
-  const TrainerResult with_abs = RunTraining(o, c);
+  const TrainerResult with_abs = Run(o, "with_abs");
   const double abs_pose = MeanLoggedLoss(Path("with_abs/metrics.jsonl"), "abs_pose", 1, 1);
   EXPECT_GT(abs_pose, 0.0);
   EXPECT_NEAR(MeanLoggedLoss(Path("with_abs/metrics.jsonl"), "rot", 1, 1),
@@ -151,12 +154,9 @@ TEST_F(TrainerTest, Stage2AbsolutePoseTermAddsToTheTotal) {
 TEST_F(TrainerTest, Bf16AutocastStepMatchesFp32ToBf16Rounding) {
   TrainOptions o = TinyOptions(2, 1);
   o.checkpoint.every = 100;
-  TrainerControls c;
-  c.out_dir = Path("fp32");
-  const TrainerResult fp32 = RunTraining(o, c);
+  Run(o, "fp32");
   o.precision = "bf16";
-  c.out_dir = Path("bf16");
-  const TrainerResult bf16 = RunTraining(o, c);
+  const TrainerResult bf16 = Run(o, "bf16");
   ASSERT_EQ(bf16.step_losses.size(), 1u);
   for (const std::string term : {"rot_l1", "trans_l1", "focal", "depth_l1"}) {
     const double a = MeanLoggedLoss(Path("fp32/metrics.jsonl"), term, 1, 1);
@@ -167,6 +167,7 @@ TEST_F(TrainerTest, Bf16AutocastStepMatchesFp32ToBf16Rounding) {
   EXPECT_FALSE(at::autocast::is_cpu_enabled());  // the guard restored the state
   o.steps = 8;
   o.optimizer.schedule.total_steps = 8;
+  TrainerControls c;
   c.out_dir = Path("bf16_fixed");
   c.fixed_batch = true;
   ExpectLossFalls(RunTraining(o, c));
@@ -235,12 +236,9 @@ TEST_F(TrainerTest, MixtureWithATeacherDatasetChangesOnlyTheDepthTerm) {
   o.data.clips_per_batch = 4;
   o.loss.depth_teacher.checkpoint = ParityCase("da3_tiny_a/weights.safetensors");
   o.loss.depth_teacher.model_config = ParityCase("da3_tiny_a/model.json");
-  TrainerControls c;
-  c.out_dir = Path("ground_truth");
-  RunTraining(o, c);
+  Run(o, "ground_truth");
   o.data.mixture[1].depth_target = "teacher";
-  c.out_dir = Path("teacher");
-  RunTraining(o, c);
+  Run(o, "teacher");
   for (const std::string term : {"rot", "trans", "focal"}) {
     EXPECT_EQ(MeanLoggedLoss(Path("teacher/metrics.jsonl"), term, 1, 1),
               MeanLoggedLoss(Path("ground_truth/metrics.jsonl"), term, 1, 1))
