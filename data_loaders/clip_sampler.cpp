@@ -151,6 +151,7 @@ MixtureClipSampler::MixtureClipSampler(std::vector<ClipSampler> components, std:
   for (std::size_t c = 0; c < components_.size(); ++c) {
     offsets_.push_back(sequences_.size());
     for (const SequencePtr& s : components_[c].sequences()) sequences_.push_back(s);
+    RRR_CHECK(EpochSize(c, 0) > 0) << "mixture component " << c << " has no clips";
     total += EpochSize(c, 0);
   }
   for (std::size_t c = 0; c < components_.size(); ++c) {
@@ -179,22 +180,20 @@ std::vector<ClipRef> MixtureClipSampler::Clips(int64_t epoch) const {
     // Stream positions [begin, end) of component c, read from its epochs in order.
     const int64_t begin = epoch * per_epoch_[c], end = begin + per_epoch_[c];
     int64_t k = 0, start = 0;
-    while (start + EpochSize(c, k) <= begin) {
-      if (EpochSize(c, k) == 0) {  // a component without clips never fills its share
-        RRR_CHECK(k < 1000) << "mixture component " << c << " produces no clips";
-      }
+    for (; start + EpochSize(c, k) <= begin; ++k) {
+      RRR_CHECK(k < begin + 1000) << "mixture component " << c << " produces no clips";
       start += EpochSize(c, k);
-      ++k;
     }
     for (int64_t position = begin; position < end; ++k) {
       std::vector<ClipRef> part = components_[c].Clips(k);
+      // Epoch 0 has clips (checked at construction); a long run of empty epochs means none will come.
+      RRR_CHECK(!part.empty() || k < 1000) << "mixture component " << c << " produces no clips";
       for (int64_t i = position - start; i < static_cast<int64_t>(part.size()) && position < end; ++i, ++position) {
         ClipRef clip = std::move(part[static_cast<std::size_t>(i)]);
         clip.sequence += offsets_[c];
         clips.push_back(std::move(clip));
       }
       start += static_cast<int64_t>(part.size());
-      RRR_CHECK(!part.empty() || k < 1000) << "mixture component " << c << " produces no clips";
     }
   }
   Random rng(static_cast<uint64_t>(seed_) * 0xD1B54A32D192ED03ull ^ static_cast<uint64_t>(epoch) * 0x94D049BB133111EBull);

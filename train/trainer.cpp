@@ -12,7 +12,6 @@
 
 #include "data_loaders/clip_sampler.h"
 #include "data_loaders/registry.h"
-#include "train/depth_teacher.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
@@ -23,6 +22,7 @@
 #include "rrr/model/model_config.h"
 #include "train/checkpoint.h"
 #include "train/clip_batch.h"
+#include "train/depth_teacher.h"
 #include "train/distributed.h"
 #include "train/export.h"
 #include "train/losses.h"
