@@ -55,12 +55,12 @@ TeacherDepth DepthTeacher::Predict(const torch::Tensor& images) const {
 TeacherDepth DepthTeacher::Targets(const ClipTensors& batch, const std::vector<bool>& use_teacher) const {
   RRR_CHECK(static_cast<int64_t>(use_teacher.size()) == batch.images.size(0))
       << use_teacher.size() << " flags for " << batch.images.size(0) << " clips";
-  TeacherDepth targets{batch.depth.clone(), batch.mask.clone()};
   std::vector<int64_t> clips;
   for (std::size_t b = 0; b < use_teacher.size(); ++b) {
     if (use_teacher[b]) clips.push_back(static_cast<int64_t>(b));
   }
-  if (clips.empty()) return targets;
+  if (clips.empty()) return {batch.depth, batch.mask};
+  TeacherDepth targets{batch.depth.clone(), batch.mask.clone()};
   const torch::Tensor index = torch::tensor(clips, torch::kLong);
   const TeacherDepth teacher = Predict(batch.images.index_select(0, index));
   targets.depth.index_copy_(0, index, teacher.depth.to(targets.depth.device()));
