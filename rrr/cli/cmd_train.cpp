@@ -25,7 +25,8 @@ void RegisterTrain(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "run folder: checkpoints/, metrics.jsonl, final.safetensors")->required();
-  cmd->add_option("--set", args->overrides, "override a config field, name=value (repeatable)");
+  cmd->add_option("--set", args->overrides,
+                  "override a config field, name=value (repeatable; a mixture entry is data.mixture[i].key)");
   cmd->add_option("--stop-after", args->stop_after,
                   "stop with a checkpoint after this many optimiser steps (resume later with the same command)")
       ->check(CLI::Range(int64_t{1}, INT64_MAX));
