@@ -1,9 +1,7 @@
 // rrr/model/activation_checkpoint: see activation_checkpoint.h.
 #include "rrr/model/activation_checkpoint.h"
 
-#include <ATen/autocast_mode.h>
-
-#include "rrr/core/error.h"
+#include "rrr/model/autocast.h"
 
 namespace rrr {
 namespace {
@@ -11,34 +9,7 @@ namespace {
 // What the backward pass needs to run the block again.
 struct Recompute : torch::CustomClassHolder {
   std::function<torch::Tensor(const torch::Tensor&)> fn;
-  bool autocast_cpu = false, autocast_cuda = false;
-  at::ScalarType cpu_dtype = at::kBFloat16, cuda_dtype = at::kHalf;
-};
-
-// Restores the forward's autocast state for the recomputation.
-class AutocastState {
- public:
-  explicit AutocastState(const Recompute& r)
-      : cpu_(at::autocast::is_cpu_enabled()), cuda_(at::autocast::is_enabled()),
-        cpu_dtype_(at::autocast::get_autocast_cpu_dtype()), cuda_dtype_(at::autocast::get_autocast_gpu_dtype()) {
-    at::autocast::set_cpu_enabled(r.autocast_cpu);
-    at::autocast::set_enabled(r.autocast_cuda);
-    at::autocast::set_autocast_cpu_dtype(r.cpu_dtype);
-    at::autocast::set_autocast_gpu_dtype(r.cuda_dtype);
-    if (r.autocast_cpu || r.autocast_cuda) at::autocast::increment_nesting();
-    nested_ = r.autocast_cpu || r.autocast_cuda;
-  }
-  ~AutocastState() {
-    if (nested_ && at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
-    at::autocast::set_cpu_enabled(cpu_);
-    at::autocast::set_enabled(cuda_);
-    at::autocast::set_autocast_cpu_dtype(cpu_dtype_);
-    at::autocast::set_autocast_gpu_dtype(cuda_dtype_);
-  }
-
- private:
-  bool cpu_, cuda_, nested_ = false;
-  at::ScalarType cpu_dtype_, cuda_dtype_;
+  AutocastState autocast;  // the forward's
 };
 
 class CheckpointFunction : public torch::autograd::Function<CheckpointFunction> {
@@ -59,7 +30,7 @@ class CheckpointFunction : public torch::autograd::Function<CheckpointFunction> 
     torch::Tensor y;
     {
       torch::AutoGradMode enable(true);
-      const AutocastState autocast(*recompute);
+      const ScopedAutocast autocast(recompute->autocast);
       y = recompute->fn(x);
     }
     torch::autograd::backward({y}, {grad_outputs[0]});
@@ -74,10 +45,7 @@ torch::Tensor CheckpointedCall(std::function<torch::Tensor(const torch::Tensor&)
   if (!torch::GradMode::is_enabled()) return fn(x);
   auto recompute = c10::make_intrusive<Recompute>();
   recompute->fn = std::move(fn);
-  recompute->autocast_cpu = at::autocast::is_cpu_enabled();
-  recompute->autocast_cuda = at::autocast::is_enabled();
-  recompute->cpu_dtype = at::autocast::get_autocast_cpu_dtype();
-  recompute->cuda_dtype = at::autocast::get_autocast_gpu_dtype();
+  recompute->autocast = AutocastState::Current();
   return CheckpointFunction::apply(x, recompute);
 }
 

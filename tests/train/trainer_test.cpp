@@ -76,6 +76,16 @@ class TrainerTest : public ::testing::Test {
     o.log.progress = false;
     return o;
   }
+  // Replaces the dataset of `o` with a mixture of two synthetic datasets of `scenes` 56x42 scenes of
+  // 8 frames each, the second from seed `second_seed`.
+  static void UseTwoSyntheticDatasets(TrainOptions& o, int scenes, int second_seed) {
+    const std::vector<std::string> params = {"scenes=" + std::to_string(scenes), "frames=8", "width=56", "height=42"};
+    o.data.dataset = DatasetOptions();
+    o.data.mixture.resize(2);
+    o.data.mixture[0].dataset.name = o.data.mixture[1].dataset.name = "synthetic";
+    o.data.mixture[0].dataset.params = o.data.mixture[1].dataset.params = params;
+    o.data.mixture[1].dataset.params.push_back("seed=" + std::to_string(second_seed));
+  }
   fs::path dir_;
 };
 
@@ -227,12 +237,7 @@ TEST_F(TrainerTest, DepthTeacherGivesTheFrozenNetworksDepthAndAConfidenceMask) {
 TEST_F(TrainerTest, MixtureWithATeacherDatasetChangesOnlyTheDepthTerm) {
   TrainOptions o = TinyOptions(2, 1);
   o.checkpoint.every = 100;
-  o.data.dataset = DatasetOptions();
-  o.data.mixture.resize(2);
-  o.data.mixture[0].dataset.name = "synthetic";
-  o.data.mixture[0].dataset.params = {"scenes=2", "frames=8", "width=56", "height=42"};
-  o.data.mixture[1].dataset.name = "synthetic";
-  o.data.mixture[1].dataset.params = {"scenes=2", "frames=8", "width=56", "height=42", "seed=500"};
+  UseTwoSyntheticDatasets(o, 2, 500);
   o.data.clips_per_batch = 4;
   o.loss.depth_teacher.checkpoint = ParityCase("da3_tiny_a/weights.safetensors");
   o.loss.depth_teacher.model_config = ParityCase("da3_tiny_a/model.json");
@@ -253,17 +258,10 @@ TEST_F(TrainerTest, MixtureWithATeacherDatasetChangesOnlyTheDepthTerm) {
 // (one 8-frame scene per dataset gives two or three clips per epoch).
 TEST_F(TrainerTest, ResumedMixtureRunReproducesTheUninterruptedOne) {
   TrainOptions o = TinyOptions(2, 5);
-  o.data.dataset = DatasetOptions();
-  o.data.mixture.resize(2);
-  o.data.mixture[0].dataset.name = "synthetic";
-  o.data.mixture[0].dataset.params = {"scenes=1", "frames=8", "width=56", "height=42"};
-  o.data.mixture[1].dataset.name = "synthetic";
-  o.data.mixture[1].dataset.params = {"scenes=1", "frames=8", "width=56", "height=42", "seed=300"};
+  UseTwoSyntheticDatasets(o, 1, 300);
   o.data.mixture[1].weight = 2.0;
   o.loss.depth_weight = 0.0;
-  TrainerControls whole;
-  whole.out_dir = Path("whole");
-  const TrainerResult a = RunTraining(o, whole);
+  const TrainerResult a = Run(o, "whole");
   ASSERT_EQ(a.step_losses.size(), 5u);
   TrainerControls part;
   part.out_dir = Path("part");
