@@ -86,7 +86,10 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
       // Evenly spaced clip starts over the sequence, the first at frame 0.
       const int first = options.clips_per_sequence == 1 ? 0 : c * (frames - span) / (options.clips_per_sequence - 1);
       ClipRef ref;
-      for (int v = 0; v < options.views; ++v) ref.frames.push_back(static_cast<std::size_t>(first + v * options.stride));
+      for (int v = 0; v < options.views; ++v) {
+        const int k = options.reverse ? options.views - 1 - v : v;
+        ref.frames.push_back(static_cast<std::size_t>(first + k * options.stride));
+      }
       const ClipTensors clip = LoadClipTensors({sequence}, {ref}, options.views, width, height);
       NetworkForwardOptions forward;
       forward.attention = GlobalAttentionMode::kCausal;

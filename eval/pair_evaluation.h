@@ -11,6 +11,10 @@
 // Synthetic scenes (`synthetic_seed` >= 0): sequence k is the scene of seed synthetic_seed + k
 // rendered at the input size, so a seed names a deterministic test set. `rrr train`'s synthetic
 // config trains on seeds 0 .. scenes-1; held-out checks use seeds far from that range (1000+).
+//
+// `reverse` plays every clip backwards (the same frames, last first). The synthetic cameras all
+// circle their room in one direction, so a model that learnt that direction instead of reading
+// the images does well forwards and worse than the identity predictor backwards.
 #pragma once
 
 #include <cstdint>
@@ -31,6 +35,7 @@ struct PairEvaluationOptions {
   int clips_per_sequence = 2;
   int views = 8;               // frames per clip
   int stride = 2;              // frame step inside a clip
+  bool reverse = false;        // play each clip backwards (last frame first)
   int image_width = 0;         // network input; 0 = the checkpoint's training size, else 518x392
   int image_height = 0;
   std::string device = "cpu";

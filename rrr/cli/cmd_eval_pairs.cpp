@@ -39,6 +39,8 @@ void RegisterEvalPairs(CLI::App& app) {
   cmd->add_option("--clips", o.clips_per_sequence, "clips per sequence")->capture_default_str();
   cmd->add_option("--views", o.views, "frames per clip")->capture_default_str();
   cmd->add_option("--stride", o.stride, "frame step inside a clip")->capture_default_str();
+  cmd->add_flag("--reverse", o.reverse,
+               "play every clip backwards (last frame first): tells image motion from a learnt direction of travel");
   cmd->add_option("--size", args->size,
                   "network input WxH (multiples of 14); default: the checkpoint's training size, else 518x392");
   cmd->add_option("--device", o.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();

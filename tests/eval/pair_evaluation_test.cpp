@@ -5,6 +5,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "data_loaders/synthetic_scene.h"
@@ -73,6 +74,43 @@ TEST(PairEvaluation, CountsBaselineAndDeterminism) {
                           "median_identity_rot_err_deg", "num_pairs"}) {
     EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key;
   }
+}
+
+// Reversed clips hold the same frames last first: edge i -> j of a reversed clip joins frames
+// start + 3 (3 - i) and start + 3 (3 - j), so the identity errors come in another order with the
+// same median, and the network, fed the frames in another order, predicts other edges.
+TEST(PairEvaluation, ReverseEvaluatesTheSameFramesBackwards) {
+  const PairEvaluationResult forward = EvaluatePairs(TinyOptions());
+  PairEvaluationOptions o = TinyOptions();
+  o.reverse = true;
+  const PairEvaluationResult reversed = EvaluatePairs(o);
+  ASSERT_EQ(reversed.pairs.size(), forward.pairs.size());
+  std::vector<double> identity;
+  for (int k = 0; k < 2; ++k) {
+    SyntheticSceneOptions scene;
+    scene.seed = 1000 + k;
+    scene.width = 56;
+    scene.height = 42;
+    scene.frames = 24;
+    const SyntheticScene s(scene);
+    for (int start : {0, 14}) {
+      for (int j = 1; j < 4; ++j) {
+        for (int i = 0; i < j; ++i) {
+          const Eigen::Matrix3d rel =
+              s.Pose(start + 3 * (3 - j)).rotation().transpose() * s.Pose(start + 3 * (3 - i)).rotation();
+          identity.push_back(Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI);
+        }
+      }
+    }
+  }
+  ASSERT_EQ(identity.size(), reversed.pairs.size());
+  for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(reversed.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
+  EXPECT_NEAR(reversed.accuracy.median_identity_rot_err_deg, forward.accuracy.median_identity_rot_err_deg, 1e-9);
+  double largest_change = 0.0;
+  for (size_t k = 0; k < forward.pairs.size(); ++k) {
+    largest_change = std::max(largest_change, std::abs(reversed.pairs[k].rot_err_deg - forward.pairs[k].rot_err_deg));
+  }
+  EXPECT_GT(largest_change, 1e-3);
 }
 
 TEST(PairEvaluation, OptionErrorsNameTheOption) {
