@@ -54,6 +54,7 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
   }
   result.image_width = width;
   result.image_height = height;
+  result.reversed = options.reverse;
 
   DatasetOptions dataset_options = options.dataset;
   if (options.synthetic_seed >= 0) {
@@ -160,6 +161,7 @@ std::string PairEvaluationJson(const PairEvaluationResult& r) {
   j["identity_rra_30"] = num(a.identity_rra_30);
   j["sequences"] = r.sequences;
   j["clips"] = r.clips;
+  j["reversed"] = r.reversed;
   j["image_size"] = std::to_string(r.image_width) + "x" + std::to_string(r.image_height);
   j["seconds"] = r.seconds;
   return j.dump(2);

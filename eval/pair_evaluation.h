@@ -47,12 +47,14 @@ struct PairEvaluationResult {
   std::vector<PairErrorRecord> pairs;
   int64_t sequences = 0, clips = 0;
   int image_width = 0, image_height = 0;
+  bool reversed = false;  // the clips were played backwards (options.reverse)
   double seconds = 0.0;
 };
 
 PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options);
 
-// The accuracy as JSON (keys as the PairAccuracy fields, NaN as null) plus the run's counts.
+// The accuracy as JSON (keys as the PairAccuracy fields, NaN as null) plus the run's counts and
+// whether the clips were reversed.
 std::string PairEvaluationJson(const PairEvaluationResult& result);
 
 }  // namespace rrr

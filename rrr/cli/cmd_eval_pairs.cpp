@@ -63,9 +63,10 @@ void RegisterEvalPairs(CLI::App& app) {
       return;
     }
     const PairAccuracy& a = r.accuracy;
-    std::printf("pairs %lld (%lld sequences, %lld clips, input %dx%d, %.1f s)\n",
+    std::printf("pairs %lld (%lld sequences, %lld clips%s, input %dx%d, %.1f s)\n",
                 static_cast<long long>(a.num_pairs), static_cast<long long>(r.sequences),
-                static_cast<long long>(r.clips), r.image_width, r.image_height, r.seconds);
+                static_cast<long long>(r.clips), r.reversed ? " played backwards" : "", r.image_width,
+                r.image_height, r.seconds);
     std::printf("rotation     median %.3f deg  mean %.3f  RRA@5/15/30 %.3f %.3f %.3f\n", a.median_rot_err_deg,
                 a.mean_rot_err_deg, a.rra_5, a.rra_15, a.rra_30);
     std::printf("translation  median %.3f deg  mean %.3f  RTA@5/15/30 %.3f %.3f %.3f\n", a.median_trans_dir_err_deg,

@@ -84,6 +84,9 @@ TEST(PairEvaluation, ReverseEvaluatesTheSameFramesBackwards) {
   PairEvaluationOptions o = TinyOptions();
   o.reverse = true;
   const PairEvaluationResult reversed = EvaluatePairs(o);
+  EXPECT_TRUE(reversed.reversed);
+  EXPECT_FALSE(forward.reversed);
+  EXPECT_NE(PairEvaluationJson(reversed).find("\"reversed\": true"), std::string::npos);
   ASSERT_EQ(reversed.pairs.size(), forward.pairs.size());
   std::vector<double> identity;
   for (int k = 0; k < 2; ++k) {
