@@ -31,6 +31,32 @@ PairEvaluationOptions TinyOptions() {
   return o;
 }
 
+// The identity errors TinyOptions' clips should have, from the scenes' poses: 2 scenes, clips of
+// 4 views at stride 3 starting at 0 and 14 (24 frames, span 10), causal pairs in evaluation order.
+// A reversed clip's view v is frame start + 3 (3 - v).
+std::vector<double> IdentityErrorsFromPoses(bool reversed) {
+  std::vector<double> identity;
+  for (int k = 0; k < 2; ++k) {
+    SyntheticSceneOptions scene;
+    scene.seed = 1000 + k;
+    scene.width = 56;
+    scene.height = 42;
+    scene.frames = 24;
+    const SyntheticScene s(scene);
+    auto frame = [reversed](int start, int view) { return start + 3 * (reversed ? 3 - view : view); };
+    for (int start : {0, 14}) {
+      for (int j = 1; j < 4; ++j) {
+        for (int i = 0; i < j; ++i) {
+          const Eigen::Matrix3d rel =
+              s.Pose(frame(start, j)).rotation().transpose() * s.Pose(frame(start, i)).rotation();
+          identity.push_back(Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI);
+        }
+      }
+    }
+  }
+  return identity;
+}
+
 TEST(PairEvaluation, CountsBaselineAndDeterminism) {
   const PairEvaluationResult r = EvaluatePairs(TinyOptions());
   EXPECT_EQ(r.sequences, 2);
@@ -42,25 +68,8 @@ TEST(PairEvaluation, CountsBaselineAndDeterminism) {
     EXPECT_LE(p.rot_err_deg, 180.0);
     EXPECT_GT(p.rot_conf, 0.0);  // softplus
   }
-  // Identity baseline from the ground truth directly: clips of 4 views, stride 3, starting at 0
-  // and at frames - span (24 frames, span 10: starts 0 and 14).
-  std::vector<double> identity;
-  for (int k = 0; k < 2; ++k) {
-    SyntheticSceneOptions scene;
-    scene.seed = 1000 + k;
-    scene.width = 56;
-    scene.height = 42;
-    scene.frames = 24;
-    const SyntheticScene s(scene);
-    for (int start : {0, 14}) {
-      for (int j = 1; j < 4; ++j) {
-        for (int i = 0; i < j; ++i) {
-          const Eigen::Matrix3d rel = s.Pose(start + 3 * j).rotation().transpose() * s.Pose(start + 3 * i).rotation();
-          identity.push_back(Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI);
-        }
-      }
-    }
-  }
+  // Identity baseline from the ground truth directly.
+  const std::vector<double> identity = IdentityErrorsFromPoses(false);
   ASSERT_EQ(identity.size(), r.pairs.size());
   for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(r.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
   EXPECT_NEAR(r.accuracy.median_identity_rot_err_deg, Median(identity), 1e-6);
@@ -88,24 +97,7 @@ TEST(PairEvaluation, ReverseEvaluatesTheSameFramesBackwards) {
   EXPECT_FALSE(forward.reversed);
   EXPECT_NE(PairEvaluationJson(reversed).find("\"reversed\": true"), std::string::npos);
   ASSERT_EQ(reversed.pairs.size(), forward.pairs.size());
-  std::vector<double> identity;
-  for (int k = 0; k < 2; ++k) {
-    SyntheticSceneOptions scene;
-    scene.seed = 1000 + k;
-    scene.width = 56;
-    scene.height = 42;
-    scene.frames = 24;
-    const SyntheticScene s(scene);
-    for (int start : {0, 14}) {
-      for (int j = 1; j < 4; ++j) {
-        for (int i = 0; i < j; ++i) {
-          const Eigen::Matrix3d rel =
-              s.Pose(start + 3 * (3 - j)).rotation().transpose() * s.Pose(start + 3 * (3 - i)).rotation();
-          identity.push_back(Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI);
-        }
-      }
-    }
-  }
+  const std::vector<double> identity = IdentityErrorsFromPoses(true);
   ASSERT_EQ(identity.size(), reversed.pairs.size());
   for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(reversed.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
   EXPECT_NEAR(reversed.accuracy.median_identity_rot_err_deg, forward.accuracy.median_identity_rot_err_deg, 1e-9);
