@@ -3,6 +3,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <Eigen/Geometry>
@@ -87,10 +88,8 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
       // Evenly spaced clip starts over the sequence, the first at frame 0.
       const int first = options.clips_per_sequence == 1 ? 0 : c * (frames - span) / (options.clips_per_sequence - 1);
       ClipRef ref;
-      for (int v = 0; v < options.views; ++v) {
-        const int k = options.reverse ? options.views - 1 - v : v;
-        ref.frames.push_back(static_cast<std::size_t>(first + k * options.stride));
-      }
+      for (int v = 0; v < options.views; ++v) ref.frames.push_back(static_cast<std::size_t>(first + v * options.stride));
+      if (options.reverse) std::reverse(ref.frames.begin(), ref.frames.end());  // as the training sampler does
       const ClipTensors clip = LoadClipTensors({sequence}, {ref}, options.views, width, height);
       NetworkForwardOptions forward;
       forward.attention = GlobalAttentionMode::kCausal;
