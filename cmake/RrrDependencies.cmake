@@ -11,9 +11,22 @@ if(RRR_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# LibTorch: Debian's libtorch-dev (1.13, CPU) here; a PyTorch 2.x wheel's LibTorch on GPU
-# machines. Code guards 2.x-only calls with TORCH_VERSION_MAJOR.
+# LibTorch: Debian 12's libtorch-dev (1.13, CPU) here, Debian 13's (2.6, CPU or CUDA), or a
+# PyTorch 2.x wheel's LibTorch on GPU machines. Version differences live in
+# rrr/model/torch_compat.h.
 find_package(Torch REQUIRED)
+# A CUDA LibTorch has the torch_cuda target; its NCCL process group header is present when it was
+# built with NCCL. RRR_WITH_CUDA / RRR_WITH_NCCL go to the sources that place ranks and reduce.
+set(RRR_WITH_CUDA OFF)
+set(RRR_WITH_NCCL OFF)
+if(TARGET torch_cuda)
+  set(RRR_WITH_CUDA ON)
+  find_file(RRR_NCCL_HEADER torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp PATHS ${TORCH_INCLUDE_DIRS} NO_DEFAULT_PATH)
+  if(RRR_NCCL_HEADER)
+    set(RRR_WITH_NCCL ON)
+  endif()
+endif()
+message(STATUS "rrr: LibTorch ${Torch_VERSION}, CUDA ${RRR_WITH_CUDA}, NCCL ${RRR_WITH_NCCL}")
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(libzip REQUIRED)

@@ -1,6 +1,7 @@
 # rrr_train: the two-stage trainer's parts -- losses and their targets, optimiser and schedules,
-# checkpoints, c10d data parallelism, metrics log and its plot. Depends on rrr_core, rrr_geometry
-# and rrr_data (the config schema names datasets of its registry).
+# checkpoints, c10d data parallelism, metrics log and its plot. Depends on rrr_core, rrr_geometry,
+# rrr_model (its LibTorch compatibility header) and rrr_data (the config schema names datasets of
+# its registry).
 rrr_add_library(rrr_train
   SOURCES
     losses.cpp
@@ -13,13 +14,22 @@ rrr_add_library(rrr_train
     plot_log.cpp
     train_options.cpp
     clip_batch.cpp
-  DEPS rrr_data rrr_geometry rrr_core ${TORCH_LIBRARIES}
+  DEPS rrr_data rrr_model rrr_geometry rrr_core ${TORCH_LIBRARIES}
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_precompile_headers(rrr_train PRIVATE <torch/torch.h>)
 # Debian's libtorch is built with Gloo; its c10d Gloo header is guarded by this macro and needs the
-# gloo headers of libgloo-dev (scripts/setup.sh).
-set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+# gloo headers of libgloo-dev (scripts/setup.sh). The NCCL process group header is guarded by
+# USE_C10D_NCCL, which CUDA builds of LibTorch may not export.
+set(rrr_distributed_definitions USE_C10D_GLOO)
+if(RRR_WITH_CUDA)
+  list(APPEND rrr_distributed_definitions RRR_WITH_CUDA)
+endif()
+if(RRR_WITH_NCCL)
+  list(APPEND rrr_distributed_definitions RRR_WITH_NCCL USE_C10D_NCCL)
+endif()
+set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS "${rrr_distributed_definitions}")
 # rrr_trainer: the training loop (`rrr train`), the depth teacher and the weight export -- the
 # parts that need the network, so kept out of rrr_train.
-rrr_add_library(rrr_trainer SOURCES export.cpp depth_teacher.cpp trainer.cpp DEPS rrr_train rrr_model rrr_data ${TORCH_LIBRARIES})
+rrr_add_library(rrr_trainer SOURCES export.cpp depth_teacher.cpp trainer.cpp memory_estimate.cpp DEPS rrr_train rrr_model rrr_data ${TORCH_LIBRARIES}
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_precompile_headers(rrr_trainer PRIVATE <torch/torch.h>)

@@ -13,6 +13,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
+#include "rrr/model/torch_compat.h"
 
 namespace rrr {
 namespace {
@@ -30,12 +31,16 @@ std::string CheckpointName(int64_t step) {
 torch::serialize::InputArchive OpenArchive(const std::string& path) {
   if (!fs::is_regular_file(path)) throw InputError(path, "", "checkpoint file not found");
   torch::serialize::InputArchive archive;
+  bool tagged = false;
   try {
     archive.load_from(path, torch::Device(torch::kCPU));
     c10::IValue format;
     archive.read("format", format);
-    if (!format.isString() || format.toStringRef() != kFormat) throw c10::Error("wrong format tag", "");
-  } catch (const c10::Error& e) {
+    tagged = format.isString() && format.toStringRef() == kFormat;
+  } catch (const c10::Error&) {
+    tagged = false;
+  }
+  if (!tagged) {
     throw InputError(path, "", "not a complete rrr training checkpoint (torn, corrupt or another format)",
                      std::string("a file written by `rrr train` (") + kFormat + ")");
   }
@@ -106,16 +111,11 @@ TrainingState ReadState(torch::serialize::InputArchive& archive) {
 // optimiser's parameter list. LibTorch's own optimiser archive keys the state by tensor address and
 // fills a parameter without saved state with a null entry that its step() then dereferences; an
 // explicit list avoids both and lets loading check every shape.
-// The optimiser's state-map key of a parameter: LibTorch 1.x keys by the TensorImpl address as a
-// string, 2.x by the address itself.
+// The optimiser's state-map key of a parameter (its type differs between LibTorch versions).
 template <typename Optimizer>
 auto StateKey(Optimizer& optimizer, const torch::Tensor& p) {
   using Key = typename std::decay_t<decltype(optimizer.state())>::key_type;
-  if constexpr (std::is_same_v<Key, std::string>) {
-    return c10::guts::to_string(p.unsafeGetTensorImpl());
-  } else {
-    return static_cast<Key>(p.unsafeGetTensorImpl());
-  }
+  return torch_compat::OptimizerStateKey<Key>(p.unsafeGetTensorImpl());
 }
 
 void WriteAdamWState(torch::optim::AdamW& optimizer, torch::serialize::OutputArchive& archive) {

@@ -7,9 +7,17 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <torch/torch.h>
+// RRR_WITH_CUDA / RRR_WITH_NCCL are set by CMake when the LibTorch has CUDA / NCCL compiled in.
+#if defined(RRR_WITH_CUDA)
+#include <c10/cuda/CUDAFunctions.h>
+#endif
+#if defined(RRR_WITH_NCCL)
+#include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
+#endif
 
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
+#include "rrr/model/torch_compat.h"
 
 namespace rrr {
 namespace {
@@ -40,6 +48,68 @@ int IntEnv(const std::vector<const char*>& names, int fallback, int min_value) {
 
 }  // namespace
 
+const char* CollectiveBackendName(CollectiveBackend backend) {
+  return backend == CollectiveBackend::kNccl ? "nccl" : "gloo";
+}
+
+bool CudaCompiledIn() {
+#if defined(RRR_WITH_CUDA)
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool NcclCompiledIn() {
+#if defined(RRR_WITH_NCCL)
+  return true;
+#else
+  return false;
+#endif
+}
+
+CollectiveBackend ResolveCollectiveBackend(const std::string& name, const torch::Device& device, bool nccl_available) {
+  if (name == "gloo") return CollectiveBackend::kGloo;
+  if (name == "auto") return device.is_cuda() && nccl_available ? CollectiveBackend::kNccl : CollectiveBackend::kGloo;
+  if (name != "nccl") throw InputError("option", "distributed.backend", "unknown back-end '" + name + "'", "auto, nccl or gloo");
+  if (!nccl_available) {
+    throw InputError("option", "distributed.backend",
+                     "nccl requested, but this build of rrr has no NCCL (its LibTorch " + torch_compat::TorchVersion() +
+                         " is a " + (CudaCompiledIn() ? "CUDA build without NCCL" : "CPU build") + ")",
+                     "gloo or auto, or rrr built against a CUDA LibTorch with NCCL");
+  }
+  if (!device.is_cuda()) {
+    throw InputError("option", "distributed.backend", "nccl requested for device " + device.str() + " (NCCL reduces CUDA tensors only)",
+                     "device: cuda, or backend gloo / auto");
+  }
+  return CollectiveBackend::kNccl;
+}
+
+torch::Device RankDevice(const std::string& device, int local_rank, int64_t cuda_devices) {
+  if (device == "cpu") return torch::Device(torch::kCPU);
+  if (device != "cuda") throw InputError("option", "device", "unknown device '" + device + "'", "cpu or cuda");
+  if (cuda_devices <= 0) {
+    throw InputError("option", "device", "cuda requested but no CUDA device is available" +
+                                             std::string(CudaCompiledIn() ? "" : " (rrr was built against a CPU LibTorch)"),
+                     "cpu, or a machine with an NVIDIA GPU and a CUDA build of rrr");
+  }
+  if (local_rank >= cuda_devices) {
+    throw InputError("option", "device", "LOCAL_RANK " + std::to_string(local_rank) + " has no GPU: " +
+                                             std::to_string(cuda_devices) + " visible",
+                     "one process per visible GPU (LOCAL_RANK < the device count)");
+  }
+  return torch::Device(torch::kCUDA, static_cast<c10::DeviceIndex>(local_rank));
+}
+
+torch::Device SelectRankDevice(const std::string& device, int local_rank) {
+  const int64_t visible = device == "cuda" && torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
+  const torch::Device selected = RankDevice(device, local_rank, visible);
+#if defined(RRR_WITH_CUDA)
+  if (selected.is_cuda()) c10::cuda::set_device(selected.index());
+#endif
+  return selected;
+}
+
 DistributedEnvironment DistributedEnvironment::FromEnvironment() {
   DistributedEnvironment env;
   env.rank = IntEnv({"RANK", "SLURM_PROCID"}, 0, 0);
@@ -67,13 +137,15 @@ std::vector<int64_t> RankShard(int64_t global_size, int rank, int world_size) {
 
 struct DataParallel::Impl {
   c10::intrusive_ptr<c10d::Store> store;
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+  c10::intrusive_ptr<torch_compat::CollectiveGroup> group;
 };
 
 DataParallel::DataParallel(const DistributedEnvironment& environment, double bucket_mb,
-                           std::chrono::milliseconds timeout)
-    : environment_(environment), bucket_mb_(bucket_mb), impl_(std::make_unique<Impl>()) {
+                           std::chrono::milliseconds timeout, CollectiveBackend backend, const torch::Device& device)
+    : environment_(environment), bucket_mb_(bucket_mb), backend_(backend), device_(device),
+      impl_(std::make_unique<Impl>()) {
   RRR_CHECK(bucket_mb_ > 0) << "bucket_mb must be positive";
+  RRR_CHECK(backend_ != CollectiveBackend::kNccl || device_.is_cuda()) << "NCCL needs a CUDA device";
   if (environment_.world_size == 1) return;  // a single process needs no group
   c10d::TCPStoreOptions store_options;
   store_options.port = static_cast<std::uint16_t>(environment_.master_port);
@@ -81,24 +153,42 @@ DataParallel::DataParallel(const DistributedEnvironment& environment, double buc
   store_options.numWorkers = environment_.world_size;
   store_options.waitWorkers = true;
   store_options.timeout = timeout;
+  torch_compat::UseClassicTcpStore(store_options);
   try {
     auto tcp = c10::make_intrusive<c10d::TCPStore>(environment_.master_addr, store_options);
     impl_->store = c10::make_intrusive<c10d::PrefixStore>("rrr", tcp);
-    auto options = c10d::ProcessGroupGloo::Options::create(timeout);
-    options->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
-    options->threads = 2;
-    impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, environment_.rank,
-                                                              environment_.world_size, options);
+    if (backend_ == CollectiveBackend::kNccl) {
+#if defined(RRR_WITH_NCCL)
+      auto options = c10d::ProcessGroupNCCL::Options::create();
+      options->timeout = timeout;
+      impl_->group = c10::make_intrusive<c10d::ProcessGroupNCCL>(impl_->store, environment_.rank,
+                                                                 environment_.world_size, options);
+#else
+      RRR_CHECK(false) << "NCCL is not compiled in (ResolveCollectiveBackend refuses it)";
+#endif
+    } else {
+      auto options = c10d::ProcessGroupGloo::Options::create(timeout);
+      options->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
+      options->threads = 2;
+      impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, environment_.rank,
+                                                                environment_.world_size, options);
+    }
   } catch (const std::exception& e) {
     throw InputError("distributed", environment_.master_addr + ":" + std::to_string(environment_.master_port),
                      std::string("cannot join the process group: ") + e.what(),
                      "all WORLD_SIZE ranks started with the same MASTER_ADDR / MASTER_PORT");
   }
   RRR_LOG(kInfo) << "distributed: rank " << environment_.rank << " of " << environment_.world_size << " joined ("
-                 << environment_.master_addr << ":" << environment_.master_port << ", gloo)";
+                 << environment_.master_addr << ":" << environment_.master_port << ", "
+                 << CollectiveBackendName(backend_) << ", " << device_.str() << ")";
 }
 
 DataParallel::~DataParallel() = default;
+
+torch::Tensor DataParallel::ToCollectiveDevice(const torch::Tensor& t) const {
+  if (backend_ == CollectiveBackend::kGloo && !t.device().is_cpu()) return t.to(torch::kCPU);
+  return t;
+}
 
 void DataParallel::AverageGradients(const std::vector<torch::Tensor>& grads) {
   if (environment_.world_size == 1) return;
@@ -121,7 +211,7 @@ void DataParallel::AverageGradients(const std::vector<torch::Tensor>& grads) {
   for (const auto& bucket : buckets) {
     std::vector<torch::Tensor> pieces;
     for (const auto& g : bucket) pieces.push_back(g.reshape({-1}));
-    std::vector<torch::Tensor> one{torch::cat(pieces)};
+    std::vector<torch::Tensor> one{ToCollectiveDevice(torch::cat(pieces))};
     works.push_back(impl_->group->allreduce(one));  // in flight while the next bucket is packed
     flat.push_back(one[0]);
   }
@@ -130,7 +220,7 @@ void DataParallel::AverageGradients(const std::vector<torch::Tensor>& grads) {
     flat[b].div_(static_cast<double>(environment_.world_size));
     int64_t offset = 0;
     for (const auto& g : buckets[b]) {
-      g.copy_(flat[b].narrow(0, offset, g.numel()).view_as(g));
+      g.copy_(flat[b].narrow(0, offset, g.numel()).view_as(g));  // copy_ moves a host bucket back
       offset += g.numel();
     }
   }
@@ -140,22 +230,27 @@ void DataParallel::Broadcast(const std::vector<torch::Tensor>& tensors) {
   if (environment_.world_size == 1) return;
   torch::NoGradGuard no_grad;
   for (const auto& t : tensors) {
-    std::vector<torch::Tensor> one{t.detach()};
+    std::vector<torch::Tensor> one{ToCollectiveDevice(t.detach())};
     c10d::BroadcastOptions options;
     options.rootRank = 0;
     impl_->group->broadcast(one, options)->wait();
+    if (!one[0].is_same(t)) t.detach().copy_(one[0]);
   }
 }
 
 double DataParallel::Mean(double value) {
   if (environment_.world_size == 1) return value;
-  std::vector<torch::Tensor> one{torch::tensor({value}, torch::kDouble)};
+  const torch::Device where = backend_ == CollectiveBackend::kNccl ? device_ : torch::Device(torch::kCPU);
+  std::vector<torch::Tensor> one{torch::tensor({value}, torch::TensorOptions().dtype(torch::kDouble).device(where))};
   impl_->group->allreduce(one)->wait();
   return one[0].item<double>() / environment_.world_size;
 }
 
 void DataParallel::Barrier() {
-  if (environment_.world_size > 1) impl_->group->barrier()->wait();
+  if (environment_.world_size == 1) return;
+  c10d::BarrierOptions options;
+  if (device_.is_cuda()) options.device_ids = {static_cast<int64_t>(device_.index())};
+  impl_->group->barrier(options)->wait();
 }
 
 }  // namespace rrr

@@ -8,8 +8,11 @@
 // WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT (or SLURM_PROCID, SLURM_NTASKS, SLURM_LOCALID
 // with MASTER_ADDR / MASTER_PORT); rank 0 hosts the TCPStore rendezvous.
 //
-// Back-end: Gloo (CPU tensors), the one Debian's libtorch 1.13 ships. NCCL is not built in this
-// version of rrr (see docs/training.md).
+// Devices and back-ends: a CUDA rank works on cuda:LOCAL_RANK (RankDevice), so the ranks of a node
+// share its GPUs one each. Collectives run on NCCL for CUDA tensors when the LibTorch has it
+// compiled in (CUDA builds: PyTorch wheels, Debian 13's libtorch-cuda-dev), and on Gloo otherwise
+// (CPU builds such as Debian's; CUDA tensors are then staged through host memory).
+// `distributed.backend: auto` picks NCCL for CUDA ranks when available and Gloo for CPU ranks.
 #pragma once
 
 #include <chrono>
@@ -21,6 +24,27 @@
 #include <torch/types.h>
 
 namespace rrr {
+
+enum class CollectiveBackend { kGloo, kNccl };
+const char* CollectiveBackendName(CollectiveBackend backend);  // "gloo", "nccl"
+
+// Whether the LibTorch rrr was built against has CUDA / NCCL's process group compiled in.
+bool CudaCompiledIn();
+bool NcclCompiledIn();
+
+// The back-end for option `name` (auto, nccl or gloo) on `device`: auto is NCCL for a CUDA device
+// when `nccl_available`, Gloo otherwise. InputError (field distributed.backend) when nccl is asked
+// for on a CPU device or without NCCL.
+CollectiveBackend ResolveCollectiveBackend(const std::string& name, const torch::Device& device,
+                                           bool nccl_available = NcclCompiledIn());
+
+// The device a rank works on for option `device` (cpu or cuda): the CPU, or cuda:local_rank.
+// InputError (field device) when CUDA is asked for and local_rank is not below `cuda_devices`
+// (the visible device count; 0 on a machine or build without CUDA).
+torch::Device RankDevice(const std::string& device, int local_rank, int64_t cuda_devices);
+// RankDevice with the visible device count, made the current CUDA device of the process (so that
+// the CUDA context, NCCL's communicators and the caching allocator live on that GPU alone).
+torch::Device SelectRankDevice(const std::string& device, int local_rank);
 
 struct DistributedEnvironment {
   int rank = 0;
@@ -42,8 +66,12 @@ std::vector<int64_t> RankShard(int64_t global_size, int rank, int world_size);
 class DataParallel {
  public:
   // Joins the process group (blocks until all world_size ranks have joined or `timeout` passes).
+  // `device` is where the rank's tensors live (its collectives run there with NCCL; Gloo stages
+  // CUDA tensors through host memory).
   DataParallel(const DistributedEnvironment& environment, double bucket_mb = 25.0,
-               std::chrono::milliseconds timeout = std::chrono::minutes(5));
+               std::chrono::milliseconds timeout = std::chrono::minutes(5),
+               CollectiveBackend backend = CollectiveBackend::kGloo,
+               const torch::Device& device = torch::Device(torch::kCPU));
   ~DataParallel();
   DataParallel(const DataParallel&) = delete;
   DataParallel& operator=(const DataParallel&) = delete;
@@ -59,11 +87,16 @@ class DataParallel {
   int rank() const { return environment_.rank; }
   int world_size() const { return environment_.world_size; }
   bool is_main() const { return environment_.rank == 0; }
+  CollectiveBackend backend() const { return backend_; }
 
  private:
   struct Impl;
+  // `t` on the device the collectives run on (itself, or a host copy for Gloo with CUDA tensors).
+  torch::Tensor ToCollectiveDevice(const torch::Tensor& t) const;
   DistributedEnvironment environment_;
   double bucket_mb_;
+  CollectiveBackend backend_;
+  torch::Device device_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -3,14 +3,16 @@
 
 #include <ATen/autocast_mode.h>
 
+#include "rrr/model/torch_compat.h"
+
 namespace rrr {
 namespace {
 
 void Apply(const AutocastState& s) {
-  at::autocast::set_cpu_enabled(s.cpu);
-  at::autocast::set_enabled(s.cuda);
-  at::autocast::set_autocast_cpu_dtype(s.cpu_dtype);
-  at::autocast::set_autocast_gpu_dtype(s.cuda_dtype);
+  torch_compat::SetAutocastEnabled(c10::DeviceType::CPU, s.cpu);
+  torch_compat::SetAutocastEnabled(c10::DeviceType::CUDA, s.cuda);
+  torch_compat::SetAutocastDtype(c10::DeviceType::CPU, s.cpu_dtype);
+  torch_compat::SetAutocastDtype(c10::DeviceType::CUDA, s.cuda_dtype);
 }
 
 AutocastState Bfloat(bool enabled, const c10::Device& device) {
@@ -30,10 +32,10 @@ AutocastState Bfloat(bool enabled, const c10::Device& device) {
 
 AutocastState AutocastState::Current() {
   AutocastState s;
-  s.cpu = at::autocast::is_cpu_enabled();
-  s.cuda = at::autocast::is_enabled();
-  s.cpu_dtype = at::autocast::get_autocast_cpu_dtype();
-  s.cuda_dtype = at::autocast::get_autocast_gpu_dtype();
+  s.cpu = torch_compat::AutocastEnabled(c10::DeviceType::CPU);
+  s.cuda = torch_compat::AutocastEnabled(c10::DeviceType::CUDA);
+  s.cpu_dtype = torch_compat::AutocastDtype(c10::DeviceType::CPU);
+  s.cuda_dtype = torch_compat::AutocastDtype(c10::DeviceType::CUDA);
   return s;
 }
 

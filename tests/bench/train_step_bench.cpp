@@ -5,6 +5,7 @@
 // `--warmup` steps, the training throughput in views/s, and the process's peak resident memory
 // (and the CUDA allocator's peak on a GPU). Output: a table, and --json FILE.
 #include <sys/resource.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <CLI/CLI.hpp>
@@ -17,11 +18,13 @@
 #include <string>
 #include <vector>
 
+#include "rrr/core/process_memory.h"
 #include "rrr/model/compute_threads.h"
 #include "train/train_options.h"
 #include "train/trainer.h"
 
 int main(int argc, char** argv) {
+  rrr::RetainFreedMemory();  // as the rrr program does (rrr/core/process_memory.h)
   CLI::App app("Training-step time and memory of a training config");
   std::string config = "configs/train/tiny_synthetic.yaml", json_path;
   std::vector<std::string> overrides;

@@ -4,12 +4,12 @@
 // bf16 autocast; and a checkpointed call keeps only its input for the backward pass.
 #include <gtest/gtest.h>
 
-#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 #include <string>
 
 #include "rrr/model/activation_checkpoint.h"
+#include "rrr/model/autocast.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/model_config.h"
@@ -64,12 +64,12 @@ TEST(ActivationCheckpoint, SameLossAndGradientsAsThePlainForward) {
 
   // Under bf16 autocast the recomputation runs under the forward's autocast state, so the
   // gradients again match the plain bf16 run (to bf16 rounding of the reduction order).
-  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-  at::autocast::set_cpu_enabled(true);
-  const auto plain16 = LossAndGradients(net, images, false);
-  const auto checkpointed16 = LossAndGradients(net, images, true);
-  at::autocast::set_cpu_enabled(false);
-  at::autocast::clear_cache();
+  std::pair<torch::Tensor, std::vector<torch::Tensor>> plain16, checkpointed16;
+  {
+    const BfloatAutocast autocast(true, torch::Device(torch::kCPU));
+    plain16 = LossAndGradients(net, images, false);
+    checkpointed16 = LossAndGradients(net, images, true);
+  }
   EXPECT_NE(plain16.first.item<double>(), plain.first.item<double>());  // autocast was on
   EXPECT_NEAR(plain16.first.item<double>(), checkpointed16.first.item<double>(), 1e-6 * std::abs(plain16.first.item<double>()));
   ExpectSameGradients(plain16.second, checkpointed16.second, 1e-2);

@@ -2,6 +2,7 @@
 // the accepted key conventions (prefixes, one or four tied aux-LN copies, legacy fc_rel_conf,
 // F16 storage), with every missing key and shape mismatch reported by name.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <filesystem>

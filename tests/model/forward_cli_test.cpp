@@ -1,6 +1,7 @@
 // tests/model/forward_cli_test: `rrr forward` as a user runs it, on both parity cases; every key
 // of the reference run is compared at the strict tolerance. Also its error exits.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <filesystem>

@@ -3,6 +3,7 @@
 // 410,941,767 parameters, R^3-large's 372,623,698, DA3-Small's 34,299,463 -- and `rrr
 // model-info` reports them. Networks are built on the meta device: no memory, no time.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <fstream>

@@ -4,6 +4,7 @@
 // r3_tiny_a causal and full with every ordered pair. Runs through RunForwardExport, the library
 // function behind `rrr forward`, so the written key names are checked too.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <filesystem>
