@@ -14,6 +14,7 @@ rrr_add_library(rrr_data
     data_check.cpp
     clip_sampler.cpp
     view_preprocess.cpp
+    clip_shape.cpp
     clip_prefetcher.cpp
     eval_readers/eval_datasets.cpp
     eval_readers/tum_rgbd.cpp

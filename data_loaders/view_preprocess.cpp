@@ -8,6 +8,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/io/image_preprocess.h"
+#include "rrr/io/pil_resize.h"
 
 namespace rrr {
 namespace {
@@ -61,6 +62,8 @@ void ViewPreprocessOptions::Visit(OptionVisitor& v) {
   v.Field("resize", resize, "r3 (official long side 504 + centre crop to multiples of 14) or da3 (nearest multiple)");
   v.Field("long_side", long_side, "target long side in pixels");
   v.Field("patch", patch, "image sides become multiples of this");
+  v.Field("target_width", target_width, "with target_height: resize to cover this size, then centre-crop to it (0 = off)");
+  v.Field("target_height", target_height, "see target_width");
   v.Field("augment", augment, "colour augmentation (training only)");
   v.Field("brightness", brightness, "brightness jitter b: factor in [1-b, 1+b]");
   v.Field("contrast", contrast, "contrast jitter");
@@ -70,6 +73,10 @@ void ViewPreprocessOptions::Visit(OptionVisitor& v) {
 void ViewPreprocessOptions::Check() const {
   RequireOneOf(resize, {"r3", "da3"}, "resize");
   RequireOption(patch >= 1 && long_side >= patch && long_side <= 8192, "long_side", "out of range", "patch..8192");
+  RequireOption((target_width == 0) == (target_height == 0), "target_width", "set without target_height (or the reverse)",
+                "both 0, or both positive");
+  RequireOption(target_width >= 0 && target_width <= 8192 && target_height >= 0 && target_height <= 8192,
+                "target_width", "out of range", "0..8192");
   for (double x : {brightness, contrast, saturation}) {
     RequireOption(x >= 0 && x < 1, "brightness", "jitter out of range", "0 <= jitter < 1");
   }
@@ -89,7 +96,22 @@ NetworkView PreprocessView(const Frame& frame, const ViewPreprocessOptions& o, s
   const int w0 = frame.image.cols, h0 = frame.image.rows;
   cv::Mat rgb8;
   int resized_w, resized_h, left = 0, top = 0;
-  if (o.resize == "r3") {
+  if (o.target_width > 0 && o.target_height > 0) {
+    // Cover the target, then centre-crop to it.
+    const double scale = std::max(static_cast<double>(o.target_width) / w0, static_cast<double>(o.target_height) / h0);
+    resized_w = std::max(o.target_width, static_cast<int>(std::lround(w0 * scale)));
+    resized_h = std::max(o.target_height, static_cast<int>(std::lround(h0 * scale)));
+    left = (resized_w - o.target_width) / 2;
+    top = (resized_h - o.target_height) / 2;
+    Image8 in(w0, h0, 3);
+    for (int r = 0; r < h0; ++r) std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + 3 * w0, in.Row(r));
+    const Image8 resized = PilResize(in, resized_w, resized_h, scale < 1 ? PilFilter::kLanczos : PilFilter::kBicubic);
+    const Image8 cropped = PilCrop(resized, left, top, o.target_width, o.target_height);
+    rgb8 = cv::Mat(cropped.height, cropped.width, CV_8UC3);
+    for (int r = 0; r < cropped.height; ++r) {
+      std::copy(cropped.Row(r), cropped.Row(r) + 3 * cropped.width, rgb8.ptr<uint8_t>(r));
+    }
+  } else if (o.resize == "r3") {
     Image8 in(w0, h0, 3);
     for (int r = 0; r < h0; ++r) std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + 3 * w0, in.Row(r));
     const PreprocessedImage p = PreprocessLikeR3(in, o.long_side, o.patch);

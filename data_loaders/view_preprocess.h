@@ -9,6 +9,9 @@
 //    resizing and the same crop.
 //  * "da3": DA3's rule: long side to 504, the other side to the nearest multiple of 14 (aspect
 //    changes slightly, nothing is cropped); OpenCV area / cubic filter.
+//  * a target size (target_width x target_height, both set): the image is resized to cover it
+//    (scale max(W / w, H / h), Pillow's filters as in "r3") and centre-cropped to exactly that size;
+//    the training shapes of data_loaders/clip_shape.h.
 // Intrinsics: K.Scaled(W'/W, H'/H).Cropped(left, top), as PreprocessedImage::Transform does.
 //
 // Scene normalisation (NormalizeClipScene), used for the training targets: poses are expressed
@@ -32,6 +35,8 @@ struct ViewPreprocessOptions {
   std::string resize = "r3";  // "r3" (official crop rule) or "da3" (nearest multiple of 14)
   int long_side = 504;        // target long side in pixels
   int patch = 14;             // sides become multiples of this
+  int target_width = 0;       // > 0 with target_height: cover-resize and centre-crop to this size
+  int target_height = 0;
   bool augment = false;       // colour augmentation (training only)
   double brightness = 0.2;    // brightness factor drawn from [1 - b, 1 + b]
   double contrast = 0.2;      // contrast factor drawn from [1 - c, 1 + c]

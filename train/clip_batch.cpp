@@ -11,7 +11,7 @@ namespace rrr {
 
 const NetworkView& ViewCache::Get(const Sequence& sequence, std::size_t sequence_index, std::size_t frame,
                                    const ViewPreprocessOptions& preprocess) {
-  const auto key = std::make_pair(sequence_index, frame);
+  const auto key = std::make_tuple(sequence_index, frame, preprocess.target_width, preprocess.target_height);
   auto it = views_.find(key);
   if (it == views_.end()) it = views_.emplace(key, PreprocessView(sequence.LoadFrame(frame), preprocess)).first;
   return it->second;
@@ -19,11 +19,21 @@ const NetworkView& ViewCache::Get(const Sequence& sequence, std::size_t sequence
 
 ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
                             int views, int width, int height, ViewCache* cache) {
+  return LoadClipTensors(sequences, clips, views, ViewShape{width, height}, ClipResize::kOfficialRule, cache);
+}
+
+ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
+                            int views, const ViewShape& shape, ClipResize resize, ViewCache* cache) {
   RRR_CHECK(!clips.empty() && views >= 1) << clips.size() << " clips of " << views << " views";
+  const int width = shape.width, height = shape.height;
   ViewPreprocessOptions preprocess;
   preprocess.resize = "r3";
   preprocess.long_side = std::max(width, height);
   preprocess.patch = 14;
+  if (resize == ClipResize::kCoverCrop) {
+    preprocess.target_width = width;
+    preprocess.target_height = height;
+  }
   const int64_t B = static_cast<int64_t>(clips.size()), S = views, H = height, W = width;
   ClipTensors batch;
   batch.images = torch::empty({B, S, 3, H, W});

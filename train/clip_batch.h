@@ -5,12 +5,14 @@
 
 #include <cstdint>
 #include <map>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 #include <torch/types.h>
 
 #include "data_loaders/clip_sampler.h"
+#include "data_loaders/clip_shape.h"
 #include "data_loaders/view_preprocess.h"
 #include "train/pose_targets.h"
 
@@ -32,14 +34,23 @@ class ViewCache {
   std::size_t size() const { return views_.size(); }
 
  private:
-  std::map<std::pair<std::size_t, std::size_t>, NetworkView> views_;
+  // (sequence, frame, target width, target height)
+  std::map<std::tuple<std::size_t, std::size_t, int, int>, NetworkView> views_;
+};
+
+// How the views of a batch are brought to its shape.
+enum class ClipResize {
+  kOfficialRule,  // the official R^3 rule at long side max(W, H); a view of another size is an error
+  kCoverCrop,     // resized to cover W x H and centre-cropped to it (any native shape)
 };
 
 // Loads the first `views` frames of each clip (frames of sequences[ref.sequence]) and preprocesses
-// them with the official R^3 rule to `width` x `height` (long side max(width, height)). InputError
-// naming the frame when a frame preprocesses to another size, or when a clip's first frame has no
-// pose (every target is relative to it).
+// them to `shape` by `resize`. InputError naming the frame when a frame preprocesses to another size
+// (kOfficialRule), or when a clip's first frame has no pose (every target is relative to it).
 // With a cache, views are preprocessed once and reused.
+ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
+                            int views, const ViewShape& shape, ClipResize resize, ViewCache* cache = nullptr);
+// The official rule to width x height.
 ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
                             int views, int width, int height, ViewCache* cache = nullptr);
 

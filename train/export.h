@@ -1,34 +1,13 @@
-// train/export: trained weights -> a release safetensors file (what `rrr export` and the end of
-// `rrr train` write).
-//
-// Only the network's parameters go in (no optimiser state, no step), under the official R^3 key
-// names: `da3.` + the DepthAnything3Net state-dict name, the prefix of the official R3 wrapper's
-// state dict (docs/r3_official.md a.6; its loader strips `net.` / `module.`, maps `model.` and adds
-// `da3.`, so `da3.*` is taken as is). The tied DualDPT aux LayerNorm is stored once, under
-// `head.scratch.output_conv2_aux.0.2.*`, as safetensors' save_file keeps a shared tensor (rrr's
-// loader aliases the other three names to it). The model config goes into the metadata
-// (`rrr_model_config`, YAML) so the file says what network it holds, and the training input size
-// (`rrr_input_size`, "WxH").
+// train/export: a training checkpoint -> a release safetensors file (`rrr export`). The file
+// format and ExportWeights, which the end of `rrr train` calls, are rrr/model/weights_export.h.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
-namespace torch::nn {
-class Module;
-}  // namespace torch::nn
+#include "rrr/model/weights_export.h"
 
 namespace rrr {
-
-struct ModelConfig;
-
-// "f32", "f16" or "bf16"; InputError naming `source` otherwise.
-void CheckExportDtype(const std::string& dtype, const std::string& source);
-
-// Writes `network`'s parameters (see the header comment) atomically to `path` in `dtype`; a
-// training input size (> 0) is recorded as `rrr_input_size` = "WxH", the size evaluation defaults
-// to. Returns the number of tensors written.
-int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& config, const std::string& path,
-                      const std::string& dtype = "f32", int input_width = 0, int input_height = 0);
 
 // Rebuilds the network of a training checkpoint (its stored run options name the model config) and
 // exports its weights; the optimiser state is not read. Returns the number of tensors written.

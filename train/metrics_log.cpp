@@ -33,6 +33,8 @@ std::string MetricsRecordToJson(const MetricsRecord& record) {
   j["lr"] = Number(record.learning_rate);
   j["views_per_s"] = Number(record.views_per_second);
   j["rss_mb"] = Number(record.rss_mb);
+  if (record.views > 0) j["views"] = record.views;
+  if (!record.shapes.empty()) j["shapes"] = record.shapes;
   j["elapsed_s"] = Number(record.elapsed_seconds);
   j["grad_norm"] = Number(record.grad_norm);
   nlohmann::json losses = nlohmann::json::object();
@@ -68,6 +70,20 @@ std::vector<MetricsRecord> ReadMetricsLog(const std::string& path) {
     r.rss_mb = ReadNumber(j, "rss_mb", path, line);
     r.elapsed_seconds = ReadNumber(j, "elapsed_s", path, line);
     r.grad_norm = j.contains("grad_norm") ? ReadNumber(j, "grad_norm", path, line) : std::nan("");
+    if (j.contains("views")) {
+      const double views = ReadNumber(j, "views", path, line);
+      if (!(views >= 0) || views != std::floor(views)) {
+        throw InputError(path, LineLocation(line), "\"views\" is not a non-negative integer");
+      }
+      r.views = static_cast<int64_t>(views);
+    }
+    if (j.contains("shapes")) {
+      if (!j["shapes"].is_array()) throw InputError(path, LineLocation(line), "\"shapes\" is not a list");
+      for (const auto& shape : j["shapes"]) {
+        if (!shape.is_string()) throw InputError(path, LineLocation(line), "\"shapes\" holds a non-string");
+        r.shapes.push_back(shape.get<std::string>());
+      }
+    }
     if (!j.contains("losses") || !j["losses"].is_object()) {
       throw InputError(path, LineLocation(line), "missing \"losses\" object");
     }

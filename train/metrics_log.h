@@ -22,6 +22,8 @@ struct MetricsRecord {
   double rss_mb = 0.0;        // peak resident memory of the process
   double elapsed_seconds = 0.0;
   double grad_norm = 0.0;
+  int64_t views = 0;          // views trained on in the step, all ranks and micro-batches (0 = not recorded)
+  std::vector<std::string> shapes;  // input shapes of the step's micro-batches ("WxH"), in order
   std::map<std::string, double> losses;  // by term: total, rot, trans, focal, depth, ...
 };
 

@@ -84,6 +84,32 @@ void TrainDataOptions::Check() const {
                 "14, 28, ...");
   RequireOption(image_height >= 14 && image_height % 14 == 0, "image_height", "must be a positive multiple of 14",
                 "14, 28, ...");
+  RequireOption(views_per_batch >= 0, "views_per_batch", "must not be negative", "0 (off) or a view budget");
+  RequireOption(views_per_batch == 0 || (views_per_batch >= views_max_late && views_per_batch >= views_max),
+                "views_per_batch", "is below the largest clip (views_max / views_max_late)",
+                "at least max(views_max, views_max_late)");
+  const ClipShapeMode mode = ParseClipShapeMode(shape, "shape");
+  if (mode != ClipShapeMode::kFixed) {
+    RequireOption(long_side >= 14 && long_side % 14 == 0 && long_side <= 4096, "long_side",
+                  "must be a multiple of 14 in 14..4096", "14, 28, ..., e.g. 518");
+  }
+  if (mode == ClipShapeMode::kBuckets) {
+    RequireOption(!aspect_ratios.empty(), "aspect_ratios", "empty with shape: buckets", "at least one width / height ratio");
+  }
+  for (const double ratio : aspect_ratios) {
+    RequireOption(ratio >= 0.1 && ratio <= 10.0, "aspect_ratios", "holds " + std::to_string(ratio),
+                  "width / height ratios in [0.1, 10]");
+  }
+}
+
+ClipShapeOptions TrainDataOptions::ShapeOptions() const {
+  ClipShapeOptions o;
+  o.mode = ParseClipShapeMode(shape, "data.shape");
+  o.width = image_width;
+  o.height = image_height;
+  o.long_side = long_side;
+  o.aspect_ratios = aspect_ratios;
+  return o;
 }
 
 std::vector<TrainDatasetEntry> TrainDataOptions::Datasets() const {
@@ -127,7 +153,7 @@ void TrainModelOptions::Check() const {
 void TrainLogOptions::Check() const { RequireOption(every >= 1, "every", "must be at least 1", ">= 1"); }
 
 void TrainDistributedOptions::Check() const {
-  RequireOneOf(backend, {"gloo"}, "backend");
+  RequireOneOf(backend, {"auto", "nccl", "gloo"}, "backend");
   RequireOption(bucket_mb > 0, "bucket_mb", "must be positive", "> 0");
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "data_loaders/clip_shape.h"
 #include "data_loaders/dataset.h"
 #include "rrr/core/options.h"
 #include "train/checkpoint.h"
@@ -41,7 +42,16 @@ struct TrainDataOptions {
   std::string depth_target = "ground_truth";  // depth supervision of `dataset`: ground_truth or teacher
   std::vector<TrainDatasetEntry> mixture;     // datasets sampled by weight (instead of `dataset`)
   std::string data_root;         // relative dataset roots are resolved against this folder
-  int clips_per_batch = 1;       // clips in one micro-batch (global, split across ranks)
+  int clips_per_batch = 1;       // clips in one micro-batch (global, split across ranks); see views_per_batch
+  // Per-rank view budget of a micro-batch (the paper's dynamic batch): a micro-batch holds clips of
+  // one shape and one sampled view count v, floor(views_per_batch / v) of them per rank. 0 = off
+  // (clips_per_batch clips per micro-batch).
+  int views_per_batch = 0;
+  // Input shapes (data_loaders/clip_shape.h): fixed (image_width x image_height for every view),
+  // buckets (the nearest of aspect_ratios at long_side), native (each clip's own aspect at long_side).
+  std::string shape = "fixed";
+  int long_side = 518;                // buckets / native: long side in pixels (multiple of 14)
+  std::vector<double> aspect_ratios;  // buckets: width / height of each bucket, e.g. [1.333, 1.778, 0.75]
   int views_min = 4;             // views per clip are drawn uniformly in [views_min, views_max]
   int views_max = 16;
   int views_max_late = 16;       // views_max after curriculum_switch (stage 2 of the paper: 32)
@@ -58,7 +68,12 @@ struct TrainDataOptions {
     v.Field("depth_target", depth_target, "depth supervision of data.dataset: ground_truth or teacher");
     v.SectionList("mixture", mixture, "datasets sampled by weight, instead of data.dataset");
     v.Field("data_root", data_root, "folder that relative dataset roots are resolved against");
-    v.Field("clips_per_batch", clips_per_batch, "clips per micro-batch over all ranks");
+    v.Field("clips_per_batch", clips_per_batch, "clips per micro-batch over all ranks (when views_per_batch is 0)");
+    v.Field("views_per_batch", views_per_batch,
+            "per-rank view budget of a micro-batch: clips of the drawn view count are packed up to it (0 = off)");
+    v.Field("shape", shape, "input shapes: fixed (image_width x image_height), buckets (aspect_ratios) or native");
+    v.Field("long_side", long_side, "buckets / native: long side of the input in pixels (multiple of 14)");
+    v.Field("aspect_ratios", aspect_ratios, "buckets: width / height of each shape bucket");
     v.Field("views_min", views_min, "fewest views per clip");
     v.Field("views_max", views_max, "most views per clip (first part of the run)");
     v.Field("views_max_late", views_max_late, "most views per clip after curriculum_switch");
@@ -75,6 +90,8 @@ struct TrainDataOptions {
   std::vector<TrainDatasetEntry> Datasets() const;
   // Whether any dataset takes its depth supervision from the teacher.
   bool UsesDepthTeacher() const;
+  // The shape rule of shape / image_width / image_height / long_side / aspect_ratios.
+  ClipShapeOptions ShapeOptions() const;
 };
 
 // The frozen DA3 depth teacher of real-world data (the paper's §3.4): its depth is the target and
@@ -140,11 +157,11 @@ struct TrainLogOptions {
 };
 
 struct TrainDistributedOptions {
-  std::string backend = "gloo";  // c10d back-end (gloo; see docs/training.md)
+  std::string backend = "auto";  // c10d back-end: auto (NCCL for CUDA ranks when built in, else Gloo), nccl, gloo
   double bucket_mb = 25.0;       // gradient all-reduce bucket size
 
   void Visit(OptionVisitor& v) {
-    v.Field("backend", backend, "c10d back-end: gloo");
+    v.Field("backend", backend, "c10d back-end: auto (nccl on CUDA when built in, gloo otherwise), nccl or gloo");
     v.Field("bucket_mb", bucket_mb, "all-reduce bucket size in MiB");
   }
   void Check() const;
@@ -154,7 +171,7 @@ struct TrainOptions {
   int stage = 2;          // 1: absolute-pose adaptation, 2: relative-pose head
   int64_t steps = 25000;  // optimiser steps
   int64_t seed = 0;       // seeds the model init, the sampler and LibTorch's generator
-  std::string device = "cpu";  // cpu or cuda
+  std::string device = "cpu";  // cpu, or cuda (each rank on cuda:LOCAL_RANK)
   std::string precision = "fp32";  // network forward in fp32, or bf16 autocast (mixed precision)
   bool gradient_checkpointing = false;  // recompute each backbone block in the backward pass
   int threads = 0;        // intra-op CPU threads for the run; 0 = as the command line set them
@@ -170,7 +187,7 @@ struct TrainOptions {
     v.Field("stage", stage, "1 (absolute pose) or 2 (relative pose)");
     v.Field("steps", steps, "optimiser steps");
     v.Field("seed", seed, "random seed");
-    v.Field("device", device, "cpu or cuda");
+    v.Field("device", device, "cpu, or cuda (each rank on cuda:LOCAL_RANK)");
     v.Field("precision", precision, "fp32, or bf16: the network forward under bf16 autocast (losses stay fp32)");
     v.Field("gradient_checkpointing", gradient_checkpointing,
             "recompute each backbone block in the backward pass instead of keeping its activations");

@@ -6,15 +6,23 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <random>
+#include <set>
+#include <tuple>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "data_loaders/clip_sampler.h"
 #include "data_loaders/registry.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
+#include "rrr/core/stop_signal.h"
 #include "rrr/model/autocast.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/compute_threads.h"
@@ -63,15 +71,46 @@ void InitializeWeights(torch::nn::Module& network, int64_t seed) {
   }
 }
 
+// DIR/init_report.json: which tensors came from model.init_checkpoint, which kept their initial
+// values, and which of the file's tensors the network does not have.
+void WriteInitReport(const InitializationReport& init, const std::string& path) {
+  nlohmann::json j;
+  j["checkpoint"] = init.path;
+  j["prefix"] = init.prefix;
+  j["loaded"] = init.loaded;
+  j["initialized"] = init.initialized;
+  j["unused"] = init.unused;
+  j["aliased"] = init.aliased;
+  j["counts"] = {{"loaded", init.loaded.size()}, {"initialized", init.initialized.size()}, {"unused", init.unused.size()}};
+  WriteFileAtomic(path, j.dump(2) + "\n");
+}
+
 // One micro-batch: the clips' tensors and, per clip, whether its depth target is the teacher's.
 struct MicroBatch {
   ClipTensors tensors;
   std::vector<bool> teacher_depth;
+  int64_t global_views = 0;  // views of the whole micro-batch over all ranks
+  std::vector<std::size_t> components;  // per clip of this rank: the mixture entry it came from
 };
 
+// The training data as a deterministic sequence of global micro-batches, from which every rank
+// takes its shard.
+//
+// An epoch's plan walks the mixture's (global, unsharded) clip order and packs clips into batches
+// of one input shape. With a view budget (data.views_per_batch) a batch also has one view count v:
+// the sampler draws each clip's length uniformly in [views_min, largest views_max], which maps
+// uniformly onto the current [views_min, views_max(step)] (the view curriculum), and each (shape, v)
+// has an open batch of W x floor(views_per_batch / v) clips. Without one, a batch is
+// data.clips_per_batch clips of one shape whose view count is drawn per micro-batch (uniform in the
+// current range, from (seed, micro-batch index)) and cut to its shortest clip. A full batch is
+// emitted; at the end of the epoch the open ones are emitted cut to a multiple of W clips. Micro-batch k is the k-th
+// emitted batch over the epochs, a function of (seed, k) alone, which is all the sampler state a
+// checkpoint needs; every rank computes the same plan and takes RankShard of each batch's clips,
+// so the shards are disjoint and every rank runs the same number of micro-batches.
 class ClipSource {
  public:
-  ClipSource(const TrainOptions& options, int rank, int world_size) : options_(options) {
+  ClipSource(const TrainOptions& options, int rank, int world_size)
+      : options_(options), rank_(rank), world_size_(world_size), shapes_(options.data.ShapeOptions()) {
     std::vector<ClipSampler> components;
     std::vector<double> weights;
     const std::vector<TrainDatasetEntry> entries = options.data.Datasets();
@@ -95,8 +134,9 @@ class ClipSource {
       sampler_options.reverse_probability = options.data.reverse_probability;
       // The first dataset keeps the run's seed, so a one-dataset run samples as it always has.
       sampler_options.seed = options.seed + static_cast<int64_t>(c) * 1000003;
-      sampler_options.rank = rank;
-      sampler_options.world_size = world_size;
+      // Every rank samples the global clip order; the plan shards it (see the class comment).
+      sampler_options.rank = 0;
+      sampler_options.world_size = 1;
       ClipSampler sampler(std::move(sequences), sampler_options);
       if (sampler.Clips(0).empty()) {
         throw InputError("option", key, "the sampler produced no clips",
@@ -113,70 +153,179 @@ class ClipSource {
       descriptions_[c] += ", " + std::to_string(sampler_->clips_per_epoch(c)) + " clips per epoch" +
                           (teacher_[c] ? ", depth from the teacher" : "");
     }
-    clips_per_rank_ =
-        static_cast<int64_t>(RankShard(options.data.clips_per_batch, rank, world_size).size());
-    RRR_CHECK(clips_per_rank_ > 0) << "clips_per_batch " << options.data.clips_per_batch << " < world size "
-                                   << world_size;
+    if (options.data.views_per_batch == 0) {
+      RRR_CHECK(options.data.clips_per_batch >= world_size)
+          << "clips_per_batch " << options.data.clips_per_batch << " < world size " << world_size;
+    }
   }
 
   // One line per dataset: name, root, sequences, clips per (mixture) epoch, depth target.
   const std::vector<std::string>& descriptions() const { return descriptions_; }
 
-  // The clips of global micro-batch `index` (epoch-ordered, cut to a common view count).
-  MicroBatch Get(int64_t index, int64_t step) {
+  // This rank's share of global micro-batch `index`.
+  MicroBatch Get(int64_t index) {
+    const PlannedBatch& planned = Planned(index);
     std::vector<ClipRef> refs;
-    int64_t cursor = index * clips_per_rank_;
-    while (static_cast<int64_t>(refs.size()) < clips_per_rank_) {
-      const std::vector<ClipRef>& epoch = Epoch(cursor);
-      refs.push_back(epoch[static_cast<std::size_t>(cursor - epoch_start_)]);
-      ++cursor;
+    for (const int64_t i : RankShard(static_cast<int64_t>(planned.clips.size()), rank_, world_size_)) {
+      refs.push_back(planned.clips[static_cast<std::size_t>(i)]);
     }
-    // View count of this micro-batch: uniform in [views_min, views_max(step)], from (seed, index).
-    const bool late = step >= static_cast<int64_t>(options_.data.curriculum_switch * options_.steps);
-    const int views_max = late ? options_.data.views_max_late : options_.data.views_max;
-    std::mt19937_64 rng(static_cast<uint64_t>(options_.seed) * 1000003ULL + static_cast<uint64_t>(index));
-    int views = options_.data.views_min + static_cast<int>(rng() % static_cast<uint64_t>(
-                                                               views_max - options_.data.views_min + 1));
-    for (const ClipRef& r : refs) views = std::min(views, static_cast<int>(r.frames.size()));
-
+    RRR_CHECK(!refs.empty()) << "micro-batch " << index << " has no clips for rank " << rank_;
     MicroBatch batch;
-    batch.tensors = LoadClipTensors(sampler_->sequences(), refs, views, options_.data.image_width,
-                                    options_.data.image_height, options_.data.cache_views ? &cache_ : nullptr);
-    for (const ClipRef& r : refs) batch.teacher_depth.push_back(teacher_[sampler_->ComponentOf(r.sequence)]);
+    batch.tensors = LoadClipTensors(
+        sampler_->sequences(), refs, planned.views, planned.shape,
+        shapes_.mode == ClipShapeMode::kFixed ? ClipResize::kOfficialRule : ClipResize::kCoverCrop,
+        options_.data.cache_views ? &cache_ : nullptr);
+    for (const ClipRef& r : refs) {
+      batch.components.push_back(sampler_->ComponentOf(r.sequence));
+      batch.teacher_depth.push_back(teacher_[batch.components.back()]);
+    }
+    batch.global_views = static_cast<int64_t>(planned.clips.size()) * planned.views;
     return batch;
   }
 
  private:
-  // The epoch holding global clip position `cursor` (positions count over epochs).
-  const std::vector<ClipRef>& Epoch(int64_t cursor) {
-    if (!loaded_ || cursor < epoch_start_ || cursor >= epoch_start_ + static_cast<int64_t>(epoch_clips_.size())) {
-      if (!loaded_ || cursor < epoch_start_) {
-        epoch_ = 0;
-        epoch_start_ = 0;
-      }
-      for (;;) {
-        epoch_clips_ = sampler_->Clips(epoch_);
-        if (epoch_clips_.empty()) {
-          throw InputError("option", "data", "the sampler produced no clips",
-                           "sequences with at least views_min frames");
-        }
-        if (cursor < epoch_start_ + static_cast<int64_t>(epoch_clips_.size())) break;
-        epoch_start_ += static_cast<int64_t>(epoch_clips_.size());
-        ++epoch_;
-      }
-      loaded_ = true;
+  struct PlannedBatch {
+    std::vector<ClipRef> clips;  // all ranks' clips
+    int views = 0;               // views per clip
+    ViewShape shape;
+  };
+
+  // Global micro-batch `index`: plans epochs in order until one holds it.
+  const PlannedBatch& Planned(int64_t index) {
+    if (!loaded_ || index < epoch_start_) {
+      epoch_ = 0;
+      epoch_start_ = 0;
+      PlanEpoch();
     }
-    return epoch_clips_;
+    while (index >= epoch_start_ + static_cast<int64_t>(plan_.size())) {
+      epoch_start_ += static_cast<int64_t>(plan_.size());
+      ++epoch_;
+      PlanEpoch();
+    }
+    return plan_[static_cast<std::size_t>(index - epoch_start_)];
+  }
+
+  // Upper end of the view-count range for global micro-batch `index` (the view curriculum).
+  int ViewsMax(int64_t index) const {
+    const int64_t step = index / options_.optimizer.accumulation_steps;
+    const bool late = step >= static_cast<int64_t>(options_.data.curriculum_switch * options_.steps);
+    return late ? options_.data.views_max_late : options_.data.views_max;
+  }
+
+  // Global clips of a batch whose clips have `views` views.
+  int64_t Capacity(int views) const {
+    if (options_.data.views_per_batch == 0 || views == 0) return options_.data.clips_per_batch;
+    return static_cast<int64_t>(world_size_) * std::max(1, options_.data.views_per_batch / views);
+  }
+
+  // The view count of a clip of `length` frames in a micro-batch whose range is [views_min, views_max]:
+  // the sampler draws lengths uniformly up to the run's largest views_max, and this maps them
+  // uniformly onto the current range (the identity when the current range is the largest).
+  int ClipViews(int length, int views_max) const {
+    const int lo = options_.data.views_min;
+    const int longest = std::max(options_.data.views_max, options_.data.views_max_late);
+    if (length <= lo) return length;
+    const int64_t shifted = static_cast<int64_t>(std::min(length, longest) - lo) * (views_max - lo + 1) / (longest - lo + 1);
+    return lo + static_cast<int>(shifted);
+  }
+
+  void PlanEpoch() {
+    loaded_ = true;
+    plan_.clear();
+    const std::vector<ClipRef> clips = sampler_->Clips(epoch_);
+    if (clips.empty()) {
+      throw InputError("option", "data", "the sampler produced no clips", "sequences with at least views_min frames");
+    }
+    // One open batch per (shape, views); emitted when full, the rest at the end in opening order.
+    // Without a view budget the batches are clip counts of one shape (key views 0), whose view count
+    // is drawn per micro-batch when it is emitted.
+    const bool budget = options_.data.views_per_batch > 0;
+    std::map<std::pair<ViewShape, int>, std::size_t> open;
+    std::vector<PlannedBatch> pending;
+    std::vector<bool> emitted;
+    auto emit = [&](PlannedBatch& batch) {
+      if (!budget) {
+        // Uniform in [views_min, views_max(index)], from (seed, micro-batch index), cut to the shortest clip.
+        const int64_t index = epoch_start_ + static_cast<int64_t>(plan_.size());
+        std::mt19937_64 rng(static_cast<uint64_t>(options_.seed) * 1000003ULL + static_cast<uint64_t>(index));
+        const int lo = options_.data.views_min;
+        batch.views = lo + static_cast<int>(rng() % static_cast<uint64_t>(ViewsMax(index) - lo + 1));
+        for (const ClipRef& r : batch.clips) batch.views = std::min(batch.views, static_cast<int>(r.frames.size()));
+      }
+      plan_.push_back(std::move(batch));
+    };
+    for (const ClipRef& clip : clips) {
+      const ViewShape shape = ShapeOf(clip);
+      const int views_max = ViewsMax(epoch_start_ + static_cast<int64_t>(plan_.size()));
+      const int views = budget ? ClipViews(static_cast<int>(clip.frames.size()), views_max) : 0;
+      const auto key = std::make_pair(shape, views);
+      auto it = open.find(key);
+      if (it == open.end()) {
+        PlannedBatch batch;
+        batch.shape = shape;
+        batch.views = views;
+        pending.push_back(std::move(batch));
+        emitted.push_back(false);
+        it = open.emplace(key, pending.size() - 1).first;
+      }
+      PlannedBatch& batch = pending[it->second];
+      batch.clips.push_back(clip);
+      if (static_cast<int64_t>(batch.clips.size()) >= Capacity(views)) {
+        emit(batch);
+        emitted[it->second] = true;
+        open.erase(it);
+      }
+    }
+    // The epoch's last open batches, cut to a multiple of the world size, in the order they opened.
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      if (emitted[i]) continue;
+      PlannedBatch& batch = pending[i];
+      batch.clips.resize(batch.clips.size() - batch.clips.size() % static_cast<std::size_t>(world_size_));
+      if (!batch.clips.empty()) emit(batch);
+    }
+    if (plan_.empty()) {
+      throw InputError("option", "data", "an epoch has fewer clips of each shape than the " +
+                                             std::to_string(world_size_) + " ranks",
+                       "more clips per epoch, or fewer ranks");
+    }
+  }
+
+  // The input shape of a clip: from its first frame's native size (read from the record, or from the
+  // frame itself when the reader does not know it before loading).
+  ViewShape ShapeOf(const ClipRef& clip) {
+    if (shapes_.mode == ClipShapeMode::kFixed) return ClipShapeFor(0, 0, shapes_);
+    const std::size_t first = clip.frames.front();
+    const Sequence& sequence = *sampler_->sequences()[clip.sequence];
+    const FrameRecord& record = sequence.record(first);
+    int width = record.width, height = record.height;
+    if (width <= 0 || height <= 0) {
+      const auto key = std::make_pair(clip.sequence, first);
+      auto it = native_sizes_.find(key);
+      if (it == native_sizes_.end()) {
+        const Frame frame = sequence.LoadFrame(first);
+        it = native_sizes_.emplace(key, std::make_pair(frame.image.cols, frame.image.rows)).first;
+      }
+      std::tie(width, height) = it->second;
+    }
+    const ViewShape shape = ClipShapeFor(width, height, shapes_);
+    if (shapes_seen_.insert(shape).second) {
+      RRR_LOG(kInfo) << "data: input shape " << shape.ToString() << " (first clip: " << sequence.name() << ", "
+                     << width << "x" << height << ")";
+    }
+    return shape;
   }
 
   const TrainOptions& options_;
+  int rank_ = 0, world_size_ = 1;
+  ClipShapeOptions shapes_;
   std::unique_ptr<MixtureClipSampler> sampler_;
   std::vector<bool> teacher_;  // per component: depth target is the teacher's
   std::vector<std::string> descriptions_;
-  int64_t clips_per_rank_ = 1;
   bool loaded_ = false;
   int64_t epoch_ = 0, epoch_start_ = 0;
-  std::vector<ClipRef> epoch_clips_;
+  std::vector<PlannedBatch> plan_;
+  std::map<std::pair<std::size_t, std::size_t>, std::pair<int, int>> native_sizes_;
+  std::set<ViewShape> shapes_seen_;
   ViewCache cache_;
 };
 
@@ -270,23 +419,31 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   RRR_CHECK(!controls.out_dir.empty()) << "no output folder";
   namespace fs = std::filesystem;
   CreateDirectories(controls.out_dir);
-  const torch::Device device(options.device == "cuda" ? torch::kCUDA : torch::kCPU);
-  if (device.is_cuda() && !torch::cuda::is_available()) {
-    throw InputError("option", "device", "cuda requested but no CUDA device is available", "cpu");
-  }
-
   if (options.threads > 0) SetComputeThreads(options.threads);
   const DistributedEnvironment environment = DistributedEnvironment::FromEnvironment();
+  // Each rank works on its own device (cuda:LOCAL_RANK, or the CPU): model, teacher, batches.
+  const torch::Device device = SelectRankDevice(options.device, environment.local_rank);
+  const CollectiveBackend backend = ResolveCollectiveBackend(options.distributed.backend, device);
   std::unique_ptr<DataParallel> parallel;
-  if (environment.distributed()) parallel = std::make_unique<DataParallel>(environment, options.distributed.bucket_mb);
+  if (environment.distributed()) {
+    parallel = std::make_unique<DataParallel>(environment, options.distributed.bucket_mb, std::chrono::minutes(5),
+                                              backend, device);
+  }
   const bool is_main = environment.rank == 0;
 
   const ModelConfig config = LoadModelConfig(options.model.config);
   Da3Network network(config, torch::TensorOptions().device(device));
+  // Every tensor starts from the documented scheme; an init checkpoint then overwrites the ones it
+  // has (DA3 weights leave R^3's pair head at the scheme's values).
+  InitializeWeights(*network, options.seed);
   if (!options.model.init_checkpoint.empty()) {
-    LoadCheckpoint(network, options.model.init_checkpoint);
-  } else {
-    InitializeWeights(*network, options.seed);
+    const InitializationReport init = LoadInitialization(network, options.model.init_checkpoint);
+    if (is_main) {
+      RRR_LOG(kInfo) << "init: " << init.path << ": " << init.loaded.size() << " tensors loaded, "
+                     << init.initialized.size() << " initialised (not in the file), " << init.unused.size()
+                     << " unused";
+      WriteInitReport(init, (fs::path(controls.out_dir) / "init_report.json").string());
+    }
   }
   network->train();
 
@@ -341,7 +498,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   }
   const int accumulation = options.optimizer.accumulation_steps;
   const auto start = std::chrono::steady_clock::now();
-  int64_t views_seen = 0;
+  int64_t views_seen = 0, global_views_seen = 0;
 
   auto save = [&](int64_t done) {
     state.step = done;
@@ -353,10 +510,17 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   while (step < options.steps && (controls.stop_after_step < 0 || step < controls.stop_after_step)) {
     const auto step_start = std::chrono::steady_clock::now();
     std::map<std::string, double> sums;
+    int64_t step_views = 0;
+    std::vector<std::string> step_shapes;
     for (int m = 0; m < accumulation; ++m) {
       const int64_t index = controls.fixed_batch ? 0 : step * accumulation + m;
-      const MicroBatch batch = source.Get(index, step);
+      const MicroBatch batch = source.Get(index);
       views_seen += batch.tensors.images.size(0) * batch.tensors.images.size(1);
+      step_views += batch.global_views;
+      global_views_seen += batch.global_views;
+      step_shapes.push_back(std::to_string(batch.tensors.images.size(4)) + "x" + std::to_string(batch.tensors.images.size(3)));
+      result.micro_batches.push_back({step_shapes.back(), batch.tensors.images.size(0), batch.tensors.images.size(1),
+                                      batch.components});
       const std::map<std::string, torch::Tensor> terms = ComputeLosses(options, network, batch, teacher.get(), device);
       const double total = terms.at("total").item<double>();
       if (!std::isfinite(total)) throw Error("training loss is not finite at step " + std::to_string(step));
@@ -369,6 +533,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
       for (auto& s : sums) s.second = parallel->Mean(s.second);
     }
     result.step_losses.push_back(sums["total"]);
+    result.step_views.push_back(step_views);
     result.step_seconds.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
     ++step;
@@ -379,9 +544,10 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
       record.learning_rate = report.learning_rate;
       record.grad_norm = report.grad_norm;
       record.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      record.views_per_second = record.elapsed_seconds > 0
-                                    ? static_cast<double>(views_seen) * environment.world_size / record.elapsed_seconds
-                                    : 0.0;
+      record.views_per_second =
+          record.elapsed_seconds > 0 ? static_cast<double>(global_views_seen) / record.elapsed_seconds : 0.0;
+      record.views = step_views;
+      record.shapes = step_shapes;
       record.rss_mb = PeakResidentMegabytes();
       record.losses = sums;
       log->Append(record);
@@ -389,8 +555,20 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
         RRR_LOG(kInfo) << ProgressLine(record, options.steps);
       }
     }
-    if (step % options.checkpoint.every == 0 || step == options.steps || step == controls.stop_after_step) {
-      save(step);
+    const bool saved = step % options.checkpoint.every == 0 || step == options.steps || step == controls.stop_after_step;
+    if (saved) save(step);
+    // SIGINT / SIGTERM under StopSignals (rrr/core/stop_signal.h): stop after this step with a
+    // checkpoint. Ranks agree first, so that none goes on into a collective the others left.
+    bool stop = StopRequested();
+    if (parallel) stop = parallel->Mean(stop ? 1.0 : 0.0) > 0.0;
+    if (stop && step < options.steps) {
+      result.stop_signal = StopRequested() ? StopSignal() : SIGTERM;  // SIGTERM: another rank's request
+      if (!saved) save(step);
+      if (is_main) {
+        RRR_LOG(kWarning) << StopSignalName(result.stop_signal) << ": stopped after step " << step
+                          << " with a checkpoint; the same command resumes from it";
+      }
+      break;
     }
   }
   result.steps_done = step;

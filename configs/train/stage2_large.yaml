@@ -38,11 +38,19 @@ data:
     - {name: dynamic_replica, root: dynamic_replica, split: train, weight: 1.0, depth_target: ground_truth}
     - {name: vkitti2, root: vkitti2, split: train, weight: 1.0, depth_target: ground_truth}
     - {name: wildrgbd, root: wildrgbd, split: train, weight: 1.0, depth_target: teacher}
-  clips_per_batch: 1
+  # The paper's dynamic batch: about 96 views per 48 GB GPU with the DA3 teacher on (appendix,
+  # "Training details"); clips of the drawn view count are packed up to this per-rank budget.
+  views_per_batch: 96
   views_min: 4
   views_max: 16
   views_max_late: 32
   curriculum_switch: 0.5
+  # Datasets at their own shapes: each clip takes the nearest aspect-ratio bucket (width / height)
+  # at long side 518 (rrr's bucket set; the paper states none). image_width x image_height is the
+  # inference size written into the export.
+  shape: buckets
+  long_side: 518
+  aspect_ratios: [0.5625, 0.75, 1.0, 1.333, 1.5, 1.778, 2.0, 3.3]
   image_width: 518
   image_height: 392
 loss:
@@ -70,5 +78,5 @@ checkpoint:
 log:
   every: 10
 distributed:
-  backend: gloo
+  backend: auto
   bucket_mb: 25

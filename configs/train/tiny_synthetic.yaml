@@ -51,5 +51,5 @@ checkpoint:
 log:
   every: 10
 distributed:
-  backend: gloo
+  backend: auto
   bucket_mb: 25

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <functional>
 #include <cstdio>
 #include <map>
 #include <regex>
@@ -42,7 +43,27 @@ std::string FallbackKey(const std::string& name) {
 
 }  // namespace
 
-CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path) {
+namespace {
+
+// The tensors one family's network has and the other's lacks. They may be absent from an
+// initialisation file of the other family (LoadInitialization): R^3's relative pair head and its
+// unused absolute FoV head; DA3's camera encoder (pose conditioning).
+bool IsFamilySpecific(const std::string& name) {
+  static const std::regex kFamilySpecific(
+      R"(^(cam_dec\.(rel_backbone|fc_rel_t|fc_rel_qvec|fc_rel_conf|fc_rel_conf_t|fc_abs_fov)\.|cam_enc\.))");
+  return std::regex_search(name, kFamilySpecific);
+}
+
+struct LoadResult {
+  CheckpointLoadReport report;
+  std::vector<std::string> loaded;   // network names filled, in network order
+  std::vector<std::string> skipped;  // network names absent from the file and allowed to be
+};
+
+// Fills every network parameter from `path`; a parameter absent from the file is an error unless
+// `may_be_absent(name)`, in which case it keeps its value.
+LoadResult LoadMatching(Da3Network& network, const std::string& path,
+                        const std::function<bool(const std::string&)>& may_be_absent) {
   const SafetensorsReader reader(path);
   const auto params = network->named_parameters(/*recurse=*/true);
 
@@ -63,7 +84,8 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
     }
   }
 
-  CheckpointLoadReport report;
+  LoadResult result;
+  CheckpointLoadReport& report = result.report;
   report.prefix = prefix;
   std::vector<std::string> missing, mismatched;
   std::set<std::string> used;
@@ -75,6 +97,9 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
       if (!fallback.empty() && reader.Find(prefix + fallback) != nullptr) {
         key = prefix + fallback;
         report.aliased.push_back(item.key());
+      } else if (may_be_absent && may_be_absent(item.key())) {
+        result.skipped.push_back(item.key());
+        continue;
       } else {
         missing.push_back(key);
         continue;
@@ -88,6 +113,7 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
     }
     used.insert(key);
     plan.emplace_back(item.value(), key);
+    result.loaded.push_back(item.key());
   }
   if (!missing.empty() || !mismatched.empty()) {
     std::ostringstream problem;
@@ -107,6 +133,13 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
   for (const auto& t : reader.tensors()) {
     if (used.count(t.name) == 0) report.ignored.push_back(t.name);
   }
+  return result;
+}
+
+}  // namespace
+
+CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path) {
+  const CheckpointLoadReport report = LoadMatching(network, path, nullptr).report;
   if (!report.ignored.empty()) {
     std::ostringstream names;
     for (size_t i = 0; i < report.ignored.size() && i < 5; ++i) names << (i ? ", " : "") << report.ignored[i];
@@ -114,7 +147,19 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
                       << " tensor(s) the network does not use (" << names.str()
                       << (report.ignored.size() > 5 ? ", ..." : "") << ")";
   }
-  RRR_LOG(kDebug) << path << ": loaded " << report.loaded << " parameters, prefix '" << prefix << "'";
+  RRR_LOG(kDebug) << path << ": loaded " << report.loaded << " parameters, prefix '" << report.prefix << "'";
+  return report;
+}
+
+InitializationReport LoadInitialization(Da3Network& network, const std::string& path) {
+  LoadResult result = LoadMatching(network, path, IsFamilySpecific);
+  InitializationReport report;
+  report.path = path;
+  report.prefix = result.report.prefix;
+  report.loaded = std::move(result.loaded);
+  report.initialized = std::move(result.skipped);
+  report.unused = std::move(result.report.ignored);
+  report.aliased = std::move(result.report.aliased);
   return report;
 }
 

@@ -12,7 +12,8 @@
 //  * Legacy R^3 files with only cam_dec.fc_rel_conf get it copied into fc_rel_conf_t.
 //  * F32 / F16 / BF16 / F64 tensors are converted to the parameter's dtype.
 // Every missing key and every shape mismatch is reported by name in one InputError; keys the
-// network does not have are ignored with one warning.
+// network does not have are ignored with one warning. LoadInitialization is the cross-family
+// variant for starting a training run.
 #pragma once
 
 #include <string>
@@ -31,6 +32,24 @@ struct CheckpointLoadReport {
 };
 
 CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path);
+
+// What LoadInitialization did, by network tensor name (file keys for `unused`).
+struct InitializationReport {
+  std::string path;
+  std::string prefix;                    // the detected key prefix of the file
+  std::vector<std::string> loaded;       // filled from the file (tied / legacy aliases included)
+  std::vector<std::string> initialized;  // absent from the file: kept at the network's initial values
+  std::vector<std::string> unused;       // file keys the network does not have (e.g. DA3's cam_enc.* for R^3)
+  std::vector<std::string> aliased;      // the loaded names that came from a tied / legacy key
+};
+
+// Starts a network from a checkpoint of either family (the trainer's model.init_checkpoint): an
+// R^3 network from DA3 weights, a DA3 network from an R^3 file, or the same family. Tensors both
+// have are loaded exactly (names mapped as LoadCheckpoint maps them); the tensors only one
+// family has -- R^3's relative pair head and absolute FoV head (cam_dec.rel_backbone, fc_rel_*,
+// fc_abs_fov), DA3's camera encoder (cam_enc.*) -- keep the network's initial values when the
+// file lacks them. Any other missing tensor and every shape mismatch is an InputError naming it.
+InitializationReport LoadInitialization(Da3Network& network, const std::string& path);
 
 // The architecture to build for `checkpoint`: the config file `model_config` when given; else the
 // config rrr stored in the checkpoint's metadata (`rrr_model_config`, written by `rrr export` and

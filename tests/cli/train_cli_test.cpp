@@ -7,9 +7,16 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
+#include <vector>
 
+#include <torch/torch.h>
+
+#include "rrr/io/safetensors.h"
+#include "rrr/model/tensor_io.h"
 #include "run_command.h"
+#include "tiny_train_config.h"
 #include "tests/common/temp_dir.h"
 
 namespace rrr {
@@ -19,23 +26,10 @@ namespace fs = std::filesystem;
 using testing::RunRrr;
 using testing::TempDir;
 
-const std::string kSourceDir = fs::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string();
 
 // A 3-step run of the tiny model on two small synthetic scenes.
 std::string WriteTinyConfig(const fs::path& dir, const std::string& extra = "") {
-  const fs::path path = dir / "train.yaml";
-  std::ofstream(path) << "stage: 2\nsteps: 3\nseed: 1\n"
-                      << "model:\n  config: " << kSourceDir << "/configs/model/r3_tiny.yaml\n"
-                      << "  trainable: ['^backbone\\.', '^head\\.', '^cam_dec\\.']\n"
-                      << "data:\n  dataset:\n    name: synthetic\n    params: [\"scenes=2\", \"frames=10\", "
-                         "\"width=56\", \"height=42\"]\n"
-                      << "  clips_per_batch: 1\n  views_min: 3\n  views_max: 3\n  views_max_late: 3\n"
-                      << "  image_width: 56\n  image_height: 42\n  cache_views: true\n"
-                      << "optimizer:\n  schedule:\n    kind: constant\n    base_lr: 1.0e-3\n    total_steps: 3\n"
-                      << "checkpoint:\n  every: 2\n"
-                      << "log:\n  every: 1\n  progress: false\n"
-                      << extra;
-  return path.string();
+  return testing::WriteTinyTrainConfig(dir, 3, 2, extra);
 }
 
 TEST(CliTrain, AnUnknownKeyFailsBeforeTrainingNamingIt) {
@@ -74,6 +68,143 @@ TEST(CliTrain, ShortRunExportsAndEvalPairsReadsItsInputSize) {
   const auto no_data = RunRrr("eval-pairs --checkpoint '" + (run / "final.safetensors").string() + "'");
   EXPECT_EQ(no_data.exit_code, 1);
   EXPECT_NE(no_data.err.find("--synthetic-seed"), std::string::npos) << no_data.err;
+}
+
+// The paper's two stages as docs/training.md gives them, at fixture scale: an R^3 model with the
+// backbone and head of the DA3 fixture da3_tiny_a starts stage 1 from that fixture's DA3 weights
+// (init_report.json lists exactly the R^3-only tensors as initialised and DA3's camera encoder as
+// unused; every frozen tensor of the export equals the fixture bit for bit); stage 2 starts from
+// stage 1's export (nothing initialised), and its export reconstructs a synthetic sequence.
+TEST(CliTrain, StageOneFromDa3WeightsThenStageTwoThenReconstruct) {
+  TempDir dir("rrr_cli_stages");
+  const std::string fixture = std::string(RRR_TEST_DATA_DIR) + "/parity/da3_tiny_a";
+  // The fixture's architecture as an R^3 model: relative camera decoder, no camera encoder.
+  nlohmann::json model = nlohmann::json::parse(testing::ReadWholeFile(fixture + "/model.json"));
+  model["family"] = "r3";
+  model["camera"] = {{"decoder", "relative"}};
+  model["weights_prefix"] = "da3.";
+  const fs::path model_path = dir.path() / "r3_from_da3_tiny_a.json";
+  std::ofstream(model_path) << model.dump(2);
+  auto config = [&](int stage, const std::string& init, const std::string& trainable) {
+    const fs::path path = dir.path() / ("stage" + std::to_string(stage) + ".yaml");
+    std::ofstream(path) << "stage: " << stage << "\nsteps: 2\nseed: 4\n"
+                        << "model:\n  config: " << model_path.string() << "\n  init_checkpoint: " << init << "\n"
+                        << "  trainable: " << trainable << "\n"
+                        << "data:\n  dataset:\n    name: synthetic\n    params: [\"scenes=2\", \"frames=8\", "
+                           "\"width=56\", \"height=42\"]\n"
+                        << "  clips_per_batch: 1\n  views_min: 3\n  views_max: 3\n  views_max_late: 3\n"
+                        << "  image_width: 56\n  image_height: 42\n  cache_views: true\n"
+                        << "optimizer:\n  weight_decay: 0.05\n  schedule:\n    kind: constant\n    base_lr: 1.0e-3\n"
+                        << "    total_steps: 2\n"
+                        << "log:\n  every: 1\n  progress: false\n";
+    return path.string();
+  };
+  // Stage 1 trains the global blocks (5, 7, 9 of this 10-block model) and the absolute camera branch.
+  const std::string stage1 = config(1, fixture + "/weights.safetensors",
+                                    "['^backbone\\.pretrained\\.blocks\\.(5|7|9)\\.', "
+                                    "'^cam_dec\\.(backbone|fc_t|fc_qvec|fc_fov)\\.']");
+  const fs::path run1 = dir.path() / "stage1";
+  const auto r1 = RunRrr("train --config '" + stage1 + "' --out '" + run1.string() + "'");
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  EXPECT_NE(r1.err.find("14 initialised"), std::string::npos) << r1.err;
+
+  const nlohmann::json init = nlohmann::json::parse(testing::ReadWholeFile(run1 / "init_report.json"));
+  std::vector<std::string> initialised = init.at("initialized").get<std::vector<std::string>>();
+  std::sort(initialised.begin(), initialised.end());
+  std::vector<std::string> r3_only;
+  for (const char* module : {"fc_abs_fov.0", "fc_rel_conf", "fc_rel_conf_t", "fc_rel_qvec", "fc_rel_t",
+                             "rel_backbone.0", "rel_backbone.2"}) {
+    for (const char* what : {"bias", "weight"}) r3_only.push_back(std::string("cam_dec.") + module + "." + what);
+  }
+  std::sort(r3_only.begin(), r3_only.end());
+  EXPECT_EQ(initialised, r3_only);
+  const auto unused = init.at("unused").get<std::vector<std::string>>();
+  ASSERT_FALSE(unused.empty());
+  for (const std::string& key : unused) EXPECT_EQ(key.rfind("model.cam_enc.", 0), 0u) << key;
+
+  // Frozen tensors of the export are the fixture's, bit for bit; the trained ones moved.
+  const SafetensorsReader exported((run1 / "final.safetensors").string());
+  const SafetensorsReader weights(fixture + "/weights.safetensors");
+  const std::regex trained(R"(^da3\.(backbone\.pretrained\.blocks\.(5|7|9)\.|cam_dec\.(backbone|fc_t|fc_qvec|fc_fov)\.))");
+  int frozen = 0, moved = 0;
+  for (const auto& info : exported.tensors()) {
+    const SafetensorsTensorInfo* original = weights.Find("model." + info.name.substr(4));
+    if (original == nullptr) continue;  // R^3-only
+    const torch::Tensor a = LoadTensorF32(exported, info.name), b = LoadTensorF32(weights, original->name);
+    if (std::regex_search(info.name, trained)) {
+      moved += torch::equal(a, b) ? 0 : 1;
+    } else {
+      EXPECT_TRUE(torch::equal(a, b)) << info.name << " changed but is frozen";
+      ++frozen;
+    }
+  }
+  EXPECT_GT(frozen, 100);
+  EXPECT_GT(moved, 10);
+
+  // Stage 2 from stage 1's export: every tensor is in the file.
+  const std::string stage2 = config(2, (run1 / "final.safetensors").string(),
+                                    "['^backbone\\.pretrained\\.blocks\\.(5|7|9)\\.', "
+                                    "'^cam_dec\\.(rel_backbone|fc_rel_|fc_fov\\.)']");
+  const fs::path run2 = dir.path() / "stage2";
+  const auto r2 = RunRrr("train --config '" + stage2 + "' --out '" + run2.string() + "'");
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const nlohmann::json init2 = nlohmann::json::parse(testing::ReadWholeFile(run2 / "init_report.json"));
+  EXPECT_TRUE(init2.at("initialized").empty());
+  EXPECT_TRUE(init2.at("unused").empty());
+
+  const fs::path frames = dir.path() / "frames";
+  ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 6 --width 56 --height 42").exit_code, 0);
+  const fs::path rec = dir.path() / "rec";
+  const auto r3 = RunRrr("reconstruct --input '" + (frames / "color").string() + "' --checkpoint '" +
+                         (run2 / "final.safetensors").string() + "' --out '" + rec.string() + "'");
+  ASSERT_EQ(r3.exit_code, 0) << r3.err;
+  // Without --size the run takes the checkpoint's training size (56x42: long edge 56), not 504.
+  EXPECT_NE(testing::ReadWholeFile(rec / "options.yaml").find("\n  size: 56  #"), std::string::npos)
+      << testing::ReadWholeFile(rec / "options.yaml");
+  EXPECT_NE(r3.err.find("input size: long edge 56 (the checkpoint's training size 56x42)"), std::string::npos) << r3.err;
+  std::ifstream trajectory(rec / "trajectory.tum");
+  int poses = 0;
+  for (std::string line; std::getline(trajectory, line);) poses += !line.empty() && line[0] != '#';
+  EXPECT_EQ(poses, 6);
+}
+
+// `rrr train --dry-run` estimates the peak memory of a tiny CPU run within 25% of what the run then
+// measures (the peak resident size in its metrics log).
+TEST(CliTrain, DryRunEstimatesThePeakMemoryOfTheRun) {
+  TempDir dir("rrr_cli_dry_run");
+  const std::string config = WriteTinyConfig(
+      dir.path(), "");
+  const std::vector<std::string> sets = {"--set data.views_min=4", "--set data.views_max=8", "--set data.views_max_late=8",
+                                         "--set data.views_per_batch=24", "--set data.cache_views=false",
+                                         "--set 'data.dataset.params=[\"scenes=4\", \"frames=16\", \"width=112\", \"height=84\"]'",
+                                         "--set data.image_width=112", "--set data.image_height=84"};
+  std::string args;
+  for (const std::string& s : sets) args += " " + s;
+  const auto dry = RunRrr("train --config '" + config + "' --dry-run" + args);
+  ASSERT_EQ(dry.exit_code, 0) << dry.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "run"));
+  const std::size_t at = dry.out.find("  total ");
+  ASSERT_NE(at, std::string::npos) << dry.out;
+  const double estimated_mb = std::stod(dry.out.substr(at + 8));
+  EXPECT_NE(dry.out.find("trainable parameters: "), std::string::npos) << dry.out;
+  // The largest micro-batch fills the 24-view budget at the run's shape (3 x 8 or 6 x 4 views: which
+  // one is largest depends on the attention kernel).
+  const std::regex batch(R"((\d+) clip\(s\) x (\d+) views at 112x84)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dry.out, m, batch)) << dry.out;
+  EXPECT_EQ(std::stoi(m[1]) * std::stoi(m[2]), 24) << dry.out;
+
+  const fs::path run = dir.path() / "run";
+  const auto r = RunRrr("train --config '" + config + "' --out '" + run.string() + "'" + args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  double peak_mb = 0;
+  std::ifstream log(run / "metrics.jsonl");
+  for (std::string line; std::getline(log, line);) {
+    peak_mb = std::max(peak_mb, nlohmann::json::parse(line).at("rss_mb").get<double>());
+  }
+  RecordProperty("estimated_mb", std::to_string(estimated_mb));
+  RecordProperty("measured_mb", std::to_string(peak_mb));
+  EXPECT_NEAR(estimated_mb, peak_mb, 0.25 * peak_mb) << dry.out;
 }
 
 // The README's main job: the bundled checkpoint on the default demo sequence must beat both

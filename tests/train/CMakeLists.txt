@@ -6,7 +6,7 @@ rrr_add_test(train_metrics_log_test SOURCES metrics_log_test.cpp DEPS rrr_train 
 rrr_add_test(train_options_test SOURCES train_options_test.cpp DEPS rrr_train TIMEOUT 60)
 target_precompile_headers(train_options_test REUSE_FROM train_training_test)
 rrr_add_test(train_export_test SOURCES export_test.cpp DEPS rrr_trainer TIMEOUT 120)
-rrr_add_test(train_trainer_test SOURCES trainer_test.cpp DEPS rrr_trainer nlohmann_json::nlohmann_json TIMEOUT 300)
+rrr_add_test(train_trainer_test SOURCES trainer_test.cpp DEPS rrr_trainer nlohmann_json::nlohmann_json opencv_imgcodecs TIMEOUT 300)
 # Training-step time and memory (tests/bench/train_step_bench.cpp; not registered with ctest;
 # results in docs/training.md).
 add_executable(train_step_bench ${PROJECT_SOURCE_DIR}/tests/bench/train_step_bench.cpp)

@@ -101,6 +101,36 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   EXPECT_DOUBLE_EQ(stage2.data.curriculum_switch, 0.5);
   EXPECT_EQ(stage2.loss.pairs, "causal");
   EXPECT_DOUBLE_EQ(stage2.loss.alpha, 0.2);
+  // The paper's dynamic batch (96 views per GPU with the teacher) and datasets at their own shapes.
+  for (const TrainOptions* o : {&stage1, &stage2}) {
+    EXPECT_EQ(o->data.views_per_batch, 96);
+    EXPECT_EQ(o->data.ShapeOptions().mode, ClipShapeMode::kBuckets);
+    EXPECT_EQ(o->data.long_side, 518);
+    EXPECT_EQ(o->distributed.backend, "auto");
+  }
+  // Fine-tuning the official checkpoint on one frame-folder dataset.
+  fs::create_directories(data_root / "my_scenes");
+  const TrainOptions finetune = LoadTrainOptions(
+      "configs/train/finetune_large.yaml",
+      {"data.dataset.root=" + (data_root / "my_scenes").string(), "loss.depth_teacher.checkpoint=" + teacher});
+  EXPECT_EQ(finetune.stage, 2);
+  EXPECT_EQ(finetune.data.dataset.name, "frame_folder");
+  EXPECT_EQ(finetune.data.ShapeOptions().mode, ClipShapeMode::kNative);
+  EXPECT_EQ(finetune.model.trainable, stage2.model.trainable);
+}
+
+TEST_F(TrainOptionsTest, ShapeAndViewBudgetOptionsAreChecked) {
+  const std::string base = "data:\n  dataset:\n    name: synthetic\nmodel:\n  config: configs/model/r3_small.yaml\n";
+  EXPECT_EQ(FailingKey(base, {"data.shape=square"}), "data.shape");
+  EXPECT_EQ(FailingKey(base, {"data.shape=buckets"}), "data.aspect_ratios");
+  EXPECT_EQ(FailingKey(base, {"data.shape=buckets", "data.aspect_ratios=[1.333, 0]"}), "data.aspect_ratios");
+  EXPECT_EQ(FailingKey(base, {"data.shape=native", "data.long_side=500"}), "data.long_side");
+  EXPECT_EQ(FailingKey(base, {"data.shape=native", "data.long_side=518"}), "");
+  EXPECT_EQ(FailingKey(base, {"data.views_per_batch=8"}), "data.views_per_batch");  // below views_max 16
+  EXPECT_EQ(FailingKey(base, {"data.views_per_batch=-1"}), "data.views_per_batch");
+  EXPECT_EQ(FailingKey(base, {"data.views_per_batch=24"}), "");
+  EXPECT_EQ(FailingKey(base, {"distributed.backend=mpi"}), "distributed.backend");
+  EXPECT_EQ(FailingKey(base, {"distributed.backend=nccl"}), "");  // checked against the device when the run starts
 }
 
 TEST_F(TrainOptionsTest, BadConfigsFailNamingTheKey) {

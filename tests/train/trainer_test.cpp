@@ -2,26 +2,35 @@
 // and procedural synthetic scenes on the CPU: the loss falls when one batch is trained on
 // repeatedly (stage 1 and stage 2), and a run stopped at a checkpoint and resumed reproduces the
 // uninterrupted run's step losses (1e-6 relative) and final weights; from the seeded initialisation the tiny
-// R^3 of configs/model/r3_tiny.yaml fits one batch of pairs.
+// R^3 of configs/model/r3_tiny.yaml fits one batch of pairs. Datasets of different aspect ratios (one
+// of them TartanAir in its real layout) train in one run without mixing shapes in a batch; a view
+// budget packs clips up to it; two Gloo ranks equal one process with the same global batch.
 #include <gtest/gtest.h>
 
 #include <torch/torch.h>
 
-#include <ATen/autocast_mode.h>
-
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <string>
 #include <unistd.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <nlohmann/json.hpp>
 
+#include "rrr/io/npy.h"
 #include "rrr/io/safetensors.h"
+#include "rrr/model/autocast.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/model_config.h"
 #include "rrr/model/tensor_io.h"
+#include "tests/common/child_process.h"
 #include "train/depth_teacher.h"
+#include "train/memory_estimate.h"
 #include "train/trainer.h"
 
 namespace rrr {
@@ -174,7 +183,7 @@ TEST_F(TrainerTest, Bf16AutocastStepMatchesFp32ToBf16Rounding) {
     EXPECT_NE(a, b) << term << ": autocast did not change the forward";
     EXPECT_NEAR(b, a, 0.05 * std::abs(a) + 1e-3) << term;
   }
-  EXPECT_FALSE(at::autocast::is_cpu_enabled());  // the guard restored the state
+  EXPECT_FALSE(AutocastState::Current().cpu);  // the guard restored the state
   o.steps = 8;
   o.optimizer.schedule.total_steps = 8;
   TrainerControls c;
@@ -223,7 +232,7 @@ TEST_F(TrainerTest, DepthTeacherGivesTheFrozenNetworksDepthAndAConfidenceMask) {
   EXPECT_EQ(predicted16.depth.scalar_type(), torch::kFloat32);
   EXPECT_FALSE(torch::equal(predicted16.depth, predicted.depth));
   EXPECT_LT(((predicted16.depth - predicted.depth).abs() / predicted.depth).median().item<double>(), 0.05);
-  EXPECT_FALSE(at::autocast::is_cpu_enabled());
+  EXPECT_FALSE(AutocastState::Current().cpu);
   const TeacherDepth targets = teacher.Targets(batch, {false, true, false});
   EXPECT_TRUE(torch::equal(targets.depth[0], batch.depth[0]));
   EXPECT_TRUE(torch::equal(targets.mask[2], batch.mask[2]));
@@ -341,6 +350,208 @@ TEST_F(TrainerTest, ResumedRunReproducesTheUninterruptedOne) {
     max_diff = std::max(max_diff, (LoadTensorF32(wa, info.name) - LoadTensorF32(wb, info.name)).abs().max().item<double>());
   }
   EXPECT_LT(max_diff, 1e-6);
+}
+
+// ---------------------------------------------------------------- datasets at their own shapes
+
+// Writes a TartanAir v1 trajectory in the dataset's real layout (640x480 PNG images, .npy depth,
+// NED pose_left.txt): a camera moving forward and sideways in front of a textured wall 4 m away.
+void WriteTartanAirSequence(const std::string& dir, int frames) {
+  std::string poses;
+  for (int i = 0; i < frames; ++i) {
+    // NED body: x forward, y right, z down; identity orientation, moving forward and right.
+    poses += std::to_string(0.05 * i) + " " + std::to_string(0.02 * i) + " 0 0 0 0 1\n";
+    cv::Mat image(480, 640, CV_8UC3);
+    for (int r = 0; r < 480; ++r) {
+      for (int c = 0; c < 640; ++c) {
+        const int u = c + 6 * i;
+        image.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>((u * 7 + r * 3) % 256), static_cast<uchar>((u / 8 * 37) % 256),
+                                              static_cast<uchar>((r / 8 * 53 + u) % 256));
+      }
+    }
+    char stem[32];
+    std::snprintf(stem, sizeof(stem), "%06d_left", i);
+    fs::create_directories(dir + "/image_left");
+    fs::create_directories(dir + "/depth_left");
+    cv::imwrite(dir + "/image_left/" + stem + ".png", image);
+    std::vector<float> depth(480 * 640, 4.0f - 0.05f * i);
+    WriteNpy(dir + "/depth_left/" + std::string(stem) + "_depth.npy", MakeNpyFloat32({480, 640}, depth.data()));
+  }
+  std::ofstream(dir + "/pose_left.txt") << poses;
+}
+
+// A mixture of three datasets of two aspect ratios: synthetic scenes at 4:3 and 16:9, and a
+// TartanAir trajectory (4:3, 640x480) read from its real files. shape: native at long side 56 gives
+// 56x42 and 56x28; both are trained in one run, and no micro-batch mixes them.
+TEST_F(TrainerTest, DatasetsOfDifferentAspectRatiosTrainInOneRunWithoutMixingShapes) {
+  WriteTartanAirSequence(Path("tartanair/office/Easy/P000"), 8);
+  TrainOptions o = TinyOptions(2, 8);
+  UseTwoSyntheticDatasets(o, 1, 300);
+  o.data.mixture[1].dataset.params = {"scenes=1", "frames=8", "width=64", "height=36", "seed=300"};
+  o.data.mixture.resize(3);
+  o.data.mixture[2].dataset.name = "tartanair";
+  o.data.mixture[2].dataset.root = Path("tartanair");
+  o.data.shape = "native";
+  o.data.long_side = 56;
+  o.data.strides = {1};
+  o.checkpoint.every = 100;
+  const TrainerResult r = Run(o, "run");
+  ASSERT_EQ(r.steps_done, 8);
+  const std::map<std::size_t, std::string> expected = {{0, "56x42"}, {1, "56x28"}, {2, "56x42"}};
+  std::set<std::string> shapes;
+  for (const MicroBatchRecord& mb : r.micro_batches) {
+    shapes.insert(mb.shape);
+    for (const std::size_t component : mb.components) {
+      EXPECT_EQ(mb.shape, expected.at(component)) << "a clip of mixture entry " << component << " in a " << mb.shape
+                                                  << " batch";
+    }
+  }
+  EXPECT_EQ(shapes, (std::set<std::string>{"56x28", "56x42"}));
+  // The log names the shapes of every step.
+  std::set<std::string> logged;
+  std::ifstream log(Path("run/metrics.jsonl"));
+  for (std::string line; std::getline(log, line);) {
+    const nlohmann::json record = nlohmann::json::parse(line);
+    for (const auto& shape : record.at("shapes")) logged.insert(shape.get<std::string>());
+  }
+  EXPECT_EQ(logged, shapes);
+  for (double loss : r.step_losses) EXPECT_TRUE(std::isfinite(loss));
+}
+
+// data.views_per_batch packs clips of the drawn view count (4-8 here) up to the budget: no batch
+// holds more than 24 views, and the mean is at least 18 (a budget of 24 fits 6x4, 4x5, 4x6, 3x7 or
+// 3x8 views; only an epoch's last batches are smaller).
+TEST_F(TrainerTest, ViewBudgetPacksClipsUpToIt) {
+  TrainOptions o = TinyOptions(2, 10);
+  o.data.dataset.params = {"scenes=12", "frames=32", "width=56", "height=42"};
+  o.data.views_min = 4;
+  o.data.views_max = 8;
+  o.data.views_max_late = 8;
+  o.data.strides = {1};
+  o.data.views_per_batch = 24;
+  o.data.cache_views = true;
+  o.loss.depth_weight = 0.0;
+  o.checkpoint.every = 100;
+  const TrainerResult r = Run(o, "run");
+  ASSERT_EQ(r.step_views.size(), 10u);
+  std::vector<int64_t> logged;
+  std::ifstream log(Path("run/metrics.jsonl"));
+  for (std::string line; std::getline(log, line);) logged.push_back(nlohmann::json::parse(line).at("views").get<int64_t>());
+  EXPECT_EQ(logged, r.step_views);
+  double sum = 0;
+  for (const int64_t views : logged) {
+    EXPECT_LE(views, 24);
+    sum += static_cast<double>(views);
+  }
+  EXPECT_GE(sum / logged.size(), 18.0);
+  std::set<int64_t> clip_counts;
+  for (const MicroBatchRecord& mb : r.micro_batches) clip_counts.insert(mb.clips);
+  EXPECT_GT(clip_counts.size(), 1u) << "the batch size did not follow the view count";
+}
+
+// ---------------------------------------------------------------- memory estimate (rrr train --dry-run)
+
+// The fitted activation model, built from probe micro-batches of up to 24 views of 2-9 patches,
+// extrapolates to real micro-batches (2 clips x 6 views at 56x42; 3 x 8 at 112x84, 5x the largest
+// probe's tokens per view) within 20% of the directly measured bytes, with and without gradient
+// checkpointing and under bf16 autocast (measured: 1.08, 1.14, 1.06 and 0.99 of the real bytes).
+TEST_F(TrainerTest, MemoryEstimateExtrapolatesTheProbesToTheRealMicroBatch) {
+  TrainOptions o = TinyOptions(2, 1);
+  struct Case {
+    int views, budget, width, height;
+    bool checkpointing;
+    const char* precision;
+  };
+  for (const Case& c : {Case{6, 12, 56, 42, false, "fp32"}, Case{6, 12, 56, 42, true, "fp32"},
+                        Case{6, 12, 56, 42, false, "bf16"}, Case{8, 24, 112, 84, false, "fp32"}}) {
+    o.data.views_min = o.data.views_max = o.data.views_max_late = c.views;
+    o.data.views_per_batch = c.budget;
+    o.data.image_width = c.width;
+    o.data.image_height = c.height;
+    o.gradient_checkpointing = c.checkpointing;
+    o.precision = c.precision;
+    const TrainingMemoryEstimate e = EstimateTrainingMemory(o);
+    EXPECT_EQ(e.clips, c.budget / c.views);
+    EXPECT_EQ(e.views, c.views);
+    EXPECT_EQ(e.shape, (ViewShape{c.width, c.height}));
+    const double measured = MeasureTrainingActivations(o, e.clips, c.views, ViewShape{c.width, c.height});
+    const std::string what = std::to_string(e.clips) + "x" + std::to_string(c.views) + " at " + e.shape.ToString() +
+                             ", checkpointing " + std::to_string(c.checkpointing) + ", " + c.precision;
+    EXPECT_NEAR(e.activations, measured, 0.20 * measured)
+        << what << ": estimated " << e.activations / 1e6 << " MB, measured " << measured / 1e6 << " MB";
+    RecordProperty(what, std::to_string(e.activations / measured));
+    EXPECT_GT(e.trainable_parameters, 0);
+    EXPECT_LT(e.trainable_parameters, e.total_parameters);
+    EXPECT_DOUBLE_EQ(e.optimizer, 2 * e.gradients);
+  }
+}
+
+// Worker: the mixture run of the two-process test; writes final.safetensors to RRR_TEST_OUT.
+TEST(DISABLED_TrainerWorker, MixtureRun) {
+  const char* out = std::getenv("RRR_TEST_OUT");
+  const char* budget = std::getenv("RRR_TEST_VIEWS_PER_BATCH");
+  ASSERT_TRUE(out != nullptr && budget != nullptr);
+  TrainOptions o;
+  o.stage = 2;
+  o.steps = 4;
+  o.seed = 5;
+  o.threads = 1;
+  o.model.config = ParityCase("r3_tiny_a/model.json");
+  o.model.init_checkpoint = ParityCase("r3_tiny_a/weights.safetensors");
+  o.model.trainable = {"^backbone\\.pretrained\\.blocks\\.", "^cam_dec\\."};
+  o.data.mixture.resize(2);
+  o.data.mixture[0].dataset.name = o.data.mixture[1].dataset.name = "synthetic";
+  o.data.mixture[0].dataset.params = {"scenes=2", "frames=8", "width=56", "height=42"};
+  o.data.mixture[1].dataset.params = {"scenes=2", "frames=8", "width=64", "height=36", "seed=300"};
+  o.data.shape = "native";
+  o.data.long_side = 56;
+  o.data.views_min = o.data.views_max = o.data.views_max_late = 4;
+  o.data.strides = {1};
+  o.data.views_per_batch = std::atoi(budget);
+  o.optimizer.weight_decay = 0.0;
+  o.optimizer.schedule.kind = "constant";
+  o.optimizer.schedule.base_lr = 1e-2;
+  o.optimizer.epsilon = 1.0;
+  o.optimizer.schedule.total_steps = 4;
+  o.checkpoint.every = 100;
+  o.log.progress = false;
+  TrainerControls c;
+  c.out_dir = out;
+  RunTraining(o, c);
+}
+
+// Two Gloo ranks with a budget of 8 views each (2 clips of 4 views) equal one process with a budget
+// of 16 (4 clips): the same global batches, split into disjoint shards, averaged. The workers use
+// AdamW epsilon 1: with 1e-8, Adam's g / sqrt(v) turns the float rounding of near-zero gradients
+// (summed in another order on two ranks) into steps as large as real ones (4e-5 apart here).
+TEST_F(TrainerTest, TwoGlooRanksOnTheMixtureEqualOneProcessWithTheSameGlobalBatch) {
+  const int port = testing::FreePort();
+  std::vector<pid_t> ranks;
+  for (int rank = 0; rank < 2; ++rank) {
+    ranks.push_back(testing::LaunchWorker(
+        "DISABLED_TrainerWorker.MixtureRun",
+        {{"RANK", std::to_string(rank)}, {"WORLD_SIZE", "2"}, {"LOCAL_RANK", std::to_string(rank)},
+         {"MASTER_ADDR", "127.0.0.1"}, {"MASTER_PORT", std::to_string(port)}, {"RRR_TEST_OUT", Path("two")},
+         {"RRR_TEST_VIEWS_PER_BATCH", "8"}}));
+  }
+  const pid_t single = testing::LaunchWorker("DISABLED_TrainerWorker.MixtureRun",
+                                             {{"RANK", "0"}, {"WORLD_SIZE", "1"}, {"RRR_TEST_OUT", Path("one")},
+                                              {"RRR_TEST_VIEWS_PER_BATCH", "16"}});
+  for (pid_t pid : ranks) EXPECT_EQ(testing::WaitExit(pid), 0);
+  EXPECT_EQ(testing::WaitExit(single), 0);
+  const SafetensorsReader one(Path("one/final.safetensors")), two(Path("two/final.safetensors"));
+  const SafetensorsReader initial(ParityCase("r3_tiny_a/weights.safetensors"));
+  double max_diff = 0, max_moved = 0;
+  for (const auto& info : one.tensors()) {
+    const torch::Tensor a = LoadTensorF32(one, info.name), b = LoadTensorF32(two, info.name);
+    max_diff = std::max(max_diff, (a - b).abs().max().item<double>());
+    if (const SafetensorsTensorInfo* start = initial.Find(info.name)) {
+      max_moved = std::max(max_moved, (a - LoadTensorF32(initial, start->name)).abs().max().item<double>());
+    }
+  }
+  EXPECT_LT(max_diff, 1e-5);
+  EXPECT_GT(max_moved, 1e-3) << max_moved;  // training moved the weights
+  RecordProperty("max_diff", std::to_string(max_diff));
 }
 
 }  // namespace

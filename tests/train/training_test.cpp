@@ -23,6 +23,7 @@
 #include <torch/torch.h>
 
 #include "rrr/core/error.h"
+#include "tests/common/child_process.h"
 #include "tests/train/toy_problem.h"
 #include "train/checkpoint.h"
 #include "train/distributed.h"
@@ -38,6 +39,9 @@ namespace fs = std::filesystem;
 using testing::ToyData;
 using testing::ToyModel;
 using testing::ToySampler;
+using testing::FreePort;
+using testing::LaunchWorker;
+using testing::WaitExit;
 
 std::string TempDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() /
@@ -251,45 +255,6 @@ TEST(Checkpoint, TruncatedOrForeignFilesAreInputErrors) {
 
 // ---------------------------------------------------------------- child processes
 
-pid_t LaunchWorker(const std::string& filter, const std::map<std::string, std::string>& extra_env) {
-  std::vector<std::string> env_strings;
-  for (char** e = environ; *e != nullptr; ++e) {
-    const std::string entry = *e;
-    if (extra_env.count(entry.substr(0, entry.find('='))) == 0) env_strings.push_back(entry);
-  }
-  for (const auto& [k, v] : extra_env) env_strings.push_back(k + "=" + v);
-  std::vector<char*> envp;
-  for (auto& s : env_strings) envp.push_back(s.data());
-  envp.push_back(nullptr);
-  std::string exe = fs::read_symlink("/proc/self/exe").string();
-  std::string filter_arg = "--gtest_filter=" + filter;
-  std::string disabled_arg = "--gtest_also_run_disabled_tests";
-  std::vector<char*> argv{exe.data(), filter_arg.data(), disabled_arg.data(), nullptr};
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), envp.data()), 0);
-  return pid;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  const int port = ntohs(addr.sin_port);
-  close(fd);
-  return port;
-}
-
 // Worker: writes checkpoints of a 16 MB model in a loop until killed.
 TEST(DISABLED_TrainWorker, WriteCheckpointsForever) {
   const char* dir = std::getenv("RRR_TEST_CKPT_DIR");
@@ -377,6 +342,55 @@ TEST(DataParallel, TwoGlooProcessesWithHalfBatchesEqualOneProcessWithTheWholeBat
   torch::manual_seed(100);
   ToyModel initial(16, 0.0);
   EXPECT_GT(MaxDifference(one, ParameterCopies(*initial)), 1e-3);
+}
+
+// Ranks on their devices and the back-end choice, without a GPU: the logic takes the visible device
+// count and NCCL's availability as inputs.
+TEST(DistributedDevices, EachCudaRankGetsItsLocalGpuAndBadRequestsAreClearErrors) {
+  EXPECT_EQ(RankDevice("cpu", 3, 0), torch::Device(torch::kCPU));
+  EXPECT_EQ(RankDevice("cuda", 0, 8), torch::Device(torch::kCUDA, 0));
+  EXPECT_EQ(RankDevice("cuda", 5, 8), torch::Device(torch::kCUDA, 5));
+  try {
+    RankDevice("cuda", 4, 4);
+    FAIL() << "LOCAL_RANK 4 of 4 GPUs accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "device");
+    EXPECT_NE(std::string(e.what()).find("4 visible"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(RankDevice("cuda", 0, 0), InputError);  // no GPU
+  EXPECT_THROW(RankDevice("tpu", 0, 8), InputError);
+  // The machine running the tests: cuda is refused exactly when no device is visible.
+  if (!torch::cuda::is_available()) EXPECT_THROW(SelectRankDevice("cuda", 0), InputError);
+  EXPECT_EQ(SelectRankDevice("cpu", 1), torch::Device(torch::kCPU));
+}
+
+TEST(DistributedDevices, BackendAutoIsNcclOnCudaWhenBuiltInAndGlooOtherwise) {
+  const torch::Device cpu(torch::kCPU), gpu(torch::kCUDA, 1);
+  EXPECT_EQ(ResolveCollectiveBackend("auto", gpu, true), CollectiveBackend::kNccl);
+  EXPECT_EQ(ResolveCollectiveBackend("auto", gpu, false), CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend("auto", cpu, true), CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend("gloo", gpu, true), CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend("nccl", gpu, true), CollectiveBackend::kNccl);
+  for (const auto& [device, available] : {std::pair{cpu, true}, std::pair{gpu, false}}) {
+    try {
+      ResolveCollectiveBackend("nccl", device, available);
+      FAIL() << "nccl accepted on " << device << " (available " << available << ")";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.location(), "distributed.backend");
+    }
+  }
+  EXPECT_THROW(ResolveCollectiveBackend("mpi", cpu, true), InputError);
+  // This build: NCCL only with CUDA, and the default resolution follows it.
+  if (NcclCompiledIn()) EXPECT_TRUE(CudaCompiledIn());
+  EXPECT_EQ(ResolveCollectiveBackend("auto", gpu), NcclCompiledIn() ? CollectiveBackend::kNccl : CollectiveBackend::kGloo);
+  if (!NcclCompiledIn()) {
+    try {
+      ResolveCollectiveBackend("nccl", gpu);
+      FAIL() << "nccl accepted by a build without it";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("no NCCL"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(DistributedEnvironment, ReadsTorchrunAndSlurmVariablesAndRejectsBadValues) {
