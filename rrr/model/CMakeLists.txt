@@ -18,6 +18,7 @@ rrr_add_library(rrr_model
     transformer_block.cpp
     activation_checkpoint.cpp
     autocast.cpp
+    torch_compat.cpp
     patch_embed.cpp
     position_embedding.cpp
     dino_backbone.cpp
@@ -26,5 +27,14 @@ rrr_add_library(rrr_model
     checkpoint_loader.cpp
     forward_export.cpp
     compute_threads.cpp
+    cpu_kernels.cpp
+    weights_export.cpp
   DEPS rrr_io rrr_geometry ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)
+# at::parallel_for is a header template whose OpenMP backend is a `#pragma omp parallel`: without
+# -fopenmp it silently runs on the calling thread alone. Only the CPU kernels use it. The OpenMP
+# runtime is GCC's libgomp, the one Debian's LibTorch runs its own pool on (one pool, not two).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+set_source_files_properties(cpu_kernels.cpp PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
+# The runtime library only: OpenMP::OpenMP_CXX would put -fopenmp on every consumer's compile line.
+target_link_libraries(rrr_model PUBLIC ${OpenMP_CXX_LIBRARIES})

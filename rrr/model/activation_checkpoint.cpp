@@ -2,6 +2,7 @@
 #include "rrr/model/activation_checkpoint.h"
 
 #include "rrr/model/autocast.h"
+#include "rrr/model/cpu_kernels.h"
 
 namespace rrr {
 namespace {
@@ -16,9 +17,12 @@ class CheckpointFunction : public torch::autograd::Function<CheckpointFunction> 
  public:
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
                                const c10::intrusive_ptr<Recompute>& recompute) {
-    // Custom-function forwards run with gradients off, so fn keeps no graph here.
+    // Custom-function forwards run with gradients off, so fn keeps no graph here. Gradients off
+    // would also send the products to the CPU inference kernels, whose rounding differs from the
+    // autograd ops the backward pass recomputes with: the forward takes the autograd ops too.
     ctx->save_for_backward({x});
     ctx->saved_data["recompute"] = c10::IValue::make_capsule(recompute);
+    const CpuInferenceKernelsOff same_ops_as_the_recomputation;
     return recompute->fn(x);
   }
 

@@ -2,12 +2,14 @@
 #include "rrr/model/attention.h"
 
 #include <torch/torch.h>
-#include <torch/version.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "rrr/core/error.h"
+#include "rrr/model/cpu_kernels.h"
+#include "rrr/model/torch_compat.h"
 
 namespace rrr {
 namespace {
@@ -16,16 +18,10 @@ namespace {
 // global sequences (DA3-Large, 16 frames of 973 tokens: 16 heads x 15.6k keys).
 constexpr int64_t kMaxScoreElements = int64_t{1} << 25;
 
-}  // namespace
+std::atomic<AttentionKernel> g_kernel{AttentionKernel::kAuto};
 
-torch::Tensor DotProductAttention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+torch::Tensor MathAttention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
   const int64_t bh = q.size(0), lq = q.size(1), lk = k.size(1), d = q.size(2);
-#if TORCH_VERSION_MAJOR >= 2
-  (void)bh;
-  (void)lk;
-  (void)d;
-  return at::scaled_dot_product_attention(q, k, v);
-#else
   const double scale = 1.0 / std::sqrt(static_cast<double>(d));
   const int64_t chunk = std::max<int64_t>(1, kMaxScoreElements / std::max<int64_t>(1, bh * lk));
   const torch::Tensor kt = k.transpose(1, 2);
@@ -39,7 +35,84 @@ torch::Tensor DotProductAttention(const torch::Tensor& q, const torch::Tensor& k
     out.narrow(1, s, n).copy_(torch::bmm(torch::softmax(torch::bmm(qs * scale, kt), -1), v));
   }
   return out;
+}
+
+torch::Tensor FusedAttention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+#if RRR_TORCH_AT_LEAST(2, 0)
+  // The fused kernels take (batch, heads, L, d): the flattened batch-heads become the heads of one
+  // batch (a view; the strided cache keys keep their layout).
+  return at::scaled_dot_product_attention(q.unsqueeze(0), k.unsqueeze(0), v.unsqueeze(0)).squeeze(0);
+#else
+  RRR_CHECK(false) << "fused attention needs LibTorch >= 2.0 (this is " << torch_compat::TorchVersion() << ")";
+  return {};
 #endif
+}
+
+}  // namespace
+
+AttentionKernel ParseAttentionKernel(const std::string& name, const std::string& field) {
+  if (name == "auto") return AttentionKernel::kAuto;
+  if (name == "math") return AttentionKernel::kMath;
+  if (name == "fused") return AttentionKernel::kFused;
+  if (name == "tiled") return AttentionKernel::kTiled;
+  throw InputError("option", field, "unknown attention kernel '" + name + "'", "auto, math, fused or tiled");
+}
+
+const char* AttentionKernelName(AttentionKernel kernel) {
+  switch (kernel) {
+    case AttentionKernel::kMath:
+      return "math";
+    case AttentionKernel::kFused:
+      return "fused";
+    case AttentionKernel::kTiled:
+      return "tiled";
+    default:
+      return "auto";
+  }
+}
+
+void SetAttentionKernel(AttentionKernel kernel) {
+  if (kernel == AttentionKernel::kFused && !torch_compat::kHasFusedAttention) {
+    throw Error("the fused attention kernel needs LibTorch >= 2.0; this build has " + torch_compat::TorchVersion());
+  }
+  g_kernel.store(kernel);
+}
+
+AttentionKernel CurrentAttentionKernel() { return g_kernel.load(); }
+
+AttentionKernel EffectiveAttentionKernel() {
+  const AttentionKernel kernel = g_kernel.load();
+  return kernel == AttentionKernel::kAuto ? AttentionKernel::kTiled : kernel;
+}
+
+AttentionKernel AutogradAttentionKernel() {
+  const AttentionKernel kernel = g_kernel.load();
+  if (kernel == AttentionKernel::kMath || kernel == AttentionKernel::kFused) return kernel;
+  return torch_compat::kHasFusedAttention ? AttentionKernel::kFused : AttentionKernel::kMath;
+}
+
+AttentionKernel AttentionKernelFor(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+  const AttentionKernel kernel = g_kernel.load();
+  if (kernel != AttentionKernel::kMath && kernel != AttentionKernel::kFused && CpuTiledAttentionApplies(q, k, v)) {
+    return AttentionKernel::kTiled;
+  }
+  return AutogradAttentionKernel();
+}
+
+ScopedAttentionKernel::ScopedAttentionKernel(AttentionKernel kernel) : previous_(CurrentAttentionKernel()) {
+  SetAttentionKernel(kernel);
+}
+ScopedAttentionKernel::~ScopedAttentionKernel() { g_kernel.store(previous_); }
+
+torch::Tensor DotProductAttention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+  switch (AttentionKernelFor(q, k, v)) {
+    case AttentionKernel::kFused:
+      return FusedAttention(q, k, v);
+    case AttentionKernel::kTiled:
+      return CpuTiledAttention(q, k, v);
+    default:
+      return MathAttention(q, k, v);
+  }
 }
 
 AttentionImpl::AttentionImpl(int64_t dim, int64_t num_heads, bool qk_norm, double qk_norm_eps,
@@ -93,6 +166,8 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const RopeTable* ro
     }
     if (frames->mode == GlobalAttentionMode::kFull || s == 1) {
       out = DotProductAttention(q, keys, values);
+    } else if (AttentionKernelFor(q, keys, values) == AttentionKernel::kTiled) {
+      out = CpuTiledAttention(q, keys, values, CausalFrames{n, context});  // all frames in one pass
     } else {
       out = torch::empty({b * h, l, d}, q.options());
       for (int64_t f = 0; f < s; ++f) {

@@ -117,6 +117,11 @@ DualDptHeadImpl::DualDptHeadImpl(const DualDptOptions& options, const torch::Ten
   scratch_ = register_module("scratch", DptScratch(options_, to));
 }
 
+void DualDptHeadImpl::set_frame_chunk(int frames) {
+  RRR_CHECK(frames > 0) << "frame chunk " << frames;
+  options_.frame_chunk = frames;
+}
+
 DualDptOutput DualDptHeadImpl::forward(const std::vector<torch::Tensor>& feats, int64_t image_h, int64_t image_w,
                                        bool compute_ray) const {
   RRR_CHECK(feats.size() == 4) << "DualDPT takes four out-layer features, got " << feats.size();

@@ -111,6 +111,9 @@ class DualDptHeadImpl : public torch::nn::Module {
                         bool compute_ray) const;
 
   const DualDptOptions& options() const { return options_; }
+  // Frames per pass (no numeric effect; the memory estimate probes with 1 to separate the per-pass
+  // transients from what every frame keeps). Error when not positive.
+  void set_frame_chunk(int frames);
 
  private:
   // One chunk of frames: feats are (N, h*w, dim_in).

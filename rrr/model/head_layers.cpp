@@ -3,6 +3,8 @@
 
 #include <torch/torch.h>
 
+#include "rrr/model/cpu_kernels.h"
+
 namespace rrr {
 
 Conv2dLayerImpl::Conv2dLayerImpl(int64_t in_channels, int64_t out_channels, int64_t kernel, int64_t stride_,
@@ -32,7 +34,10 @@ LinearLayerImpl::LinearLayerImpl(int64_t in_features, int64_t out_features, cons
   bias = register_parameter("bias", torch::empty({out_features}, options));
 }
 
-torch::Tensor LinearLayerImpl::forward(const torch::Tensor& x) const { return torch::linear(x, weight, bias); }
+torch::Tensor LinearLayerImpl::forward(const torch::Tensor& x) const {
+  if (CpuLinearApplies(x, weight)) return CpuLinear(x, weight, bias);  // both cores, one pool (cpu_kernels.h)
+  return torch::linear(x, weight, bias);
+}
 
 LayerNormLayerImpl::LayerNormLayerImpl(int64_t dim, double eps_, const torch::TensorOptions& options)
     : eps(eps_) {

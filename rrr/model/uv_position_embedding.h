@@ -12,13 +12,23 @@
 
 namespace rrr {
 
+// The embedding is separable: channels [0, C/2) depend on the column only (u), [C/2, C) on the row
+// only (v). These are the two factors, already scaled by `ratio`: u (C/2, pw), v (C/2, ph).
+struct UvEmbeddingAxes {
+  torch::Tensor u, v;
+};
+UvEmbeddingAxes UvPositionEmbeddingAxes(int64_t channels, int64_t ph, int64_t pw, int64_t image_width,
+                                        int64_t image_height, const torch::TensorOptions& options,
+                                        double ratio = 0.1);
+
 // The (C, ph, pw) embedding (already scaled by `ratio`) for a map of that size in an image of
 // image_width x image_height pixels. C must be a multiple of 4.
 torch::Tensor UvPositionEmbedding(int64_t channels, int64_t ph, int64_t pw, int64_t image_width,
                                   int64_t image_height, const torch::TensorOptions& options,
                                   double ratio = 0.1);
 
-// x + UvPositionEmbedding(...) broadcast over the batch; x is (N, C, ph, pw).
+// x + UvPositionEmbedding(...) broadcast over the batch, bit for bit, computed from the two axes
+// without materialising the embedding; x is (N, C, ph, pw).
 torch::Tensor AddUvPositionEmbedding(const torch::Tensor& x, int64_t image_width, int64_t image_height,
                                      double ratio = 0.1);
 

@@ -252,7 +252,9 @@ void FrameSourceOptions::Visit(OptionVisitor& v) {
 
 void FrameSourceOptions::Check() const {
   RequireOption(patch_size > 0, "input.patch_size", "must be positive", "an integer > 0");
-  RequireOption(size >= patch_size, "input.size", "smaller than the patch size", "an integer >= patch_size");
+  // 0 is resolved by the caller (rrr reconstruct: the checkpoint's training size) before a source opens.
+  RequireOption(size == 0 || size >= patch_size, "input.size", "smaller than the patch size",
+                "0 (the checkpoint's training size) or an integer >= patch_size");
   RequireOption(frame_stride >= 1, "input.frame_stride", "must be at least 1", "an integer >= 1");
   RequireOption(max_frames >= 0, "input.max_frames", "must not be negative", "0 (all) or a positive count");
 }
@@ -317,6 +319,8 @@ std::unique_ptr<FrameSource> OpenTensorFile(const std::string& path, const Frame
 }
 
 std::unique_ptr<FrameSource> OpenFrameSource(const std::string& path, const FrameSourceOptions& options) {
+  options.Check();
+  RequireOption(options.size > 0, "input.size", "0 was not resolved to a size", "a long edge >= patch_size");
   std::error_code ec;
   if (fs::is_directory(path, ec)) return OpenImageFolder(path, options);
   if (Lower(fs::path(path).extension().string()) == ".safetensors") return OpenTensorFile(path, options);

@@ -29,7 +29,8 @@
 namespace rrr {
 
 struct FrameSourceOptions {
-  int size = 504;            // long edge after the official resize (image folders and videos)
+  int size = 504;            // long edge after the official resize (image folders and videos); 0 only
+                             // as a request to the caller for the model's own size (ResolveInputSize)
   int patch_size = 14;       // crop each side down to a multiple of this
   int frame_stride = 1;      // keep every N-th listed frame
   int64_t max_frames = 0;    // stop after this many kept frames (0 = all)

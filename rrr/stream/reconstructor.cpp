@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -291,6 +292,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   torch::NoGradGuard no_grad;
   const std::vector<int64_t> context = m.backend->Context();
   RRR_CHECK(m.cache.frame_ids() == context) << "KV cache does not hold the back-end's context";
+  const auto network_start = std::chrono::steady_clock::now();
   const torch::Tensor image = FrameTensor(frame, m.device);
 
   NetworkForwardOptions fo;
@@ -316,6 +318,8 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
     for (int64_t k = 0; k < n; ++k) edges.push_back(MakeEdge(context[k], &t[3 * k], &q[4 * k], cr[k], ct[k]));
   }
   const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
+  const double network_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - network_start).count();
   const FrameResult fr = m.backend->PushFrame(frame.index, token, edges);
   const double scale_before = m.backend->scale_factor();
   m.started = true;
@@ -365,6 +369,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
     }
   }
   if (m.options.keep_pair_edges) r.edges = edges;
+  r.network_seconds = network_seconds;
   return r;
 }
 

@@ -83,6 +83,8 @@ struct ReconstructedFrame {
   BridgeReplayReport replay;         // on reset: what the back-end made of the replay (accepted, scales)
   DepthScaleEstimate depth_estimate; // on reset with depth_ransac: the depth-RANSAC fit
   std::vector<PairEdge> edges;       // when keep_pair_edges: the edges reference -> j
+  double network_seconds = 0.0;      // wall time of this step's network forward, pair head and
+                                     // read-back (bridge replays not included)
 };
 
 class Reconstructor {

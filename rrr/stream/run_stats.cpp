@@ -44,6 +44,10 @@ std::string RunStatsSample::ToJson() const {
   j["frames_per_second"] = frames_per_second;
   j["latency_ms"] = latency_ms;
   j["mean_latency_ms"] = mean_latency_ms;
+  j["mean_read_ms"] = 1e3 * mean_timing.read_s;
+  j["mean_network_ms"] = 1e3 * mean_timing.network_s;
+  j["mean_back_end_ms"] = 1e3 * mean_timing.back_end_s;
+  j["mean_write_ms"] = 1e3 * mean_timing.write_s;
   j["resident_mb"] = resident_mb;
   j["peak_resident_mb"] = peak_resident_mb;
   j["kv_cache_mb"] = kv_cache_mb;
@@ -59,16 +63,21 @@ void RunStats::Start() {
   frames_ = 0;
   window_frames_ = 0;
   window_latency_s_ = 0.0;
+  window_timing_ = {};
 }
 
 double RunStats::elapsed_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
-bool RunStats::FrameDone(double latency_s) {
+bool RunStats::FrameDone(double latency_s, const FrameTiming& timing) {
   ++frames_;
   last_latency_s_ = latency_s;
   window_latency_s_ += latency_s;
+  window_timing_.read_s += timing.read_s;
+  window_timing_.network_s += timing.network_s;
+  window_timing_.back_end_s += timing.back_end_s;
+  window_timing_.write_s += timing.write_s;
   ++window_frames_;
   return every_ > 0 && frames_ % every_ == 0;
 }
@@ -80,6 +89,11 @@ RunStatsSample RunStats::Sample(int64_t kv_cache_bytes, int64_t context_frames) 
   s.frames_per_second = s.elapsed_s > 0.0 ? frames_ / s.elapsed_s : 0.0;
   s.latency_ms = 1e3 * last_latency_s_;
   s.mean_latency_ms = window_frames_ > 0 ? 1e3 * window_latency_s_ / window_frames_ : 0.0;
+  if (window_frames_ > 0) {
+    const double n = static_cast<double>(window_frames_);
+    s.mean_timing = {window_timing_.read_s / n, window_timing_.network_s / n, window_timing_.back_end_s / n,
+                     window_timing_.write_s / n};
+  }
   s.resident_mb = CurrentResidentBytes() / (1024.0 * 1024.0);
   s.peak_resident_mb = PeakResidentBytes() / (1024.0 * 1024.0);
   s.kv_cache_mb = kv_cache_bytes / (1024.0 * 1024.0);
@@ -87,6 +101,7 @@ RunStatsSample RunStats::Sample(int64_t kv_cache_bytes, int64_t context_frames) 
   s.device = device_;
   window_frames_ = 0;
   window_latency_s_ = 0.0;
+  window_timing_ = {};
   return s;
 }
 

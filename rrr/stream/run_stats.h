@@ -4,7 +4,8 @@
 //
 // Resident memory is the process's (Linux /proc/self/status: VmRSS now, VmHWM = peak so far);
 // latency is the wall time of one Reconstructor::Push (network step + back-end), measured by
-// the caller; frames per second count every pushed frame since Start().
+// the caller, and itemised with the frame's reading and writing (FrameTiming) so that a slow run
+// says where its time went; frames per second count every pushed frame since Start().
 #pragma once
 
 #include <chrono>
@@ -21,6 +22,14 @@ int64_t PeakResidentBytes();
 // where that is not possible; PeakResidentBytes() then stays the process's peak so far.
 bool ResetPeakResidentBytes();
 
+// Where one frame's wall time went, in seconds.
+struct FrameTiming {
+  double read_s = 0.0;      // decoding and resizing the frame (FrameSource::Next)
+  double network_s = 0.0;   // the network step: forward with the KV cache, pair head, read-back
+  double back_end_s = 0.0;  // the rest of Push: fusion, bank, gate, cache update, bridge replays
+  double write_s = 0.0;     // the per-frame outputs (ReconstructionWriter::Write)
+};
+
 // One line of run_stats.jsonl.
 struct RunStatsSample {
   int64_t frames = 0;              // frames pushed so far (the sample is taken after frame frames-1)
@@ -28,6 +37,7 @@ struct RunStatsSample {
   double frames_per_second = 0.0;  // frames / elapsed_s
   double latency_ms = 0.0;         // the last frame's latency
   double mean_latency_ms = 0.0;    // mean latency over the frames since the previous sample
+  FrameTiming mean_timing;         // means over the same frames, itemised (ToJson: *_ms)
   double resident_mb = 0.0;        // VmRSS
   double peak_resident_mb = 0.0;   // VmHWM
   double kv_cache_mb = 0.0;        // bytes allocated by the network's KV cache
@@ -41,8 +51,9 @@ class RunStats {
   // A sample every `every` frames (0 = never).
   RunStats(int every, std::string device);
   void Start();
-  // Records one frame's latency; returns true when a sample is due (then call Sample()).
-  bool FrameDone(double latency_s);
+  // Records one frame's latency and its itemised timing; returns true when a sample is due (then
+  // call Sample()).
+  bool FrameDone(double latency_s, const FrameTiming& timing = {});
   RunStatsSample Sample(int64_t kv_cache_bytes, int64_t context_frames);
   int64_t frames() const { return frames_; }
   double elapsed_s() const;
@@ -54,6 +65,7 @@ class RunStats {
   std::chrono::steady_clock::time_point start_;
   int64_t frames_ = 0;
   double last_latency_s_ = 0.0, window_latency_s_ = 0.0;
+  FrameTiming window_timing_;
   int64_t window_frames_ = 0;
 };
 

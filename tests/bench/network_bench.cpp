@@ -1,17 +1,22 @@
 // tests/bench/network_bench: speed of the DA3 / R^3 network on this machine.
 //
 // For one model config and image size it measures
-//  * the matrix-multiply peak of this machine (best of a few large torch::mm), the yardstick;
+//  * the matrix-multiply peak of this machine (best of a few large torch::mm on every core), the
+//    yardstick, and oneDNN's (the product the linear layers take, cpu_kernels.h);
 //  * streaming: frames pushed one at a time through the per-global-block KV cache ("all" cache
 //    mode: frame f attends to frames 0..f), each step = backbone step + depth head (ray branch
 //    skipped unless --ray; R^3 discards it) + relative pose edges from every cached frame;
 //    per-step latency, analytic FLOPs, achieved GFLOP/s and the KV bytes held;
-//  * a whole-clip frame-causal forward of S frames (with and without the ray branch);
+//  * a whole-clip frame-causal forward of S frames (with and without the ray branch), each run twice:
+//    the first call first-touches its buffers, the second (reported) is the steady state;
 //  * the process's peak resident memory.
 // Weights are random (values do not change the work done). FLOPs are counted analytically:
 // 2 * multiply-adds of every matmul (linear layers, attention q k^T and a v) and convolution
 // (incl. transposed); element-wise work is not counted. Output: a table, and --json FILE.
+// --write-checkpoint FILE saves the random network as a release checkpoint (with its config and
+// the image size), so that `rrr reconstruct` can run the very network timed here.
 #include <sys/resource.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <CLI/CLI.hpp>
@@ -19,14 +24,21 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "rrr/core/process_memory.h"
+#include "rrr/model/attention.h"
 #include "rrr/model/compute_threads.h"
+#include "rrr/model/cpu_kernels.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/kv_cache.h"
 #include "rrr/model/model_config.h"
+#include "rrr/model/torch_compat.h"
+#include "rrr/model/weights_export.h"
 
 namespace rrr {
 namespace {
@@ -56,6 +68,22 @@ double MatmulPeakGflops(int64_t n, int repeats) {
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
     torch::mm_out(c, a, b);
+    best = std::min(best, Seconds(t0, Clock::now()));
+  }
+  return 2.0 * n * n * n / best / 1e9;
+}
+
+// The same for oneDNN's product (OneDnnLinear, a 1x1 convolution) on the intra-op pool: the
+// yardstick of the layers that take it, which may use wider vector units than OpenBLAS's kernels.
+double OneDnnPeakGflops(int64_t n, int repeats) {
+  if (!OneDnnAvailable()) return 0.0;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+  (void)OneDnnLinear(a, b, torch::Tensor());  // warm-up
+  double best = 1e30;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    (void)OneDnnLinear(a, b, torch::Tensor());
     best = std::min(best, Seconds(t0, Clock::now()));
   }
   return 2.0 * n * n * n / best / 1e9;
@@ -150,6 +178,7 @@ int main(int argc, char** argv) {
   std::string config_path, json_path;
   int height = 210, width = 280, stream_frames = 7, clip_frames = 4, threads = 0, blas_threads = 1, peak_n = 2048;
   bool ray = false, skip_clip = false;
+  std::string kernel = "auto", heap = "retain", linear = "onednn", profile_path, checkpoint_path;
   app.add_option("--model-config", config_path, "configs/model/*.yaml")->required()->check(CLI::ExistingFile);
   app.add_option("--height", height, "image height (multiple of the patch size)")->capture_default_str();
   app.add_option("--width", width, "image width (multiple of the patch size)")->capture_default_str();
@@ -161,9 +190,30 @@ int main(int argc, char** argv) {
   app.add_option("--peak-size", peak_n, "n of the n x n x n matmul peak measurement")->capture_default_str();
   app.add_flag("--ray", ray, "also run DualDPT's ray branch in the streaming steps");
   app.add_flag("--skip-clip", skip_clip, "skip the whole-clip forward");
+  app.add_option("--attention-kernel", kernel, "auto, math, fused (LibTorch >= 2) or tiled")->capture_default_str();
+  app.add_option("--heap", heap, "retain: keep freed memory in the process (rrr's default); system: glibc's defaults")
+      ->check(CLI::IsMember({"retain", "system"}))
+      ->capture_default_str();
+  app.add_option("--linear", linear,
+                 "onednn: a 1x1 oneDNN convolution (default); split: rows over the intra-op threads; plain: one "
+                 "torch::linear")
+      ->check(CLI::IsMember({"onednn", "split", "plain"}))
+      ->capture_default_str();
   app.add_option("--json", json_path, "also write the results as JSON to this file");
+  app.add_option("--profile", profile_path,
+                 "write a LibTorch operator trace (Chrome trace JSON) of the last streaming step to this file");
+  app.add_option("--write-checkpoint", checkpoint_path,
+                 "save the random network as a safetensors checkpoint (for `rrr reconstruct`)");
   CLI11_PARSE(app, argc, argv);
+  const bool heap_retained = heap == "retain" && RetainFreedMemory().applied;
+  SetAttentionKernel(ParseAttentionKernel(kernel, "--attention-kernel"));
+  SetCpuLinearKernel(ParseCpuLinearKernel(linear, "--linear"));
+  linear = CpuLinearKernelName(EffectiveCpuLinearKernel(int64_t{1} << 20));  // what large layers get here
 
+  // The machine's yardstick: the product on every core, OpenBLAS's own threads doing the split.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  SetComputeThreads(1, cores);
+  const double machine_peak = MatmulPeakGflops(peak_n, 5);
   const ComputeThreads pools = SetComputeThreads(threads, blas_threads);
   torch::NoGradGuard no_grad;
   const ModelConfig config = LoadModelConfig(config_path);
@@ -177,16 +227,34 @@ int main(int argc, char** argv) {
   out["image"] = {height, width};
   out["threads"] = torch::get_num_threads();
   out["blas_threads"] = pools.blas;
-  const double peak = MatmulPeakGflops(peak_n, 5);
-  out["matmul_peak_gflops"] = peak;
-  std::printf("%s  %dx%d  threads %d (OpenBLAS %d)  matmul peak %.1f GFLOP/s (n=%d)\n", config_path.c_str(), width, height,
-              torch::get_num_threads(), pools.blas, peak, peak_n);
+  out["libtorch"] = torch_compat::TorchVersion();
+  out["attention_kernel"] = AttentionKernelName(EffectiveAttentionKernel());
+  out["linear"] = linear;
+  out["heap"] = heap_retained ? "retain" : "system";
+  // What the run's own pools reach on one big product (OpenBLAS at --blas-threads), and the
+  // machine's peak on all cores; fractions below are of the machine's peak.
+  const double pool_peak = MatmulPeakGflops(peak_n, 5);
+  const double peak = machine_peak;
+  out["machine_peak_gflops"] = machine_peak;
+  out["machine_peak_cores"] = cores;
+  out["matmul_peak_gflops_run_pools"] = pool_peak;
+  const double onednn_peak = OneDnnPeakGflops(peak_n, 5);
+  out["onednn_peak_gflops"] = onednn_peak;
+  std::printf("%s  %dx%d  threads %d (OpenBLAS %d)  LibTorch %s, %s attention, %s linear, heap %s\n"
+              "matmul %d^3: machine peak %.1f GFLOP/s (%d cores), %.1f GFLOP/s with the run's pools, oneDNN %.1f GFLOP/s\n",
+              config_path.c_str(), width, height, torch::get_num_threads(), pools.blas,
+              torch_compat::TorchVersion().c_str(), AttentionKernelName(EffectiveAttentionKernel()), linear.c_str(),
+              heap_retained ? "retain" : "system", peak_n, machine_peak, cores, pool_peak, onednn_peak);
 
   const auto t_build = Clock::now();
   Da3Network net(config);
   RandomizeWeights(*net, 1234);
   net->eval();
   out["build_and_init_s"] = Seconds(t_build, Clock::now());
+  if (!checkpoint_path.empty()) {
+    ExportWeights(*net, config, checkpoint_path, "f32", width, height);
+    std::printf("wrote %s (the random network, input size %dx%d)\n", checkpoint_path.c_str(), width, height);
+  }
   const FlopModel flops{config, height / p, width / p};
   const torch::Tensor frames = torch::randn({1, std::max(stream_frames, clip_frames), 3, height, width});
 
@@ -194,11 +262,15 @@ int main(int argc, char** argv) {
   FrameKVCache cache;
   torch::Tensor memory_z;  // (1, M, 2C) projected camera tokens of the cached frames
   nlohmann::ordered_json steps = nlohmann::ordered_json::array();
-  std::vector<double> step_seconds;
+  std::vector<double> step_seconds, step_fractions;
   std::printf("%6s %8s %10s %9s %9s %10s %9s\n", "frame", "context", "latency_s", "GFLOP", "GFLOP/s", "of_peak",
               "kv_MB");
   for (int f = 0; f < stream_frames; ++f) {
     const int64_t context = cache.num_frames();
+    std::unique_ptr<torch::autograd::profiler::RecordProfile> profile;
+    if (!profile_path.empty() && f + 1 == stream_frames) {
+      profile = std::make_unique<torch::autograd::profiler::RecordProfile>(profile_path);
+    }
     const auto t0 = Clock::now();
     NetworkForwardOptions fo;
     fo.attention = GlobalAttentionMode::kCausal;
@@ -218,17 +290,22 @@ int main(int argc, char** argv) {
       memory_z = context == 0 ? z : torch::cat({memory_z, z}, 1);
     }
     const double s = Seconds(t0, Clock::now());
+    profile.reset();  // writes the trace
     const double gflop =
         (flops.Backbone(context) + flops.Head(ray) + flops.CameraPerFrame() + context * flops.PerEdge()) / 1e9;
     const double kv_mb = cache.bytes() / 1e6;
     std::printf("%6d %8lld %10.3f %9.1f %9.1f %9.1f%% %9.1f\n", f, static_cast<long long>(context), s, gflop,
                 gflop / s, 100.0 * gflop / s / peak, kv_mb);
     steps.push_back({{"frame", f}, {"context", context}, {"seconds", s}, {"gflop", gflop}, {"gflops", gflop / s},
-                     {"kv_bytes", cache.bytes()}});
-    if (f >= 1) step_seconds.push_back(s);
+                     {"of_machine_peak", gflop / s / peak}, {"kv_bytes", cache.bytes()}});
+    if (f >= 1) {
+      step_seconds.push_back(s);
+      step_fractions.push_back(gflop / s / peak);
+    }
   }
   out["stream_steps"] = steps;
   out["stream_step_median_s_frames_1_on"] = Median(step_seconds);
+  out["stream_step_median_of_machine_peak"] = Median(step_fractions);
   const double gflop_frame = (flops.Backbone(0) + flops.Head(ray) + flops.CameraPerFrame()) / 1e9;
   const double gflop_per_context =
       (flops.Backbone(1) - flops.Backbone(0) + flops.PerEdge()) / 1e9;
@@ -247,19 +324,27 @@ int main(int argc, char** argv) {
       fo.attention = GlobalAttentionMode::kCausal;
       fo.compute_ray = clip_ray;
       fo.pairs = RelativePairSet::kCausal;
-      const auto t0 = Clock::now();
-      const NetworkOutput o = net->forward(frames.slice(1, 0, clip_frames), fo);
-      (void)o;
-      const double s = Seconds(t0, Clock::now());
+      // Twice: the first call also first-touches the clip's buffers; the second is the steady state.
+      double first_s = 0.0, s = 0.0;
+      for (int run = 0; run < 2; ++run) {
+        const auto t0 = Clock::now();
+        const NetworkOutput o = net->forward(frames.slice(1, 0, clip_frames), fo);
+        (void)o;
+        (run == 0 ? first_s : s) = Seconds(t0, Clock::now());
+      }
       double gflop = 0;
       for (int f = 0; f < clip_frames; ++f) {
         gflop += flops.Backbone(f) + flops.Head(clip_ray) + flops.CameraPerFrame() + f * flops.PerEdge();
       }
       gflop /= 1e9;
-      std::printf("clip of %d frames (causal, ray %s): %.3f s, %.1f GFLOP, %.1f GFLOP/s (%.1f%% of peak)\n",
-                  clip_frames, clip_ray ? "on" : "off", s, gflop, gflop / s, 100.0 * gflop / s / peak);
-      out[clip_ray ? "clip_with_ray" : "clip_depth_only"] = {
-          {"frames", clip_frames}, {"seconds", s}, {"gflop", gflop}, {"gflops", gflop / s}};
+      std::printf("clip of %d frames (causal, ray %s): %.3f s (first call %.3f s), %.1f GFLOP, %.1f GFLOP/s (%.1f%% of peak)\n",
+                  clip_frames, clip_ray ? "on" : "off", s, first_s, gflop, gflop / s, 100.0 * gflop / s / peak);
+      out[clip_ray ? "clip_with_ray" : "clip_depth_only"] = {{"frames", clip_frames},
+                                                             {"seconds", s},
+                                                             {"first_call_seconds", first_s},
+                                                             {"gflop", gflop},
+                                                             {"gflops", gflop / s},
+                                                             {"of_machine_peak", gflop / s / peak}};
     }
   }
   out["peak_rss_gb"] = PeakRssGb();

@@ -19,12 +19,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rrr/core/process_memory.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/stream/reconstruct_run.h"
 
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  rrr::RetainFreedMemory();  // as the rrr program does (rrr/core/process_memory.h)
   const int frames = argc > 1 ? std::stoi(argv[1]) : 300;
   std::vector<std::string> presets, sets;  // arguments with '=' are --set overrides for every preset
   for (int k = 2; k < argc; ++k) (std::string(argv[k]).find('=') != std::string::npos ? sets : presets).push_back(argv[k]);

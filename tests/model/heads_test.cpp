@@ -6,6 +6,8 @@
 #include <torch/torch.h>
 
 #include <Eigen/Geometry>
+#include <array>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -21,6 +23,7 @@
 #include "rrr/model/dual_dpt_head.h"
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
+#include "rrr/model/uv_position_embedding.h"
 
 namespace rrr {
 namespace {
@@ -176,6 +179,42 @@ TEST_F(Da3TinyHeads, CameraDecoderMatchesAllRuns) {
   CheckCameraDecoder("outputs_causal.safetensors", "");
   CheckCameraDecoder("outputs_causal.safetensors", "prefix1/");
   CheckCameraDecoder("outputs_causal.safetensors", "prefix2/");
+}
+
+// The official embedding, element by element over the (ph, pw) meshgrid (DA3 head_utils), as the
+// reference for the separable form the head uses.
+torch::Tensor OfficialUvEmbedding(int64_t c, int64_t ph, int64_t pw, int64_t image_w, int64_t image_h) {
+  const double aspect = double(image_w) / double(image_h), diag = std::pow(aspect * aspect + 1.0, 0.5);
+  const double rx = aspect / diag * double(pw - 1) / double(pw), by = 1.0 / diag * double(ph - 1) / double(ph);
+  const torch::Tensor xs = torch::linspace(-rx, rx, pw), ys = torch::linspace(-by, by, ph);
+  const std::vector<torch::Tensor> grid = torch::meshgrid({xs, ys}, "xy");  // (ph, pw) each
+  auto sincos = [](int64_t d, const torch::Tensor& pos) {
+    torch::Tensor omega = torch::arange(d / 2, torch::kFloat32) / (double(d) / 2.0);
+    omega = torch::reciprocal(torch::pow(torch::scalar_tensor(100.0), omega));
+    const torch::Tensor out = torch::outer(pos.reshape({-1}), omega);
+    return torch::cat({torch::sin(out), torch::cos(out)}, 1);
+  };
+  const torch::Tensor emb = torch::cat({sincos(c / 2, grid[0]), sincos(c / 2, grid[1])}, -1).view({ph, pw, c}) * 0.1;
+  return emb.permute({2, 0, 1});
+}
+
+TEST(UvPositionEmbedding, SeparableAdditionEqualsTheOfficialMeshgridBitForBit) {
+  torch::manual_seed(3);
+  for (const auto& [c, ph, pw, w, h] : std::vector<std::array<int64_t, 5>>{{8, 3, 4, 56, 42}, {64, 27, 36, 504, 378}, {32, 10, 7, 98, 140}}) {
+    const torch::Tensor reference = OfficialUvEmbedding(c, ph, pw, w, h);
+    EXPECT_TRUE(torch::equal(UvPositionEmbedding(c, ph, pw, w, h, torch::TensorOptions()), reference)) << c << " " << ph;
+    const torch::Tensor x = torch::randn({2, c, ph, pw});
+    EXPECT_TRUE(torch::equal(AddUvPositionEmbedding(x, w, h), x + reference.unsqueeze(0))) << c << " " << ph;
+    // A non-contiguous input, and the autograd path (same values, the gradient of an addition).
+    const torch::Tensor xt = torch::randn({2, c, pw, ph}).transpose(2, 3);
+    EXPECT_TRUE(torch::equal(AddUvPositionEmbedding(xt, w, h), xt + reference.unsqueeze(0)));
+    const torch::Tensor xg = x.clone().requires_grad_(true);
+    const torch::Tensor yg = AddUvPositionEmbedding(xg, w, h);
+    EXPECT_TRUE(torch::equal(yg.detach(), x + reference.unsqueeze(0)));
+    const torch::Tensor weights = torch::randn_like(x);
+    (yg * weights).sum().backward();
+    EXPECT_TRUE(torch::equal(xg.grad(), weights));
+  }
 }
 
 TEST(DualDptOptions, CheckNamesTheBadField) {

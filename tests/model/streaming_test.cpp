@@ -1,19 +1,24 @@
 // tests/model/streaming_test: incremental streaming through the KV cache equals the batch
 // frame-causal forward (strict tolerance), eviction equals a batch forward over the remaining
-// frames, the cache's memory follows the frames held, and block-sparse causal attention equals
-// the dense masked computation.
+// frames, the cache's memory follows the frames held, block-sparse causal attention equals
+// the dense masked computation, and the CPU kernels (tiled attention, split linear) and (LibTorch
+// >= 2) the fused attention kernel equal LibTorch's math path in full, frame-causal clip and
+// KV-cache streaming forwards.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <tuple>
 
 #include "rrr/core/error.h"
 #include "rrr/model/attention.h"
 #include "rrr/model/checkpoint_loader.h"
+#include "rrr/model/cpu_kernels.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/kv_cache.h"
+#include "rrr/model/torch_compat.h"
 #include "tests/model/parity_util.h"
 
 namespace rrr {
@@ -139,6 +144,105 @@ TEST_F(Streaming, UncommittedStepLeavesTheCacheUnchanged) {
   const NetworkOutput batch = Batch(*images_);
   const NetworkOutput step = Step(images_->narrow(1, 1, 1), 1, cache);
   ExpectSameFrame(step, batch, 1, "frame 1 after a dropped probe");
+}
+
+// The network's outputs under one attention kernel: a full and a causal clip forward, and a
+// frame-by-frame stream through the KV cache (every step's outputs concatenated).
+struct KernelRun {
+  NetworkOutput full, causal;
+  std::vector<NetworkOutput> steps;
+};
+
+class AttentionKernels : public Streaming {
+ protected:
+  // kPlain linear with the math kernel is LibTorch's own ops throughout, the reference.
+  static KernelRun RunUnder(AttentionKernel kernel, CpuLinearKernel linear) {
+    const ScopedAttentionKernel scope(kernel);
+    SetCpuLinearKernel(linear);
+    torch::NoGradGuard no_grad;
+    KernelRun r;
+    NetworkForwardOptions o;
+    o.attention = GlobalAttentionMode::kFull;
+    o.compute_ray = false;
+    r.full = (*network_)->forward(*images_, o);
+    r.causal = Batch(*images_);
+    FrameKVCache cache;
+    for (int64_t f = 0; f < images_->size(1); ++f) {
+      r.steps.push_back(Step(images_->narrow(1, f, 1), f, cache));
+    }
+    SetCpuLinearKernel(CpuLinearKernel::kOneDnn);
+    return r;
+  }
+  static void ExpectSameRuns(const KernelRun& ours, const KernelRun& ref, const std::string& kernel) {
+    for (const auto& [name, b, a] : {std::tuple<std::string, const NetworkOutput*, const NetworkOutput*>{
+                                         "full", &ours.full, &ref.full},
+                                     {"causal", &ours.causal, &ref.causal}}) {
+      const std::string what = kernel + " " + name;
+      ExpectStrictClose(b->depth, a->depth, what + " depth");
+      ExpectStrictClose(b->depth_conf, a->depth_conf, what + " depth_conf");
+      ExpectStrictClose(b->backbone.camera_token, a->backbone.camera_token, what + " camera token");
+      ExpectStrictClose(b->relative.rel_t, a->relative.rel_t, what + " rel_t");
+      ExpectStrictClose(b->relative.rel_q, a->relative.rel_q, what + " rel_q");
+      for (size_t k = 0; k < a->backbone.features.size(); ++k) {
+        ExpectStrictClose(b->backbone.features[k], a->backbone.features[k], what + " feature " + std::to_string(k));
+      }
+    }
+    ASSERT_EQ(ours.steps.size(), ref.steps.size());
+    for (size_t f = 0; f < ref.steps.size(); ++f) {
+      const std::string what = kernel + " KV step " + std::to_string(f);
+      ExpectStrictClose(ours.steps[f].depth, ref.steps[f].depth, what + " depth");
+      ExpectStrictClose(ours.steps[f].backbone.camera_token, ref.steps[f].backbone.camera_token, what + " camera token");
+      for (size_t k = 0; k < ref.steps[f].backbone.features.size(); ++k) {
+        ExpectStrictClose(ours.steps[f].backbone.features[k], ref.steps[f].backbone.features[k],
+                          what + " feature " + std::to_string(k));
+      }
+    }
+    // And the causal clip is the streaming run's frames (the cache and the block-sparse clip agree).
+    for (size_t f = 0; f < ours.steps.size(); ++f) {
+      ExpectSameFrame(ours.steps[f], ours.causal, static_cast<int64_t>(f), kernel + " frame " + std::to_string(f));
+    }
+  }
+};
+
+TEST_F(AttentionKernels, TiledKernelAndCpuLinearKernelsEqualLibTorchsOps) {
+  EXPECT_EQ(EffectiveAttentionKernel(), AttentionKernel::kTiled);  // the defaults for CPU inference
+  EXPECT_EQ(CurrentCpuLinearKernel(), CpuLinearKernel::kOneDnn);
+  ASSERT_GE(at::get_num_threads(), 1);
+  const KernelRun reference = RunUnder(AttentionKernel::kMath, CpuLinearKernel::kPlain);
+  ExpectSameRuns(RunUnder(AttentionKernel::kAuto, CpuLinearKernel::kSplit), reference, "tiled + split linear");
+  if (OneDnnAvailable()) {
+    ExpectSameRuns(RunUnder(AttentionKernel::kAuto, CpuLinearKernel::kOneDnn), reference, "tiled + oneDNN linear");
+  }
+}
+
+TEST_F(AttentionKernels, FusedKernelEqualsTheMathPath) {
+  if (!torch_compat::kHasFusedAttention) {
+    // 1.13 has no fused kernel: asking for it is a clear error.
+    EXPECT_THROW(SetAttentionKernel(AttentionKernel::kFused), Error);
+    GTEST_SKIP() << "LibTorch " << torch_compat::TorchVersion() << " has no scaled_dot_product_attention";
+  }
+  const KernelRun math = RunUnder(AttentionKernel::kMath, CpuLinearKernel::kPlain);
+  ExpectSameRuns(RunUnder(AttentionKernel::kFused, CpuLinearKernel::kPlain), math, "fused");
+}
+
+TEST(AttentionKernel, NamesParseAndUnknownOnesAreRejected) {
+  EXPECT_EQ(ParseAttentionKernel("math"), AttentionKernel::kMath);
+  EXPECT_EQ(ParseAttentionKernel("fused"), AttentionKernel::kFused);
+  EXPECT_EQ(ParseAttentionKernel("auto"), AttentionKernel::kAuto);
+  EXPECT_EQ(ParseAttentionKernel("tiled"), AttentionKernel::kTiled);
+  EXPECT_STREQ(AttentionKernelName(AttentionKernel::kTiled), "tiled");
+  EXPECT_STREQ(AttentionKernelName(AttentionKernel::kMath), "math");
+  try {
+    ParseAttentionKernel("flash", "--attention-kernel");
+    FAIL() << "unknown kernel accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.location(), "--attention-kernel");
+  }
+  {
+    const ScopedAttentionKernel scope(AttentionKernel::kMath);
+    EXPECT_EQ(EffectiveAttentionKernel(), AttentionKernel::kMath);
+  }
+  EXPECT_EQ(CurrentAttentionKernel(), AttentionKernel::kAuto);
 }
 
 TEST(BlockSparseAttention, CausalEqualsDenseMaskedAttention) {

@@ -202,6 +202,30 @@ TEST(ReconstructOutputs, HandMadeFramesReadBackWithRealReaders) {
   fs::remove_all(dir);
 }
 
+TEST(ReconstructOutputs, RunStatsMeansCoverTheFramesSinceThePreviousSample) {
+  RunStats stats(2, "cpu");
+  EXPECT_FALSE(stats.FrameDone(0.010, {0.001, 0.006, 0.004, 0.002}));
+  ASSERT_TRUE(stats.FrameDone(0.030, {0.003, 0.020, 0.010, 0.004}));
+  RunStatsSample a = stats.Sample(0, 2);
+  EXPECT_EQ(a.frames, 2);
+  EXPECT_DOUBLE_EQ(a.latency_ms, 30.0);
+  EXPECT_DOUBLE_EQ(a.mean_latency_ms, 20.0);
+  EXPECT_DOUBLE_EQ(a.mean_timing.read_s, 0.002);
+  EXPECT_DOUBLE_EQ(a.mean_timing.network_s, 0.013);
+  EXPECT_DOUBLE_EQ(a.mean_timing.back_end_s, 0.007);
+  EXPECT_DOUBLE_EQ(a.mean_timing.write_s, 0.003);
+  const nlohmann::json j = nlohmann::json::parse(a.ToJson());
+  EXPECT_DOUBLE_EQ(j["mean_network_ms"].get<double>(), 13.0);
+  EXPECT_DOUBLE_EQ(j["mean_write_ms"].get<double>(), 3.0);
+  // The next window starts empty.
+  EXPECT_FALSE(stats.FrameDone(0.050, {0.0, 0.040, 0.010, 0.0}));
+  ASSERT_TRUE(stats.FrameDone(0.050, {0.0, 0.040, 0.010, 0.0}));
+  RunStatsSample b = stats.Sample(0, 2);
+  EXPECT_DOUBLE_EQ(b.mean_latency_ms, 50.0);
+  EXPECT_DOUBLE_EQ(b.mean_timing.network_s, 0.040);
+  EXPECT_DOUBLE_EQ(b.mean_timing.read_s, 0.0);
+}
+
 TEST(ReconstructOutputs, VoxelGridAveragesPoints) {
   const fs::path dir = TempDir("voxel");
   WriterOptions o;
@@ -271,6 +295,13 @@ nlohmann::json CheckWholeRun(const fs::path& dir, const std::string& preset, con
   for (std::string line; std::getline(sin, line);) {
     const nlohmann::json s = nlohmann::json::parse(line);
     EXPECT_GT(s["peak_resident_mb"].get<double>(), 0.0);
+    // The itemised latency adds up: Push = network step + back-end.
+    EXPECT_GT(s["mean_network_ms"].get<double>(), 0.0);
+    EXPECT_GE(s["mean_back_end_ms"].get<double>(), 0.0);
+    EXPECT_NEAR(s["mean_network_ms"].get<double>() + s["mean_back_end_ms"].get<double>(),
+                s["mean_latency_ms"].get<double>(), 1e-6 * s["mean_latency_ms"].get<double>());
+    EXPECT_GT(s["mean_read_ms"].get<double>(), 0.0);
+    EXPECT_GT(s["mean_write_ms"].get<double>(), 0.0);
     ++stats_lines;
   }
   EXPECT_EQ(stats_lines, 2);
