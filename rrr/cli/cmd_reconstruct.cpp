@@ -3,10 +3,12 @@
 // through the R^3 network with bounded memory, or in full-context mode.
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "rrr/cli/commands.h"
 #include "rrr/core/error.h"
+#include "rrr/core/stop_signal.h"
 #include "rrr/io/text_format.h"
 #include "rrr/stream/reconstruct_run.h"
 
@@ -41,7 +43,8 @@ void RegisterReconstruct(CLI::App& app) {
       "Streaming 3D reconstruction with R^3: camera poses (c2w, OpenCV axes), intrinsics, depth and confidence "
       "maps, a coloured point cloud and a COLMAP text model, written frame by frame into --out "
       "(layout in docs/outputs.md). Stream mode runs the network one frame at a time against a KV cache of "
-      "the active context only, so memory is bounded by the context, not by the video.");
+      "the active context only, so memory is bounded by the context, not by the video. Ctrl-C / SIGTERM in "
+      "stream mode stops after the current frame with complete outputs for the frames done (exit 130 / 143).");
   cmd->add_option("--input", r.input,
                   "an image folder (.jpg/.jpeg/.png, sorted by name), a video file (every frame), or a .safetensors "
                   "file with an image tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is")
@@ -69,9 +72,11 @@ void RegisterReconstruct(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--frame-stride", r.input_options.frame_stride, "use every N-th frame")->capture_default_str();
   cmd->add_option("--max-frames", r.input_options.max_frames, "stop after N frames (0 = all)")->capture_default_str();
+  r.input_options.size = 0;  // the checkpoint's own training size unless asked for another
   cmd->add_option("--size", r.input_options.size,
                   "resize the long edge to this and crop to multiples of 14, as the official code does (image "
-                  "folders and videos; tensors are used as is)")
+                  "folders and videos; tensors are used as is); 0 = the checkpoint's training size (metadata "
+                  "rrr_input_size) when it stores one, else 504")
       ->capture_default_str();
   cmd->add_option("--intrinsics", args->intrinsics,
                   "known pinhole intrinsics fx,fy,cx,cy of the input images (before resize/crop): they replace the "
@@ -84,6 +89,10 @@ void RegisterReconstruct(CLI::App& app) {
     ReconstructRunOptions run = args->run;
     if (!args->intrinsics.empty()) run.reconstructor.intrinsics = ParseIntrinsics(args->intrinsics);
     ResolveReconstructOptions(run, args->sets);
+    // Stream mode stops cleanly between frames on SIGINT / SIGTERM; the full-context forward is one
+    // call, so there the signals keep their default action.
+    std::optional<StopSignals> stop;
+    if (run.mode == "stream") stop.emplace();
     const ReconstructRunReport report = RunReconstruction(run);
     std::printf("%lld frames (%lld written, %lld rejected, %lld unreadable and skipped), %lld keyframe admissions, "
                 "%lld segment resets, %lld points; %.2f s (%.2f frames/s) on %s -> %s\n",
@@ -93,6 +102,11 @@ void RegisterReconstruct(CLI::App& app) {
                 static_cast<long long>(report.points), report.seconds,
                 report.seconds > 0 ? report.frames / report.seconds : 0.0, report.device.c_str(),
                 run.out_dir.c_str());
+    if (report.stop_signal != 0) {
+      std::printf("stopped by %s after %lld frames; the outputs are complete for those frames\n",
+                  StopSignalName(report.stop_signal), static_cast<long long>(report.frames));
+      throw ExitStatus{ExitStatusForSignal(report.stop_signal)};
+    }
   });
 }
 

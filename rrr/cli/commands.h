@@ -2,12 +2,17 @@
 //
 // Each Register* function declares one subcommand's options and a callback that validates
 // them and calls one library function; nothing else lives in the program. Errors are
-// thrown as rrr::Error / InputError and turned into a message and exit code by main().
+// thrown as rrr::Error / InputError and turned into a message and exit code by main(); a command
+// that ends with another exit status (a run stopped by a signal: 130 / 143) throws ExitStatus.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 namespace rrr::cli {
+
+struct ExitStatus {
+  int code = 0;
+};
 
 void RegisterEvalTraj(CLI::App& app);
 void RegisterModelInfo(CLI::App& app);

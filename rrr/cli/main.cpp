@@ -7,10 +7,12 @@
 #include "rrr/cli/commands.h"
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
+#include "rrr/core/process_memory.h"
 #include "rrr/core/version.h"
 #include "rrr/model/compute_threads.h"
 
 int main(int argc, char** argv) {
+  rrr::RetainFreedMemory();  // before the first large allocation (rrr/core/process_memory.h)
   CLI::App app{"rrr: streaming feed-forward 3D reconstruction by relative-pose regression (R^3)"};
   app.set_version_flag("--version", std::string("rrr ") + rrr::Version());
   std::string log_level = "info";
@@ -48,6 +50,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const rrr::cli::ExitStatus& e) {
+    return e.code;
   } catch (const rrr::Error& e) {
     std::fprintf(stderr, "rrr: error: %s\n", e.what());
     return 1;

@@ -3,8 +3,12 @@
 
 #include <chrono>
 
+#include <algorithm>
+
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
+#include "rrr/core/stop_signal.h"
+#include "rrr/model/checkpoint_loader.h"
 
 namespace rrr {
 
@@ -38,8 +42,22 @@ void ResolveReconstructOptions(ReconstructRunOptions& options, const std::vector
   options.Check();
 }
 
-ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options) {
+std::string ResolveInputSize(ReconstructRunOptions& options) {
+  if (options.input_options.size > 0) return "as given";
+  int width = 0, height = 0;
+  if (CheckpointInputSize(options.checkpoint, &width, &height)) {
+    options.input_options.size = std::max(width, height);
+    return "the checkpoint's training size " + std::to_string(width) + "x" + std::to_string(height);
+  }
+  options.input_options.size = 504;
+  return "the default (the checkpoint stores no training size)";
+}
+
+ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in) {
+  ReconstructRunOptions options = options_in;
   options.Check();
+  const std::string from = ResolveInputSize(options);
+  RRR_LOG(kInfo) << "input size: long edge " << options.input_options.size << " (" << from << ")";
   return RunReconstruction(options, OpenFrameSource(options.input, options.input_options));
 }
 
@@ -65,14 +83,33 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
     Reconstructor reconstructor(network, options.stream, options.reconstructor);
     report.device = reconstructor.DeviceName();
     RunStats stats(options.output.stats_every, report.device);
-    while (std::optional<SourceFrame> frame = source->Next()) {
+    using Clock = std::chrono::steady_clock;
+    auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    for (;;) {
+      // A stop request (rrr/core/stop_signal.h) ends the stream between frames; everything below
+      // then writes the aggregate files of the frames done.
+      if (StopRequested()) {
+        report.stop_signal = StopSignal();
+        RRR_LOG(kWarning) << StopSignalName(report.stop_signal) << ": stopping after frame " << report.frames
+                          << "; writing the outputs of the frames done";
+        break;
+      }
+      const auto read_start = Clock::now();
+      std::optional<SourceFrame> frame = source->Next();
+      if (!frame) break;
+      FrameTiming timing;
+      timing.read_s = seconds_since(read_start);
       flush_skipped();
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto push_start = Clock::now();
       const ReconstructedFrame r = reconstructor.Push(*frame);
-      const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double latency = seconds_since(push_start);
+      timing.network_s = r.network_seconds;
+      timing.back_end_s = std::max(0.0, latency - r.network_seconds);
+      const auto write_start = Clock::now();
       writer.Write(r);
+      timing.write_s = seconds_since(write_start);
       ++report.frames;
-      if (stats.FrameDone(latency)) {
+      if (stats.FrameDone(latency, timing)) {
         writer.WriteStats(stats.Sample(reconstructor.KvCacheBytes(),
                                        static_cast<int64_t>(reconstructor.CacheFrameIds().size())));
       }

@@ -46,8 +46,16 @@ struct ReconstructRunReport {
   double load_seconds = 0.0;  // of which loading the network (so frames / (seconds - load_seconds)
                               // is the throughput of the reconstruction itself)
   std::string device;
+  int stop_signal = 0;  // stream mode: the SIGINT / SIGTERM that stopped the run after its current
+                        // frame (rrr/core/stop_signal.h; the outputs are those of the frames done)
 };
 
+// input_options.size == 0 becomes the checkpoint's training input size (its long edge, metadata
+// rrr_input_size) when the checkpoint stores one, else 504 (the official default); other sizes are
+// kept. Returns where the size came from, for the log.
+std::string ResolveInputSize(ReconstructRunOptions& options);
+
+// Resolves the input size (ResolveInputSize), opens options.input and runs.
 ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options);
 
 // The same on an already opened frame source (e.g. a dataset sequence, eval/sequence_frame_source.h);
