@@ -36,7 +36,10 @@ std::vector<std::string> DepthBenchmarkNames() { return {"bonn_depth", "kitti_de
 
 DepthBenchmarkOptions DepthBenchmarkPreset(const std::string& benchmark) {
   DepthBenchmarkOptions o;
-  o.depth.align = "scale";  // CUT3R run.sh: eval_depth.py --align scale (IRLS L1 scale)
+  // The R^3 paper reports video depth "under per-sequence median scale alignment" (appendix, video
+  // depth against DA3-Large). CUT3R's run.sh uses --align scale (IRLS L1 scale):
+  // configs/eval/cut3r/<benchmark>.yaml, or --set depth.align=scale.
+  o.depth.align = "median";
   if (benchmark == "sintel_depth") {
     o.dataset = "sintel";
     o.dataset_params = {"stride=1", "max_frames=0"};

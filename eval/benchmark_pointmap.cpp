@@ -25,7 +25,7 @@ void PointmapBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("dataset", dataset, "reader registry name of the ground truth (7scenes, nrgbd)");
   v.Field("dataset_params", dataset_params, "reader params other than the frame subset (e.g. depth=proj)");
   v.Field("sequences", sequences, "restrict to these sequences (empty = all the reader lists)");
-  v.Field("kf_every", kf_every, "keyframe stride (CUT3R: 7-Scenes 200, NRGBD 500)");
+  v.Field("kf_every", kf_every, "keyframe stride (R^3 paper: 7-Scenes 200, NRGBD 100; CUT3R's code: NRGBD 500)");
   v.Field("kf_cap_half_length", kf_cap_half_length, "stride = min(kf_every, N / 2) (CUT3R's NRGBD rule)");
   v.Field("max_frames", max_frames, "at most this many keyframes (0 = all)");
   v.Field("crop_size", crop_size, "centre crop of every view after alignment, pixels (CUT3R 224; 0 = none)");
@@ -50,7 +50,9 @@ PointmapBenchmarkOptions PointmapBenchmarkPreset(const std::string& benchmark) {
     o.kf_every = 200;
   } else if (benchmark == "nrgbd_pointmap") {
     o.dataset = "nrgbd";
-    o.kf_every = 500;
+    // The R^3 paper: "uniform keyframe sampling (strides 200 and 100)" for 7-Scenes and NRGBD.
+    // CUT3R's launch.py uses 500 for NRGBD: configs/eval/cut3r/nrgbd_pointmap.yaml.
+    o.kf_every = 100;
     o.kf_cap_half_length = true;
   } else {
     std::string names;

@@ -11,10 +11,31 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
+#include "rrr/stream/outlier_gate.h"
 #include "rrr/stream/reconstruct_run.h"
 #include "rrr/stream/run_stats.h"
 
 namespace rrr {
+
+std::string BenchmarkStreamPreset(const std::string& benchmark) {
+  for (const char* single_pass : {"dl3dv_pose", "scannet_pose_long", "tum_dynamics_pose_long", "sevenscenes_pointmap_long"}) {
+    if (benchmark == single_pass) return "paper-single-pass";
+  }
+  return "paper";
+}
+
+ReconstructRunOptions ResolveBenchmarkReconstruction(const BenchmarkReconstructOptions& options, const std::string& input,
+                                                     const std::string& out_dir) {
+  ReconstructRunOptions run;
+  run.input = input;
+  run.out_dir = out_dir;
+  run.checkpoint = options.checkpoint;
+  run.model_config = options.model_config;
+  run.mode = options.mode;
+  run.preset = options.preset.empty() ? BenchmarkStreamPreset(options.benchmark) : options.preset;
+  ResolveReconstructOptions(run, options.overrides);
+  return run;
+}
 
 namespace {
 
@@ -22,14 +43,7 @@ namespace {
 SequenceReconstruction RunOne(const std::string& name, const std::string& input_name, const std::string& dataset,
                               const BenchmarkReconstructOptions& options, const std::string& out_dir,
                               const std::function<std::unique_ptr<FrameSource>(const FrameSourceOptions&)>& open) {
-  ReconstructRunOptions run;
-  run.input = input_name;
-  run.checkpoint = options.checkpoint;
-  run.model_config = options.model_config;
-  run.out_dir = out_dir;
-  run.mode = options.mode;
-  run.preset = options.preset;
-  ResolveReconstructOptions(run, options.overrides);
+  const ReconstructRunOptions run = ResolveBenchmarkReconstruction(options, input_name, out_dir);
   CreateDirectories(run.out_dir);
   RRR_LOG(kInfo) << "reconstructing " << name << " into " << run.out_dir;
   const bool reset = ResetPeakResidentBytes();
@@ -52,7 +66,7 @@ SequenceReconstruction RunOne(const std::string& name, const std::string& input_
   j["checkpoint"] = options.checkpoint;
   j["model_config"] = options.model_config;
   j["mode"] = options.mode;
-  j["preset"] = options.preset;
+  j["preset"] = run.preset;
   j["overrides"] = options.overrides;
   j["device"] = report.device;
   j["frames"] = r.frames;
@@ -89,8 +103,17 @@ std::vector<SequenceReconstruction> ReconstructBenchmarkSequences(const std::str
 }
 
 std::vector<SequenceReconstruction> ReconstructRobustnessStreams(const std::vector<PlannedStream>& streams,
+                                                                 int clean_prefix,
                                                                  const BenchmarkReconstructOptions& options,
                                                                  const std::string& predictions_dir) {
+  const GateOptions gate = ResolveBenchmarkReconstruction(options, "robustness streams", predictions_dir).stream.gate;
+  if (options.mode == "stream" && gate.enabled && clean_prefix < GateCalibrationStreamFrames(gate)) {
+    throw InputError("option", "calibration_prefix",
+                     std::to_string(clean_prefix) + " clean frames, but the outlier gate calibrates on stream frames 1.." +
+                         std::to_string(gate.calibration_frames) + " (frame 0 has no reference to be scored against)",
+                     "calibration_prefix >= " + std::to_string(GateCalibrationStreamFrames(gate)) +
+                         " (1 + gate.calibration_frames)");
+  }
   std::vector<SequenceReconstruction> runs;
   for (const PlannedStream& s : streams) {
     std::vector<std::string> files;

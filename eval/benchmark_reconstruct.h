@@ -20,16 +20,28 @@
 
 #include "eval/benchmark_common.h"
 #include "eval/benchmark_robustness.h"
+#include "rrr/stream/reconstruct_run.h"
 
 namespace rrr {
 
 struct BenchmarkReconstructOptions {
+  std::string benchmark;                // whose protocol preset applies when `preset` is empty
   std::string checkpoint;               // R^3 safetensors checkpoint
   std::string model_config;             // model config (empty = R^3-Large)
   std::string mode = "stream";          // stream | full
-  std::string preset = "paper";         // stream preset name or YAML file
+  std::string preset;                   // stream preset name or YAML file; empty = BenchmarkStreamPreset
   std::vector<std::string> overrides;   // ReconstructRunOptions dotted overrides ("input.size=518")
 };
+
+// The stream preset of the paper's protocol for `benchmark`: "paper-single-pass" for the
+// long-sequence benchmarks and dl3dv_pose (the paper runs them "in a single pass without reset"),
+// "paper" for every other one (its outlier gate on, as the robustness benchmarks need).
+std::string BenchmarkStreamPreset(const std::string& benchmark);
+
+// The reconstruct options of a --checkpoint run of options.benchmark on `input` into `out_dir`: the
+// preset (BenchmarkStreamPreset when empty), then the overrides, resolved and checked.
+ReconstructRunOptions ResolveBenchmarkReconstruction(const BenchmarkReconstructOptions& options, const std::string& input,
+                                                     const std::string& out_dir);
 
 struct SequenceReconstruction {
   std::string name;          // sequence name (its folder under the predictions folder)
@@ -54,8 +66,12 @@ std::vector<SequenceReconstruction> ReconstructBenchmarkSequences(const std::str
 
 // Reconstructs every planned robustness stream (its images in stream order, through
 // OpenImageListFrameSource) into <predictions_dir>/<scene>/n<N>/trial_<t>/, whose keyframes.json
-// then holds the accept / reject decisions the runner scores (ReadTrialDecisions).
+// then holds the accept / reject decisions the runner scores (ReadTrialDecisions). The streams'
+// clean prefix (`clean_prefix` frames) must cover every frame the outlier gate calibrates on
+// (GateCalibrationStreamFrames), else a distractor could set the baseline it is judged by:
+// InputError naming calibration_prefix.
 std::vector<SequenceReconstruction> ReconstructRobustnessStreams(const std::vector<PlannedStream>& streams,
+                                                                 int clean_prefix,
                                                                  const BenchmarkReconstructOptions& options,
                                                                  const std::string& predictions_dir);
 

@@ -52,7 +52,7 @@ void DistractorSamplerOptions::Check() const {
   if (num_clean < 1) throw InputError("option", "num_clean", "must be at least 1", "N_c >= 1");
   if (num_distractors < 0) throw InputError("option", "num_distractors", "must be >= 0", "N_n >= 0");
   if (calibration_prefix < 0 || calibration_prefix > num_clean) {
-    throw InputError("option", "calibration_prefix", "must be in [0, num_clean]", "e.g. 3");
+    throw InputError("option", "calibration_prefix", "must be in [0, num_clean]", "e.g. 4 (frame 0 + the gate's 3 calibration frames)");
   }
 }
 

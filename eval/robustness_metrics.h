@@ -8,7 +8,7 @@
 //     partial Fisher-Yates shuffle, then sorted, so clean frames keep their original order;
 //  2. distractors: num_distractors distinct indices drawn the same way from
 //     [0, distractor_pool_size) (the pool of frames of *other* scenes), kept in draw order;
-//  3. interleaving: the first `calibration_prefix` stream positions (3) are clean frames; of
+//  3. interleaving: the first `calibration_prefix` stream positions (4) are clean frames; of
 //     the remaining num_clean - prefix + num_distractors positions, num_distractors are
 //     chosen uniformly (partial Fisher-Yates over the positions) for the distractors, which
 //     fill them in draw order; the clean frames fill the rest in their sorted order.
@@ -25,7 +25,7 @@ namespace rrr {
 struct DistractorSamplerOptions {
   int num_clean = 30;            // N_c (RobustNeRF 30, ETH3D 14)
   int num_distractors = 10;      // N_n (RobustNeRF 10/30/50, ETH3D 5/14/30)
-  int calibration_prefix = 3;    // first frames always clean (the outlier gate's N_cal)
+  int calibration_prefix = 4;    // first frames always clean (frame 0 + the outlier gate's N_cal 3)
   uint64_t seed = 0;
   void Check() const;            // InputError naming the field
 };

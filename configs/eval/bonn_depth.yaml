@@ -5,7 +5,7 @@ dataset: bonn
 dataset_params: ["first=30", "stride=1", "max_frames=110"]
 sequences: []
 depth:
-  align: scale
+  align: median               # R^3 paper: "per-sequence median scale alignment"; CUT3R: configs/eval/cut3r/
   max_depth: 70
   clip_pred: 0
   adam_lr: 0.0001

@@ -5,7 +5,7 @@ dataset: sintel
 dataset_params: ["stride=1", "max_frames=0"]
 sequences: []
 depth:
-  align: scale                # CUT3R run.sh: --align scale (per-sequence IRLS L1 scale)
+  align: median               # R^3 paper: "per-sequence median scale alignment"; CUT3R: configs/eval/cut3r/
   max_depth: 70
   clip_pred: 70
   adam_lr: 0.0001

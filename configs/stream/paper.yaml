@@ -1,6 +1,6 @@
 # The paper's streaming settings (R^3 §3.2-3.3 and its streaming appendix): context = frame 1 + keyframe bank,
 # tau 0.98 / Delta_max 20 / M_max 100, u_j = d_j * c_j culling, outlier gate N_cal 3 / tau_out 0.15 / N_rej 3,
-# top-10 softmax-of-confidence fusion of camera centres, reset on loss of track with a 5-frame bridge.
+# softmax-of-confidence fusion of the camera centres over all references, reset on loss of track with a 5-frame bridge.
 # Every field is listed; docs/streaming.md explains each. Override any with --set name=value.
 context:
   mode: keyframes  # keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment
@@ -16,7 +16,7 @@ keyframes:
   culling: utility  # utility: lowest d_j*c_j; score: lowest running-max outgoing confidence
   protect_anchor: true  # the segment's first frame is never culled nor counted
 aggregation:
-  top_k: 10  # references kept for fusion, ranked by averaged confidence
+  top_k: 0  # references fused, ranked by averaged confidence; 0 = all (paper)
   rank_by: confidence  # confidence: mean of softplus confidences; logit: mean logit (official)
   weights: softmax_confidence  # softmax_confidence (paper) or softmax_logit (official)
   fuse_translation: camera_center  # camera_center (paper, c2w) or cam_from_world (official w2c)

@@ -18,6 +18,11 @@ struct GateVerdict {
   double threshold = 0.0;     // tau_out * baseline (0 while calibrating or disabled)
 };
 
+// The stream frames the gate's baseline comes from, counted from the stream's first frame: frame 0
+// (no reference, so no score) and the N_cal scored frames after it. A benchmark that keeps a clean
+// prefix must keep this many frames clean for the baseline to be clean (eval/benchmark_robustness).
+inline int GateCalibrationStreamFrames(const GateOptions& options) { return 1 + options.calibration_frames; }
+
 class OutlierGate {
  public:
   explicit OutlierGate(const GateOptions& options) : options_(options) {}

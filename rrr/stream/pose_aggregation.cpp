@@ -24,7 +24,7 @@ std::vector<std::size_t> SelectTopK(const std::vector<PoseCandidate>& candidates
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rank[a] > rank[b]; });
-  order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(options.top_k)));
+  if (options.top_k > 0) order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(options.top_k)));
   std::sort(order.begin(), order.end());
   return order;
 }

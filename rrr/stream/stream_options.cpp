@@ -38,13 +38,13 @@ void KeyframeOptions::Check() const {
 }
 
 void AggregationOptions::Visit(OptionVisitor& v) {
-  v.Field("top_k", top_k, "references kept for fusion, ranked by averaged confidence");
+  v.Field("top_k", top_k, "references fused, ranked by averaged confidence; 0 = all (paper)");
   v.Field("rank_by", rank_by, "confidence: mean of softplus confidences; logit: mean logit (official)");
   v.Field("weights", weights, "softmax_confidence (paper) or softmax_logit (official)");
   v.Field("fuse_translation", fuse_translation, "camera_center (paper, c2w) or cam_from_world (official w2c)");
 }
 void AggregationOptions::Check() const {
-  RequireOption(top_k >= 1, "aggregation.top_k", "must be >= 1", "an integer >= 1");
+  RequireOption(top_k >= 0, "aggregation.top_k", "must be >= 0", "0 (all references) or the number kept");
   RequireOneOf(rank_by, {"confidence", "logit"}, "aggregation.rank_by");
   RequireOneOf(weights, {"softmax_confidence", "softmax_logit"}, "aggregation.weights");
   RequireOneOf(fuse_translation, {"camera_center", "cam_from_world"}, "aggregation.fuse_translation");
@@ -114,12 +114,17 @@ void StreamOptions::Check() const {
 }
 
 std::vector<std::string> StreamPresetNames() {
-  return {"paper", "official-test", "official-local", "official-long", "official-strided"};
+  return {"paper", "paper-single-pass", "official-test", "official-local", "official-long", "official-strided"};
 }
 
 StreamOptions StreamPreset(const std::string& name) {
   StreamOptions o;  // the paper's values are the struct defaults
   if (name == "paper") return o;
+  if (name == "paper-single-pass") {  // every frame gets a pose, in one segment
+    o.gate.enabled = false;
+    o.segment.reset_on_loss_of_track = false;
+    return o;
+  }
   bool known = false;
   for (const auto& n : StreamPresetNames()) known = known || n == name;
   if (!known) {

@@ -39,7 +39,9 @@ struct KeyframeOptions {
 
 // Fusion of the candidate poses proposed by the references.
 struct AggregationOptions {
-  int top_k = 10;                          // references kept, ranked by averaged confidence
+  // References fused, ranked by averaged confidence; 0 = all of them (the paper fuses every reference
+  // "when computation permits" and calls top-K an efficiency cap, R^3 §3.2).
+  int top_k = 0;
   std::string rank_by = "confidence";      // confidence: (sp(l_R)+sp(l_T))/2; logit: (l_R+l_T)/2 (official)
   std::string weights = "softmax_confidence";  // softmax over softplus confidences (paper) or "softmax_logit"
   // Averaged translation: "camera_center" (the paper's c2w t_j) or "cam_from_world" (official w2c pose_enc t).
@@ -97,7 +99,9 @@ struct StreamOptions {
   void Check() const;
 };
 
-// Built-in presets: "paper", "official-test", "official-local", "official-long", "official-strided".
+// Built-in presets: "paper", "paper-single-pass" (the paper's long-sequence and DL3DV protocol: "a single
+// pass without reset", so neither the outlier gate nor loss-of-track resets), "official-test",
+// "official-local", "official-long", "official-strided".
 // configs/stream/<name>.yaml hold the same values (a test keeps them equal).
 std::vector<std::string> StreamPresetNames();
 StreamOptions StreamPreset(const std::string& name);  // InputError for an unknown name

@@ -37,7 +37,7 @@ TEST(DepthBenchmark, SintelIdealHalfSizePredictionsScoreIdeal) {
   std::ifstream in(tmp.Sub("out/results.json"));
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_NEAR(j["abs_rel"].get<double>(), 0.0, 1e-12);
-  EXPECT_EQ(j["align"].get<std::string>(), "scale");
+  EXPECT_EQ(j["align"].get<std::string>(), "median");  // the paper's protocol
 }
 
 TEST(DepthBenchmark, SintelScaleAlignmentAndCap) {

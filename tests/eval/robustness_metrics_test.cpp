@@ -52,7 +52,7 @@ TEST(RobustnessMetrics, SamplerIsDeterministicAndKeepsInvariants) {
       for (const auto& f : again) flat_again.emplace_back(f.is_distractor, f.index);
       EXPECT_EQ(flat, flat_again) << "seed " << seed;
       distinct_streams.insert(flat);
-      for (int i = 0; i < 3; ++i) EXPECT_FALSE(stream[i].is_distractor);
+      for (int i = 0; i < options.calibration_prefix; ++i) EXPECT_FALSE(stream[i].is_distractor);
       int last_clean = -1, num_clean = 0;
       std::set<int> distractor_indices;
       for (const auto& f : stream) {
