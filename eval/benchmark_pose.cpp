@@ -27,7 +27,9 @@ void PoseBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("dataset", dataset, "reader registry name of the ground truth (sintel, tum_rgbd, scannet_test)");
   v.Field("dataset_params", dataset_params, "reader params: the evaluation subset (first=, stride=, max_frames=)");
   v.Field("sequences", sequences, "restrict to these sequences (empty = all the reader lists)");
-  v.Field("prediction_source", prediction_source, "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum");
+  v.Field("prediction_source", prediction_source,
+          "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum; trajectory_refined: <seq>/trajectory_refined.tum "
+          "(rrr reconstruct with stream.refine_at_end)");
   v.Field("gt_timestamps_when_lengths_match", gt_timestamps_when_lengths_match,
           "equal lengths: the prediction takes the ground-truth timestamps (CUT3R)");
   v.Field("sample_sequences", sample_sequences, "> 0: a seeded random subset of this many listed sequences");
@@ -38,7 +40,7 @@ void PoseBenchmarkOptions::Visit(OptionVisitor& v) {
 
 void PoseBenchmarkOptions::Check() const {
   RequireOption(!dataset.empty(), "dataset", "is empty", "a reader registry name");
-  RequireOneOf(prediction_source, {"camera", "trajectory"}, "prediction_source");
+  RequireOneOf(prediction_source, {"camera", "trajectory", "trajectory_refined"}, "prediction_source");
   RequireOption(sample_sequences >= 0, "sample_sequences", "is negative", "0 (all) or a count");
   RequireOneOf(table, {"relpose", "dl3dv"}, "table");
   metrics.Check();
@@ -149,7 +151,9 @@ namespace {
 // The pose as a TUM row carries it (normalised quaternion), so files and memory agree.
 Rigid3 AsTumPose(const Rigid3& pose) { return Rigid3(QuaternionFromMatrix(pose.rotation()).normalized(), pose.translation()); }
 
-Rigid3 ReadCameraPose(const std::string& path) {
+}  // namespace
+
+Rigid3 ReadPredictedCameraPose(const std::string& path) {
   const auto arrays = ReadNpz(path);
   const auto it = arrays.find("pose");
   if (it == arrays.end()) throw InputError(path, "pose", "missing array", "'pose' (4, 4) world_from_cam");
@@ -171,13 +175,14 @@ Rigid3 ReadCameraPose(const std::string& path) {
   return AsTumPose(Rigid3::FromMatrix(m));
 }
 
-}  // namespace
-
 Trajectory ReadPredictedTrajectory(const std::string& dir, const std::string& source) {
   Trajectory t;
-  if (source == "trajectory") {
-    const std::string path = dir + "/trajectory.tum";
-    if (!fs::exists(path)) throw InputError(path, "", "missing", "a TUM trajectory of the run");
+  if (source == "trajectory" || source == "trajectory_refined") {
+    const std::string path = dir + "/" + source + ".tum";
+    if (!fs::exists(path)) {
+      throw InputError(path, "", "missing", source == "trajectory" ? "a TUM trajectory of the run"
+                                                                   : "the refined trajectory of a run with stream.refine_at_end");
+    }
     return ReadTumTrajectory(path);
   }
   const std::string cam_dir = dir + "/camera";
@@ -200,7 +205,7 @@ Trajectory ReadPredictedTrajectory(const std::string& dir, const std::string& so
     }
     char stem[32];
     std::snprintf(stem, sizeof(stem), "%06lld", indices[i]);
-    t.Append(static_cast<double>(i), ReadCameraPose(cam_dir + "/" + stem + ".npz"));
+    t.Append(static_cast<double>(i), ReadPredictedCameraPose(cam_dir + "/" + stem + ".npz"));
   }
   return t;
 }
@@ -253,6 +258,16 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
         s.estimate.timestamps[i] = s.ground_truth.timestamps[static_cast<std::size_t>(frames[i])];
       }
       s.outputs_mapped_by_keyframes = true;
+    } else if (options.prediction_source == "trajectory_refined" && s.estimate.size() < s.ground_truth.size()) {
+      // trajectory_refined.tum is stamped with stream frame ids (= frames of the subset).
+      for (double& t : s.estimate.timestamps) {
+        const auto frame = static_cast<int64_t>(std::llround(t));
+        if (frame < 0 || frame >= static_cast<int64_t>(s.ground_truth.size()) || std::abs(t - frame) > 1e-9) {
+          throw InputError(pred_dir + "/trajectory_refined.tum", "", "time stamp " + std::to_string(t) + " is not a frame id",
+                           "frame ids of the " + std::to_string(s.ground_truth.size()) + "-frame subset");
+        }
+        t = s.ground_truth.timestamps[static_cast<std::size_t>(frame)];
+      }
     }
     s.stats = ReadSequenceRunStats(pred_dir);
     try {

@@ -25,7 +25,8 @@ struct PoseBenchmarkOptions {
   std::string dataset;                      // reader registry name: sintel | tum_rgbd | scannet_test
   std::vector<std::string> dataset_params;  // reader params ("stride=3", "max_frames=90", ...)
   std::vector<std::string> sequences;       // restrict to these (empty = all the reader lists)
-  std::string prediction_source = "camera"; // camera: camera/*.npz; trajectory: trajectory.tum
+  std::string prediction_source = "camera"; // camera: camera/*.npz; trajectory: trajectory.tum;
+                                            // trajectory_refined: trajectory_refined.tum
   bool gt_timestamps_when_lengths_match = true;  // CUT3R: the prediction takes the GT stamps
   int sample_sequences = 0;   // > 0: evaluate a seeded random subset of this many listed sequences
   int64_t sample_seed = 0;    // seed of that subset (the robustness sampler's clean draw)
@@ -63,6 +64,10 @@ SequenceRunStats ReadRunStats(const std::string& path);
 // `rrr eval --checkpoint` run: per-run frames / s and peak memory, eval/benchmark_reconstruct.h),
 // else the last line of <dir>/run_stats.jsonl, else present = false.
 SequenceRunStats ReadSequenceRunStats(const std::string& dir);
+
+// The world_from_cam pose of one camera/NNNNNN.npz ('pose', (4, 4) or (3, 4), any float dtype),
+// as a TUM pose (normalised quaternion); InputError naming the file for a missing or bad array.
+Rigid3 ReadPredictedCameraPose(const std::string& npz_path);
 
 // The predicted trajectory of one per-frame output folder. "camera": every camera/NNNNNN.npz in
 // index order (indices must be 0..N-1 without gaps), timestamps = indices; "trajectory":

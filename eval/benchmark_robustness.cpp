@@ -2,7 +2,9 @@
 #include "eval/benchmark_robustness.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +13,8 @@
 
 #include "data_loaders/registry.h"
 #include "eval/benchmark_common.h"
+#include "eval/benchmark_pose.h"
+#include "eval/trajectory_metrics.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 
@@ -22,7 +26,7 @@ void RobustnessBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("sequences", sequences, "scenes (empty = all the reader lists)");
   v.Field("num_clean", num_clean, "N_c: clean frames per stream");
   v.Field("num_distractors", num_distractors, "N_n of each setting");
-  v.Field("calibration_prefix", calibration_prefix, "first stream frames that are always clean");
+  v.Field("calibration_prefix", calibration_prefix, "first stream frames that are always clean: frame 0 + the gate's N_cal calibration frames");
   v.Field("trials", trials, "trials per setting; trial t uses seed base_seed + t");
   v.Field("base_seed", base_seed, "seed of trial 0");
 }
@@ -72,7 +76,13 @@ std::vector<PlannedStream> PlanRobustnessStreams(const RobustnessBenchmarkOption
     for (const FrameRecord& r : seq->records()) {
       if (r.distractor) continue;
       const auto it = r.files.find("image");
-      clean[s].push_back({false, scenes[s], r.name, it == r.files.end() ? "" : it->second});
+      PlannedFrame f;
+      f.scene = scenes[s];
+      f.name = r.name;
+      f.image = it == r.files.end() ? "" : it->second;
+      f.has_pose = r.has_pose;
+      f.world_from_cam = r.world_from_cam;
+      clean[s].push_back(f);
     }
   }
   std::vector<PlannedStream> streams;
@@ -207,6 +217,73 @@ std::vector<bool> ReadTrialDecisions(const std::string& trial_dir, std::size_t n
                    "the method's decisions on the stream (docs/benchmarks.md)");
 }
 
+std::vector<std::pair<std::size_t, Rigid3>> ReadTrialPoses(const std::string& trial_dir, std::size_t num_frames) {
+  namespace fs = std::filesystem;
+  std::vector<std::pair<std::size_t, Rigid3>> poses;
+  const std::string cameras = trial_dir + "/camera";
+  if (!fs::is_directory(cameras)) return poses;
+  auto camera_file = [&](std::size_t index) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/%06zu.npz", index);
+    return cameras + name;
+  };
+  const std::string keyframes = trial_dir + "/keyframes.json";
+  if (!fs::exists(trial_dir + "/decisions.txt") && fs::exists(keyframes)) {
+    std::size_t output = 0;
+    for (const nlohmann::json& e : ReadKeyframesEvents(keyframes)) {
+      if (!e.is_object() || e.value("type", "") != "frame") continue;
+      const int64_t source = e.value("source_index", int64_t{-1});
+      if (source < 0 || source >= static_cast<int64_t>(num_frames)) {
+        throw InputError(keyframes, "events", "output " + std::to_string(output) + " has source_index " + std::to_string(source),
+                         "a source index below " + std::to_string(num_frames));
+      }
+      const int64_t written = e.value("output", static_cast<int64_t>(output));
+      if (written != static_cast<int64_t>(output)) {
+        throw InputError(keyframes, "events", "output " + std::to_string(written) + " where " + std::to_string(output) +
+                                                  " was next", "outputs numbered 0, 1, 2, ... in stream order");
+      }
+      poses.emplace_back(static_cast<std::size_t>(source), ReadPredictedCameraPose(camera_file(output)));
+      ++output;
+    }
+    return poses;
+  }
+  for (std::size_t i = 0; i < num_frames; ++i) {
+    if (fs::exists(camera_file(i))) poses.emplace_back(i, ReadPredictedCameraPose(camera_file(i)));
+  }
+  return poses;
+}
+
+TrialPoseError EvaluateTrialPoses(const std::vector<PlannedFrame>& frames, const std::vector<bool>& accepted,
+                                  const std::vector<std::pair<std::size_t, Rigid3>>& poses) {
+  TrialPoseError r;
+  if (poses.empty()) {
+    r.reason = "no camera poses in the trial folder";
+    return r;
+  }
+  Trajectory gt, est;
+  for (const auto& [position, pose] : poses) {
+    const PlannedFrame& f = frames.at(position);
+    if (f.is_distractor || !accepted.at(position) || !f.has_pose) continue;
+    gt.Append(static_cast<double>(gt.size()), f.world_from_cam);
+    est.Append(static_cast<double>(est.size()), pose);
+  }
+  r.num_poses = gt.size();
+  if (gt.size() < 3) {
+    r.reason = std::to_string(gt.size()) + " accepted clean frames with poses (Sim(3) needs 3)";
+    return r;
+  }
+  TrajectoryMetricsOptions o;
+  o.align = "sim3";
+  o.associate_by_timestamp = false;
+  try {
+    r.ate = EvaluateTrajectory(gt, est, o).ate.rmse;
+    r.evaluated = true;
+  } catch (const InputError& e) {
+    r.reason = e.what();  // a degenerate alignment (e.g. the accepted cameras are collinear)
+  }
+  return r;
+}
+
 RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
                                                  const RobustnessBenchmarkOptions& options,
                                                  const std::string& root, const std::string& predictions_dir) {
@@ -218,12 +295,19 @@ RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
     RobustnessSetting setting;
     setting.num_distractors = n;
     std::vector<FilteringScore> trials;
+    std::vector<double> trial_ates;
     std::string scene;
     auto flush = [&] {
       if (trials.empty()) return;
       setting.scenes.push_back(scene);
       setting.per_scene.push_back(AverageFilteringScores(trials));
+      double sum = 0.0;
+      for (double a : trial_ates) sum += a;
+      setting.per_scene_ate.push_back(trial_ates.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                         : sum / static_cast<double>(trial_ates.size()));
+      setting.per_scene_ate_trials.push_back(static_cast<int>(trial_ates.size()));
       trials.clear();
+      trial_ates.clear();
     };
     for (const PlannedStream& s : streams) {
       if (s.num_distractors != n) continue;
@@ -238,29 +322,48 @@ RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
       std::vector<bool> is_distractor;
       for (const PlannedFrame& f : s.frames) is_distractor.push_back(f.is_distractor);
       trials.push_back(ScoreFiltering(is_distractor, accepted));
+      const TrialPoseError pose = EvaluateTrialPoses(s.frames, accepted, ReadTrialPoses(path, s.frames.size()));
+      if (pose.evaluated) trial_ates.push_back(pose.ate);
     }
     flush();
     setting.mean = AverageFilteringScores(setting.per_scene);
+    double sum = 0.0;
+    int scenes_with_ate = 0;
+    for (double a : setting.per_scene_ate) {
+      if (std::isnan(a)) continue;
+      sum += a;
+      ++scenes_with_ate;
+    }
+    setting.mean_ate = scenes_with_ate > 0 ? sum / scenes_with_ate : std::numeric_limits<double>::quiet_NaN();
     result.settings.push_back(std::move(setting));
   }
   return result;
 }
 
 std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& r) {
+  auto ate_cell = [](double ate) { return std::isnan(ate) ? std::string("n/a") : FormatFixed(ate, 4); };
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ", N_c " << r.options.num_clean << ", "
      << r.options.trials << " trials)\n\n| scene |";
-  for (const auto& s : r.settings) md << " SR N_n=" << s.num_distractors << " | BFS N_n=" << s.num_distractors << " |";
+  for (const auto& s : r.settings) {
+    md << " SR N_n=" << s.num_distractors << " | BFS N_n=" << s.num_distractors << " | ATE N_n=" << s.num_distractors << " |";
+  }
   md << "\n|---|";
-  for (std::size_t i = 0; i < r.settings.size(); ++i) md << "---:|---:|";
+  for (std::size_t i = 0; i < r.settings.size(); ++i) md << "---:|---:|---:|";
   md << "\n";
   for (std::size_t k = 0; !r.settings.empty() && k < r.settings[0].scenes.size(); ++k) {
     md << "| " << r.settings[0].scenes[k] << " |";
-    for (const auto& s : r.settings) md << " " << FormatFixed(s.per_scene[k].success_rate, 3) << " | " << FormatFixed(s.per_scene[k].bfs, 3) << " |";
+    for (const auto& s : r.settings) {
+      md << " " << FormatFixed(s.per_scene[k].success_rate, 3) << " | " << FormatFixed(s.per_scene[k].bfs, 3) << " | "
+         << ate_cell(s.per_scene_ate[k]) << " |";
+    }
     md << "\n";
   }
   md << "| **mean** |";
-  for (const auto& s : r.settings) md << " **" << FormatFixed(s.mean.success_rate, 3) << "** | **" << FormatFixed(s.mean.bfs, 3) << "** |";
+  for (const auto& s : r.settings) {
+    md << " **" << FormatFixed(s.mean.success_rate, 3) << "** | **" << FormatFixed(s.mean.bfs, 3) << "** | **"
+       << ate_cell(s.mean_ate) << "** |";
+  }
   md << "\n";
   return md.str();
 }
@@ -280,12 +383,16 @@ void WriteRobustnessBenchmarkResult(const RobustnessBenchmarkResult& r, const st
                           {"clean_accepted", f.clean_accepted}, {"num_clean", f.num_clean}};
   };
   for (const auto& s : r.settings) {
+    auto ate_json = [](double ate) { return std::isnan(ate) ? nlohmann::json(nullptr) : nlohmann::json(ate); };
     nlohmann::json js = score(s.mean);
+    js["ate"] = ate_json(s.mean_ate);
     js["num_distractors_per_stream"] = s.num_distractors;
     js["scenes"] = nlohmann::json::array();
     for (std::size_t k = 0; k < s.scenes.size(); ++k) {
       nlohmann::json sc = score(s.per_scene[k]);
       sc["name"] = s.scenes[k];
+      sc["ate"] = ate_json(s.per_scene_ate[k]);
+      sc["ate_trials"] = s.per_scene_ate_trials[k];
       js["scenes"].push_back(sc);
     }
     j["settings"].push_back(js);

@@ -10,10 +10,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "eval/benchmark_robustness.h"
 #include "rrr/core/error.h"
+#include "rrr/stream/outlier_gate.h"
+#include "rrr/stream/stream_options.h"
 #include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
@@ -44,7 +47,7 @@ TEST(RobustnessBenchmark, StreamsAreSeededFromOtherScenesWithCleanPrefix) {
     for (std::size_t i = 0; i < a[k].frames.size(); ++i) {
       const PlannedFrame& f = a[k].frames[i];
       EXPECT_EQ(f.image, b[k].frames[i].image);  // deterministic
-      if (i < 3) EXPECT_FALSE(f.is_distractor);
+      if (static_cast<int>(i) < o.calibration_prefix) EXPECT_FALSE(f.is_distractor);
       if (f.is_distractor) {
         ++distractors;
         EXPECT_NE(f.scene, a[k].scene);
@@ -61,6 +64,34 @@ TEST(RobustnessBenchmark, StreamsAreSeededFromOtherScenesWithCleanPrefix) {
   WriteRobustnessStreams(a, tmp.Sub("out"));
   const std::string text = ReadFileToString(tmp.Sub("out/streams/courtyard/n2/trial_1.txt"));
   EXPECT_NE(text.find("clean\t" + a[1].frames[0].image + "\n"), std::string::npos);
+}
+
+// The paper's gate calibrates its baseline on the first N_cal scored frames, stream frames 1..3
+// (frame 0 has no reference). With the benchmark's default clean prefix, every distractor -- also
+// one drawn right after the prefix -- reaches a calibrated gate that can reject it. (With a prefix
+// of 3, a distractor at stream frame 3 entered the baseline and was accepted.)
+TEST(RobustnessBenchmark, EveryDistractorMeetsACalibratedGate) {
+  TempDir tmp;
+  for (const std::string s : {"courtyard", "delivery_area", "facade"}) WriteEth3dScene(tmp.Sub("data/" + s), 15);
+  const RobustnessBenchmarkOptions o = RobustnessBenchmarkPreset("eth3d_robustness");
+  const GateOptions gate = StreamPreset("paper").gate;
+  ASSERT_TRUE(gate.enabled);
+  EXPECT_EQ(o.calibration_prefix, GateCalibrationStreamFrames(gate));
+  int right_after_prefix = 0, distractors = 0;
+  for (const PlannedStream& s : PlanRobustnessStreams(o, tmp.Sub("data"))) {
+    // A clean frame scores 1, a distractor 0.01 (far below tau_out = 0.15 of any clean baseline).
+    OutlierGate g(gate);
+    for (std::size_t i = 1; i < s.frames.size(); ++i) {
+      const GateVerdict v = g.Evaluate(s.frames[i].is_distractor ? 0.01 : 1.0);
+      if (!s.frames[i].is_distractor) continue;
+      ++distractors;
+      right_after_prefix += static_cast<int>(i) == o.calibration_prefix;
+      EXPECT_FALSE(v.calibrating) << s.RelativeDir() << " frame " << i;
+      EXPECT_TRUE(v.rejected) << s.RelativeDir() << " frame " << i;
+    }
+  }
+  EXPECT_EQ(distractors, 3 * 10 * (5 + 14 + 30));
+  EXPECT_GT(right_after_prefix, 0);  // the case the old prefix got wrong is drawn
 }
 
 TEST(RobustnessBenchmark, HandCountedDecisions) {
@@ -181,6 +212,80 @@ TEST(RobustnessBenchmark, KeyframesJsonOfReconstructGivesTheSameScores) {
   std::filesystem::remove(tmp.Sub("pred/facade/n2/trial_2/decisions.txt"));
   std::filesystem::remove(tmp.Sub("pred/facade/n2/trial_2/keyframes.json"));
   EXPECT_THROW(RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred")), InputError);
+}
+
+// camera/NNNNNN.npz of one pose (float64).
+void WriteCameraPose(const std::string& dir, std::size_t index, const Rigid3& pose) {
+  const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> m = pose.Matrix();
+  std::map<std::string, NpyArray> arrays;
+  arrays["pose"] = MakeNpyFloat64({4, 4}, m.data());
+  CreateDirectories(dir + "/camera");
+  WriteNpz(dir + "/camera/" + ZeroPad(static_cast<long long>(index), 6) + ".npz", arrays);
+}
+
+// The ATE column: Sim(3)-aligned over the accepted clean frames only. Every clean pose is the ground
+// truth moved by one similarity (ATE 0 after alignment); an accepted distractor carries a pose far
+// away, which would show in the ATE if it were counted; so would a clean frame placed at the wrong
+// stream position.
+TEST(RobustnessBenchmark, AteOnTheAcceptedCleanFrames) {
+  TempDir tmp;
+  for (const std::string s : {"courtyard", "delivery_area", "facade"}) WriteEth3dScene(tmp.Sub("data/" + s), 8);
+  RobustnessBenchmarkOptions o = RobustnessBenchmarkPreset("eth3d_robustness");
+  o.num_clean = 6;
+  o.num_distractors = {2};
+  o.trials = 2;
+  const Eigen::Matrix3d rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  auto moved = [&](const Rigid3& gt) {
+    return Rigid3(rotation * gt.rotation(), 2.5 * (rotation * gt.translation()) + Eigen::Vector3d(1, -2, 0.5));
+  };
+  for (const PlannedStream& s : PlanRobustnessStreams(o, tmp.Sub("data"))) {
+    const std::string dir = tmp.Sub("pred/" + s.RelativeDir());
+    std::vector<bool> accepted;
+    for (const PlannedFrame& f : s.frames) accepted.push_back(!f.is_distractor || s.trial == 1);
+    const bool as_decisions = s.scene == "facade";  // the layout of other methods: decisions.txt
+    std::string decisions;
+    std::size_t output = 0;
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      decisions += accepted[i] ? "1\n" : "0\n";
+      if (!accepted[i]) continue;
+      ASSERT_TRUE(s.frames[i].is_distractor || s.frames[i].has_pose);
+      const Rigid3 pose = s.frames[i].is_distractor ? Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(100, 0, 0))
+                                                    : moved(s.frames[i].world_from_cam);
+      WriteCameraPose(dir, as_decisions ? i : output++, pose);
+    }
+    if (as_decisions) {
+      WriteText(dir + "/decisions.txt", decisions);
+    } else {
+      WriteText(dir + "/keyframes.json", KeyframesJson(accepted));
+    }
+  }
+  const RobustnessBenchmarkResult r = RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"));
+  const RobustnessSetting& setting = r.settings[0];
+  ASSERT_EQ(setting.per_scene_ate.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_LT(setting.per_scene_ate[k], 1e-9) << setting.scenes[k];
+    EXPECT_EQ(setting.per_scene_ate_trials[k], 2);
+  }
+  EXPECT_LT(setting.mean_ate, 1e-9);
+  EXPECT_LT(setting.per_scene[0].success_rate, 1.0);  // trial 1 accepted distractors: they are in the SR, not the ATE
+  // Poses 1 m off on one clean frame of one trial raise that scene's ATE (the mean over its 2 trials).
+  const PlannedStream first = PlanRobustnessStreams(o, tmp.Sub("data"))[0];
+  Rigid3 off = moved(first.frames[1].world_from_cam);
+  off = Rigid3(off.rotation(), off.translation() + Eigen::Vector3d(0, 0, 1));
+  WriteCameraPose(tmp.Sub("pred/" + first.RelativeDir()), 1, off);
+  const RobustnessBenchmarkResult worse = RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"));
+  EXPECT_GT(worse.settings[0].per_scene_ate[0], 0.01);
+  WriteRobustnessBenchmarkResult(worse, tmp.Sub("out"));
+  const std::string md = ReadFileToString(tmp.Sub("out/results.md"));
+  EXPECT_NE(md.find("ATE N_n=2"), std::string::npos) << md;
+  const nlohmann::json j = nlohmann::json::parse(ReadFileToString(tmp.Sub("out/results.json")));
+  EXPECT_DOUBLE_EQ(j["settings"][0]["scenes"][0]["ate"].get<double>(), worse.settings[0].per_scene_ate[0]);
+  // A folder without camera poses scores SR / BFS and leaves the ATE out.
+  std::filesystem::remove_all(tmp.Sub("pred/courtyard/n2/trial_0/camera"));
+  const TrialPoseError none = EvaluateTrialPoses(first.frames, std::vector<bool>(first.frames.size(), true),
+                                                 ReadTrialPoses(tmp.Sub("pred/courtyard/n2/trial_0"), first.frames.size()));
+  EXPECT_FALSE(none.evaluated);
+  EXPECT_EQ(RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred")).settings[0].per_scene_ate_trials[0], 1);
 }
 
 TEST(RobustnessBenchmark, ConfigFilesHoldThePresets) {
