@@ -2,10 +2,13 @@
 #include "eval/benchmark_long_sequence.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "eval/svg_plot.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 
@@ -290,6 +293,37 @@ void WriteLongSequenceResult(const LongSequenceResult& r, const std::string& out
   }
   WriteFileAtomic(out_dir + "/results.json", j.dump(2) + "\n");
   WriteFileAtomic(out_dir + "/results.md", LongSequenceMarkdown(r));
+  WriteFileAtomic(out_dir + "/compute_cost.csv", ComputeCostCsv(r));
+  WriteFileAtomic(out_dir + "/compute_cost.svg", ComputeCostSvg(r));
+}
+
+std::string ComputeCostCsv(const LongSequenceResult& r) {
+  std::string csv = "length,num_sequences,mean_frames_per_second,peak_resident_mb\n";
+  char line[160];
+  for (const LongSequenceRow& row : r.rows) {
+    if (row.has_stats) {
+      std::snprintf(line, sizeof(line), "%lld,%zu,%.6g,%.6g\n", static_cast<long long>(row.length), row.num_sequences,
+                    row.mean_fps, row.peak_memory_mb);
+    } else {
+      std::snprintf(line, sizeof(line), "%lld,%zu,,\n", static_cast<long long>(row.length), row.num_sequences);
+    }
+    csv += line;
+  }
+  return csv;
+}
+
+std::string ComputeCostSvg(const LongSequenceResult& r) {
+  SvgSeries fps{"", "#1f77b4", {}, {}}, memory{"", "#d62728", {}, {}};
+  for (const LongSequenceRow& row : r.rows) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    fps.x.push_back(static_cast<double>(row.length));
+    fps.y.push_back(row.has_stats ? row.mean_fps : nan);
+    memory.x.push_back(static_cast<double>(row.length));
+    memory.y.push_back(row.has_stats ? row.peak_memory_mb : nan);
+  }
+  SvgPanel a{r.benchmark + ": frames per second", "input frames", "frames / s", {}, {fps}};
+  SvgPanel b{r.benchmark + ": peak resident memory", "input frames", "MiB", {}, {memory}};
+  return SvgLinePlot({a, b});
 }
 
 }  // namespace rrr

@@ -117,8 +117,14 @@ LongSequenceResult RunLongPointmapSweep(const std::string& benchmark, const Long
                                         const std::string& out_dir, const LongSequenceHook& hook);
 
 // <out>/results.json and <out>/results.md (one row per length: frames, sequences, the metric
-// means, FPS, peak memory), atomically.
+// means, FPS, peak memory), compute_cost.csv and compute_cost.svg (below), atomically.
 void WriteLongSequenceResult(const LongSequenceResult& result, const std::string& out_dir);
+// The paper's compute-cost figure under the long-sequence protocol: one row per length (mean frames
+// per second over the sequences, peak resident memory) as compute_cost.csv
+// ("length,num_sequences,mean_frames_per_second,peak_resident_mb", empty cells without run stats)
+// and compute_cost.svg (both against the length); WriteLongSequenceResult writes both to OUT.
+std::string ComputeCostCsv(const LongSequenceResult& result);
+std::string ComputeCostSvg(const LongSequenceResult& result);
 std::string LongSequenceMarkdown(const LongSequenceResult& result);
 
 }  // namespace rrr

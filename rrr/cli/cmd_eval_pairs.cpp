@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "eval/confidence_bins.h"
 #include "eval/pair_evaluation.h"
 #include "rrr/cli/commands.h"
 #include "rrr/core/error.h"
@@ -14,6 +15,8 @@ void RegisterEvalPairs(CLI::App& app) {
     PairEvaluationOptions options;
     std::string size;
     bool json = false;
+    int bins = 0;
+    std::string out;
   };
   auto args = std::make_shared<Args>();
   PairEvaluationOptions& o = args->options;
@@ -45,6 +48,11 @@ void RegisterEvalPairs(CLI::App& app) {
                   "network input WxH (multiples of 14); default: the checkpoint's training size, else 518x392");
   cmd->add_option("--device", o.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON object");
+  cmd->add_option("--bins", args->bins,
+                  "also the paper's confidence-versus-error diagnostic: pairs sorted by predicted confidence in N "
+                  "equal-count bins, mean / median error per bin (printed; CSV and SVG plot with --out)")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--out", args->out, "--bins: folder for confidence_bins.csv and confidence_bins.svg");
   cmd->callback([args] {
     PairEvaluationOptions& o = args->options;
     if (o.synthetic_seed < 0 && o.dataset.name.empty()) {
@@ -57,7 +65,14 @@ void RegisterEvalPairs(CLI::App& app) {
         throw InputError("command line", "--size", "'" + args->size + "' is not WxH", "e.g. 112x84");
       }
     }
+    if (!args->out.empty() && args->bins == 0) throw InputError("command line", "--out", "given without --bins", "--bins N");
     const PairEvaluationResult r = EvaluatePairs(o);
+    if (args->bins > 0) {
+      const auto rotation = BinErrorsByConfidence(r.pairs, "rotation", args->bins);
+      const auto translation = BinErrorsByConfidence(r.pairs, "translation", args->bins);
+      if (!args->out.empty()) WriteConfidenceBins(rotation, translation, args->out);
+      if (!args->json) std::cout << ConfidenceBinsMarkdown(rotation, translation) << "\n";
+    }
     if (args->json) {
       std::cout << PairEvaluationJson(r) << std::endl;
       return;

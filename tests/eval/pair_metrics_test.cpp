@@ -3,11 +3,14 @@
 // scipy's Spearman with ties, VGGT's histogram AUC, and the summary of a small pair set.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
 
+#include "eval/confidence_bins.h"
 #include "eval/pair_metrics.h"
+#include "rrr/core/error.h"
 
 namespace rrr {
 namespace {
@@ -69,6 +72,51 @@ TEST(PairMetrics, SummaryOfAPairSet) {
   // 10, 0.75 from 20: (8*0.25 + 10*0.5 + 10*0.75) / 30.
   EXPECT_NEAR(a.auc30, (8 * 0.25 + 10 * 0.5 + 10 * 0.75) / 30.0, 1e-15);
   EXPECT_THROW(SummarisePairErrors({}), std::exception);
+}
+
+// Seven pairs, confidence 0.1 .. 0.7 given out of order, errors falling as confidence rises; three
+// bins hold 3, 2 and 2 pairs in ascending confidence. A pair with an undefined translation error is
+// left out of the translation bins only.
+TEST(ConfidenceBins, EqualCountBinsInAscendingConfidence) {
+  std::vector<PairErrorRecord> pairs;
+  const std::vector<int> order = {4, 0, 6, 2, 5, 1, 3};  // confidence rank of each input pair
+  for (int k : order) {
+    PairErrorRecord p;
+    p.rot_conf = 0.1 * (k + 1);
+    p.rot_err_deg = 10.0 - k;  // 10 at the lowest confidence ... 4 at the highest
+    p.trans_conf = p.rot_conf;
+    p.trans_dir_err_deg = k == 6 ? std::nan("") : 20.0 - 2 * k;
+    pairs.push_back(p);
+  }
+  const std::vector<ConfidenceBin> rot = BinErrorsByConfidence(pairs, "rotation", 3);
+  ASSERT_EQ(rot.size(), 3u);
+  EXPECT_EQ(rot[0].count, 3);
+  EXPECT_EQ(rot[1].count, 2);
+  EXPECT_EQ(rot[2].count, 2);
+  EXPECT_DOUBLE_EQ(rot[0].conf_min, 0.1);
+  EXPECT_DOUBLE_EQ(rot[0].conf_max, 0.30000000000000004);
+  EXPECT_DOUBLE_EQ(rot[0].err_mean_deg, 9.0);     // 10, 9, 8
+  EXPECT_DOUBLE_EQ(rot[0].err_median_deg, 9.0);
+  EXPECT_DOUBLE_EQ(rot[2].err_mean_deg, 4.5);     // 5, 4
+  EXPECT_DOUBLE_EQ(rot[2].conf_mean, (0.1 * 6 + 0.1 * 7) / 2);
+  const std::vector<ConfidenceBin> trans = BinErrorsByConfidence(pairs, "translation", 3);
+  ASSERT_EQ(trans.size(), 3u);
+  EXPECT_EQ(trans[0].count + trans[1].count + trans[2].count, 6);
+  EXPECT_DOUBLE_EQ(trans[2].err_mean_deg, 11.0);  // ranks 4, 5: 12, 10
+  // More bins than pairs: one pair per bin.
+  EXPECT_EQ(BinErrorsByConfidence(pairs, "rotation", 50).size(), 7u);
+  EXPECT_TRUE(BinErrorsByConfidence({}, "rotation", 4).empty());
+  EXPECT_THROW(BinErrorsByConfidence(pairs, "rotation", 0), InputError);
+  EXPECT_THROW(BinErrorsByConfidence(pairs, "depth", 3), InputError);
+  const std::string csv = ConfidenceBinsCsv(rot, trans);
+  EXPECT_EQ(csv.rfind("component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg\n", 0), 0u);
+  EXPECT_NE(csv.find("rotation,0,3,0.1,0.3,0.2,9,9\n"), std::string::npos) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+  const std::string svg = ConfidenceBinsSvg(rot, trans);
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  size_t lines = 0;
+  for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++lines;
+  EXPECT_EQ(lines, 4u);  // median and mean, two panels
 }
 
 }  // namespace
