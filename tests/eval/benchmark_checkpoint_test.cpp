@@ -11,6 +11,7 @@
 // from the runs' keyframes.json, a long-sequence sweep with one run per length, --plan-only frame
 // lists, and the argument errors.
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -33,6 +34,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/trajectory_io.h"
+#include "rrr/stream/reconstruct_run.h"
 #include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
@@ -338,6 +340,114 @@ TEST(CheckpointBenchmark, LongPoseSweepReconstructsOneRunPerLength) {
   }
   EXPECT_FALSE(j["lengths"][2]["evaluated"].get<bool>());  // 9 > 7 frames
   EXPECT_NE(table.find("| 9 | 0 | n/a"), std::string::npos) << table;
+  // The compute-cost figure's numbers: frames / s and peak memory per length, as in results.json.
+  const std::string csv = ReadFileToString(tmp.Sub("out/compute_cost.csv"));
+  char line[160];
+  std::snprintf(line, sizeof(line), "4,1,%.6g,%.6g\n", j["lengths"][0]["mean_frames_per_second"].get<double>(),
+                j["lengths"][0]["peak_resident_mb"].get<double>());
+  EXPECT_EQ(csv.rfind("length,num_sequences,mean_frames_per_second,peak_resident_mb\n", 0), 0u) << csv;
+  EXPECT_NE(csv.find(line), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n9,0,,\n"), std::string::npos) << csv;
+  EXPECT_EQ(ReadFileToString(tmp.Sub("out/compute_cost.svg")).rfind("<svg", 0), 0u);
+}
+
+// What a user who gives no --preset gets: each run's options.yaml holds the paper's protocol for its
+// benchmark (all-reference fusion; the gate on for the 90-frame pose benchmarks, a single pass
+// without gate or resets for the long-sequence ones).
+TEST(CheckpointBenchmark, WithoutPresetTheRunsUseThePapersProtocol) {
+  TempDir tmp;
+  WriteTumSequence(tmp.Sub("data/rgbd_dataset_freiburg3_walking_xyz"), 7, 5000, true);
+  std::vector<std::string> checkpoint;
+  for (const auto& a : CheckpointArgs()) checkpoint.push_back(a);
+  const auto preset = std::find(checkpoint.begin(), checkpoint.end(), "--preset");
+  checkpoint.erase(preset, preset + 2);
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--benchmark", "tum_dynamics_pose", "--out", tmp.Sub("pose")}, tmp.Sub("pose/predictions")},
+      {{"--benchmark", "tum_dynamics_pose_long", "--out", tmp.Sub("long"), "--set", "lengths=[4]"},
+       tmp.Sub("long/predictions/n4")}};
+  for (const auto& [benchmark_args, predictions] : cases) {
+    std::vector<std::string> args = {"eval", "--root", tmp.Sub("data")};
+    args.insert(args.end(), benchmark_args.begin(), benchmark_args.end());
+    args.insert(args.end(), checkpoint.begin(), checkpoint.end());
+    RunCli(args);
+    const std::string run = predictions + "/rgbd_dataset_freiburg3_walking_xyz";
+    StreamOptions used;  // the stream section of the run's resolved options
+    LoadOptionsFile(used, run + "/options.yaml", "stream");
+    const bool single_pass = benchmark_args[1] == "tum_dynamics_pose_long";
+    EXPECT_EQ(ReadJson(run + "/eval_run.json")["preset"].get<std::string>(), single_pass ? "paper-single-pass" : "paper");
+    EXPECT_EQ(used.aggregation.top_k, 0);
+    EXPECT_EQ(used.gate.enabled, !single_pass);
+    EXPECT_EQ(used.segment.reset_on_loss_of_track, !single_pass);
+  }
+}
+
+// `rrr eval --table pose` over a root that holds only TUM-dynamics: its runs are those of
+// `--benchmark tum_dynamics_pose`, the table puts the paper's streaming R^3 row beside this run's, and
+// Sintel / ScanNet are listed as skipped.
+TEST(EvalCli, TableRunsTheBenchmarksWithDataAndPrintsThePapersRow) {
+  TempDir tmp;
+  WriteTumSequence(tmp.Sub("data/tum/rgbd_dataset_freiburg3_walking_xyz"), 13, 5000, true);
+  std::vector<std::string> args = {"eval", "--table", "pose", "--root", tmp.Sub("data"), "--out", tmp.Sub("out")};
+  for (const auto& a : CheckpointArgs()) args.push_back(a);
+  const auto preset = std::find(args.begin(), args.end(), "--preset");
+  args.erase(preset, preset + 2);
+  const std::string printed = RunCli(args);
+  const std::string md = ReadFileToString(tmp.Sub("out/table.md"));
+  EXPECT_EQ(printed, md);
+  const nlohmann::json tum = ReadJson(tmp.Sub("out/run/tum_dynamics_pose/results.json"));
+  EXPECT_EQ(ReadJson(tmp.Sub("out/run/tum_dynamics_pose/predictions/rgbd_dataset_freiburg3_walking_xyz/eval_run.json"))["preset"]
+                .get<std::string>(), "paper");
+  const std::string run_row = "| this run | skipped | skipped | skipped | " + FormatFixed(tum["ate"].get<double>(), 3) + " | " +
+                              FormatFixed(tum["rpe_trans"].get<double>(), 3) + " | " +
+                              FormatFixed(tum["rpe_rot_deg"].get<double>(), 3) + " | skipped | skipped | skipped |";
+  EXPECT_NE(md.find(run_row), std::string::npos) << md;
+  EXPECT_NE(md.find("| paper: R^3 (streaming) | 0.115 | 0.068 | 0.548 | 0.018 | 0.010 | 0.320 | 0.038 | 0.016 | 0.480 |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("- sintel_pose: no dataset folder " + tmp.Sub("data") + "/sintel"), std::string::npos) << md;
+  EXPECT_NE(md.find("- scannet_pose: no dataset folder"), std::string::npos) << md;
+  const nlohmann::json table = ReadJson(tmp.Sub("out/table.json"));
+  EXPECT_EQ(table["skipped"].size(), 2u);
+  EXPECT_DOUBLE_EQ(table["rows"][0]["values"][3].get<double>(), tum["ate"].get<double>());
+  EXPECT_TRUE(table["rows"][0]["values"][0].is_null());
+  // Benchmark options cannot be changed for a whole table; an unknown table is named.
+  std::vector<std::string> bad = args;
+  bad.push_back("--set");
+  bad.push_back("metrics.align=se3");
+  EXPECT_THROW(RunCli(bad), InputError);
+  bad = args;
+  bad[2] = "no-such-table";
+  try {
+    RunCli(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("aggregation-ablation"), std::string::npos) << e.what();
+  }
+}
+
+// --sweep: one run per value, each in its own folder, and a table whose cells are those runs' own results.
+TEST(EvalCli, SweepRunsTheBenchmarkOncePerValue) {
+  TempDir tmp;
+  WriteTumSequence(tmp.Sub("data/rgbd_dataset_freiburg3_walking_xyz"), 13, 5000, true);
+  std::vector<std::string> args = {"eval", "--benchmark", "tum_dynamics_pose", "--root", tmp.Sub("data"), "--out",
+                                   tmp.Sub("out"), "--sweep", "reconstruct.stream.aggregation.top_k=1,0"};
+  for (const auto& a : CheckpointArgs()) args.push_back(a);
+  const std::string md = RunCli(args);
+  EXPECT_EQ(md, ReadFileToString(tmp.Sub("out/sweep.md")));
+  for (const std::string value : {"1", "0"}) {
+    const std::string dir = tmp.Sub("out/reconstruct.stream.aggregation.top_k=" + value);
+    const nlohmann::json results = ReadJson(dir + "/results.json");
+    StreamOptions used;
+    LoadOptionsFile(used, dir + "/predictions/rgbd_dataset_freiburg3_walking_xyz/options.yaml", "stream");
+    EXPECT_EQ(used.aggregation.top_k, std::stoi(value));
+    const std::string row = "| " + value + " | " + FormatFixed(results["ate"].get<double>(), 4) + " | " +
+                            FormatFixed(results["rpe_trans"].get<double>(), 4) + " | " +
+                            FormatFixed(results["rpe_rot_deg"].get<double>(), 3) + " |";
+    EXPECT_NE(md.find(row), std::string::npos) << md;
+  }
+  EXPECT_EQ(ReadJson(tmp.Sub("out/sweep.json"))["rows"].size(), 2u);
+  std::vector<std::string> bad = args;
+  *std::find(bad.begin(), bad.end(), "reconstruct.stream.aggregation.top_k=1,0") = "top_k";  // no values
+  EXPECT_THROW(RunCli(bad), InputError);
 }
 
 TEST(CheckpointBenchmark, ArgumentErrors) {
@@ -358,6 +468,20 @@ TEST(CheckpointBenchmark, ArgumentErrors) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("without --checkpoint"), std::string::npos) << e.what();
+  }
+  // A robustness clean prefix shorter than the gate's calibration would let a distractor set the baseline.
+  for (const std::string s : {"courtyard", "delivery_area", "facade"}) WriteEth3dScene(tmp.Sub("eth3d/" + s), 6);
+  std::vector<std::string> short_prefix = {"eval", "--benchmark", "eth3d_robustness", "--root", tmp.Sub("eth3d"),
+                                           "--out", tmp.Sub("out_eth3d"), "--set", "num_clean=5",
+                                           "--set", "num_distractors=[2]", "--set", "trials=1",
+                                           "--set", "calibration_prefix=3"};
+  for (const auto& a : CheckpointArgs()) short_prefix.push_back(a);
+  short_prefix[std::find(short_prefix.begin(), short_prefix.end(), "official-local") - short_prefix.begin()] = "paper";
+  try {
+    RunCli(short_prefix);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration_prefix >= 4"), std::string::npos) << e.what();
   }
   std::vector<std::string> bad_key = {"eval", "--benchmark", "tum_dynamics_pose", "--root", tmp.Sub("data"),
                                       "--out", tmp.Sub("out"), "--set", "reconstruct.input.no_such_key=1"};
