@@ -43,6 +43,7 @@ if(RRR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(RRR_BUILD_FUZZERS)
+# Fuzz targets: libFuzzer executables with RRR_BUILD_FUZZERS, else their corpus replays in the tests.
+if(RRR_BUILD_FUZZERS OR RRR_BUILD_TESTS)
   add_subdirectory(tests/fuzz)
 endif()

@@ -27,6 +27,8 @@ packages=(
   libopen3d-dev libceres-dev
   # real video clips for the reconstruction tests
   opencv-doc
+  # the fuzzing campaign (scripts/fuzz.sh): clang with libFuzzer and the sanitizers
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -154,6 +154,11 @@ class YamlApplier : public OptionVisitor {
   void CheckUnknown(const Frame& frame) const {
     if (!frame.node.IsDefined() || !frame.node.IsMap()) return;
     for (const auto& entry : frame.node) {
+      // A YAML key may itself be a mapping or a list ("? {a: 1}\n: 2"); option names are plain words
+      // (found by tests/fuzz/options_fuzzer: as<std::string>() threw yaml-cpp's exception).
+      if (!entry.first.IsScalar()) {
+        throw InputError(source_, JoinPath(path_, "?"), "a key that is " + Describe(entry.first), "option names as plain keys");
+      }
       const std::string key = entry.first.as<std::string>();
       if (frame.known.count(key) == 0) {
         std::string known;
@@ -329,9 +334,14 @@ void ApplyYamlText(const OptionsVisit& visit, const std::string& yaml_text,
   }
   if (root.IsNull()) return;  // an empty file changes nothing
   if (!root.IsMap()) throw InputError(source, "", "top level is " + Describe(root), "a mapping");
-  YamlApplier applier(SelectSection(root, section, source), source);
-  visit(applier);
-  applier.Finish();
+  try {
+    YamlApplier applier(SelectSection(root, section, source), source);
+    visit(applier);
+    applier.Finish();
+  } catch (const YAML::Exception& e) {
+    // Every value is checked before yaml-cpp converts it; this is the net under that promise.
+    throw InputError(source, LineLocation(e.mark.line + 1), "cannot read the YAML value: " + e.msg);
+  }
 }
 
 void ApplyYamlFile(const OptionsVisit& visit, const std::string& path, const std::string& section) {
@@ -348,7 +358,11 @@ void SetOption(const OptionsVisit& visit, const std::string& dotted_name, const 
   }
   if (value.empty()) parsed = YAML::Node(std::string());
   DottedSetter setter(dotted_name, parsed, source);
-  visit(setter);
+  try {
+    visit(setter);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source, dotted_name, "cannot read value '" + value + "': " + e.msg);
+  }
   if (!setter.found()) {
     std::string names;
     for (const auto& n : setter.names()) names += (names.empty() ? "" : ", ") + n;

@@ -43,6 +43,16 @@ bool IsDataLine(std::string& line) {
   return first != std::string::npos && line[first] != '#';
 }
 
+// A track element names an image and one of its 2D points: both non-negative (COLMAP stores them
+// as uint32; rrr keeps int, so ids from 2^31 on are refused rather than wrapped).
+void RequireTrackElement(const std::pair<int, int>& element, const std::string& source, const std::string& location) {
+  if (element.first < 0 || element.second < 0) {
+    throw InputError(source, location,
+                     "track element (" + std::to_string(element.first) + ", " + std::to_string(element.second) + ")",
+                     "IMAGE_ID and POINT2D_IDX in 0 .. 2^31-1");
+  }
+}
+
 int ParseInt32(const std::string& field, const std::string& source, const std::string& location) {
   const long long v = ParseInteger(field, source, location);
   if (v < std::numeric_limits<int32_t>::min() || v > std::numeric_limits<int32_t>::max()) {
@@ -263,6 +273,7 @@ std::map<int64_t, ColmapPoint3D> ParseColmapPoints3DText(const std::string& text
     point.error = ParseDouble(w[7], source, loc);
     for (size_t i = 8; i < w.size(); i += 2) {
       point.track.emplace_back(ParseInt32(w[i], source, loc), ParseInt32(w[i + 1], source, loc));
+      RequireTrackElement(point.track.back(), source, loc);
     }
     if (!points.emplace(point.point3D_id, point).second) {
       throw InputError(source, loc, "duplicate point3D id " + w[0], "unique ids");
@@ -311,11 +322,15 @@ std::map<int, ColmapImage> ParseColmapImagesBinary(const std::string& bytes, con
     for (int k = 0; k < 3; ++k) image.tvec[k] = RequireFinite(reader.Read<double>(loc), source, loc);
     image.camera_id = reader.Read<int32_t>(loc);
     image.name = reader.ReadString(loc + " name");
+    // As the text reader: a zero quaternion has no rotation (found by tests/fuzz/colmap_fuzzer).
+    const double qnorm = std::sqrt(image.qvec[0] * image.qvec[0] + image.qvec[1] * image.qvec[1] +
+                                   image.qvec[2] * image.qvec[2] + image.qvec[3] * image.qvec[3]);
+    if (!(qnorm > 1e-12)) throw InputError(source, loc, "zero quaternion", "a rotation QW QX QY QZ");
     const uint64_t num_points = reader.ReadCount(loc + " point2D count", 24);
     image.points2D.resize(static_cast<size_t>(num_points));
     for (ColmapPoint2D& p : image.points2D) {
-      p.x = reader.Read<double>(loc);
-      p.y = reader.Read<double>(loc);
+      p.x = RequireFinite(reader.Read<double>(loc), source, loc);
+      p.y = RequireFinite(reader.Read<double>(loc), source, loc);
       p.point3D_id = reader.Read<int64_t>(loc);
     }
     if (!images.emplace(image.image_id, image).second) {
@@ -336,12 +351,13 @@ std::map<int64_t, ColmapPoint3D> ParseColmapPoints3DBinary(const std::string& by
     point.point3D_id = static_cast<int64_t>(reader.Read<uint64_t>(loc));
     for (int k = 0; k < 3; ++k) point.xyz[k] = RequireFinite(reader.Read<double>(loc), source, loc);
     for (int k = 0; k < 3; ++k) point.rgb[k] = reader.Read<uint8_t>(loc);
-    point.error = reader.Read<double>(loc);
+    point.error = RequireFinite(reader.Read<double>(loc), source, loc);
     const uint64_t track_length = reader.ReadCount(loc + " track length", 8);
     point.track.resize(static_cast<size_t>(track_length));
     for (auto& element : point.track) {
-      element.first = reader.Read<int32_t>(loc);
+      element.first = reader.Read<int32_t>(loc);   // uint32 in COLMAP: above 2^31 reads negative
       element.second = reader.Read<int32_t>(loc);
+      RequireTrackElement(element, source, loc);
     }
     if (!points.emplace(point.point3D_id, point).second) {
       throw InputError(source, loc, "duplicate point3D id " + std::to_string(point.point3D_id), "unique ids");

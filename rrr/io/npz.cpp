@@ -59,6 +59,26 @@ std::string ReadMember(zip_t* archive, zip_uint64_t index, const std::string& pa
   return contents;
 }
 
+// Every "<key>.npy" member of an open archive, parsed.
+std::map<std::string, NpyArray> ReadArrays(zip_t* archive, const std::string& path) {
+  const zip_int64_t count = zip_get_num_entries(archive, 0);
+  if (count < 0) throw InputError(path, "", "cannot list zip members", "a .npz (zip) file");
+  std::map<std::string, NpyArray> arrays;
+  for (zip_int64_t i = 0; i < count; ++i) {
+    const char* raw_name = zip_get_name(archive, static_cast<zip_uint64_t>(i), ZIP_FL_ENC_GUESS);
+    if (raw_name == nullptr) throw InputError(path, "member " + std::to_string(i), "unnamed zip member", "a name");
+    const std::string name = raw_name;
+    if (name.size() <= kNpySuffixSize || name.compare(name.size() - kNpySuffixSize, kNpySuffixSize, kNpySuffix) != 0) {
+      throw InputError(path, "member '" + name + "'", "archive member is not a .npy file", "members named <key>.npy");
+    }
+    const std::string key = name.substr(0, name.size() - kNpySuffixSize);
+    const std::string bytes = ReadMember(archive, static_cast<zip_uint64_t>(i), path, name);
+    if (arrays.count(key) != 0) throw InputError(path, "member '" + name + "'", "duplicate key", "unique member names");
+    arrays.emplace(key, ParseNpy(bytes, path + ":" + name));
+  }
+  return arrays;
+}
+
 }  // namespace
 
 std::map<std::string, NpyArray> ReadNpz(const std::string& path) {
@@ -71,22 +91,28 @@ std::map<std::string, NpyArray> ReadNpz(const std::string& path) {
     zip_error_fini(&error);
     throw InputError(path, "", "cannot open as a zip archive: " + text, "a .npz (zip) file");
   }
-  const zip_int64_t count = zip_get_num_entries(archive.get(), 0);
-  if (count < 0) throw InputError(path, "", "cannot list zip members", "a .npz (zip) file");
-  std::map<std::string, NpyArray> arrays;
-  for (zip_int64_t i = 0; i < count; ++i) {
-    const char* raw_name = zip_get_name(archive.get(), static_cast<zip_uint64_t>(i), ZIP_FL_ENC_GUESS);
-    if (raw_name == nullptr) throw InputError(path, "member " + std::to_string(i), "unnamed zip member", "a name");
-    const std::string name = raw_name;
-    if (name.size() <= kNpySuffixSize || name.compare(name.size() - kNpySuffixSize, kNpySuffixSize, kNpySuffix) != 0) {
-      throw InputError(path, "member '" + name + "'", "archive member is not a .npy file", "members named <key>.npy");
-    }
-    const std::string key = name.substr(0, name.size() - kNpySuffixSize);
-    const std::string bytes = ReadMember(archive.get(), static_cast<zip_uint64_t>(i), path, name);
-    if (arrays.count(key) != 0) throw InputError(path, "member '" + name + "'", "duplicate key", "unique member names");
-    arrays.emplace(key, ParseNpy(bytes, path + ":" + name));
+  return ReadArrays(archive.get(), path);
+}
+
+std::map<std::string, NpyArray> ParseNpz(const std::string& bytes, const std::string& source) {
+  zip_error_t error;
+  zip_error_init(&error);
+  // A buffer source over `bytes` (not copied, not freed by libzip: freep = 0).
+  zip_source_t* buffer = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &error);
+  if (buffer == nullptr) {
+    const std::string text = ZipErrorText(&error);
+    zip_error_fini(&error);
+    throw InputError(source, "", "cannot read as a zip archive: " + text, "a .npz (zip) file");
   }
-  return arrays;
+  std::unique_ptr<zip_t, ZipCloser> archive(zip_open_from_source(buffer, ZIP_RDONLY | ZIP_CHECKCONS, &error));
+  if (!archive) {
+    zip_source_free(buffer);
+    const std::string text = ZipErrorText(&error);
+    zip_error_fini(&error);
+    throw InputError(source, "", "cannot open as a zip archive: " + text, "a .npz (zip) file");
+  }
+  zip_error_fini(&error);
+  return ReadArrays(archive.get(), source);
 }
 
 void WriteNpz(const std::string& path, const std::map<std::string, NpyArray>& arrays, bool compressed) {

@@ -58,6 +58,21 @@ TEST(Options, UnknownKeyIsAnErrorNamingTheDottedKey) {
   }
 }
 
+// A YAML key that is itself a mapping or a list cannot name an option (tests/fuzz/corpus/options/
+// finding_mapping_key.yaml: yaml-cpp's conversion exception escaped before).
+TEST(Options, ComplexYamlKeyIsAnInputError) {
+  StreamOptions o;
+  for (const std::string text : {"bank:\n  ? {a: 1}\n  : 2\n", "? [1, 2]\n: 3\n"}) {
+    try {
+      ApplyYamlText(VisitOf(o), text, "test.yaml");
+      ADD_FAILURE() << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.source(), "test.yaml");
+      EXPECT_NE(std::string(e.what()).find("a key that is"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Options, WrongTypeIsAnErrorNamingTheKey) {
   StreamOptions o;
   EXPECT_THROW(ApplyYamlText(VisitOf(o), "bank: {max_keyframes: 1.5}", "t.yaml"), InputError);

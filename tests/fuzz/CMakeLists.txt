@@ -1,10 +1,42 @@
-# libFuzzer targets (clang only, -DRRR_BUILD_FUZZERS=ON). The parser under test is compiled into
-# the fuzzer with the sanitizer flags so that its coverage guides the fuzzing.
-if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+# Fuzz targets (tests/fuzz/fuzz_target.h), one per reader of untrusted input, each with a seed
+# corpus of real files in tests/fuzz/corpus/<name>/.
+# - -DRRR_BUILD_FUZZERS=ON (clang): libFuzzer executables <name>_fuzzer, the parser's sources
+#   compiled in with coverage and ASan / UBSan so that they guide the fuzzing (scripts/fuzz.sh).
+# - Otherwise, in a test build: fuzz_replay_<name>, the same target over its corpus without
+#   libFuzzer, registered with ctest as FuzzCorpusReplay.<name> (findings stay fixed).
+function(rrr_add_fuzz_target name)
+  cmake_parse_arguments(ARG "" "SOURCE" "PARSER_SOURCES;FUZZ_DEPS;REPLAY_DEPS;DEFINITIONS" ${ARGN})
+  if(RRR_BUILD_FUZZERS)
+    set(target ${name}_fuzzer)
+    add_executable(${target} ${ARG_SOURCE} ${ARG_PARSER_SOURCES})
+    target_link_libraries(${target} PRIVATE ${ARG_FUZZ_DEPS})
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -g)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  else()
+    set(target fuzz_replay_${name})
+    add_executable(${target} ${ARG_SOURCE} replay_main.cpp)
+    target_link_libraries(${target} PRIVATE ${ARG_REPLAY_DEPS})
+    add_test(NAME FuzzCorpusReplay.${name} COMMAND ${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    set_tests_properties(FuzzCorpusReplay.${name} PROPERTIES TIMEOUT 120)
+  endif()
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE ${ARG_DEFINITIONS})
+endfunction()
+
+if(RRR_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "RRR_BUILD_FUZZERS needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
-add_executable(safetensors_fuzzer safetensors_fuzzer.cpp ${PROJECT_SOURCE_DIR}/rrr/io/safetensors.cpp)
-target_include_directories(safetensors_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(safetensors_fuzzer PRIVATE rrr_core nlohmann_json::nlohmann_json)
-target_compile_options(safetensors_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -g)
-target_link_options(safetensors_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+set(io ${PROJECT_SOURCE_DIR}/rrr/io)
+rrr_add_fuzz_target(safetensors SOURCE safetensors_fuzzer.cpp PARSER_SOURCES ${io}/safetensors.cpp
+  FUZZ_DEPS rrr_core nlohmann_json::nlohmann_json REPLAY_DEPS rrr_io)
+rrr_add_fuzz_target(npy SOURCE npy_fuzzer.cpp PARSER_SOURCES ${io}/npy.cpp ${io}/npz.cpp
+  FUZZ_DEPS rrr_core libzip::zip REPLAY_DEPS rrr_io)
+rrr_add_fuzz_target(ply SOURCE ply_fuzzer.cpp PARSER_SOURCES ${io}/ply.cpp FUZZ_DEPS rrr_core Eigen3::Eigen REPLAY_DEPS rrr_io)
+rrr_add_fuzz_target(colmap_text SOURCE colmap_fuzzer.cpp PARSER_SOURCES ${io}/colmap_model.cpp ${io}/text_format.cpp
+  FUZZ_DEPS rrr_geometry rrr_core REPLAY_DEPS rrr_io)
+rrr_add_fuzz_target(colmap_binary SOURCE colmap_fuzzer.cpp PARSER_SOURCES ${io}/colmap_model.cpp ${io}/text_format.cpp
+  FUZZ_DEPS rrr_geometry rrr_core REPLAY_DEPS rrr_io DEFINITIONS RRR_COLMAP_BINARY)
+rrr_add_fuzz_target(trajectory SOURCE trajectory_fuzzer.cpp PARSER_SOURCES ${io}/trajectory_io.cpp ${io}/text_format.cpp
+  FUZZ_DEPS rrr_geometry rrr_core REPLAY_DEPS rrr_io)
+rrr_add_fuzz_target(options SOURCE options_fuzzer.cpp PARSER_SOURCES ${PROJECT_SOURCE_DIR}/rrr/core/options.cpp
+  FUZZ_DEPS rrr_stream rrr_core yaml-cpp REPLAY_DEPS rrr_stream rrr_core)

@@ -180,6 +180,29 @@ TEST(ColmapModel, RejectsMalformedFiles) {
   ExpectInputError([] { ParseColmapImagesText("1 0 0 0 0 0 0 0 1 a.png\n\n", "i.txt"); }, "zero quaternion");
   ExpectInputError([] { ParseColmapPoints3DText("1 0 0 0 300 0 0 1\n", "p.txt"); }, "0..255");
   ExpectInputError([] { ParseColmapPoints3DText("1 0 0 0 1 2 3 1 5\n", "p.txt"); }, "fields");
+  ExpectInputError([] { ParseColmapPoints3DText("1 0 0 0 1 2 3 1 2 -1\n", "p.txt"); }, "track element (2, -1)");
+  // Binary twins of the text checks (tests/fuzz/corpus/colmap_binary/finding_*): a zero quaternion, a
+  // track id of 2^32 - 1 (COLMAP's uint32; an int would read -1).
+  std::string zero_q;
+  auto put_zero_q = [&](const auto& v) { zero_q.append(reinterpret_cast<const char*>(&v), sizeof(v)); };
+  put_zero_q(uint64_t{1});
+  put_zero_q(int32_t{1});
+  for (double q : {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}) put_zero_q(q);
+  put_zero_q(int32_t{1});
+  zero_q += std::string("a.png") + '\0';
+  put_zero_q(uint64_t{0});
+  ExpectInputError([&] { ParseColmapImagesBinary(zero_q, "i.bin"); }, "zero quaternion");
+  std::string point;
+  auto put_point = [&](const auto& v) { point.append(reinterpret_cast<const char*>(&v), sizeof(v)); };
+  put_point(uint64_t{1});
+  put_point(uint64_t{7});
+  for (double x : {0.0, 0.0, 1.0}) put_point(x);
+  for (uint8_t c : {uint8_t{1}, uint8_t{2}, uint8_t{3}}) put_point(c);
+  put_point(0.5);
+  put_point(uint64_t{1});
+  put_point(uint32_t{0xFFFFFFFFu});
+  put_point(uint32_t{0});
+  ExpectInputError([&] { ParseColmapPoints3DBinary(point, "p.bin"); }, "track element (-1, 0)");
   // Binary: truncated record, a count larger than the file, trailing bytes, bad model id.
   std::string camera;
   auto put = [&](const auto& v) { camera.append(reinterpret_cast<const char*>(&v), sizeof(v)); };

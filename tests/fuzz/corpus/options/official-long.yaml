@@ -1,0 +1,50 @@
+# Official R^3 demo `--mode long`: dynamic KV cache plus the fallback: forced reset every 300 frames, drought
+# detector (3 scores below 45% of the 5-frame warmup mean, min 16 frames), 10-frame bridge from the cache order.
+# The demo's metric-depth scale (DA3METRIC) is the caller's: pass it with StreamBackend::SetScaleFactor.
+# Every field is listed; docs/streaming.md explains each. Override any with --set name=value.
+context:
+  mode: keyframes  # keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment
+  recent_frames: 1  # keyframes mode: also keep the last N accepted frames
+  anchor_frames: 1  # first N frames of a segment always kept in the context
+keyframes:
+  enabled: true  # keep a keyframe bank at all
+  admission: novelty  # novelty (max cosine below tau, forced after max_interval) or interval
+  novelty_threshold: 0.985  # tau: admit when the max cosine to the bank is below
+  max_interval: 30  # Delta_max: force-admit after this many frames without admission
+  interval: 10  # interval admission: every N-th frame
+  max_keyframes: 100  # M_max: bank capacity (protected anchor not counted)
+  culling: score  # utility: lowest d_j*c_j; score: lowest running-max outgoing confidence
+  protect_anchor: false  # the segment's first frame is never culled nor counted
+aggregation:
+  top_k: 999  # references kept for fusion, ranked by averaged confidence
+  rank_by: logit  # confidence: mean of softplus confidences; logit: mean logit (official)
+  weights: softmax_logit  # softmax_confidence (paper) or softmax_logit (official)
+  fuse_translation: cam_from_world  # camera_center (paper, c2w) or cam_from_world (official w2c)
+gate:
+  enabled: false  # reject frames whose mean pair confidence is below tau_out * baseline
+  calibration_frames: 3  # N_cal: frames whose mean confidence is the baseline
+  threshold_ratio: 0.15  # tau_out: fraction of the baseline
+  max_consecutive_rejections: 3  # N_rej: rejections in a row = loss of track
+  score: softplus_mean_logit  # mean_confidence (paper) or softplus_mean_logit (official post_score)
+segment:
+  reset_on_loss_of_track: false  # reset the segment after N_rej rejections
+  max_segment_frames: 300  # L_max: reset when a segment has this many frames (0 off)
+  num_bridge_frames: 10  # frames shared by consecutive segments
+  bridge_source: cache  # recent: last accepted frames; cache: last frames in cache order
+  scale: depth_ransac  # bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official
+  depth_ransac_seed: 0  # seed of the depth-RANSAC hypotheses (depth_ransac)
+  drought_enabled: true  # official drought detector
+  drought_length: 3  # consecutive low scores that make a drought
+  drought_threshold: 0  # absolute drought score threshold
+  drought_threshold_pct: 45  # drought threshold in percent of the warmup mean
+  drought_warmup_frames: 5  # segment frames (anchor skipped) in the warmup mean
+  min_segment_frames: 16  # no drought reset in a shorter segment
+refine_at_end: false  # pose-graph refinement over the logged edges in Finish()
+refine:
+  huber_rotation: 0.05  # Huber threshold on the chordal rotation residual ||R - R_hat||_F
+  huber_translation: 0.1  # Huber threshold on the translation residual (scene units)
+  weighting: softplus  # softplus: edge weights softplus(logit); unit: all edges weigh 1
+  max_iterations: 3000  # L-BFGS iterations
+  memory: 30  # L-BFGS history pairs
+  gradient_tolerance: 1e-12  # stop when max|g| <= tol * max(1, |f|)
+  function_tolerance: 1e-20  # stop when the relative decrease of the cost is below
