@@ -67,7 +67,7 @@ void RegisterReconstruct(CLI::App& app) {
       ->check(CLI::IsMember({"stream", "full"}))
       ->capture_default_str();
   cmd->add_option("--preset", r.preset,
-                  "stream preset: paper, official-test, official-local, official-long, official-strided, or a YAML "
+                  "stream preset: paper, paper-single-pass, official-test, official-local, official-long, official-strided, or a YAML "
                   "file of stream options (docs/streaming.md)")
       ->capture_default_str();
   cmd->add_option("--frame-stride", r.input_options.frame_stride, "use every N-th frame")->capture_default_str();
@@ -81,6 +81,9 @@ void RegisterReconstruct(CLI::App& app) {
   cmd->add_option("--intrinsics", args->intrinsics,
                   "known pinhole intrinsics fx,fy,cx,cy of the input images (before resize/crop): they replace the "
                   "predicted focal for unprojection and export");
+  cmd->add_flag("--strict", r.input_options.strict,
+                "stop with an error at the first unreadable frame (or, in an image folder, an image of another size "
+                "than the first) instead of skipping it with a warning (input.strict)");
   cmd->add_option("--device", r.reconstructor.device, "cpu, cuda or cuda:N")->capture_default_str();
   cmd->add_option("--set", args->sets,
                   "override any option by its dotted name, e.g. --set stream.keyframes.novelty_threshold=0.99 "

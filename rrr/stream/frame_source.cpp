@@ -72,10 +72,23 @@ class ImageFolderSource : public FrameSource {
       if (!filter_.Keep(source_index)) continue;
       const std::string path = (fs::path(dir_) / files_[source_index]).string();
       cv::Mat mat = cv::imread(path, cv::IMREAD_COLOR);  // applies EXIF orientation
+      std::string problem;
       if (mat.empty()) {
-        RRR_LOG(kWarning) << path << ": cannot be decoded as an image; frame skipped";
-        skipped_.push_back({source_index, files_[source_index], "cannot be decoded as an image"});
+        problem = "cannot be decoded as an image";
+      } else if (first_width_ > 0 && (mat.cols != first_width_ || mat.rows != first_height_)) {
+        // One camera per stream: a frame of another size is a stray file, not the next view.
+        problem = "is " + std::to_string(mat.cols) + " x " + std::to_string(mat.rows) + ", the first frame " +
+                  std::to_string(first_width_) + " x " + std::to_string(first_height_);
+      }
+      if (!problem.empty()) {
+        if (options_.strict) throw InputError(path, "", problem, "a decodable image of the first frame's size (input.strict)");
+        RRR_LOG(kWarning) << path << ": " << problem << "; frame skipped";
+        skipped_.push_back({source_index, files_[source_index], problem});
         continue;
+      }
+      if (first_width_ == 0) {
+        first_width_ = mat.cols;
+        first_height_ = mat.rows;
       }
       SourceFrame f = MakeSourceFrame(MatToRgb(mat), options_);
       f.index = kept_++;
@@ -99,6 +112,7 @@ class ImageFolderSource : public FrameSource {
   StrideFilter filter_;
   std::vector<std::string> files_;
   int64_t next_ = 0, kept_ = 0;
+  int first_width_ = 0, first_height_ = 0;  // of the first decoded image
 };
 
 class VideoSource : public FrameSource {
@@ -124,6 +138,7 @@ class VideoSource : public FrameSource {
       if (!filter_.Keep(source_index)) continue;
       if (!capture_.retrieve(bgr) || bgr.empty() || bgr.depth() != CV_8U) {
         const std::string name = "video frame " + std::to_string(source_index);
+        if (options_.strict) throw InputError(path_, name, "cannot be decoded", "a decodable frame (input.strict)");
         RRR_LOG(kWarning) << path_ << ": " << name << " cannot be decoded; frame skipped";
         skipped_.push_back({source_index, name, "cannot be decoded"});
         continue;
@@ -248,6 +263,7 @@ void FrameSourceOptions::Visit(OptionVisitor& v) {
   v.Field("frame_stride", frame_stride, "keep every N-th frame");
   v.Field("max_frames", max_frames, "stop after this many frames (0 = all)");
   v.Field("input_key", input_key, "safetensors input: name of the image tensor");
+  v.Field("strict", strict, "an unreadable frame (or an image of another size than the first) is an error, not a skip");
 }
 
 void FrameSourceOptions::Check() const {

@@ -35,6 +35,9 @@ struct FrameSourceOptions {
   int frame_stride = 1;      // keep every N-th listed frame
   int64_t max_frames = 0;    // stop after this many kept frames (0 = all)
   std::string input_key = "images";  // safetensors: name of the image tensor
+  // Off: an unreadable frame (or, in an image folder, an image of another size than the first) is
+  // skipped with a warning and recorded; on: it is an InputError naming the file.
+  bool strict = false;
   void Visit(OptionVisitor& v);
   void Check() const;
 };

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -100,6 +101,53 @@ TEST(ReconstructCli, CorruptFrameInTheMiddleIsSkippedAndRecorded) {
   const cv::Mat color = cv::imread((out / "color/000000.png").string());
   EXPECT_EQ(color.cols, 56);  // 112 x 84 -> long edge 56: 56 x 42
   EXPECT_EQ(color.rows, 42);
+  fs::remove_all(in);
+  fs::remove_all(out);
+}
+
+// Every kind of bad frame in a folder -- truncated, zero-length, not an image, another size -- is
+// skipped with its reason and recorded; the stream goes on. --strict stops at the first one instead.
+TEST(ReconstructCli, EveryKindOfBadFrameIsSkippedAndStrictStops) {
+  const fs::path in = TempOut("bad_in"), out = TempOut("bad_out");
+  fs::create_directories(in);
+  auto pattern = [](int k, int w, int h) {
+    cv::Mat m(h, w, CV_8UC3);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b((x * 2 + 9 * k) % 256, (y * 3 + k) % 256, (x + y) % 256);
+    return m;
+  };
+  cv::imwrite((in / "f0.png").string(), pattern(0, 112, 84));
+  std::vector<uchar> png;
+  cv::imencode(".png", pattern(1, 112, 84), png);
+  std::ofstream(in / "f1.png", std::ios::binary).write(reinterpret_cast<const char*>(png.data()), png.size() / 2);  // truncated
+  std::ofstream(in / "f2.png", std::ios::binary);                                                                  // zero length
+  std::ofstream(in / "f3.jpg", std::ios::binary) << "just some text, not a picture\n";                            // not an image
+  cv::imwrite((in / "f4.png").string(), pattern(4, 84, 112));                                                      // portrait
+  cv::imwrite((in / "f5.png").string(), pattern(5, 112, 84));
+  std::vector<std::string> args = {"reconstruct", "--input", in.string(), "--out", out.string(), "--size", "56",
+                                   "--preset", "official-test"};
+  for (const auto& a : TinyModelArgs()) args.push_back(a);
+  RunCli(args);
+  std::vector<std::string> names;
+  std::map<std::string, std::string> skipped;
+  const nlohmann::json kf = Keyframes(out);
+  for (const auto& e : kf["events"]) {
+    if (e["type"] == "frame") names.push_back(e["name"]);
+    if (e["type"] == "skipped") skipped[e["name"]] = e["reason"];
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"f0.png", "f5.png"}));
+  ASSERT_EQ(skipped.size(), 4u);
+  EXPECT_EQ(skipped["f1.png"], "cannot be decoded as an image");
+  EXPECT_EQ(skipped["f2.png"], "cannot be decoded as an image");
+  EXPECT_EQ(skipped["f3.jpg"], "cannot be decoded as an image");
+  EXPECT_EQ(skipped["f4.png"], "is 84 x 112, the first frame 112 x 84");
+  args.push_back("--strict");
+  try {
+    RunCli(args);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("f1.png"), std::string::npos) << e.what();
+  }
   fs::remove_all(in);
   fs::remove_all(out);
 }
