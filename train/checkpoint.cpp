@@ -2,6 +2,7 @@
 #include "train/checkpoint.h"
 
 #include <algorithm>
+#include <exception>
 #include <filesystem>
 #include <regex>
 #include <sstream>
@@ -202,10 +203,22 @@ std::string CheckpointManager::Save(torch::nn::Module& model, torch::optim::Adam
 
   const std::string path = (fs::path(directory_) / CheckpointName(state.step)).string();
   AtomicFileWriter writer(path);
-  archive.save_to([&writer](const void* data, size_t size) {
-    writer.Write(data, size);
+  // The callback must not throw: LibTorch's zip writer would then check its position in its
+  // destructor during the unwinding and abort the process (a full disk crashed `rrr train`; found by
+  // CliWriteFailures.TrainOnAFullDiskNamesTheCheckpointAndKeepsThePreviousOne). The first failure
+  // is kept, the rest of the archive is dropped, and the failure is rethrown once LibTorch is done.
+  std::exception_ptr failure;
+  archive.save_to([&writer, &failure](const void* data, size_t size) {
+    if (!failure) {
+      try {
+        writer.Write(data, size);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    }
     return size;
   });
+  if (failure) std::rethrow_exception(failure);  // the writer's destructor removes the temporary
   writer.Commit();
   // The pointer moves only once the checkpoint itself is complete and renamed into place.
   WriteFileAtomic((fs::path(directory_) / kLatest).string(), CheckpointName(state.step) + "\n");

@@ -44,13 +44,14 @@ std::string MetricsRecordToJson(const MetricsRecord& record) {
 }
 
 std::vector<MetricsRecord> ReadMetricsLog(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the metrics log");
   std::vector<MetricsRecord> records;
   std::string text;
   long line = 0;
   while (std::getline(in, text)) {
     ++line;
+    if (in.eof()) break;  // no newline after it: a line still being written, or cut by a kill
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
     nlohmann::json j;
     try {

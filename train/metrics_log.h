@@ -45,7 +45,8 @@ class MetricsLog {
 };
 
 std::string MetricsRecordToJson(const MetricsRecord& record);
-// Reads a whole log; InputError naming the file and line of a malformed record.
+// Reads a whole log; InputError naming the file and line of a malformed record. A last line without
+// its newline is a record being written (or cut by a kill) and is left out.
 std::vector<MetricsRecord> ReadMetricsLog(const std::string& path);
 
 // "step 120/2000 | loss 1.2500 (rot 0.3100 trans 0.5000 ...) | lr 9.70e-05 | 14.2 views/s | 812 MB | eta 4m10s"

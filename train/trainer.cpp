@@ -465,6 +465,14 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
 
   const CheckpointManager checkpoints((fs::path(controls.out_dir) / "checkpoints").string(),
                                       options.checkpoint.keep_last);
+  // A run killed mid-write (SIGKILL) leaves its temporaries; they are never read as checkpoints. The
+  // main rank removes them before any rank can write (the first save follows a collective step), so
+  // a live write of another node's process on a shared file system is never taken for one.
+  if (is_main) {
+    if (const int stale = RemoveStaleTemporaries(controls.out_dir)) {
+      RRR_LOG(kInfo) << controls.out_dir << ": removed " << stale << " temporary file(s) of an interrupted earlier run";
+    }
+  }
   TrainingState state;
   state.options_yaml = ToYaml(options);
   int64_t step = 0;

@@ -1,5 +1,6 @@
 #include "rrr/core/file_util.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -66,6 +67,31 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   AtomicFileWriter writer(path);
   writer.Write(contents);
   writer.Commit();
+}
+
+int RemoveStaleTemporaries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return 0;
+  int removed = 0;
+  for (fs::recursive_directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
+    if (!it->is_regular_file(error)) continue;
+    // "<name>.tmp.<pid>.<n>": the last two dot-separated fields are digits.
+    const std::string name = it->path().filename().string();
+    const auto last = name.rfind('.');
+    if (last == std::string::npos || last == 0) continue;
+    const auto middle = name.rfind('.', last - 1);
+    if (middle == std::string::npos || middle < 4 || name.compare(middle - 4, 4, ".tmp") != 0) continue;
+    const std::string pid_text = name.substr(middle + 1, last - middle - 1), n_text = name.substr(last + 1);
+    auto digits = [](const std::string& s) { return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos; };
+    if (!digits(pid_text) || !digits(n_text)) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
+    const bool alive = pid == ::getpid() || ::kill(pid, 0) == 0 || errno == EPERM;
+    if (alive) continue;
+    std::error_code remove_error;
+    if (fs::remove(it->path(), remove_error)) ++removed;
+  }
+  return removed;
 }
 
 void CreateDirectories(const std::string& path) {

@@ -16,6 +16,12 @@ std::string ReadFileToString(const std::string& path);
 // Writes `contents` to `path` atomically (temporary file, fsync, rename).
 void WriteFileAtomic(const std::string& path, const std::string& contents);
 
+// Removes the temporaries a killed process left below `dir` (recursively): files named
+// "<name>.tmp.<pid>.<n>" (AtomicFileWriter's pattern) whose pid is no running process. A process
+// killed with SIGKILL mid-write cannot remove its own; the next run into the same folder does.
+// Returns how many were removed; 0 when `dir` does not exist.
+int RemoveStaleTemporaries(const std::string& dir);
+
 // Streaming form of WriteFileAtomic: write through file(), then Commit(). Destroying the
 // writer without Commit() removes the temporary file and leaves `path` untouched.
 class AtomicFileWriter {

@@ -17,6 +17,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/core/log.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/io/npy.h"
 #include "rrr/io/npz.h"
@@ -174,6 +175,10 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
   m.expected = expected_frames;
   m.tty = options.progress && isatty(fileno(stderr));
   CreateDirectories(out_dir);
+  // Temporaries of an earlier run into this folder that was killed (SIGKILL) mid-write.
+  if (const int stale = RemoveStaleTemporaries(out_dir)) {
+    RRR_LOG(kInfo) << out_dir << ": removed " << stale << " temporary file(s) of an interrupted earlier run";
+  }
   if (options.color) CreateDirectories((m.dir / "color").string());
   if (options.depth) {
     CreateDirectories((m.dir / "depth").string());

@@ -78,6 +78,16 @@ TEST(MetricsLog, NonFiniteValuesBecomeNullAndMalformedLinesNameTheLine) {
   EXPECT_THROW(ReadMetricsLog(path), InputError);
   std::ofstream(path) << line << "\n";
   EXPECT_TRUE(std::isnan(ReadMetricsLog(path)[0].losses.at("depth")));
+  // A last line without its newline was cut by a kill mid-write (or is still being written): left out,
+  // so a resumed run and rrr plot-log read the complete records.
+  std::ofstream(path) << line << "\n" << line.substr(0, line.size() / 2);
+  EXPECT_EQ(ReadMetricsLog(path).size(), 1u);
+  {
+    MetricsLog resumed(path, 1);
+    resumed.Append(Record(2));
+  }
+  ASSERT_EQ(ReadMetricsLog(path).size(), 2u);
+  EXPECT_EQ(ReadMetricsLog(path)[1].step, 2);
 }
 
 TEST(MetricsLog, ProgressLineShowsStepLossesRateAndEta) {

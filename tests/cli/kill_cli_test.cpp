@@ -1,0 +1,188 @@
+// tests/cli/kill_cli_test: `rrr reconstruct` and `rrr train` killed with SIGKILL at 20 seeded random
+// moments each. After every kill, every output file is complete and valid or absent (only the
+// temporaries of the killed writes, "*.tmp.<pid>.<n>", may be torn, and the next run into the folder
+// removes them); training then resumes from its last checkpoint and finishes.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rrr/io/colmap_model.h"
+#include "rrr/io/image_io.h"
+#include "rrr/io/npy.h"
+#include "rrr/io/npz.h"
+#include "rrr/io/ply.h"
+#include "rrr/io/trajectory_io.h"
+#include "run_command.h"
+#include "tests/common/temp_dir.h"
+#include "tiny_train_config.h"
+
+extern char** environ;
+
+namespace rrr {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadWholeFile;
+using testing::RunRrr;
+using testing::TempDir;
+
+const std::string kSourceDir = fs::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string();
+constexpr int kKills = 20;
+
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&files, 1, 2);
+  std::vector<std::string> strings{RRR_PROGRAM};
+  strings.insert(strings.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : strings) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, RRR_PROGRAM, &files, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&files);
+  return pid;
+}
+
+// Runs `args` and kills the process with SIGKILL after `delay` (or lets it finish first).
+// Returns true when the kill landed (the process was still running).
+bool RunAndKill(const std::vector<std::string>& args, std::chrono::milliseconds delay, const fs::path& log) {
+  const pid_t pid = Spawn(args, log);
+  const auto until = std::chrono::steady_clock::now() + delay;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return WIFSIGNALED(status);
+}
+
+bool IsTemporary(const fs::path& p) { return p.filename().string().find(".tmp.") != std::string::npos; }
+
+// Every file below `dir` that is not a temporary parses as what its name says; returns the number
+// of files checked. A failure names the file.
+int ExpectEveryOutputValid(const fs::path& dir) {
+  int checked = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file() || IsTemporary(e.path())) continue;
+    const std::string path = e.path().string(), ext = e.path().extension().string();
+    try {
+      if (ext == ".npy") {
+        ReadNpy(path);
+      } else if (ext == ".npz") {
+        ReadNpz(path);
+      } else if (ext == ".png") {
+        ReadImageRgb8(path);
+      } else if (ext == ".ply") {
+        ReadPly(path);
+      } else if (ext == ".tum") {
+        ReadTumTrajectory(path);
+      } else if (ext == ".json") {
+        nlohmann::json::parse(ReadWholeFile(path));
+      } else if (ext == ".jsonl") {
+        std::ifstream in(path);
+        for (std::string line; std::getline(in, line);) nlohmann::json::parse(line);
+      } else if (ext == ".yaml") {
+        EXPECT_FALSE(ReadWholeFile(path).empty()) << path;
+      } else if (e.path().filename() == "cameras.txt") {
+        ReadColmapModelText(e.path().parent_path().string());
+      } else {
+        continue;
+      }
+      ++checked;
+    } catch (const std::exception& error) {
+      ADD_FAILURE() << path << " is torn or invalid: " << error.what();
+    }
+  }
+  return checked;
+}
+
+std::vector<std::string> Temporaries(const fs::path& dir) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (IsTemporary(e.path())) found.push_back(e.path().string());
+  }
+  return found;
+}
+
+TEST(CliKills, ReconstructKilledAtTwentyMomentsLeavesOnlyCompleteFiles) {
+  TempDir dir("rrr_cli_kill_reconstruct");
+  const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
+  ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 30 --width 112 --height 84").exit_code, 0);
+  const std::vector<std::string> args = {"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
+                                         kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", out.string(),
+                                         "--set", "output.progress=false", "--set", "output.stats_every=1"};
+  // One whole run sets the time range of the kills.
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_FALSE(RunAndKill(args, std::chrono::milliseconds(120000), dir.path() / "whole.log"));
+  const auto whole = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+  fs::remove_all(out);
+  std::mt19937 random(20261223);
+  std::uniform_int_distribution<int> moment(0, static_cast<int>(whole.count()));
+  int landed = 0, mid_run_temporaries = 0;
+  for (int k = 0; k < kKills; ++k) {
+    const int ms = moment(random);
+    landed += RunAndKill(args, std::chrono::milliseconds(ms), dir.path() / "kill.log");
+    if (!fs::exists(out)) continue;  // killed before it made the folder
+    mid_run_temporaries += !Temporaries(out).empty();
+    ExpectEveryOutputValid(out);
+  }
+  EXPECT_GE(landed, kKills / 2) << "most kills should land while the program runs (" << whole.count() << " ms runs)";
+  // A run to the end into the same folder removes what the killed runs left and completes every file.
+  ASSERT_FALSE(RunAndKill(args, std::chrono::milliseconds(120000), dir.path() / "last.log"))
+      << ReadWholeFile(dir.path() / "last.log");
+  EXPECT_TRUE(Temporaries(out).empty()) << Temporaries(out).front();
+  EXPECT_GE(ExpectEveryOutputValid(out), 30 * 4);
+  EXPECT_EQ(ReadTumTrajectory((out / "trajectory.tum").string()).size(), 30u);
+  RecordProperty("kills_landed", landed);
+  RecordProperty("kills_with_temporaries", mid_run_temporaries);
+}
+
+TEST(CliKills, TrainKilledAtTwentyMomentsResumesAndFinishes) {
+  TempDir dir("rrr_cli_kill_train");
+  const fs::path run = dir.path() / "run";
+  const std::string config = testing::WriteTinyTrainConfig(dir.path(), 400, 3);
+  const std::vector<std::string> args = {"train", "--config", config, "--out", run.string()};
+  std::mt19937 random(1223);
+  std::uniform_int_distribution<int> moment(300, 2500);
+  int landed = 0;
+  for (int k = 0; k < kKills; ++k) {
+    landed += RunAndKill(args, std::chrono::milliseconds(moment(random)), dir.path() / "kill.log");
+    if (!fs::exists(run)) continue;
+    ExpectEveryOutputValid(run);
+    // The pointer always names a checkpoint that is there.
+    if (fs::exists(run / "checkpoints" / "latest")) {
+      std::string latest = ReadWholeFile(run / "checkpoints" / "latest");
+      while (!latest.empty() && (latest.back() == '\n' || latest.back() == '\r')) latest.pop_back();
+      EXPECT_TRUE(fs::exists(run / "checkpoints" / latest)) << latest;
+    }
+  }
+  EXPECT_EQ(landed, kKills);  // 400 steps take far longer than the latest kill
+  // The same command resumes from the last checkpoint and trains to the end.
+  const auto resumed = RunRrr("train --config '" + config + "' --out '" + run.string() + "'");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(resumed.out.find("trained steps 0.."), std::string::npos) << "did not resume: " << resumed.out;
+  EXPECT_NE(resumed.out.find("..400 of 400"), std::string::npos) << resumed.out;
+  EXPECT_TRUE(Temporaries(run).empty()) << Temporaries(run).front();
+  EXPECT_TRUE(fs::exists(run / "final.safetensors"));
+  ExpectEveryOutputValid(run);
+}
+
+}  // namespace
+}  // namespace rrr
