@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rrr/core/process_memory.h"
+#include "tests/common/drifting_clip.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/stream/reconstruct_run.h"
 
@@ -35,22 +36,7 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / "rrr_reconstruct_memory_bench";
   fs::create_directories(dir);
   const int h = 42, w = 56;
-  {
-    std::vector<float> images(static_cast<size_t>(frames) * 3 * h * w);
-    for (int t = 0; t < frames; ++t) {
-      const double a = 0.004 * t, dx = 0.15 * t, dy = 0.05 * t;
-      for (int c = 0; c < 3; ++c)
-        for (int y = 0; y < h; ++y)
-          for (int x = 0; x < w; ++x) {
-            const double u = std::cos(a) * x - std::sin(a) * y + dx, v = std::sin(a) * x + std::cos(a) * y + dy;
-            const double val = 0.5 + 0.25 * std::sin(0.31 * u + 1.7 * c) + 0.25 * std::cos(0.23 * v + 0.011 * u * v / 40);
-            images[((static_cast<size_t>(t) * 3 + c) * h + y) * w + x] = static_cast<float>(std::clamp(val, 0.0, 1.0));
-          }
-    }
-    rrr::SafetensorsWriter writer;
-    writer.AddFloat32("images", {1, frames, 3, h, w}, images.data());
-    writer.Write((dir / "clip.safetensors").string());
-  }
+  rrr::testing::WriteDriftingClip((dir / "clip.safetensors").string(), frames, h, w);
   std::printf("%-14s %7s %10s %10s %9s %9s %10s %10s %8s %8s\n", "preset", "frames", "peak_MB@100", "peak_MB@end",
               "ctx@100", "ctx@end", "lat_ms@100", "lat_ms@end", "mem_x", "lat_x");
   for (const std::string& preset : presets) {
