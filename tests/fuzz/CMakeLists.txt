@@ -40,3 +40,10 @@ rrr_add_fuzz_target(trajectory SOURCE trajectory_fuzzer.cpp PARSER_SOURCES ${io}
   FUZZ_DEPS rrr_geometry rrr_core REPLAY_DEPS rrr_io)
 rrr_add_fuzz_target(options SOURCE options_fuzzer.cpp PARSER_SOURCES ${PROJECT_SOURCE_DIR}/rrr/core/options.cpp
   FUZZ_DEPS rrr_stream rrr_core yaml-cpp REPLAY_DEPS rrr_stream rrr_core)
+set(eval ${PROJECT_SOURCE_DIR}/eval)
+rrr_add_fuzz_target(run_outputs SOURCE run_outputs_fuzzer.cpp
+  PARSER_SOURCES ${eval}/benchmark_common.cpp ${eval}/benchmark_pose.cpp ${eval}/benchmark_robustness.cpp
+  FUZZ_DEPS rrr_eval rrr_data rrr_io nlohmann_json::nlohmann_json opencv_imgproc
+  REPLAY_DEPS rrr_eval_benchmarks rrr_eval rrr_data nlohmann_json::nlohmann_json)
+rrr_add_fuzz_target(image SOURCE image_fuzzer.cpp PARSER_SOURCES ${io}/image_io.cpp
+  FUZZ_DEPS rrr_core opencv_imgcodecs opencv_imgproc opencv_core REPLAY_DEPS rrr_io)
