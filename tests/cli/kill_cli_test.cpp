@@ -3,8 +3,6 @@
 // temporaries of the killed writes, "*.tmp.<pid>.<n>", may be torn, and the next run into the folder
 // removes them); training then resumes from its last checkpoint and finishes.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,11 +23,10 @@
 #include "rrr/io/npz.h"
 #include "rrr/io/ply.h"
 #include "rrr/io/trajectory_io.h"
+#include "rrr_process.h"
 #include "run_command.h"
 #include "tests/common/temp_dir.h"
 #include "tiny_train_config.h"
-
-extern char** environ;
 
 namespace rrr {
 namespace {
@@ -39,29 +36,13 @@ using testing::ReadWholeFile;
 using testing::RunRrr;
 using testing::TempDir;
 
-const std::string kSourceDir = fs::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string();
+const std::string kSourceDir = testing::SourceDir();
 constexpr int kKills = 20;
-
-pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&files, 1, 2);
-  std::vector<std::string> strings{RRR_PROGRAM};
-  strings.insert(strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, RRR_PROGRAM, &files, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&files);
-  return pid;
-}
 
 // Runs `args` and kills the process with SIGKILL after `delay` (or lets it finish first).
 // Returns true when the kill landed (the process was still running).
 bool RunAndKill(const std::vector<std::string>& args, std::chrono::milliseconds delay, const fs::path& log) {
-  const pid_t pid = Spawn(args, log);
+  const pid_t pid = testing::SpawnRrr(args, log, log);
   const auto until = std::chrono::steady_clock::now() + delay;
   int status = 0;
   while (std::chrono::steady_clock::now() < until) {
@@ -113,14 +94,6 @@ int ExpectEveryOutputValid(const fs::path& dir) {
   return checked;
 }
 
-std::vector<std::string> Temporaries(const fs::path& dir) {
-  std::vector<std::string> found;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (IsTemporary(e.path())) found.push_back(e.path().string());
-  }
-  return found;
-}
-
 TEST(CliKills, ReconstructKilledAtTwentyMomentsLeavesOnlyCompleteFiles) {
   TempDir dir("rrr_cli_kill_reconstruct");
   const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
@@ -140,14 +113,14 @@ TEST(CliKills, ReconstructKilledAtTwentyMomentsLeavesOnlyCompleteFiles) {
     const int ms = moment(random);
     landed += RunAndKill(args, std::chrono::milliseconds(ms), dir.path() / "kill.log");
     if (!fs::exists(out)) continue;  // killed before it made the folder
-    mid_run_temporaries += !Temporaries(out).empty();
+    mid_run_temporaries += !testing::TemporaryFiles(out).empty();
     ExpectEveryOutputValid(out);
   }
   EXPECT_GE(landed, kKills / 2) << "most kills should land while the program runs (" << whole.count() << " ms runs)";
   // A run to the end into the same folder removes what the killed runs left and completes every file.
   ASSERT_FALSE(RunAndKill(args, std::chrono::milliseconds(120000), dir.path() / "last.log"))
       << ReadWholeFile(dir.path() / "last.log");
-  EXPECT_TRUE(Temporaries(out).empty()) << Temporaries(out).front();
+  EXPECT_TRUE(testing::TemporaryFiles(out).empty()) << testing::TemporaryFiles(out).front();
   EXPECT_GE(ExpectEveryOutputValid(out), 30 * 4);
   EXPECT_EQ(ReadTumTrajectory((out / "trajectory.tum").string()).size(), 30u);
   RecordProperty("kills_landed", landed);
@@ -179,7 +152,7 @@ TEST(CliKills, TrainKilledAtTwentyMomentsResumesAndFinishes) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(resumed.out.find("trained steps 0.."), std::string::npos) << "did not resume: " << resumed.out;
   EXPECT_NE(resumed.out.find("..400 of 400"), std::string::npos) << resumed.out;
-  EXPECT_TRUE(Temporaries(run).empty()) << Temporaries(run).front();
+  EXPECT_TRUE(testing::TemporaryFiles(run).empty()) << testing::TemporaryFiles(run).front();
   EXPECT_TRUE(fs::exists(run / "final.safetensors"));
   ExpectEveryOutputValid(run);
 }

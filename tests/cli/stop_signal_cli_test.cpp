@@ -3,8 +3,6 @@
 // files, every aggregate file valid and covering the frames done; a checkpoint to resume from) and
 // exit with 128 + the signal.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,38 +15,23 @@
 #include <thread>
 #include <vector>
 
+#include "rrr_process.h"
 #include "run_command.h"
 #include "tiny_train_config.h"
 #include "tests/common/temp_dir.h"
-
-extern char** environ;
 
 namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExitCodeOf;
 using testing::ReadWholeFile;
 using testing::RunRrr;
+using testing::SpawnRrr;
 using testing::TempDir;
+using testing::TemporaryFiles;
 
-const std::string kSourceDir = fs::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string();
-
-// Starts the rrr program with `args`, its stdout / stderr into the two files.
-pid_t SpawnRrr(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> strings{RRR_PROGRAM};
-  strings.insert(strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, RRR_PROGRAM, &files, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&files);
-  return pid;
-}
+const std::string kSourceDir = testing::SourceDir();
 
 // Waits (up to a minute) until `ready()` holds or the process has exited; true when it holds.
 template <class F>
@@ -60,20 +43,6 @@ bool WaitUntil(pid_t pid, const F& ready) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return false;
-}
-
-int ExitCodeOf(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1000 - (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
-
-std::vector<std::string> TemporaryFiles(const fs::path& dir) {
-  std::vector<std::string> found;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.path().filename().string().find(".tmp") != std::string::npos) found.push_back(e.path().string());
-  }
-  return found;
 }
 
 TEST(CliStopSignals, ReconstructStoppedBySigtermWritesTheFramesDoneAndExits143) {

@@ -17,6 +17,7 @@
 
 #include "rrr/io/npy.h"
 #include "rrr/io/trajectory_io.h"
+#include "rrr_process.h"
 #include "run_command.h"
 #include "tests/common/temp_dir.h"
 #include "tiny_train_config.h"
@@ -29,7 +30,7 @@ using testing::ReadWholeFile;
 using testing::RunRrr;
 using testing::TempDir;
 
-const std::string kSourceDir = fs::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string();
+const std::string kSourceDir = testing::SourceDir();
 
 // Runs the rrr program with `args` in a child whose files cannot grow past `max_file_bytes`;
 // stderr goes to `err`. Returns the exit status (-1 when it did not exit normally).
@@ -59,14 +60,6 @@ int RunRrrWithFileSizeLimit(const std::vector<std::string>& args, rlim_t max_fil
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::vector<std::string> TemporaryFiles(const fs::path& dir) {
-  std::vector<std::string> found;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.path().filename().string().find(".tmp") != std::string::npos) found.push_back(e.path().string());
-  }
-  return found;
-}
-
 TEST(CliWriteFailures, ReconstructOnAFullDiskNamesTheFileAndKeepsThePreviousRun) {
   TempDir dir("rrr_cli_full_disk_reconstruct");
   const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
@@ -87,7 +80,7 @@ TEST(CliWriteFailures, ReconstructOnAFullDiskNamesTheFileAndKeepsThePreviousRun)
   EXPECT_TRUE(log.find((out / "depth" / "000000.npy").string()) != std::string::npos ||
               log.find((out / "color" / "000000.png").string()) != std::string::npos)
       << log;
-  EXPECT_TRUE(TemporaryFiles(out).empty()) << TemporaryFiles(out).front();
+  EXPECT_TRUE(testing::TemporaryFiles(out).empty()) << testing::TemporaryFiles(out).front();
   // The first run's outputs are all still there and complete.
   EXPECT_EQ(ReadWholeFile(out / "trajectory.tum"), trajectory);
   for (const auto& e : fs::directory_iterator(out / "depth")) EXPECT_NO_THROW(ReadNpy(e.path().string())) << e.path();
@@ -111,7 +104,7 @@ TEST(CliWriteFailures, TrainOnAFullDiskNamesTheCheckpointAndKeepsThePreviousOne)
   EXPECT_NE(log.find("rrr: error: "), std::string::npos) << log;
   EXPECT_NE(log.find("write failed"), std::string::npos) << log;
   EXPECT_NE(log.find("ckpt_00000004.pt"), std::string::npos) << log;
-  EXPECT_TRUE(TemporaryFiles(run).empty()) << TemporaryFiles(run).front();
+  EXPECT_TRUE(testing::TemporaryFiles(run).empty()) << testing::TemporaryFiles(run).front();
   EXPECT_FALSE(fs::exists(run / "checkpoints" / "ckpt_00000004.pt"));
   EXPECT_EQ(ReadWholeFile(checkpoint), saved);
   // ... and a later run with room resumes from it.
