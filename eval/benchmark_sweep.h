@@ -38,7 +38,8 @@ struct SweepRow {
   std::vector<SummaryValue> summary;
 };
 
-// Runs `request` once per value (each with option=value appended to its overrides) and writes
+// Runs `request` once per value (each with option=value appended to its overrides; with
+// request.predictions, that value's predictions are read from PRED/<option>=<value>/) and writes
 // OUT/sweep.md and OUT/sweep.json. Returns the rows.
 std::vector<SweepRow> RunBenchmarkSweep(const BenchmarkRunRequest& request, const SweepSpec& sweep);
 std::string SweepMarkdown(const std::string& benchmark, const SweepSpec& sweep, const std::vector<SweepRow>& rows);
