@@ -96,6 +96,9 @@ PaperTable MakeTable(const std::string& name) {
     variant("All-avg", {"stream.aggregation.top_k=0"}, {0.0179, 0.1152, 0.0384, 0.0572});
     // PGO on top of the all-reference aggregate: the refined trajectory is scored.
     variant("+ PGO", {"stream.aggregation.top_k=0", "stream.refine_at_end=true"}, {0.0179, 0.1142, 0.0381, 0.0567});
+    for (const char* b : {"tum_dynamics_pose", "sintel_pose", "scannet_pose"}) {  // score the refined poses
+      t.rows.back().benchmark_sets.push_back(std::string(b) + ":prediction_source=trajectory_refined");
+    }
   } else if (name == "threshold-ablation") {
     t.title = "Acceptance threshold tau (ScanNet ATE at 100 / 300 / 500 / 800 / 1000 frames)";
     t.label = "tab:abl_aggregation (right)";
@@ -243,9 +246,7 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
       r.root = request.root + "/" + PaperTableDatasetFolder(b);
       r.out = request.out + "/" + row_dir + "/" + b;
       r.overrides = SetsFor(t.benchmark_sets, b);
-      if (std::find(row.overrides.begin(), row.overrides.end(), "stream.refine_at_end=true") != row.overrides.end()) {
-        r.overrides.push_back("prediction_source=trajectory_refined");  // score the refined poses
-      }
+      for (const std::string& o : SetsFor(row.benchmark_sets, b)) r.overrides.push_back(o);
       r.reconstruct = request.reconstruct;
       for (const std::string& o : row.overrides) r.reconstruct.overrides.push_back(o);
       if (!row.mode.empty()) r.reconstruct.mode = row.mode;

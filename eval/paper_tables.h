@@ -37,6 +37,7 @@ struct PaperTableRow {
   std::string mode;                     // "" = the run's --mode, else stream / full
   std::vector<double> paper;            // published values per column (NaN: not reported)
   std::vector<double> paper_full;       // the full-context row where the paper has one (else empty)
+  std::vector<std::string> benchmark_sets = {};  // "benchmark:option=value" options of this row's runs only
 };
 
 struct PaperTable {

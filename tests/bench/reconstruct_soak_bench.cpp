@@ -10,7 +10,7 @@
 // the ratios of the end to both; exits 1 when the end's latency or memory is more than 10 % above
 // the full-bank sample's.
 //
-//   reconstruct_soak_bench [FRAMES=10000] [OUT=/tmp/rrr_soak] [name=value ...]
+//   reconstruct_soak_bench [FRAMES=10000] [OUT=<temp dir>/rrr_soak] [name=value ...]
 // Results are recorded in docs/reliability.md ("Soak").
 #include <cstdio>
 #include <filesystem>

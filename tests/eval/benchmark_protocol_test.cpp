@@ -120,13 +120,24 @@ TEST(PaperTables, ResultsPathsAndLayouts) {
     ASSERT_FALSE(t.rows.empty()) << name;
     for (const PaperTableRow& row : t.rows) {
       EXPECT_EQ(row.paper.size(), t.columns.size()) << name << " " << row.name;
-      if (!row.paper_full.empty()) EXPECT_EQ(row.paper_full.size(), t.columns.size()) << name;
+      if (!row.paper_full.empty()) {
+        EXPECT_EQ(row.paper_full.size(), t.columns.size()) << name;
+      }
     }
     for (const PaperTableColumn& c : t.columns) {
-      if (!c.benchmark.empty()) EXPECT_FALSE(PaperTableDatasetFolder(c.benchmark).empty()) << name;
+      if (!c.benchmark.empty()) {
+        EXPECT_FALSE(PaperTableDatasetFolder(c.benchmark).empty()) << name;
+      }
     }
   }
-  EXPECT_EQ(PaperTableByName("aggregation-ablation").rows.size(), 5u);
+  const PaperTable aggregation = PaperTableByName("aggregation-ablation");
+  EXPECT_EQ(aggregation.rows.size(), 5u);
+  // Only the + PGO row scores the refined trajectory, on each of its three benchmarks.
+  for (std::size_t r = 0; r + 1 < aggregation.rows.size(); ++r) EXPECT_TRUE(aggregation.rows[r].benchmark_sets.empty());
+  EXPECT_EQ(aggregation.rows.back().benchmark_sets,
+            (std::vector<std::string>{"tum_dynamics_pose:prediction_source=trajectory_refined",
+                                      "sintel_pose:prediction_source=trajectory_refined",
+                                      "scannet_pose:prediction_source=trajectory_refined"}));
   EXPECT_EQ(PaperTableByName("threshold-ablation").rows.size(), 4u);
 }
 
