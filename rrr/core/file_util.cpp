@@ -69,6 +69,22 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   writer.Commit();
 }
 
+namespace {
+
+// Whether `pid` is a process that can still write: it exists (kill(pid, 0) succeeds, or is refused
+// for another user's process) and is not a zombie waiting for its parent (found by hand: a SIGKILLed
+// run whose parent had not reaped it yet kept its temporaries from the next run).
+bool ProcessRuns(pid_t pid) {
+  if (::kill(pid, 0) != 0 && errno != EPERM) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return true;  // no /proc: trust kill()
+  const auto close = text.rfind(')');           // "pid (comm) state ...": comm may hold spaces
+  return close == std::string::npos || close + 2 >= text.size() || text[close + 2] != 'Z';
+}
+
+}  // namespace
+
 int RemoveStaleTemporaries(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code error;
@@ -86,7 +102,7 @@ int RemoveStaleTemporaries(const std::string& dir) {
     auto digits = [](const std::string& s) { return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos; };
     if (!digits(pid_text) || !digits(n_text)) continue;
     const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
-    const bool alive = pid == ::getpid() || ::kill(pid, 0) == 0 || errno == EPERM;
+    const bool alive = pid == ::getpid() || ProcessRuns(pid);
     if (alive) continue;
     std::error_code remove_error;
     if (fs::remove(it->path(), remove_error)) ++removed;
