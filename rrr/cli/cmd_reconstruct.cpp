@@ -84,6 +84,11 @@ void RegisterReconstruct(CLI::App& app) {
   cmd->add_flag("--strict", r.input_options.strict,
                 "stop with an error at the first unreadable frame (or, in an image folder, an image of another size "
                 "than the first) instead of skipping it with a warning (input.strict)");
+  cmd->add_flag("--resume", r.resume,
+                "continue the interrupted stream-mode run in --out (killed, stopped by a signal, or ended by an "
+                "error) from its last resume snapshot, with the same arguments; the result is that of an "
+                "uninterrupted run. Snapshots are taken every output.resume_interval_s seconds (default 300) and "
+                "at Ctrl-C / SIGTERM (docs/reliability.md)");
   cmd->add_option("--device", r.reconstructor.device, "cpu, cuda or cuda:N")->capture_default_str();
   cmd->add_option("--set", args->sets,
                   "override any option by its dotted name, e.g. --set stream.keyframes.novelty_threshold=0.99 "
@@ -105,9 +110,13 @@ void RegisterReconstruct(CLI::App& app) {
                 static_cast<long long>(report.points), report.seconds,
                 report.seconds > 0 ? report.frames / report.seconds : 0.0, report.device.c_str(),
                 run.out_dir.c_str());
+    if (report.resumed_from >= 0) {
+      std::printf("resumed after frame %lld of the interrupted run\n", static_cast<long long>(report.resumed_from));
+    }
     if (report.stop_signal != 0) {
-      std::printf("stopped by %s after %lld frames; the outputs are complete for those frames\n",
-                  StopSignalName(report.stop_signal), static_cast<long long>(report.frames));
+      std::printf("stopped by %s after %lld frames; the outputs are complete for those frames%s\n",
+                  StopSignalName(report.stop_signal), static_cast<long long>(report.frames),
+                  run.output.resume_interval_s >= 0 ? "; the same command with --resume continues the run" : "");
       throw ExitStatus{ExitStatusForSignal(report.stop_signal)};
     }
   });

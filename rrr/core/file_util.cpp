@@ -1,14 +1,17 @@
 #include "rrr/core/file_util.h"
 
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "rrr/core/error.h"
 
@@ -37,9 +40,64 @@ AtomicFileWriter::AtomicFileWriter(std::string path)
   }
 }
 
+AtomicFileWriter::AtomicFileWriter(std::string path, std::string working_path, int64_t resume_at)
+    : path_(std::move(path)), temporary_path_(std::move(working_path)), keep_uncommitted_(true) {
+  if (resume_at < 0) {
+    file_ = std::fopen(temporary_path_.c_str(), "wb");
+    if (file_ == nullptr) throw InputError(path_, "", std::string("cannot create file: ") + std::strerror(errno));
+    return;
+  }
+  file_ = std::fopen(temporary_path_.c_str(), "r+b");
+  if (file_ == nullptr) {
+    throw InputError(temporary_path_, "", std::string("cannot open the working file to resume: ") + std::strerror(errno));
+  }
+  struct stat info {};
+  if (::fstat(::fileno(file_), &info) != 0 || info.st_size < resume_at) {
+    const std::string size = ::fstat(::fileno(file_), &info) == 0 ? std::to_string(info.st_size) : "unknown";
+    std::fclose(file_);
+    file_ = nullptr;
+    throw InputError(temporary_path_, "size", size + " bytes", "at least the " + std::to_string(resume_at) +
+                                                                   " bytes of the resume state");
+  }
+  if (::ftruncate(::fileno(file_), static_cast<off_t>(resume_at)) != 0 || std::fseek(file_, 0, SEEK_END) != 0) {
+    std::fclose(file_);
+    file_ = nullptr;
+    throw InputError(temporary_path_, "", std::string("cannot cut back to the resume point: ") + std::strerror(errno));
+  }
+}
+
 AtomicFileWriter::~AtomicFileWriter() {
   if (file_ != nullptr) std::fclose(file_);
-  if (!committed_) std::remove(temporary_path_.c_str());
+  if (!committed_ && !keep_uncommitted_) std::remove(temporary_path_.c_str());
+}
+
+int64_t AtomicFileWriter::Flush() {
+  RRR_CHECK(file_ != nullptr && !committed_) << "flush after commit of " << path_;
+  if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) {
+    throw InputError(path_, "", std::string("write failed: ") + std::strerror(errno));
+  }
+  const long at = std::ftell(file_);
+  RRR_CHECK(at >= 0) << "ftell failed on " << temporary_path_;
+  return static_cast<int64_t>(at);
+}
+
+std::unique_ptr<AtomicFileWriter> AtomicFileWriter::CopyForCommit() {
+  const int64_t size = Flush();
+  auto copy = std::make_unique<AtomicFileWriter>(path_);
+  std::FILE* in = std::fopen(temporary_path_.c_str(), "rb");
+  if (in == nullptr) throw InputError(temporary_path_, "", std::string("cannot open: ") + std::strerror(errno));
+  std::vector<char> buffer(1 << 20);
+  int64_t left = size;
+  while (left > 0) {
+    const size_t want = static_cast<size_t>(std::min<int64_t>(left, static_cast<int64_t>(buffer.size())));
+    const size_t got = std::fread(buffer.data(), 1, want, in);
+    if (got == 0) break;
+    copy->Write(buffer.data(), got);
+    left -= static_cast<int64_t>(got);
+  }
+  std::fclose(in);
+  if (left != 0) throw InputError(temporary_path_, "", "shorter than the bytes written to it");
+  return copy;
 }
 
 void AtomicFileWriter::Write(const void* data, std::size_t size) {

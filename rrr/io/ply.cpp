@@ -98,6 +98,24 @@ std::string HeaderText(bool with_colors, bool with_confidence, bool double_preci
 struct PlyStreamWriter::Impl {
   Impl(const std::string& path, bool colors, bool confidence, const PlyWriteOptions& options)
       : writer(path), with_colors(colors), with_confidence(confidence), double_precision(options.double_precision) {}
+  Impl(const std::string& path, const std::string& working_path, int64_t resume_at, bool colors, bool confidence,
+       const PlyWriteOptions& options)
+      : writer(path, working_path, resume_at),
+        with_colors(colors),
+        with_confidence(confidence),
+        double_precision(options.double_precision) {}
+  // Writes the final vertex count into `out`'s header and commits it.
+  void PatchCountAndCommit(AtomicFileWriter& out, int64_t count) const {
+    char count_text[32];
+    std::snprintf(count_text, sizeof(count_text), "%0*lld", kCountDigits, static_cast<long long>(count));
+    std::FILE* file = out.file();
+    RRR_CHECK(std::fflush(file) == 0 && std::fseek(file, static_cast<long>(count_offset), SEEK_SET) == 0)
+        << "cannot patch the PLY vertex count of " << out.path();
+    RRR_CHECK(std::fwrite(count_text, 1, kCountDigits, file) == static_cast<size_t>(kCountDigits))
+        << "cannot patch the PLY vertex count of " << out.path();
+    RRR_CHECK(std::fseek(file, 0, SEEK_END) == 0) << "seek failed on " << out.path();
+    out.Commit();
+  }
   AtomicFileWriter writer;
   bool with_colors, with_confidence, double_precision;
   size_t count_offset = 0;
@@ -113,7 +131,33 @@ PlyStreamWriter::PlyStreamWriter(const std::string& path, bool with_colors, bool
   impl_->writer.Write(header);
 }
 
+PlyStreamWriter::PlyStreamWriter(const std::string& path, const std::string& working_path, int64_t resume_at,
+                                 int64_t count, bool with_colors, bool with_confidence, const PlyWriteOptions& options)
+    : impl_(std::make_unique<Impl>(path, working_path, resume_at, with_colors, with_confidence, options)) {
+  const std::string header = HeaderText(with_colors, with_confidence, options.double_precision, 0);
+  impl_->count_offset = header.find("element vertex ") + std::strlen("element vertex ");
+  if (resume_at < 0) {
+    impl_->writer.Write(header);
+  } else {
+    RRR_CHECK(count >= 0 && resume_at >= static_cast<int64_t>(header.size())) << "bad PLY resume point";
+    count_ = count;
+  }
+}
+
 PlyStreamWriter::~PlyStreamWriter() = default;
+
+int64_t PlyStreamWriter::Flush() {
+  RRR_CHECK(!impl_->finished) << "PlyStreamWriter::Flush after Finish";
+  impl_->writer.Write(impl_->buffer);
+  impl_->buffer.clear();
+  return impl_->writer.Flush();
+}
+
+void PlyStreamWriter::FinishCopy() {
+  Flush();
+  std::unique_ptr<AtomicFileWriter> copy = impl_->writer.CopyForCommit();
+  impl_->PatchCountAndCommit(*copy, count_);
+}
 
 void PlyStreamWriter::Add(const Eigen::Vector3d& point, const std::array<uint8_t, 3>& color, float confidence) {
   RRR_CHECK(!impl_->finished) << "PlyStreamWriter::Add after Finish";
@@ -137,15 +181,7 @@ void PlyStreamWriter::Finish() {
   RRR_CHECK(!impl_->finished) << "PlyStreamWriter::Finish called twice";
   impl_->writer.Write(impl_->buffer);
   impl_->buffer.clear();
-  char count_text[32];
-  std::snprintf(count_text, sizeof(count_text), "%0*lld", kCountDigits, static_cast<long long>(count_));
-  std::FILE* file = impl_->writer.file();
-  RRR_CHECK(std::fflush(file) == 0 && std::fseek(file, static_cast<long>(impl_->count_offset), SEEK_SET) == 0)
-      << "cannot patch the PLY vertex count of " << impl_->writer.path();
-  RRR_CHECK(std::fwrite(count_text, 1, kCountDigits, file) == static_cast<size_t>(kCountDigits))
-      << "cannot patch the PLY vertex count of " << impl_->writer.path();
-  RRR_CHECK(std::fseek(file, 0, SEEK_END) == 0) << "seek failed on " << impl_->writer.path();
-  impl_->writer.Commit();
+  impl_->PatchCountAndCommit(impl_->writer, count_);
   impl_->finished = true;
 }
 

@@ -46,10 +46,19 @@ class PlyStreamWriter {
   PlyStreamWriter(const PlyStreamWriter&) = delete;
   PlyStreamWriter& operator=(const PlyStreamWriter&) = delete;
 
+  // Resumable form (AtomicFileWriter's): writes into `working_path`; `resume_at` >= 0 goes on
+  // after the first `resume_at` bytes of an earlier writer's working file, which held `count` points.
+  PlyStreamWriter(const std::string& path, const std::string& working_path, int64_t resume_at, int64_t count,
+                  bool with_colors, bool with_confidence, const PlyWriteOptions& options = {});
+
   void Add(const Eigen::Vector3d& point, const std::array<uint8_t, 3>& color = {0, 0, 0},
            float confidence = 0.0f);
   int64_t count() const { return count_; }
+  // Resumable: writes the buffered points and flushes; returns the bytes written (a resume point).
+  int64_t Flush();
   void Finish();
+  // Resumable: commits a complete copy of the points so far to the destination and goes on.
+  void FinishCopy();
 
  private:
   struct Impl;

@@ -83,6 +83,33 @@ void FrameKVCache::Clear() {
   tokens_per_frame_ = 0;
 }
 
+void FrameKVCache::Restore(const std::vector<int64_t>& frame_ids, int64_t tokens_per_frame, int64_t capacity_tokens,
+                           const std::vector<torch::Tensor>& keys, const std::vector<torch::Tensor>& values) {
+  RRR_CHECK(keys.size() == values.size()) << "KV cache restore: " << keys.size() << " key and " << values.size()
+                                          << " value tensors";
+  const int64_t held = static_cast<int64_t>(frame_ids.size()) * tokens_per_frame;
+  Clear();
+  layers_.resize(keys.size());
+  for (size_t l = 0; l < keys.size(); ++l) {
+    KVCacheLayer& layer = layers_[l];
+    if (!keys[l].defined()) {
+      RRR_CHECK(held == 0) << "KV cache restore: block " << l << " has no keys for " << held << " tokens";
+      continue;
+    }
+    const torch::Tensor& k = keys[l];
+    RRR_CHECK(k.dim() == 3 && k.sizes() == values[l].sizes() && k.size(1) == held && capacity_tokens >= held)
+        << "KV cache restore: block " << l << " keys " << k.sizes() << " for " << held << " tokens, capacity "
+        << capacity_tokens;
+    layer.k_ = torch::empty({k.size(0), capacity_tokens, k.size(2)}, k.options());
+    layer.v_ = torch::empty_like(layer.k_);
+    layer.k_.narrow(1, 0, held).copy_(k);
+    layer.v_.narrow(1, 0, held).copy_(values[l]);
+    layer.held_tokens_ = held;
+  }
+  frame_ids_ = frame_ids;
+  tokens_per_frame_ = frame_ids.empty() ? 0 : tokens_per_frame;
+}
+
 void FrameKVCache::BeginStep(const std::vector<int64_t>& frame_ids, int64_t tokens_per_frame, int num_layers) {
   for (int64_t id : frame_ids) {
     if (Contains(id)) throw Error("KV cache: frame " + std::to_string(id) + " is already held");

@@ -58,6 +58,14 @@ class FrameKVCache {
   void Evict(int64_t frame_id);
   // Drops everything (keeps nothing allocated).
   void Clear();
+  // Replaces the contents with saved ones (a resumed stream, Reconstructor::RestoreState):
+  // `keys` / `values` per global block, (BH, frame_ids.size() * tokens_per_frame, d), copied into
+  // buffers of `capacity_tokens` tokens, the capacity the saved cache had, so that the resumed
+  // steps compute on the same memory layout as the uninterrupted ones.
+  void Restore(const std::vector<int64_t>& frame_ids, int64_t tokens_per_frame, int64_t capacity_tokens,
+               const std::vector<torch::Tensor>& keys, const std::vector<torch::Tensor>& values);
+  int num_layers() const { return static_cast<int>(layers_.size()); }
+  const KVCacheLayer& layer(int global_index) const { return layers_.at(global_index); }
 
   // --- used by the backbone during a forward ---
   // Prepares the staging of `frame_ids.size()` new frames of `tokens_per_frame` tokens for

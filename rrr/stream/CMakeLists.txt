@@ -3,7 +3,7 @@
 # Depends on rrr_refine -> rrr_geometry -> rrr_core; never on the model.
 rrr_add_library(rrr_stream
   SOURCES stream_options.cpp pose_aggregation.cpp keyframe_culling.cpp keyframe_bank.cpp context_policy.cpp
-    outlier_gate.cpp segment_manager.cpp fallback_fusion.cpp stream_backend.cpp stream_simulator.cpp
+    outlier_gate.cpp segment_manager.cpp fallback_fusion.cpp stream_backend.cpp backend_journal.cpp stream_simulator.cpp
   DEPS rrr_refine rrr_geometry rrr_core Eigen3::Eigen)
 
 # rrr_reconstruct: the streaming reconstructor on the network (frame sources, the network +

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <tuple>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -22,6 +24,7 @@
 #include "rrr/io/npy.h"
 #include "rrr/io/npz.h"
 #include "rrr/io/ply.h"
+#include "rrr/io/safetensors.h"
 #include "rrr/io/text_format.h"
 
 namespace rrr {
@@ -48,11 +51,16 @@ std::string TumLine(double stamp, const Rigid3& world_from_cam) {
   return out + "\n";
 }
 
+constexpr const char* kPoints3DHeader =
+    "# 3D point list with one line of data per point:\n"
+    "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n";
+
 constexpr const char* kTumHeader = "# timestamp tx ty tz qx qy qz qw (camera-to-world, OpenCV camera axes)\n";
 
 struct VoxelKey {
   int64_t x, y, z;
   bool operator==(const VoxelKey& o) const { return x == o.x && y == o.y && z == o.z; }
+  bool operator<(const VoxelKey& o) const { return std::tie(x, y, z) < std::tie(o.x, o.y, o.z); }
 };
 struct VoxelKeyHash {
   size_t operator()(const VoxelKey& k) const {
@@ -79,6 +87,8 @@ void WriterOptions::Visit(OptionVisitor& v) {
   v.Field("voxel_size", voxel_size, "average the points per voxel of this size (0 = off)");
   v.Field("stats_every", stats_every, "a run_stats.jsonl line every N frames (0 = none)");
   v.Field("progress", progress, "progress bar on a terminal");
+  v.Field("resume_interval_s", resume_interval_s,
+          "seconds of run time between resume snapshots (0 = after every frame, negative = none: no --resume)");
 }
 
 void WriterOptions::Check() const {
@@ -88,7 +98,11 @@ void WriterOptions::Check() const {
   RequireOption(voxel_size >= 0.0 && std::isfinite(voxel_size), "output.voxel_size", "must not be negative",
                 "0 (off) or a positive size");
   RequireOption(stats_every >= 0, "output.stats_every", "must not be negative", "an integer >= 0");
+  RequireOption(std::isfinite(resume_interval_s), "output.resume_interval_s", "not a number",
+                "seconds (0 = every frame, negative = no resume state)");
 }
+
+std::string ResumeDirectory(const std::string& out_dir) { return (fs::path(out_dir) / "resume").string(); }
 
 std::string OutputIndexName(int64_t index) {
   char buf[32];
@@ -115,6 +129,15 @@ struct ReconstructionWriter::Impl {
   };
   std::vector<Segment> segments;
   bool tty = false;
+  bool resumable = false;
+  fs::path resume_dir;
+
+  // An aggregate file: a pid-named temporary, or (resumable) resume/<part>.part, fresh or cut back to
+  // `resume_at` bytes.
+  std::unique_ptr<AtomicFileWriter> Open(const fs::path& destination, const std::string& part, int64_t resume_at) {
+    if (!resumable) return std::make_unique<AtomicFileWriter>(destination.string());
+    return std::make_unique<AtomicFileWriter>(destination.string(), (resume_dir / (part + ".part")).string(), resume_at);
+  }
 
   void Event(const nlohmann::json& e) {
     keyframes->Write(std::string(first_event ? "\n    " : ",\n    ") + e.dump());
@@ -139,12 +162,17 @@ struct ReconstructionWriter::Impl {
   }
 
   void EmitPoint(const Eigen::Vector3d& p, const std::array<uint8_t, 3>& c, float conf) {
-    if (ply) ply->Add(p, c, conf);
-    if (points_txt) {
+    EmitPointTo(ply.get(), points_txt.get(), p, c, conf);
+  }
+
+  void EmitPointTo(PlyStreamWriter* ply_out, AtomicFileWriter* txt_out, const Eigen::Vector3d& p,
+                   const std::array<uint8_t, 3>& c, float conf) {
+    if (ply_out) ply_out->Add(p, c, conf);
+    if (txt_out) {
       // POINT3D_ID X Y Z R G B ERROR (empty track: the points come from depth maps, not matches)
-      points_txt->Write(std::to_string(next_point_id++) + " " + FormatDouble(p.x()) + " " + FormatDouble(p.y()) + " " +
-                        FormatDouble(p.z()) + " " + std::to_string(c[0]) + " " + std::to_string(c[1]) + " " +
-                        std::to_string(c[2]) + " 0\n");
+      txt_out->Write(std::to_string(next_point_id++) + " " + FormatDouble(p.x()) + " " + FormatDouble(p.y()) + " " +
+                     FormatDouble(p.z()) + " " + std::to_string(c[0]) + " " + std::to_string(c[1]) + " " +
+                     std::to_string(c[2]) + " 0\n");
     }
     ++summary.points;
   }
@@ -165,8 +193,22 @@ struct ReconstructionWriter::Impl {
   }
 };
 
+namespace {
+
+// The working files of a resumable writer, by part name.
+constexpr const char* kParts[] = {"trajectory.tum", "keyframes.json", "run_stats.jsonl", "points.ply",
+                                  "colmap.cameras.txt", "colmap.images.txt", "colmap.points3D.txt"};
+
+int64_t PartLength(const nlohmann::json& state, const std::string& part) {
+  const auto& lengths = state.at("part_bytes");
+  return lengths.contains(part) ? lengths.at(part).get<int64_t>() : -1;
+}
+
+}  // namespace
+
 ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const WriterOptions& options,
-                                           const std::string& options_yaml, int64_t expected_frames)
+                                           const std::string& options_yaml, int64_t expected_frames,
+                                           const SafetensorsReader* resume)
     : impl_(std::make_unique<Impl>()), out_dir_(out_dir) {
   options.Check();
   Impl& m = *impl_;
@@ -174,6 +216,8 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
   m.dir = out_dir;
   m.expected = expected_frames;
   m.tty = options.progress && isatty(fileno(stderr));
+  m.resumable = resume != nullptr || options.resume_interval_s >= 0.0;
+  m.resume_dir = ResumeDirectory(out_dir);
   CreateDirectories(out_dir);
   // Temporaries of an earlier run into this folder that was killed (SIGKILL) mid-write.
   if (const int stale = RemoveStaleTemporaries(out_dir)) {
@@ -185,27 +229,134 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
     CreateDirectories((m.dir / "conf").string());
   }
   if (options.cameras) CreateDirectories((m.dir / "camera").string());
+  if (options.colmap) CreateDirectories((m.dir / "colmap").string());
   WriteFileAtomic((m.dir / "options.yaml").string(), options_yaml);
-  m.tum = std::make_unique<AtomicFileWriter>((m.dir / "trajectory.tum").string());
-  m.tum->Write(kTumHeader);
-  m.keyframes = std::make_unique<AtomicFileWriter>((m.dir / "keyframes.json").string());
-  m.keyframes->Write("{\n  \"events\": [");
-  m.stats = std::make_unique<AtomicFileWriter>((m.dir / "run_stats.jsonl").string());
-  if (options.points) m.ply = std::make_unique<PlyStreamWriter>((m.dir / "points.ply").string(), true, true);
+  if (m.resumable) CreateDirectories(m.resume_dir.string());
+
+  nlohmann::json state;
+  if (resume != nullptr) {
+    const auto found = resume->metadata().find("writer");
+    if (found == resume->metadata().end()) throw InputError(resume->path(), "__metadata__.writer", "missing", "a saved writer state");
+    try {
+      state = nlohmann::json::parse(found->second);
+      m.next_output = state.at("next_output").get<int64_t>();
+      m.frames_seen = state.at("frames_seen").get<int64_t>();
+      m.summary.frames_written = state.at("frames_written").get<int64_t>();
+      m.summary.rejected = state.at("rejected").get<int64_t>();
+      m.summary.skipped = state.at("skipped").get<int64_t>();
+      m.summary.points = state.at("points").get<int64_t>();
+      m.first_event = state.at("first_event").get<bool>();
+      m.next_point_id = state.at("next_point_id").get<int64_t>();
+      for (const auto& seg : state.at("segments")) {
+        m.segments.push_back({seg.at(0).get<int>(), seg.at(1).get<int64_t>(), seg.at(2).get<int64_t>(),
+                              seg.at(3).get<int64_t>()});
+      }
+      for (const char* part : kParts) PartLength(state, part);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(resume->path(), "__metadata__.writer", e.what(), "the saved writer state rrr writes");
+    }
+    if (options.voxel_size > 0.0 && m.summary.frames_written > 0) {
+      const SafetensorsTensorInfo* keys = resume->Find("writer.voxel_keys");
+      const SafetensorsTensorInfo* sums = resume->Find("writer.voxel_sums");
+      const SafetensorsTensorInfo* counts = resume->Find("writer.voxel_counts");
+      if (keys == nullptr || sums == nullptr || counts == nullptr || keys->dtype != "I64" || sums->dtype != "F64" ||
+          counts->dtype != "I64" || keys->shape.size() != 2 || keys->shape[1] != 3 || sums->shape.size() != 2 ||
+          sums->shape[1] != 7 || counts->shape.size() != 1 || keys->shape[0] != sums->shape[0] ||
+          keys->shape[0] != counts->shape[0]) {
+        throw InputError(resume->path(), "writer.voxel_*", "missing or malformed",
+                         "voxel keys (n, 3) I64, sums (n, 7) F64, counts (n) I64");
+      }
+      const auto* k = reinterpret_cast<const int64_t*>(resume->Data(*keys));
+      const auto* a = reinterpret_cast<const double*>(resume->Data(*sums));
+      const auto* c = reinterpret_cast<const int64_t*>(resume->Data(*counts));
+      for (int64_t i = 0; i < keys->shape[0]; ++i) {
+        VoxelAccumulator& v = m.voxels[VoxelKey{k[3 * i], k[3 * i + 1], k[3 * i + 2]}];
+        v.sum = Eigen::Vector3d(a[7 * i], a[7 * i + 1], a[7 * i + 2]);
+        v.r = a[7 * i + 3];
+        v.g = a[7 * i + 4];
+        v.b = a[7 * i + 5];
+        v.confidence = a[7 * i + 6];
+        v.count = c[i];
+      }
+    }
+  }
+  const bool fresh = resume == nullptr;
+  auto at = [&](const std::string& part) { return fresh ? int64_t{-1} : PartLength(state, part); };
+  m.tum = m.Open(m.dir / "trajectory.tum", "trajectory.tum", at("trajectory.tum"));
+  if (fresh) m.tum->Write(kTumHeader);
+  m.keyframes = m.Open(m.dir / "keyframes.json", "keyframes.json", at("keyframes.json"));
+  if (fresh) m.keyframes->Write("{\n  \"events\": [");
+  m.stats = m.Open(m.dir / "run_stats.jsonl", "run_stats.jsonl", at("run_stats.jsonl"));
+  if (options.points) {
+    const std::string ply = (m.dir / "points.ply").string();
+    if (!m.resumable) {
+      m.ply = std::make_unique<PlyStreamWriter>(ply, true, true);
+    } else {
+      const int64_t count = fresh ? 0 : state.at("ply_points").get<int64_t>();
+      m.ply = std::make_unique<PlyStreamWriter>(ply, (m.resume_dir / "points.ply.part").string(), at("points.ply"), count,
+                                                true, true);
+    }
+  }
   if (options.colmap) {
-    CreateDirectories((m.dir / "colmap").string());
-    m.cameras_txt = std::make_unique<AtomicFileWriter>((m.dir / "colmap" / "cameras.txt").string());
-    m.cameras_txt->Write("# Camera list with one line of data per camera:\n"
-                         "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n");
-    m.images_txt = std::make_unique<AtomicFileWriter>((m.dir / "colmap" / "images.txt").string());
-    m.images_txt->Write("# Image list with two lines of data per image:\n"
-                        "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-                        "#   POINTS2D[] as (X, Y, POINT3D_ID)\n");
-    m.points_txt = std::make_unique<AtomicFileWriter>((m.dir / "colmap" / "points3D.txt").string());
-    m.points_txt->Write("# 3D point list with one line of data per point:\n"
-                        "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n");
+    m.cameras_txt = m.Open(m.dir / "colmap" / "cameras.txt", "colmap.cameras.txt", at("colmap.cameras.txt"));
+    m.images_txt = m.Open(m.dir / "colmap" / "images.txt", "colmap.images.txt", at("colmap.images.txt"));
+    m.points_txt = m.Open(m.dir / "colmap" / "points3D.txt", "colmap.points3D.txt", at("colmap.points3D.txt"));
+    if (fresh) {
+      m.cameras_txt->Write("# Camera list with one line of data per camera:\n"
+                           "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n");
+      m.images_txt->Write("# Image list with two lines of data per image:\n"
+                          "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+                          "#   POINTS2D[] as (X, Y, POINT3D_ID)\n");
+      m.points_txt->Write(kPoints3DHeader);
+    }
   }
 }
+
+void ReconstructionWriter::SaveState(SafetensorsWriter& out) const {
+  const Impl& m = *impl_;
+  RRR_CHECK(m.resumable) << "ReconstructionWriter::SaveState on a writer that is not resumable";
+  nlohmann::json state;
+  state["next_output"] = m.next_output;
+  state["frames_seen"] = m.frames_seen;
+  state["frames_written"] = m.summary.frames_written;
+  state["rejected"] = m.summary.rejected;
+  state["skipped"] = m.summary.skipped;
+  state["points"] = m.summary.points;
+  state["first_event"] = m.first_event;
+  state["next_point_id"] = m.next_point_id;
+  nlohmann::json segments = nlohmann::json::array();
+  for (const auto& seg : m.segments) segments.push_back({seg.id, seg.first, seg.last, seg.frames});
+  state["segments"] = segments;
+  nlohmann::json& bytes = state["part_bytes"];
+  bytes["trajectory.tum"] = m.tum->Flush();
+  bytes["keyframes.json"] = m.keyframes->Flush();
+  bytes["run_stats.jsonl"] = m.stats->Flush();
+  if (m.ply) {
+    bytes["points.ply"] = m.ply->Flush();
+    state["ply_points"] = m.ply->count();
+  }
+  if (m.cameras_txt) {
+    bytes["colmap.cameras.txt"] = m.cameras_txt->Flush();
+    bytes["colmap.images.txt"] = m.images_txt->Flush();
+    bytes["colmap.points3D.txt"] = m.points_txt->Flush();
+  }
+  out.SetMetadata("writer", state.dump());
+  if (!m.voxels.empty()) {
+    std::vector<int64_t> keys, counts;
+    std::vector<double> sums;
+    for (const auto& [key, a] : m.voxels) {
+      keys.insert(keys.end(), {key.x, key.y, key.z});
+      sums.insert(sums.end(), {a.sum.x(), a.sum.y(), a.sum.z(), a.r, a.g, a.b, a.confidence});
+      counts.push_back(a.count);
+    }
+    const int64_t n = static_cast<int64_t>(counts.size());
+    out.Add("writer.voxel_keys", "I64", {n, 3}, keys.data(), keys.size() * sizeof(int64_t));
+    out.Add("writer.voxel_sums", "F64", {n, 7}, sums.data(), sums.size() * sizeof(double));
+    out.Add("writer.voxel_counts", "I64", {n}, counts.data(), counts.size() * sizeof(int64_t));
+  }
+}
+
+const WriterSummary& ReconstructionWriter::summary() const { return impl_->summary; }
 
 ReconstructionWriter::~ReconstructionWriter() = default;
 
@@ -312,31 +463,77 @@ void ReconstructionWriter::RecordSkipped(const SkippedFrame& s) {
 
 void ReconstructionWriter::WriteStats(const RunStatsSample& sample) { impl_->stats->Write(sample.ToJson() + "\n"); }
 
-WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_keyframes, const StreamSummary* refined) {
+WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_keyframes, const StreamSummary* refined,
+                                           bool keep_working_files) {
   Impl& m = *impl_;
+  RRR_CHECK(!keep_working_files || m.resumable) << "only a resumable writer keeps working files";
   if (m.tty) std::fprintf(stderr, "\n");
-  for (const auto& [key, a] : m.voxels) {
-    const double n = static_cast<double>(a.count);
-    m.EmitPoint(a.sum / n,
-                {static_cast<uint8_t>(std::lround(a.r / n)), static_cast<uint8_t>(std::lround(a.g / n)),
-                 static_cast<uint8_t>(std::lround(a.b / n))},
-                static_cast<float>(a.confidence));
+  // Voxels in key order: the same points.ply whatever order the voxels were filled in (a resumed
+  // run refills them from its saved state). With voxels every point waits for this moment, so a run
+  // that keeps its working files (which then hold no points) writes its committed point files anew.
+  const std::map<VoxelKey, VoxelAccumulator> voxels(m.voxels.begin(), m.voxels.end());
+  std::unique_ptr<PlyStreamWriter> voxel_ply;
+  std::unique_ptr<AtomicFileWriter> voxel_txt;
+  PlyStreamWriter* ply_out = m.ply.get();
+  AtomicFileWriter* txt_out = m.points_txt.get();
+  const int64_t next_point_id = m.next_point_id;
+  if (keep_working_files && !voxels.empty()) {
+    if (m.ply) ply_out = (voxel_ply = std::make_unique<PlyStreamWriter>((m.dir / "points.ply").string(), true, true)).get();
+    if (m.points_txt) {
+      voxel_txt = std::make_unique<AtomicFileWriter>((m.dir / "colmap" / "points3D.txt").string());
+      voxel_txt->Write(kPoints3DHeader);
+      txt_out = voxel_txt.get();
+    }
   }
-  m.voxels.clear();
+  for (const auto& [key, a] : voxels) {
+    const double n = static_cast<double>(a.count);
+    m.EmitPointTo(ply_out, txt_out, a.sum / n,
+                  {static_cast<uint8_t>(std::lround(a.r / n)), static_cast<uint8_t>(std::lround(a.g / n)),
+                   static_cast<uint8_t>(std::lround(a.b / n))},
+                  static_cast<float>(a.confidence));
+  }
+  if (keep_working_files) {
+    m.next_point_id = next_point_id;  // the working files go on without the voxel means
+  } else {
+    m.voxels.clear();
+  }
   nlohmann::json segments = nlohmann::json::array();
   for (const auto& s : m.segments) {
     segments.push_back({{"segment", s.id}, {"first_frame", s.first}, {"last_frame", s.last}, {"frames", s.frames}});
   }
-  m.keyframes->Write("\n  ],\n  \"segments\": " + segments.dump() +
-                     ",\n  \"final_keyframes\": " + nlohmann::json(final_keyframes).dump() + "\n}\n");
-  m.keyframes->Commit();
-  m.tum->Commit();
-  m.stats->Commit();
-  if (m.ply) m.ply->Finish();
-  if (m.cameras_txt) {
-    m.cameras_txt->Commit();
-    m.images_txt->Commit();
-    m.points_txt->Commit();
+  const std::string keyframes_end = "\n  ],\n  \"segments\": " + segments.dump() +
+                                    ",\n  \"final_keyframes\": " + nlohmann::json(final_keyframes).dump() + "\n}\n";
+  if (!keep_working_files) {
+    m.keyframes->Write(keyframes_end);
+    m.keyframes->Commit();
+    m.tum->Commit();
+    m.stats->Commit();
+    if (m.ply) m.ply->Finish();
+    if (m.cameras_txt) {
+      m.cameras_txt->Commit();
+      m.images_txt->Commit();
+      m.points_txt->Commit();
+    }
+  } else {
+    std::unique_ptr<AtomicFileWriter> keyframes = m.keyframes->CopyForCommit();
+    keyframes->Write(keyframes_end);
+    keyframes->Commit();
+    m.tum->CopyForCommit()->Commit();
+    m.stats->CopyForCommit()->Commit();
+    if (voxel_ply) {
+      voxel_ply->Finish();
+    } else if (m.ply) {
+      m.ply->FinishCopy();
+    }
+    if (m.cameras_txt) {
+      m.cameras_txt->CopyForCommit()->Commit();
+      m.images_txt->CopyForCommit()->Commit();
+      if (voxel_txt) {
+        voxel_txt->Commit();
+      } else {
+        m.points_txt->CopyForCommit()->Commit();
+      }
+    }
   }
   if (refined != nullptr && refined->refined) {
     std::string text = kTumHeader;

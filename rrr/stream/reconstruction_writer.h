@@ -35,6 +35,10 @@ struct WriterOptions {
   double voxel_size = 0.0;         // > 0: average points per voxel of this size (model units) before writing
   int stats_every = 10;            // a run_stats.jsonl line every N frames (0 = none)
   bool progress = true;            // a progress bar on stderr when it is a terminal
+  // Resume snapshots (`rrr reconstruct --resume`): at most this many seconds of run time between
+  // two (0 = after every frame; negative = none, and the run cannot be resumed). The aggregate
+  // files are then streamed into resume/*.part instead of pid-named temporaries.
+  double resume_interval_s = 300.0;
   void Visit(OptionVisitor& v);
   void Check() const;
 };
@@ -43,12 +47,17 @@ struct WriterSummary {
   int64_t frames_written = 0, rejected = 0, skipped = 0, points = 0;
 };
 
+class SafetensorsReader;
+class SafetensorsWriter;
+
 class ReconstructionWriter {
  public:
   // Creates `out_dir` and its sub-folders and writes options.yaml (`options_yaml`) at once.
-  // `expected_frames` (or -1) sizes the progress bar.
+  // `expected_frames` (or -1) sizes the progress bar. `resume` (a state SaveState wrote, or nullptr)
+  // continues the aggregate files of an interrupted run from that state; otherwise a resumable
+  // writer (options.resume_interval_s >= 0) starts its working files afresh.
   ReconstructionWriter(const std::string& out_dir, const WriterOptions& options, const std::string& options_yaml,
-                       int64_t expected_frames = -1);
+                       int64_t expected_frames = -1, const SafetensorsReader* resume = nullptr);
   ~ReconstructionWriter();
   ReconstructionWriter(const ReconstructionWriter&) = delete;
   ReconstructionWriter& operator=(const ReconstructionWriter&) = delete;
@@ -60,7 +69,15 @@ class ReconstructionWriter {
   void WriteStats(const RunStatsSample& sample);
   // Commits the aggregate files. `final_keyframes`: the bank at the end; `refined`: when the
   // back-end refined poses at the end, trajectory_refined.tum is written from them.
-  WriterSummary Finish(const std::vector<int64_t>& final_keyframes, const StreamSummary* refined = nullptr);
+  // `keep_working_files`: a resumable run stopping before its end commits copies and keeps its
+  // working files, so that `--resume` can go on appending to them.
+  WriterSummary Finish(const std::vector<int64_t>& final_keyframes, const StreamSummary* refined = nullptr,
+                       bool keep_working_files = false);
+
+  // Resumable writers: flushes the working files to the disk and records where each ends and the
+  // counters (tensors "writer.*", metadata key "writer"); a writer built from it goes on from there.
+  void SaveState(SafetensorsWriter& out) const;
+  const WriterSummary& summary() const;
 
   const std::string& out_dir() const { return out_dir_; }
 
@@ -72,5 +89,8 @@ class ReconstructionWriter {
 
 // "NNNNNN" (six digits, zero-padded).
 std::string OutputIndexName(int64_t index);
+
+// The folder of a reconstruction's resume state (working files, back-end journal, snapshot).
+std::string ResumeDirectory(const std::string& out_dir);
 
 }  // namespace rrr

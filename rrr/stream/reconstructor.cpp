@@ -9,6 +9,9 @@
 #include <deque>
 #include <map>
 #include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
@@ -16,7 +19,9 @@
 #include "rrr/model/da3_network.h"
 #include "rrr/model/kv_cache.h"
 #include "rrr/model/model_config.h"
+#include "rrr/io/safetensors.h"
 #include "rrr/model/pose_encoding.h"
+#include "rrr/stream/backend_journal.h"
 #include "rrr/stream/pose_aggregation.h"
 
 namespace rrr {
@@ -91,6 +96,34 @@ void FillCommon(ReconstructedFrame& r, const SourceFrame& f, const torch::Tensor
   r.confidence = ToVector(conf);
 }
 
+// Saved stream state: tensors keep their dtype (the KV cache may be half precision on a GPU).
+std::string SafetensorsDtypeOf(const torch::Tensor& t) {
+  switch (t.scalar_type()) {
+    case torch::kFloat32: return "F32";
+    case torch::kFloat16: return "F16";
+    case torch::kBFloat16: return "BF16";
+    case torch::kFloat64: return "F64";
+    default: RRR_CHECK(false) << "no safetensors dtype for " << t.scalar_type(); return "";
+  }
+}
+
+void AddTensor(SafetensorsWriter& out, const std::string& name, const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
+  out.Add(name, SafetensorsDtypeOf(c), c.sizes().vec(), c.data_ptr(), static_cast<size_t>(c.nbytes()));
+}
+
+torch::Tensor ReadTensor(const SafetensorsReader& in, const std::string& name, const torch::Device& device) {
+  const SafetensorsTensorInfo* info = in.Find(name);
+  if (info == nullptr) throw InputError(in.path(), name, "missing", "the tensor of a saved stream state");
+  static const std::map<std::string, torch::ScalarType> kTypes = {
+      {"F32", torch::kFloat32}, {"F16", torch::kFloat16}, {"BF16", torch::kBFloat16}, {"F64", torch::kFloat64}};
+  const auto type = kTypes.find(info->dtype);
+  if (type == kTypes.end()) throw InputError(in.path(), name + " dtype", info->dtype, "F32, F16, BF16 or F64");
+  return torch::from_blob(const_cast<uint8_t*>(in.Data(*info)), info->shape, torch::TensorOptions().dtype(type->second))
+      .clone()
+      .to(device);
+}
+
 }  // namespace
 
 void ReconstructorOptions::Visit(OptionVisitor& v) {
@@ -125,6 +158,7 @@ struct Reconstructor::Impl {
   std::map<int64_t, KeptDepth> depths;         // depth_ransac: kept with the images
   std::deque<int64_t> recent_ids;
   std::mt19937_64 random;                      // depth-RANSAC hypotheses
+  BackendJournalWriter* journal = nullptr;     // resumable runs: every back-end call, in order
   bool resets_possible = false;
   bool depth_ransac = false;
   bool started = false;
@@ -157,6 +191,15 @@ struct Reconstructor::Impl {
     };
     for (auto it = images.begin(); it != images.end();) it = used(it->first) ? std::next(it) : images.erase(it);
     for (auto it = depths.begin(); it != depths.end();) it = used(it->first) ? std::next(it) : depths.erase(it);
+  }
+
+  void Journal(BackendCall::Kind kind, const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale) {
+    if (journal == nullptr) return;
+    BackendCall call;
+    call.kind = kind;
+    call.bridge_edges = edges;
+    call.depth_scale = depth_scale;
+    journal->Append(call);
   }
 
   // Replays the bridge frames with full attention on a fresh cache and hands the replay to the
@@ -199,6 +242,7 @@ struct Reconstructor::Impl {
       }
     }
     if (!depth_ransac) {
+      Journal(BackendCall::Kind::kReplayBridge, edges, std::nullopt);
       backend->ReplayBridge(edges);
       r.replay.bridge = bridge;
       r.replay.reason = r.reset;
@@ -226,6 +270,7 @@ struct Reconstructor::Impl {
       r.depth_estimate = EstimateDepthScaleRansac(pairs, DepthScaleOptions(), random);
       depth_scale = r.depth_estimate.scale;
     }
+    Journal(BackendCall::Kind::kFuseBridgeReplay, edges, depth_scale);
     r.replay = backend->FuseBridgeReplay(edges, depth_scale);
     if (r.replay.accepted) {
       cache = std::move(fresh);
@@ -320,6 +365,13 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
   const double network_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - network_start).count();
+  if (m.journal != nullptr) {
+    BackendCall call;
+    call.frame = frame.index;
+    call.token = token;
+    call.edges = edges;
+    m.journal->Append(call);
+  }
   const FrameResult fr = m.backend->PushFrame(frame.index, token, edges);
   const double scale_before = m.backend->scale_factor();
   m.started = true;
@@ -376,6 +428,104 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
 StreamSummary Reconstructor::Finish() {
   impl_->finished = true;
   return impl_->backend->Finish();
+}
+
+void Reconstructor::SetBackendJournal(BackendJournalWriter* journal) { impl_->journal = journal; }
+
+void Reconstructor::SaveState(SafetensorsWriter& out) const {
+  const Impl& m = *impl_;
+  RRR_CHECK(!m.finished) << "Reconstructor::SaveState after Finish()";
+  nlohmann::json meta;
+  meta["started"] = m.started;
+  meta["width"] = m.width;
+  meta["height"] = m.height;
+  meta["cache_frames"] = m.cache.frame_ids();
+  meta["tokens_per_frame"] = m.cache.tokens_per_frame();
+  meta["cache_blocks"] = m.cache.num_layers();
+  meta["cache_capacity_tokens"] = m.cache.num_layers() > 0 ? m.cache.layer(0).capacity_tokens() : 0;
+  for (int l = 0; l < m.cache.num_layers(); ++l) {
+    const KVCacheLayer& layer = m.cache.layer(l);
+    if (layer.held_tokens() == 0) continue;
+    AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".keys", layer.keys());
+    AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".values", layer.values());
+  }
+  std::vector<int64_t> ids;
+  for (const auto& [id, z] : m.projected) {
+    ids.push_back(id);
+    AddTensor(out, "reconstructor.projected." + std::to_string(id), z);
+  }
+  meta["projected"] = ids;
+  ids.clear();
+  for (const auto& [id, image] : m.images) {
+    ids.push_back(id);
+    AddTensor(out, "reconstructor.image." + std::to_string(id), image);
+  }
+  meta["images"] = ids;
+  ids.clear();
+  for (const auto& [id, d] : m.depths) {
+    ids.push_back(id);
+    out.AddFloat32("reconstructor.depth." + std::to_string(id), {static_cast<int64_t>(d.depth.size())}, d.depth.data());
+    out.AddFloat32("reconstructor.depth_conf." + std::to_string(id), {static_cast<int64_t>(d.confidence.size())},
+                   d.confidence.data());
+  }
+  meta["depths"] = ids;
+  meta["recent"] = std::vector<int64_t>(m.recent_ids.begin(), m.recent_ids.end());
+  std::ostringstream random;
+  random << m.random;
+  meta["random"] = random.str();
+  out.SetMetadata("reconstructor", meta.dump());
+}
+
+void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<BackendCall>& journal) {
+  Impl& m = *impl_;
+  m.Start();
+  ReplayBackendCalls(*m.backend, journal);
+  const auto found = in.metadata().find("reconstructor");
+  if (found == in.metadata().end()) throw InputError(in.path(), "__metadata__.reconstructor", "missing", "a saved stream state");
+  try {
+    const nlohmann::json meta = nlohmann::json::parse(found->second);
+    torch::NoGradGuard no_grad;
+    const std::vector<int64_t> cache_frames = meta.at("cache_frames").get<std::vector<int64_t>>();
+    if (cache_frames != m.backend->Context()) {
+      throw InputError(in.path(), "cache_frames", "differ from the context of the replayed back-end journal",
+                       "the state and journal of one run");
+    }
+    const int blocks = meta.at("cache_blocks").get<int>();
+    std::vector<torch::Tensor> keys(blocks), values(blocks);
+    if (!cache_frames.empty()) {
+      for (int l = 0; l < blocks; ++l) {
+        keys[l] = ReadTensor(in, "reconstructor.kv." + std::to_string(l) + ".keys", m.device);
+        values[l] = ReadTensor(in, "reconstructor.kv." + std::to_string(l) + ".values", m.device);
+      }
+    }
+    m.cache.Restore(cache_frames, meta.at("tokens_per_frame").get<int64_t>(),
+                    meta.at("cache_capacity_tokens").get<int64_t>(), keys, values);
+    for (int64_t id : meta.at("projected").get<std::vector<int64_t>>()) {
+      m.projected[id] = ReadTensor(in, "reconstructor.projected." + std::to_string(id), m.device);
+    }
+    for (int64_t id : meta.at("images").get<std::vector<int64_t>>()) {
+      m.images[id] = ReadTensor(in, "reconstructor.image." + std::to_string(id), m.device);
+    }
+    for (int64_t id : meta.at("depths").get<std::vector<int64_t>>()) {
+      m.depths[id] = Impl::KeptDepth{in.ReadFloat32("reconstructor.depth." + std::to_string(id)),
+                               in.ReadFloat32("reconstructor.depth_conf." + std::to_string(id))};
+    }
+    for (int64_t id : cache_frames) {
+      if (m.projected.count(id) == 0) {
+        throw InputError(in.path(), "projected", "no token for cached frame " + std::to_string(id), "one per cached frame");
+      }
+    }
+    const std::vector<int64_t> recent = meta.at("recent").get<std::vector<int64_t>>();
+    m.recent_ids.assign(recent.begin(), recent.end());
+    std::istringstream random(meta.at("random").get<std::string>());
+    random >> m.random;
+    if (random.fail()) throw InputError(in.path(), "random", "unreadable", "a saved mt19937_64 state");
+    m.started = meta.at("started").get<bool>();
+    m.width = meta.at("width").get<int>();
+    m.height = meta.at("height").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(in.path(), "__metadata__.reconstructor", e.what(), "the saved stream state rrr writes");
+  }
 }
 
 std::vector<int64_t> Reconstructor::CacheFrameIds() const { return impl_->cache.frame_ids(); }

@@ -44,6 +44,10 @@
 namespace rrr {
 
 class Da3NetworkImpl;
+class SafetensorsReader;
+class SafetensorsWriter;
+class BackendJournalWriter;
+struct BackendCall;
 
 struct ReconstructorOptions {
   std::string device = "cpu";     // "cpu", "cuda", "cuda:N"
@@ -101,6 +105,18 @@ class Reconstructor {
   StreamSummary Finish();
   // Forgets the stream (KV cache, back-end state): the next pushed frame starts a new one.
   void Reset();
+
+  // Resuming an interrupted stream (docs/reliability.md). Every back-end call is appended to
+  // `journal` (not owned; nullptr = none) as it is made.
+  void SetBackendJournal(BackendJournalWriter* journal);
+  // The network side of the stream's state after the last Push (KV cache, the pair-head tokens of
+  // the cached frames, the inputs kept for bridge replays, the RANSAC generator) as tensors named
+  // "reconstructor.*" and the metadata key "reconstructor".
+  void SaveState(SafetensorsWriter& out) const;
+  // A fresh reconstructor (same network and options) takes over a saved stream: the back-end by
+  // replaying `journal` (the calls up to the state's frame), the rest from `in`. InputError naming
+  // in.path() when the state does not fit this network or the journal.
+  void RestoreState(const SafetensorsReader& in, const std::vector<BackendCall>& journal);
 
   std::vector<int64_t> CacheFrameIds() const;   // KV cache contents, cache order
   int64_t KvCacheBytes() const;                 // bytes allocated by the KV cache

@@ -66,6 +66,12 @@ void RunStats::Start() {
   window_timing_ = {};
 }
 
+void RunStats::Resume(int64_t frames, double elapsed_s) {
+  Start();
+  frames_ = frames;
+  start_ -= std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(elapsed_s));
+}
+
 double RunStats::elapsed_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }

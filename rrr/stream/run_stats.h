@@ -51,6 +51,9 @@ class RunStats {
   // A sample every `every` frames (0 = never).
   RunStats(int every, std::string device);
   void Start();
+  // A resumed run: `frames` were done in `elapsed_s` before it (the frame count and the elapsed time
+  // go on from there; the first sample's window starts at the resume).
+  void Resume(int64_t frames, double elapsed_s);
   // Records one frame's latency and its itemised timing; returns true when a sample is due (then
   // call Sample()).
   bool FrameDone(double latency_s, const FrameTiming& timing = {});

@@ -1,4 +1,4 @@
 # Runs the real `rrr` binary as a user would and checks its output and exit codes.
-rrr_add_test(test_cli SOURCES cli_test.cpp cli_tools_test.cpp train_cli_test.cpp stop_signal_cli_test.cpp write_failure_cli_test.cpp kill_cli_test.cpp DEPS rrr_model nlohmann_json::nlohmann_json)
+rrr_add_test(test_cli SOURCES cli_test.cpp cli_tools_test.cpp train_cli_test.cpp stop_signal_cli_test.cpp write_failure_cli_test.cpp kill_cli_test.cpp resume_cli_test.cpp DEPS rrr_model nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rrr)
 target_compile_definitions(test_cli PRIVATE RRR_PROGRAM="$<TARGET_FILE:rrr>")

@@ -1,7 +1,9 @@
 // tests/cli/kill_cli_test: `rrr reconstruct` and `rrr train` killed with SIGKILL at 20 seeded random
 // moments each. After every kill, every output file is complete and valid or absent (only the
 // temporaries of the killed writes, "*.tmp.<pid>.<n>", may be torn, and the next run into the folder
-// removes them); training then resumes from its last checkpoint and finishes.
+// removes them; resume/ holds the working state of a resumable run); the reconstruction then goes on
+// with --resume and ends with the files of an uninterrupted run, and training resumes from its last
+// checkpoint and finishes.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,6 +27,7 @@
 #include "rrr/io/trajectory_io.h"
 #include "rrr_process.h"
 #include "run_command.h"
+#include "same_reconstruction.h"
 #include "tests/common/temp_dir.h"
 #include "tiny_train_config.h"
 
@@ -94,36 +97,48 @@ int ExpectEveryOutputValid(const fs::path& dir) {
   return checked;
 }
 
-TEST(CliKills, ReconstructKilledAtTwentyMomentsLeavesOnlyCompleteFiles) {
+TEST(CliKills, ReconstructKilledAtTwentyMomentsResumesToTheUninterruptedFiles) {
   TempDir dir("rrr_cli_kill_reconstruct");
-  const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
+  const fs::path frames = dir.path() / "frames", out = dir.path() / "out", whole = dir.path() / "whole";
   ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 30 --width 112 --height 84").exit_code, 0);
-  const std::vector<std::string> args = {"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
-                                         kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", out.string(),
-                                         "--set", "output.progress=false", "--set", "output.stats_every=1"};
-  // One whole run sets the time range of the kills.
+  auto args_into = [&](const fs::path& folder) {
+    std::vector<std::string> args = {"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
+                                     kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", folder.string(),
+                                     "--set", "output.progress=false", "--set", "output.stats_every=1",
+                                     "--set", "output.resume_interval_s=0"};
+    // A run killed after its first snapshot is resumed, so the kills also land in resumed runs.
+    if (fs::exists(folder / "resume" / "state.safetensors")) args.push_back("--resume");
+    return args;
+  };
+  // One whole run sets the time range of the kills and is the reference.
   const auto start = std::chrono::steady_clock::now();
-  ASSERT_FALSE(RunAndKill(args, std::chrono::milliseconds(120000), dir.path() / "whole.log"));
-  const auto whole = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
-  fs::remove_all(out);
+  ASSERT_FALSE(RunAndKill(args_into(whole), std::chrono::milliseconds(120000), dir.path() / "whole.log"));
+  const auto duration = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+  ASSERT_FALSE(fs::exists(whole / "resume")) << "a finished run keeps no resume state";
   std::mt19937 random(20261223);
-  std::uniform_int_distribution<int> moment(0, static_cast<int>(whole.count()));
-  int landed = 0, mid_run_temporaries = 0;
+  std::uniform_int_distribution<int> moment(0, static_cast<int>(duration.count()));
+  int landed = 0, mid_run_temporaries = 0, resumed = 0;
   for (int k = 0; k < kKills; ++k) {
-    const int ms = moment(random);
-    landed += RunAndKill(args, std::chrono::milliseconds(ms), dir.path() / "kill.log");
+    const std::vector<std::string> args = args_into(out);
+    resumed += args.back() == "--resume";
+    landed += RunAndKill(args, std::chrono::milliseconds(moment(random)), dir.path() / "kill.log");
     if (!fs::exists(out)) continue;  // killed before it made the folder
     mid_run_temporaries += !testing::TemporaryFiles(out).empty();
     ExpectEveryOutputValid(out);
   }
-  EXPECT_GE(landed, kKills / 2) << "most kills should land while the program runs (" << whole.count() << " ms runs)";
-  // A run to the end into the same folder removes what the killed runs left and completes every file.
-  ASSERT_FALSE(RunAndKill(args, std::chrono::milliseconds(120000), dir.path() / "last.log"))
+  EXPECT_GE(landed, kKills / 2) << "most kills should land while the program runs (" << duration.count() << " ms runs)";
+  EXPECT_GE(resumed, kKills / 4) << "most killed runs had a snapshot to resume from";
+  // A last run (resumed when there is a state) into the same folder removes what the killed runs
+  // left and ends with the files of the uninterrupted run.
+  ASSERT_FALSE(RunAndKill(args_into(out), std::chrono::milliseconds(120000), dir.path() / "last.log"))
       << ReadWholeFile(dir.path() / "last.log");
   EXPECT_TRUE(testing::TemporaryFiles(out).empty()) << testing::TemporaryFiles(out).front();
+  EXPECT_FALSE(fs::exists(out / "resume"));
   EXPECT_GE(ExpectEveryOutputValid(out), 30 * 4);
   EXPECT_EQ(ReadTumTrajectory((out / "trajectory.tum").string()).size(), 30u);
+  testing::ExpectSameReconstruction(whole, out);
   RecordProperty("kills_landed", landed);
+  RecordProperty("runs_resumed", resumed);
   RecordProperty("kills_with_temporaries", mid_run_temporaries);
 }
 
