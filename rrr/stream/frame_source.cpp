@@ -124,6 +124,8 @@ class VideoSource : public FrameSource {
     if (!capture_.open(path) || !capture_.isOpened()) {
       throw InputError(path, "", "cannot be opened as a video", "a video file OpenCV can decode (e.g. .avi, .mp4)");
     }
+    const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+    stated_frames_ = std::isfinite(count) && count > 0 ? static_cast<int64_t>(count) : -1;
   }
 
   std::optional<SourceFrame> Next() override {
@@ -131,16 +133,28 @@ class VideoSource : public FrameSource {
       cv::Mat bgr;
       const int64_t source_index = next_;
       if (!capture_.grab()) {
+        // A packet the decoder refuses fails grab() as the end of the stream does; the next grab()
+        // goes on with the next packet. So while the container states more frames, the failed one
+        // waits as a candidate skip, recorded once a later frame decodes (a stated count can be an
+        // estimate, so failures at the very end are only logged).
+        if (stated_frames_ > 0 && next_ < stated_frames_) {
+          if (filter_.Keep(next_)) undecoded_.push_back(next_);
+          ++next_;
+          continue;
+        }
+        if (!undecoded_.empty()) {
+          RRR_LOG(kWarning) << path_ << ": the last " << undecoded_.size() << " of the " << stated_frames_
+                            << " frames the container states did not decode";
+        }
         ended_ = true;
         break;
       }
+      for (int64_t failed : undecoded_) SkipUndecodable(failed);
+      undecoded_.clear();
       ++next_;
       if (!filter_.Keep(source_index)) continue;
       if (!capture_.retrieve(bgr) || bgr.empty() || bgr.depth() != CV_8U) {
-        const std::string name = "video frame " + std::to_string(source_index);
-        if (options_.strict) throw InputError(path_, name, "cannot be decoded", "a decodable frame (input.strict)");
-        RRR_LOG(kWarning) << path_ << ": " << name << " cannot be decoded; frame skipped";
-        skipped_.push_back({source_index, name, "cannot be decoded"});
+        SkipUndecodable(source_index);
         continue;
       }
       if (bgr.channels() != 3) cv::cvtColor(bgr, bgr, bgr.channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
@@ -159,10 +173,19 @@ class VideoSource : public FrameSource {
   std::string Describe() const override { return "video " + path_; }
 
  private:
+  void SkipUndecodable(int64_t source_index) {
+    const std::string name = "video frame " + std::to_string(source_index);
+    if (options_.strict) throw InputError(path_, name, "cannot be decoded", "a decodable frame (input.strict)");
+    RRR_LOG(kWarning) << path_ << ": " << name << " cannot be decoded; frame skipped";
+    skipped_.push_back({source_index, name, "cannot be decoded"});
+  }
+
   std::string path_;
   FrameSourceOptions options_;
   StrideFilter filter_;
   cv::VideoCapture capture_;
+  int64_t stated_frames_ = -1;     // CAP_PROP_FRAME_COUNT, when the container states one
+  std::vector<int64_t> undecoded_;  // failed grabs not yet followed by a decoded frame
   int64_t next_ = 0, kept_ = 0;
   bool ended_ = false, reported_empty_ = false;
 };

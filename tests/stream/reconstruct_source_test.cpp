@@ -163,6 +163,67 @@ void WriteTensor(const fs::path& path, const std::string& key, const std::vector
   w.Write(path.string());
 }
 
+// A 12-frame Motion-JPEG AVI (every frame its own JPEG packet) whose sixth packet is overwritten
+// with bytes that hold no JPEG data, as a damaged recording has: FFmpeg refuses the packet, and
+// OpenCV's grab() fails there exactly as at the end of the stream.
+fs::path VideoWithACorruptPacket(const fs::path& dir, int corrupt) {
+  const fs::path path = dir / "clip.avi";
+  {
+    cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(64, 48));
+    EXPECT_TRUE(writer.isOpened());
+    for (int i = 0; i < 12; ++i) writer << Pattern(10 * i, 64, 48);
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<size_t> packets;  // JPEG start-of-image markers
+  for (size_t i = 0; i + 2 < bytes.size(); ++i) {
+    if (uint8_t(bytes[i]) == 0xFF && uint8_t(bytes[i + 1]) == 0xD8 && uint8_t(bytes[i + 2]) == 0xFF) packets.push_back(i);
+  }
+  EXPECT_EQ(packets.size(), 12u);
+  for (size_t k = packets[corrupt] + 2; k + 8 < packets[corrupt + 1]; ++k) bytes[k] = static_cast<char>((k * 131) & 0x7F);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  return path;
+}
+
+TEST(ReconstructSource, CorruptVideoPacketIsSkippedAndTheStreamGoesOn) {
+  const fs::path dir = TempDir("video_corrupt_packet");
+  const fs::path path = VideoWithACorruptPacket(dir, 5);
+  FrameSourceOptions o;
+  o.size = 56;
+  auto source = OpenVideo(path.string(), o);
+  std::vector<int64_t> source_indices;
+  while (auto f = source->Next()) {
+    EXPECT_EQ(f->index, static_cast<int64_t>(source_indices.size()));
+    source_indices.push_back(f->source_index);
+  }
+  EXPECT_EQ(source_indices, (std::vector<int64_t>{0, 1, 2, 3, 4, 6, 7, 8, 9, 10, 11}));
+  ASSERT_EQ(source->skipped().size(), 1u);
+  EXPECT_EQ(source->skipped()[0].source_index, 5);
+  EXPECT_EQ(source->skipped()[0].name, "video frame 5");
+  // The frame after the bad packet is frame 6's picture, not frame 5's.
+  {
+    auto again = OpenVideo(path.string(), o);
+    std::optional<SourceFrame> sixth;
+    for (int k = 0; k < 6; ++k) sixth = again->Next();
+    const Image8 expected = JpegRoundTripBgr(Pattern(60, 64, 48).data, 64, 48, 64 * 3);
+    const SourceFrame reference = MakeSourceFrame(expected, o);
+    double diff = 0;
+    for (size_t k = 0; k < reference.network_input.size(); ++k) {
+      diff = std::max(diff, double(std::abs(reference.network_input[k] - sixth->network_input[k])));
+    }
+    EXPECT_LT(diff, 0.15) << "the sixth frame read should be source frame 6";
+  }
+  // --strict: an error naming the frame.
+  o.strict = true;
+  auto strict = OpenVideo(path.string(), o);
+  const std::string msg = ErrorOf([&] {
+    while (strict->Next()) {
+    }
+  });
+  EXPECT_NE(msg.find("video frame 5"), std::string::npos) << msg;
+  fs::remove_all(dir);
+}
+
 TEST(ReconstructSource, TensorInputIsValidatedAndUsedAsIs) {
   const fs::path dir = TempDir("tensor");
   std::vector<float> values(2 * 3 * 14 * 28);
