@@ -43,7 +43,7 @@ refine:
   huber_rotation: 0.05  # Huber threshold on the chordal rotation residual ||R - R_hat||_F
   huber_translation: 0.1  # Huber threshold on the translation residual (scene units)
   weighting: softplus  # softplus: edge weights softplus(logit); unit: all edges weigh 1
-  max_iterations: 3000  # L-BFGS iterations
-  memory: 30  # L-BFGS history pairs
-  gradient_tolerance: 1e-12  # stop when max|g| <= tol * max(1, |f|)
-  function_tolerance: 1e-20  # stop when the relative decrease of the cost is below
+  max_iterations: 200  # Levenberg-Marquardt iterations (Ceres)
+  function_tolerance: 1e-16  # stop when |cost change| / cost is below this
+  gradient_tolerance: 1e-16  # stop when the max norm of the projected gradient is below this
+  parameter_tolerance: 1e-16  # stop when |step| <= tol * (|x| + tol)

@@ -1,10 +1,12 @@
 #include "rrr/refine/pose_graph.h"
 
+#include <ceres/ceres.h>
+
+#include <array>
 #include <cmath>
 
 #include "rrr/core/error.h"
 #include "rrr/geometry/rotation.h"
-#include "rrr/refine/dual.h"
 
 namespace rrr {
 namespace {
@@ -13,6 +15,26 @@ void RowMajor(const Eigen::Matrix3d& m, double* out) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) out[3 * r + c] = m(r, c);
 }
+
+// The two residual blocks of an edge, on ceres::Jet for the derivatives.
+struct RotationResidual {
+  EdgeConstants c;
+  template <typename T>
+  bool operator()(const T* xi, const T* xj, T* r) const {
+    T et[3];
+    EdgeResiduals(xi, xj, c, r, et);
+    return true;
+  }
+};
+struct TranslationResidual {
+  EdgeConstants c;
+  template <typename T>
+  bool operator()(const T* xi, const T* xj, T* r) const {
+    T er[9];
+    EdgeResiduals(xi, xj, c, er, r);
+    return true;
+  }
+};
 
 void Validate(const PoseGraph& graph) {
   const int n = static_cast<int>(graph.cam_from_world.size());
@@ -68,75 +90,68 @@ PoseGraphReport RefinePoseGraph(PoseGraph& graph, const PoseGraphOptions& option
   options.Check();
   Validate(graph);
   const int n = static_cast<int>(graph.cam_from_world.size());
-  // Free nodes get 6 consecutive parameters; fixed nodes none.
-  std::vector<int> offset(n, -1);
-  int num_params = 0;
-  for (int i = 0; i < n; ++i) {
-    bool fixed = false;
-    for (int f : graph.fixed_nodes) fixed = fixed || f == i;
-    if (!fixed) {
-      offset[i] = num_params;
-      num_params += 6;
-    }
-  }
   // Parameters are world_from_cam (rotation update, camera centre); see pose_graph_residual.h.
   std::vector<Rigid3> world_from_cam(n);
-  for (int i = 0; i < n; ++i) world_from_cam[i] = graph.cam_from_world[i].Inverse();
-  std::vector<Eigen::Matrix3d> r0(n);
-  for (int i = 0; i < n; ++i) r0[i] = world_from_cam[i].rotation();
-  std::vector<EdgeConstants> constants;
-  constants.reserve(graph.edges.size());
-  for (const PoseGraphEdge& e : graph.edges) constants.push_back(MakeEdgeConstants(e, r0[e.reference], r0[e.target]));
-
-  Eigen::VectorXd x(num_params);
+  std::vector<std::array<double, 6>> x(n);
   for (int i = 0; i < n; ++i) {
-    if (offset[i] < 0) continue;
-    x.segment<3>(offset[i]).setZero();
-    x.segment<3>(offset[i] + 3) = world_from_cam[i].translation();
+    world_from_cam[i] = graph.cam_from_world[i].Inverse();
+    const Eigen::Vector3d& c = world_from_cam[i].translation();
+    x[i] = {0.0, 0.0, 0.0, c[0], c[1], c[2]};
   }
-  auto objective = [&](const Eigen::VectorXd& p, Eigen::VectorXd& grad) {
-    grad.setZero(p.size());
-    double cost = 0.0;
-    using D = Dual<12>;
-    for (std::size_t k = 0; k < graph.edges.size(); ++k) {
-      const PoseGraphEdge& e = graph.edges[k];
-      D xi[6], xj[6];
-      const int oi = offset[e.reference], oj = offset[e.target];
-      for (int m = 0; m < 6; ++m) {
-        const double vi = oi >= 0 ? p[oi + m] : (m < 3 ? 0.0 : world_from_cam[e.reference].translation()[m - 3]);
-        const double vj = oj >= 0 ? p[oj + m] : (m < 3 ? 0.0 : world_from_cam[e.target].translation()[m - 3]);
-        xi[m] = D::Variable(vi, m);
-        xj[m] = D::Variable(vj, 6 + m);
-      }
-      const D c = EdgeCost(xi, xj, constants[k], e.rotation_weight, e.translation_weight, options.huber_rotation,
-                           options.huber_translation);
-      cost += c.a;
-      for (int m = 0; m < 6; ++m) {
-        if (oi >= 0) grad[oi + m] += c.v[m];
-        if (oj >= 0) grad[oj + m] += c.v[6 + m];
-      }
-    }
-    return cost;
-  };
-  LbfgsSettings settings;
-  settings.max_iterations = options.max_iterations;
-  settings.memory = options.memory;
-  settings.gradient_tolerance = options.gradient_tolerance;
-  settings.function_tolerance = options.function_tolerance;
-  const LbfgsResult r = MinimizeLbfgs(objective, x, settings);
-
-  for (int i = 0; i < n; ++i) {
-    if (offset[i] < 0) continue;
-    const Eigen::Vector3d omega = x.segment<3>(offset[i]);
-    graph.cam_from_world[i] = Rigid3(MatrixFromAxisAngle(omega) * r0[i], x.segment<3>(offset[i] + 3)).Inverse();
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  ceres::Problem problem(problem_options);
+  // Each edge is two residual blocks with ScaledLoss(w, HuberLoss(d)), which is exactly the
+  // objective's w * H_d(|e|) (pose_graph_residual.h).
+  for (const PoseGraphEdge& e : graph.edges) {
+    const EdgeConstants c =
+        MakeEdgeConstants(e, world_from_cam[e.reference].rotation(), world_from_cam[e.target].rotation());
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<RotationResidual, 9, 6, 6>(new RotationResidual{c}),
+        new ceres::ScaledLoss(new ceres::HuberLoss(options.huber_rotation), e.rotation_weight, ceres::TAKE_OWNERSHIP),
+        x[e.reference].data(), x[e.target].data());
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<TranslationResidual, 3, 6, 6>(new TranslationResidual{c}),
+        new ceres::ScaledLoss(new ceres::HuberLoss(options.huber_translation), e.translation_weight,
+                              ceres::TAKE_OWNERSHIP),
+        x[e.reference].data(), x[e.target].data());
+  }
+  for (int f : graph.fixed_nodes) {
+    if (problem.HasParameterBlock(x[f].data())) problem.SetParameterBlockConstant(x[f].data());
   }
   PoseGraphReport report;
-  report.initial_cost = r.initial_cost;
-  report.final_cost = r.final_cost;
-  report.iterations = r.iterations;
-  report.evaluations = r.evaluations;
-  report.gradient_max_norm = r.gradient_max_norm;
-  report.termination = r.termination;
+  report.initial_cost = PoseGraphCost(graph, options);
+  if (graph.edges.empty()) {
+    report.final_cost = report.initial_cost;
+    report.termination = "no_edges";
+    return report;
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  if (summary.termination_type == ceres::FAILURE) {
+    throw Error("pose-graph refinement failed: " + summary.message);
+  }
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d omega(x[i][0], x[i][1], x[i][2]);
+    graph.cam_from_world[i] =
+        Rigid3(MatrixFromAxisAngle(omega) * world_from_cam[i].rotation(), Eigen::Vector3d(x[i][3], x[i][4], x[i][5]))
+            .Inverse();
+  }
+  report.final_cost = summary.final_cost;
+  report.iterations = static_cast<int>(summary.iterations.size()) - 1;  // iteration 0 is the start
+  report.evaluations = summary.num_residual_evaluations;
+  report.termination = summary.termination_type == ceres::CONVERGENCE
+                           ? "converged"
+                           : (summary.termination_type == ceres::NO_CONVERGENCE ? "max_iterations" : "user");
+  report.message = summary.message;
   return report;
 }
 

@@ -1,15 +1,16 @@
 // rrr/refine/pose_graph: confidence-weighted pose-graph refinement (paper appendix, "Optional
 // pose-graph refinement"): min over the poses of sum_edges w_R H(e_R) + w_T H(e_T), node 0 (T_1)
-// fixed, solved by our L-BFGS. Used over a stream's logged bank edges at the end and over all
-// ordered pairs in full-context mode. The residual and parametrisation are in
-// pose_graph_residual.h; tests/refine checks the optimum against Ceres on the same graphs.
+// fixed, solved by Ceres (Levenberg-Marquardt, sparse normal Cholesky) with each edge's two residual
+// blocks under ScaledLoss(w, HuberLoss(d)). Used over a stream's logged bank edges at the end and over
+// all ordered pairs in full-context mode. The residual and parametrisation are in
+// pose_graph_residual.h; tests/refine checks the optimum against the recorded optima of the solver
+// it replaced.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "rrr/geometry/rigid3.h"
-#include "rrr/refine/lbfgs.h"
 #include "rrr/refine/pose_graph_residual.h"
 #include "rrr/refine/refine_options.h"
 
@@ -34,10 +35,10 @@ struct PoseGraph {
 struct PoseGraphReport {
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  int iterations = 0;
-  int evaluations = 0;
-  double gradient_max_norm = 0.0;
-  std::string termination;
+  int iterations = 0;       // Levenberg-Marquardt iterations
+  int evaluations = 0;      // residual evaluations
+  std::string termination;  // converged, max_iterations, no_edges
+  std::string message;      // Ceres' own words on why it stopped
 };
 
 // Edge weight from a logit under options.weighting ("softplus" or "unit").

@@ -16,10 +16,11 @@ struct PoseGraphOptions {
   double huber_translation = 0.1;
   // Edge weight: "softplus" uses c = softplus(logit) (the paper's confidences), "unit" weighs all edges 1.
   std::string weighting = "softplus";
-  int max_iterations = 3000;           // L-BFGS iterations
-  int memory = 30;                     // L-BFGS history pairs
-  double gradient_tolerance = 1e-12;   // stop when ||g||_inf <= tol * max(1, |f|)
-  double function_tolerance = 1e-20;   // stop when the relative decrease of f is below this
+  // Ceres' stopping rule: its iteration cap and its three tolerances (ceres::Solver::Options).
+  int max_iterations = 200;            // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-16;   // stop when |cost change| / cost is below this
+  double gradient_tolerance = 1e-16;   // stop when the max norm of the projected gradient is below this
+  double parameter_tolerance = 1e-16;  // stop when |step| <= tol * (|x| + tol)
   void Visit(OptionVisitor& v);
   void Check() const;
 };

@@ -2,10 +2,10 @@
 // edges, has an exact gradient, rejects bad graphs.
 #include "rrr/refine/pose_graph.h"
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include "rrr/core/error.h"
-#include "rrr/refine/dual.h"
 #include "tests/refine/pose_graph_test_util.h"
 
 namespace rrr {
@@ -39,14 +39,16 @@ TEST(PoseGraph, HuberLimitsCorruptedEdges) {
   EXPECT_LT(err_after, 0.5 * err_before);
 }
 
-TEST(PoseGraph, DualGradientMatchesFiniteDifferences) {
+// The residual template on ceres::Jet (what the solver differentiates) against finite differences.
+TEST(PoseGraph, JetGradientMatchesFiniteDifferences) {
   PoseGraph g = MakeGraph(3, 2, 0.01, 0, 0.1, 0.2, 3);
   const PoseGraphEdge& e = g.edges[1];  // 0 -> 2
   const EdgeConstants c = MakeEdgeConstants(e, g.cam_from_world[0].rotation(), g.cam_from_world[2].rotation());
   double x[12] = {0.01, -0.02, 0.03, 0.1, 0.2, 0.3, -0.04, 0.05, 0.02, 1.0, -0.5, 0.4};
-  Dual<12> d[12];
-  for (int m = 0; m < 12; ++m) d[m] = Dual<12>::Variable(x[m], m);
-  const Dual<12> f = EdgeCost(d, d + 6, c, 1.3, 0.7, 0.05, 0.1);
+  using Jet = ceres::Jet<double, 12>;
+  Jet d[12];
+  for (int m = 0; m < 12; ++m) d[m] = Jet(x[m], m);
+  const Jet f = EdgeCost(d, d + 6, c, 1.3, 0.7, 0.05, 0.1);
   for (int m = 0; m < 12; ++m) {
     double xp[12], xm[12];
     std::copy(x, x + 12, xp);
