@@ -35,10 +35,13 @@ SequencePtr OpenColmapScene(const ColmapSceneLayout& layout) {
     rec.timestamp = static_cast<double>(records.size());
     rec.has_pose = true;
     rec.world_from_cam = WorldFromCamFromExtrinsic(image->CamFromWorld());
+    RequireFinitePose(rec.world_from_cam, layout.model_dir + "/images", image->name);
     rec.has_intrinsics = true;
     rec.intrinsics = IntrinsicsFromColmapCamera(scaled, layout.model_dir);
-    rec.width = static_cast<int>(cam->second.width);
-    rec.height = static_cast<int>(cam->second.height);
+    // COLMAP sizes are int64; beyond int they would wrap.
+    const std::string cameras = layout.model_dir + "/cameras", camera = "camera " + std::to_string(image->camera_id);
+    rec.width = StoredImageSize(static_cast<double>(cam->second.width), cameras, camera + " width");
+    rec.height = StoredImageSize(static_cast<double>(cam->second.height), cameras, camera + " height");
     rec.files["image"] = JoinPath(layout.image_dir, image->name);
     if (layout.depth_path) {
       const std::string depth = layout.depth_path(image->name);

@@ -30,6 +30,7 @@ SequencePtr OpenSintelSequence(const DatasetOptions& o, const std::string& name)
     const SintelCamera cam = ReadSintelCamera(rec.files["camera"]);
     rec.has_pose = true;
     rec.world_from_cam = WorldFromCamFromExtrinsic(cam.cam_from_world);
+    RequireFinitePose(rec.world_from_cam, rec.files["camera"], "extrinsic");
     rec.has_intrinsics = true;
     rec.intrinsics = PinholeIntrinsics{cam.K(0, 0), cam.K(1, 1), cam.K(0, 2), cam.K(1, 2)};
     rec.intrinsics.Check(rec.files["camera"]);

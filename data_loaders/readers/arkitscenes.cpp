@@ -61,6 +61,7 @@ SequencePtr OpenArkitSequence(const std::string& split_dir, const std::string& v
     const Rigid3 w2c(MatrixFromAxisAngle(Eigen::Vector3d(rows[i][1], rows[i][2], rows[i][3])),
                      Eigen::Vector3d(rows[i][4], rows[i][5], rows[i][6]));
     poses.push_back(WorldFromCamFromExtrinsic(w2c));
+    RequireFinitePose(poses.back(), traj_path, LineLocation(lines[i]));
   }
   const std::string image_dir = JoinPath(dir, "lowres_wide");
   const std::string k_dir = JoinPath(dir, "lowres_wide_intrinsics");
@@ -85,6 +86,7 @@ SequencePtr OpenArkitSequence(const std::string& split_dir, const std::string& v
     rec.name = FileStem(item.file);
     rec.timestamp = item.t;
     rec.world_from_cam = InterpolatePose(times[hi - 1], poses[hi - 1], times[hi], poses[hi], item.t);
+    RequireFinitePose(rec.world_from_cam, traj_path, "pose at the time of " + item.file);
     rec.has_pose = true;
     // The .pincam at the same timestamp, or one millisecond off.
     std::string k_path;
@@ -108,8 +110,8 @@ SequencePtr OpenArkitSequence(const std::string& split_dir, const std::string& v
     rec.intrinsics = PinholeIntrinsics{k_rows[0][2], k_rows[0][3], k_rows[0][4], k_rows[0][5]};
     rec.intrinsics.Check(k_path);
     rec.has_intrinsics = true;
-    rec.width = static_cast<int>(k_rows[0][0]);
-    rec.height = static_cast<int>(k_rows[0][1]);
+    rec.width = StoredImageSize(k_rows[0][0], k_path, "w");
+    rec.height = StoredImageSize(k_rows[0][1], k_path, "h");
     rec.files["image"] = JoinPath(image_dir, item.file);
     rec.files["depth"] = JoinPath(dir, "lowres_depth/" + item.file);
     rec.files["intrinsics"] = k_path;

@@ -88,7 +88,9 @@ SequencePtr OpenAseSequence(const std::string& root, const std::string& name,
       v[c] = ParseDouble(table.rows[i][col], csv_path, LineLocation(table.line_numbers[i]) + ", column " +
                                                            std::to_string(col + 1));
     }
-    const Rigid3 world_from_device(QuaternionFromXyzw(v[4], v[5], v[6], v[7]), Eigen::Vector3d(v[1], v[2], v[3]));
+    const Rigid3 world_from_device(RotationFromStoredQuaternion(QuaternionFromXyzw(v[4], v[5], v[6], v[7]), csv_path,
+                                                                LineLocation(table.line_numbers[i])),
+                                   Eigen::Vector3d(v[1], v[2], v[3]));
     FrameRecord rec;
     rec.index = static_cast<int64_t>(i);
     rec.name = ZeroPad(static_cast<long long>(i), 7);

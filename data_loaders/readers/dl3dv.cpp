@@ -30,7 +30,8 @@ SequencePtr OpenDl3dvSequence(const std::string& root, const std::string& name, 
   const std::string dir = JoinPath(root, name);
   const std::string path = JoinPath(dir, "transforms.json");
   const nlohmann::json j = ReadJsonFile(path);
-  const double w = JsonNumber(j, "w", path), h = JsonNumber(j, "h", path);
+  const int w = StoredImageSize(JsonNumber(j, "w", path), path, "w");
+  const int h = StoredImageSize(JsonNumber(j, "h", path), path, "h");
   PinholeIntrinsics k{JsonNumber(j, "fl_x", path), JsonNumber(j, "fl_y", path), JsonNumber(j, "cx", path),
                       JsonNumber(j, "cy", path)};
   k.Check(path);
@@ -49,12 +50,13 @@ SequencePtr OpenDl3dvSequence(const std::string& root, const std::string& name, 
                                                "transform_matrix")});
   }
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.file < b.file; });
-  int width = static_cast<int>(w), height = static_cast<int>(h);
+  int width = w, height = h;
   if (!items.empty()) {
     // The actual image size decides the intrinsics' scale (images_N folders are downsampled).
     const cv::Mat first = ReadRgbImage(JoinPath(dir, items.front().file));
     if (first.cols != width || first.rows != height) {
-      k = k.Scaled(first.cols / w, first.rows / h);
+      k = k.Scaled(static_cast<double>(first.cols) / w, static_cast<double>(first.rows) / h);
+      k.Check(path);  // a focal length near the largest double overflows when scaled up
       width = first.cols;
       height = first.rows;
     }

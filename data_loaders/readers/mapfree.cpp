@@ -68,14 +68,16 @@ SequencePtr OpenMapFreeSequence(const std::string& split_dir, const std::string&
     rec.index = static_cast<int64_t>(records.size());
     rec.name = FileStem(file);
     rec.timestamp = static_cast<double>(TrailingNumber(file));
-    rec.world_from_cam = WorldFromCamFromExtrinsic(Rigid3(QuaternionFromWxyz(q[0], q[1], q[2], q[3]),
-                                                          Eigen::Vector3d(q[4], q[5], q[6])));
+    rec.world_from_cam = WorldFromCamFromExtrinsic(
+        Rigid3(RotationFromStoredQuaternion(QuaternionFromWxyz(q[0], q[1], q[2], q[3]), pose_path, key),
+               Eigen::Vector3d(q[4], q[5], q[6])));
+    RequireFinitePose(rec.world_from_cam, pose_path, key);
     rec.has_pose = true;
     rec.intrinsics = PinholeIntrinsics{k->second[0], k->second[1], k->second[2], k->second[3]};
     rec.intrinsics.Check(k_path + " (" + key + ")");
     rec.has_intrinsics = true;
-    rec.width = static_cast<int>(k->second[4]);
-    rec.height = static_cast<int>(k->second[5]);
+    rec.width = StoredImageSize(k->second[4], k_path, key + " W");
+    rec.height = StoredImageSize(k->second[5], k_path, key + " H");
     rec.files["image"] = JoinPath(dir, key);
     records.push_back(std::move(rec));
   }

@@ -49,6 +49,7 @@ SequencePtr OpenMvsSynthSequence(const std::string& base, const std::string& nam
     rec.has_intrinsics = true;
     const Eigen::Matrix4d extrinsic = Matrix4FromRowMajor(JsonNumbers(j, "extrinsic", path, 16), 0, path, "extrinsic");
     const Rigid3 c2w_left = WorldFromCamFromExtrinsic(Rigid3::FromMatrix(extrinsic));
+    RequireFinitePose(c2w_left, path, "extrinsic");
     const Rigid3 c2w = Rigid3::FromMatrix(Eigen::Matrix4d(swap * c2w_left.Matrix()));
     if (!(c2w.rotation().determinant() > 0.5)) {
       throw InputError(path, "extrinsic", "rotation is proper before the x/y world swap",

@@ -66,9 +66,13 @@ SequencePtr OpenOmniWorldSequence(const std::string& root, const std::string& na
                                        PerFrame(cam, "cy", i, n, cam_path) - 0.5};
     rec.intrinsics.Check(cam_path);
     rec.has_intrinsics = true;
-    const Rigid3 w2c(QuaternionFromWxyz(quats[4 * i], quats[4 * i + 1], quats[4 * i + 2], quats[4 * i + 3]),
+    const std::string frame = "[" + std::to_string(i) + "]";
+    const Rigid3 w2c(RotationFromStoredQuaternion(
+                         QuaternionFromWxyz(quats[4 * i], quats[4 * i + 1], quats[4 * i + 2], quats[4 * i + 3]),
+                         cam_path, "quats" + frame),
                      Eigen::Vector3d(trans[3 * i], trans[3 * i + 1], trans[3 * i + 2]));
     rec.world_from_cam = WorldFromCamFromExtrinsic(w2c);
+    RequireFinitePose(rec.world_from_cam, cam_path, "quats" + frame + ", trans" + frame);
     rec.has_pose = true;
     rec.files["image"] = JoinPath(dir, "color/" + rec.name + ".png");
     rec.files["depth"] = JoinPath(dir, "depth/" + rec.name + ".png");

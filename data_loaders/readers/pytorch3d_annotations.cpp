@@ -43,7 +43,7 @@ std::vector<PyTorch3DFrameAnnotation> ReadPyTorch3DFrameAnnotations(const std::s
     a.sequence_name = JsonString(f, "sequence_name", where);
     if (HasString(f, "camera_name")) a.camera_name = f["camera_name"].get<std::string>();
     const double number = JsonNumber(f, "frame_number", where);
-    a.frame_number = static_cast<long long>(number);
+    a.frame_number = StoredInteger(number, where, "frame_number");
     if (f.contains("frame_timestamp") && f["frame_timestamp"].is_number()) {
       a.timestamp = JsonNumber(f, "frame_timestamp", where);
     } else {
@@ -130,10 +130,13 @@ SequencePtr MakePyTorch3DSequence(const std::string& dataset, const std::string&
     rec.index = static_cast<int64_t>(records.size());
     rec.name = FileStem(a.image_path);
     rec.timestamp = a.timestamp;
+    const std::string where = source + " [" + a.sequence_name + " frame " + std::to_string(a.frame_number) + "]";
     rec.world_from_cam = WorldFromCamFromPyTorch3D(a.R, a.T);
+    RequireFinitePose(rec.world_from_cam, where, "viewpoint");
     rec.has_pose = true;
     rec.intrinsics =
         IntrinsicsFromPyTorch3DNdc(a.focal_length, a.principal_point, a.width, a.height, a.intrinsics_format, source);
+    rec.intrinsics.Check(where);
     rec.has_intrinsics = true;
     rec.width = a.width;
     rec.height = a.height;

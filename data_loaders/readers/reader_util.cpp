@@ -16,6 +16,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/geometry/rotation.h"
 #include "rrr/io/text_format.h"
 
 namespace rrr {
@@ -179,6 +180,39 @@ std::size_t CsvTable::Column(const std::string& name) const {
 double CsvTable::Number(std::size_t row, const std::string& name) const {
   RRR_CHECK(row < rows.size()) << "row " << row;
   return ParseDouble(rows[row][Column(name)], source, LineLocation(line_numbers[row]) + ", column " + name);
+}
+
+void RequireFinitePose(const Rigid3& world_from_cam, const std::string& source, const std::string& location) {
+  if (!world_from_cam.AllFinite()) {
+    throw InputError(source, location, "camera pose is not finite after conversion",
+                     "a rotation and translation whose camera-to-world pose is finite");
+  }
+}
+
+Eigen::Matrix3d RotationFromStoredQuaternion(const Eigen::Quaterniond& q, const std::string& source,
+                                             const std::string& location) {
+  const double norm = q.norm();
+  if (!(norm > 0.0) || !std::isfinite(norm)) {
+    throw InputError(source, location, "quaternion norm is zero or not finite", "a non-zero quaternion");
+  }
+  return MatrixFromQuaternion(q);
+}
+
+long long StoredInteger(double value, const std::string& source, const std::string& location, long long min_value) {
+  // 2^53: every integer up to it is exact in a double, and converting it to long long is defined.
+  if (!(value >= static_cast<double>(min_value) && value <= 9007199254740992.0 && value == std::floor(value))) {
+    throw InputError(source, location, "'" + FormatDouble(value) + "' is not an integer id",
+                     "an integer from " + std::to_string(min_value));
+  }
+  return static_cast<long long>(value);
+}
+
+int StoredImageSize(double value, const std::string& source, const std::string& location) {
+  if (!(value >= 1.0 && value <= 100000.0 && value == std::floor(value))) {
+    throw InputError(source, location, "implausible image size " + FormatDouble(value),
+                     "a positive integer size up to 100000");
+  }
+  return static_cast<int>(value);
 }
 
 nlohmann::json ReadJsonFile(const std::string& path) {

@@ -9,10 +9,12 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "data_loaders/dataset.h"
+#include "rrr/geometry/rigid3.h"
 
 namespace rrr {
 
@@ -57,6 +59,22 @@ struct CsvTable {
 };
 CsvTable ReadCsvFile(const std::string& path);
 std::vector<std::string> SplitCsvLine(const std::string& line);
+
+// Checks of values derived from a file's numbers, each an InputError(source, location) naming
+// the file and the line or key:
+// - the camera-to-world pose of a record is finite: finite stored numbers can still overflow in a
+//   conversion (the SE(3) inverse of a w2c whose entries are near the largest double);
+// - a stored quaternion has a finite, non-zero norm; returns its rotation (MatrixFromQuaternion's
+//   own error cannot name the file);
+// - a stored id or frame number is an integer in [min_value, 2^53] (exact in a double, so the
+//   conversion is defined);
+// - a stored image width / height is an integer in 1 .. 100000.
+void RequireFinitePose(const Rigid3& world_from_cam, const std::string& source, const std::string& location);
+Eigen::Matrix3d RotationFromStoredQuaternion(const Eigen::Quaterniond& q, const std::string& source,
+                                             const std::string& location);
+long long StoredInteger(double value, const std::string& source, const std::string& location,
+                        long long min_value = 0);
+int StoredImageSize(double value, const std::string& source, const std::string& location);
 
 // JSON file / gzip-compressed JSON file (CO3D .jgz); InputError naming the file on a parse error.
 nlohmann::json ReadJsonFile(const std::string& path);

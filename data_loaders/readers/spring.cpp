@@ -68,6 +68,7 @@ SequencePtr OpenSpringSequence(const std::string& split_dir, const std::string& 
     }
     rec.world_from_cam = WorldFromCamFromExtrinsic(
         Rigid3::FromMatrix(Matrix4FromRowMajor(e_rows[i], 0, e_path, LineLocation(e_lines[i]))));
+    RequireFinitePose(rec.world_from_cam, e_path, LineLocation(e_lines[i]));
     rec.has_pose = true;
     rec.files["image"] = JoinPath(dir, "frame_left/" + images[i]);
     rec.files["disparity"] = JoinPath(dir, "disp1_left/disp1_left_" + number + ".dsp5");

@@ -71,7 +71,8 @@ SequencePtr OpenTartanAirSequence(const std::string& root, const std::string& na
     rec.index = static_cast<int64_t>(i);
     rec.name = stem;
     rec.timestamp = static_cast<double>(i);
-    const Rigid3 world_from_body(QuaternionFromXyzw(row[3], row[4], row[5], row[6]),
+    const Rigid3 world_from_body(RotationFromStoredQuaternion(QuaternionFromXyzw(row[3], row[4], row[5], row[6]),
+                                                              pose_path, LineLocation(lines[i])),
                                  Eigen::Vector3d(row[0], row[1], row[2]));
     rec.world_from_cam = OpenCvFromNedCamera(world_from_body);
     rec.has_pose = true;

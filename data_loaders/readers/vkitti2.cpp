@@ -45,10 +45,11 @@ SequencePtr OpenVkittiSequence(const VkittiLayout& layout, const std::string& na
       throw InputError(k_path, LineLocation(k_lines[i]), "has " + std::to_string(k_rows[i].size()) + " numbers",
                        "frame cameraID fx fy cx cy");
     }
-    if (static_cast<long long>(k_rows[i][1]) != cam_id) continue;
+    const std::string line = LineLocation(k_lines[i]);
+    if (StoredInteger(k_rows[i][1], k_path, line + ", cameraID") != cam_id) continue;
     const PinholeIntrinsics k{k_rows[i][2], k_rows[i][3], k_rows[i][4], k_rows[i][5]};
     k.Check(k_path + ":" + std::to_string(k_lines[i]));
-    intrinsics[static_cast<long long>(k_rows[i][0])] = k;
+    intrinsics[StoredInteger(k_rows[i][0], k_path, line + ", frame")] = k;
   }
   const std::string rgb_dir = JoinPath(layout.rgb, scene_var + "/frames/rgb/" + camera);
   const std::string depth_dir = JoinPath(layout.depth, scene_var + "/frames/depth/" + camera);
@@ -58,8 +59,8 @@ SequencePtr OpenVkittiSequence(const VkittiLayout& layout, const std::string& na
       throw InputError(e_path, LineLocation(e_lines[i]), "has " + std::to_string(e_rows[i].size()) + " numbers",
                        "frame cameraID and 16 numbers of the 4x4 w2c matrix");
     }
-    if (static_cast<long long>(e_rows[i][1]) != cam_id) continue;
-    const long long id = static_cast<long long>(e_rows[i][0]);
+    if (StoredInteger(e_rows[i][1], e_path, LineLocation(e_lines[i]) + ", cameraID") != cam_id) continue;
+    const long long id = StoredInteger(e_rows[i][0], e_path, LineLocation(e_lines[i]) + ", frame");
     const auto k = intrinsics.find(id);
     if (k == intrinsics.end()) {
       throw InputError(k_path, "frame " + std::to_string(id), "no intrinsics for camera " + std::to_string(cam_id),
@@ -71,6 +72,7 @@ SequencePtr OpenVkittiSequence(const VkittiLayout& layout, const std::string& na
     rec.timestamp = static_cast<double>(id);
     const Eigen::Matrix4d w2c = Matrix4FromRowMajor(e_rows[i], 2, e_path, LineLocation(e_lines[i]));
     rec.world_from_cam = WorldFromCamFromExtrinsic(Rigid3::FromMatrix(w2c));
+    RequireFinitePose(rec.world_from_cam, e_path, LineLocation(e_lines[i]));
     rec.has_pose = true;
     rec.intrinsics = k->second;
     rec.has_intrinsics = true;

@@ -44,7 +44,7 @@ SequencePtr OpenWildRgbdSequence(const std::string& root, const std::string& nam
                        "frame_idx and 16 numbers of the 4x4 c2w matrix");
     }
     FrameRecord rec;
-    const long long id = static_cast<long long>(rows[i][0]);
+    const long long id = StoredInteger(rows[i][0], pose_path, LineLocation(lines[i]) + ", frame_idx");
     rec.index = static_cast<int64_t>(records.size());
     rec.name = ZeroPad(id, 5);
     rec.timestamp = static_cast<double>(id);

@@ -47,3 +47,23 @@ rrr_add_fuzz_target(run_outputs SOURCE run_outputs_fuzzer.cpp
   REPLAY_DEPS rrr_eval_benchmarks rrr_eval rrr_data nlohmann_json::nlohmann_json)
 rrr_add_fuzz_target(image SOURCE image_fuzzer.cpp PARSER_SOURCES ${io}/image_io.cpp
   FUZZ_DEPS rrr_core opencv_imgcodecs opencv_imgproc opencv_core REPLAY_DEPS rrr_io)
+# The dataset readers' metadata parsers, through the readers on scratch datasets
+# (dataset_fixture.h): the readers, their shared helpers and the conversions they call are
+# instrumented; rrr_data supplies the rest of the data layer (registry, sequences).
+set(data ${PROJECT_SOURCE_DIR}/data_loaders)
+set(dataset_deps rrr_data hdf5::hdf5 ${HDF5_C_LIBRARY_z} nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+rrr_add_fuzz_target(dataset_json SOURCE dataset_json_fuzzer.cpp
+  PARSER_SOURCES ${data}/readers/dl3dv.cpp ${data}/eval_readers/dl3dv_benchmark.cpp ${data}/readers/co3d.cpp
+    ${data}/readers/dynamic_replica.cpp ${data}/readers/pytorch3d_annotations.cpp ${data}/readers/mvs_synth.cpp
+    ${data}/readers/omniworld.cpp ${data}/readers/scannetpp.cpp ${data}/readers/wildrgbd.cpp
+    ${data}/readers/reader_util.cpp ${data}/conversions.cpp ${data}/conversions_extra.cpp
+  FUZZ_DEPS ${dataset_deps} REPLAY_DEPS rrr_data nlohmann_json::nlohmann_json)
+rrr_add_fuzz_target(dataset_text SOURCE dataset_text_fuzzer.cpp
+  PARSER_SOURCES ${data}/readers/arkitscenes.cpp ${data}/readers/ase.cpp ${data}/readers/hypersim.cpp
+    ${data}/readers/mapfree.cpp ${data}/readers/scannet.cpp ${data}/readers/spring.cpp ${data}/readers/tartanair.cpp
+    ${data}/readers/vkitti2.cpp ${data}/readers/wildrgbd.cpp ${data}/eval_readers/tum_rgbd.cpp
+    ${data}/eval_readers/seven_scenes.cpp ${data}/eval_readers/nrgbd.cpp ${data}/eval_readers/sintel.cpp
+    ${data}/eval_readers/eth3d.cpp ${data}/eval_readers/colmap_scene.cpp
+    ${data}/readers/reader_util.cpp ${data}/conversions.cpp ${data}/conversions_extra.cpp
+    ${io}/text_format.cpp ${io}/trajectory_io.cpp ${io}/colmap_model.cpp
+  FUZZ_DEPS ${dataset_deps} REPLAY_DEPS rrr_data nlohmann_json::nlohmann_json)
