@@ -11,7 +11,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${RRR_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 seconds="${1:-60}"
 shift || true
-all_targets=(safetensors npy ply colmap_text colmap_binary trajectory options run_outputs image dataset_json dataset_text)
+all_targets=(safetensors npy ply colmap_text colmap_binary trajectory options run_outputs image dataset_json dataset_text backend_journal)
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=("${all_targets[@]}")
 if ! command -v clang++ >/dev/null 2>&1; then
@@ -34,6 +34,11 @@ for t in "${targets[@]}"; do
   work="$build/corpus/$t"
   findings="$build/findings/$t"
   mkdir -p "$work" "$findings"
+  # Reproducers of earlier campaigns go aside, so that the count below is this run's.
+  if find "$findings" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'slow-unit-*' \) | grep -q .; then
+    mkdir -p "$findings/earlier"
+    find "$findings" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'slow-unit-*' \) -exec mv {} "$findings/earlier/" \;
+  fi
   cp -n "$root/tests/fuzz/corpus/$t/"* "$work/" 2>/dev/null || true
   log="$build/findings/$t.log"
   # libFuzzer exits non-zero on a finding; the loop goes on to the next target.

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/Core>
+
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 
@@ -60,6 +62,14 @@ class Cursor {
     e.rotation_logit = Get<double>("an edge");
     e.translation_logit = Get<double>("an edge");
     e.quaternion_norm = Get<double>("an edge");
+    // What the pair head can produce: a rotation (normalised from its quaternion), finite values.
+    if (!e.target_from_reference.AllFinite() || !std::isfinite(e.rotation_logit) ||
+        !std::isfinite(e.translation_logit) || !std::isfinite(e.quaternion_norm) || !(e.quaternion_norm > 0.0)) {
+      Fail("an edge with a non-finite value or a quaternion norm that is not positive");
+    }
+    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 || r.determinant() < 0.0) {
+      Fail("an edge whose rotation is not a rotation matrix");
+    }
     return e;
   }
   bool done() const { return at_ == end_; }
@@ -157,7 +167,10 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
       call.frame = c.Get<int64_t>("the frame id");
       const uint64_t tokens = c.Count("the token", 8);
       call.token.resize(tokens);
-      for (double& v : call.token) v = c.Get<double>("the token");
+      for (double& v : call.token) {
+        v = c.Get<double>("the token");
+        if (!std::isfinite(v)) c.Fail("a token value that is not finite");
+      }
       const uint64_t edges = c.Count("the edges", kEdgeBytes);
       for (uint64_t k = 0; k < edges; ++k) call.edges.push_back(c.Edge());
     } else {
@@ -171,7 +184,10 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
       const uint8_t has_scale = c.Get<uint8_t>("the depth scale flag");
       const double scale = c.Get<double>("the depth scale");
       if (has_scale > 1) c.Fail("depth scale flag " + std::to_string(has_scale));
-      if (has_scale == 1) call.depth_scale = scale;
+      if (has_scale == 1) {
+        if (!std::isfinite(scale) || !(scale > 0.0)) c.Fail("a depth scale that is not a positive number");
+        call.depth_scale = scale;
+      }
     }
     if (!c.done()) c.Fail("trailing bytes in the record");
     calls.push_back(std::move(call));
@@ -190,16 +206,21 @@ std::vector<BackendCall> ReadBackendJournal(const std::string& path, int64_t byt
   return ParseBackendJournal(data, path);
 }
 
-void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& calls) {
+void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& calls, const std::string& source) {
   bool reset_pending = false;
   for (size_t k = 0; k < calls.size(); ++k) {
     const BackendCall& call = calls[k];
     if (call.kind == BackendCall::Kind::kPushFrame) {
-      if (reset_pending) throw Error("back-end journal: call " + std::to_string(k) + " pushes a frame before the reset's replay");
+      if (reset_pending) {
+        throw InputError(source, "call " + std::to_string(k), "pushes a frame before the reset's bridge replay",
+                         "a journal rrr wrote");
+      }
       reset_pending = backend.PushFrame(call.frame, call.token, call.edges).reset != ResetReason::kNone;
       continue;
     }
-    if (!reset_pending) throw Error("back-end journal: call " + std::to_string(k) + " replays a bridge without a reset");
+    if (!reset_pending) {
+      throw InputError(source, "call " + std::to_string(k), "replays a bridge without a reset", "a journal rrr wrote");
+    }
     if (call.kind == BackendCall::Kind::kReplayBridge) {
       backend.ReplayBridge(call.bridge_edges);
     } else {
@@ -207,7 +228,7 @@ void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& 
     }
     reset_pending = false;
   }
-  if (reset_pending) throw Error("back-end journal: ends between a reset and its bridge replay");
+  if (reset_pending) throw InputError(source, "end", "between a reset and its bridge replay", "a journal rrr wrote");
 }
 
 }  // namespace rrr

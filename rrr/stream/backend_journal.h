@@ -53,7 +53,9 @@ std::vector<BackendCall> ReadBackendJournal(const std::string& path, int64_t byt
 std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std::string& source);
 
 // Replays the calls into `backend`, which must be fresh and built with the options of the journal's
-// run; Error if a call does not fit the replayed state (e.g. a bridge replay without a reset).
-void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& calls);
+// run; InputError naming `source` if a call does not fit the replayed state (e.g. a bridge replay
+// without a reset), or the back-end's own InputError for a call it refuses.
+void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& calls,
+                        const std::string& source = "back-end journal");
 
 }  // namespace rrr

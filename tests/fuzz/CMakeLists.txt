@@ -67,3 +67,7 @@ rrr_add_fuzz_target(dataset_text SOURCE dataset_text_fuzzer.cpp
     ${data}/readers/reader_util.cpp ${data}/conversions.cpp ${data}/conversions_extra.cpp
     ${io}/text_format.cpp ${io}/trajectory_io.cpp ${io}/colmap_model.cpp
   FUZZ_DEPS ${dataset_deps} REPLAY_DEPS rrr_data nlohmann_json::nlohmann_json)
+set(stream ${PROJECT_SOURCE_DIR}/rrr/stream)
+rrr_add_fuzz_target(backend_journal SOURCE backend_journal_fuzzer.cpp
+  PARSER_SOURCES ${stream}/backend_journal.cpp ${stream}/stream_backend.cpp ${stream}/fallback_fusion.cpp
+  FUZZ_DEPS rrr_stream rrr_core REPLAY_DEPS rrr_stream)
