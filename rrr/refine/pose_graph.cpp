@@ -98,9 +98,7 @@ PoseGraphReport RefinePoseGraph(PoseGraph& graph, const PoseGraphOptions& option
     const Eigen::Vector3d& c = world_from_cam[i].translation();
     x[i] = {0.0, 0.0, 0.0, c[0], c[1], c[2]};
   }
-  ceres::Problem::Options problem_options;
-  problem_options.enable_fast_removal = false;
-  ceres::Problem problem(problem_options);
+  ceres::Problem problem;
   // Each edge is two residual blocks with ScaledLoss(w, HuberLoss(d)), which is exactly the
   // objective's w * H_d(|e|) (pose_graph_residual.h).
   for (const PoseGraphEdge& e : graph.edges) {
@@ -120,9 +118,7 @@ PoseGraphReport RefinePoseGraph(PoseGraph& graph, const PoseGraphOptions& option
     if (problem.HasParameterBlock(x[f].data())) problem.SetParameterBlockConstant(x[f].data());
   }
   PoseGraphReport report;
-  report.initial_cost = PoseGraphCost(graph, options);
   if (graph.edges.empty()) {
-    report.final_cost = report.initial_cost;
     report.termination = "no_edges";
     return report;
   }
@@ -145,6 +141,7 @@ PoseGraphReport RefinePoseGraph(PoseGraph& graph, const PoseGraphOptions& option
         Rigid3(MatrixFromAxisAngle(omega) * world_from_cam[i].rotation(), Eigen::Vector3d(x[i][3], x[i][4], x[i][5]))
             .Inverse();
   }
+  report.initial_cost = summary.initial_cost;
   report.final_cost = summary.final_cost;
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;  // iteration 0 is the start
   report.evaluations = summary.num_residual_evaluations;

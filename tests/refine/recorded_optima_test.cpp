@@ -4,39 +4,22 @@
 // switch. Ceres must agree to 1e-6 in every pose entry and not end at a higher cost.
 #include <gtest/gtest.h>
 
-#include <fstream>
-
-#include <nlohmann/json.hpp>
-
-#include "rrr/refine/pose_graph.h"
-#include "tests/refine/pose_graph_test_util.h"
+#include "tests/refine/recorded_optima.h"
 
 namespace rrr {
 namespace {
 
 const nlohmann::json& RecordedOptima() {
-  static const nlohmann::json optima = [] {
-    std::ifstream in(std::string(RRR_TEST_DATA_DIR) + "/refine/lbfgs_optima.json");
-    return nlohmann::json::parse(in);
-  }();
+  static const nlohmann::json optima = testing::ReadRecordedOptima(RRR_TEST_DATA_DIR);
   return optima;
 }
 
 void ExpectRecordedOptimum(const std::string& name) {
   const nlohmann::json& rec = RecordedOptima().at(name);
-  const int n = rec.at("nodes").get<int>();
-  PoseGraph g = testing::MakeGraph(n, rec.at("window").get<int>(), rec.at("noise").get<double>(),
-                                   rec.at("corrupt_every").get<int>(), 0.05, 0.1, rec.at("seed").get<unsigned>());
+  PoseGraph g = testing::RecordedGraph(rec);
   const PoseGraphReport r = RefinePoseGraph(g, PoseGraphOptions());
   EXPECT_EQ(r.termination, "converged") << r.message;
-  double worst = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const std::vector<double> p = rec.at("cam_from_world_3x4").at(i).get<std::vector<double>>();
-    for (int row = 0; row < 3; ++row) {
-      for (int col = 0; col < 3; ++col) worst = std::max(worst, std::abs(g.cam_from_world[i].rotation()(row, col) - p[4 * row + col]));
-      worst = std::max(worst, std::abs(g.cam_from_world[i].translation()[row] - p[4 * row + 3]));
-    }
-  }
+  const double worst = testing::MaxDifferenceToRecorded(g, rec);
   EXPECT_LT(worst, 1e-6) << name;
   const double recorded = rec.at("final_cost").get<double>();
   EXPECT_LE(r.final_cost, recorded * (1.0 + 1e-10)) << name;
