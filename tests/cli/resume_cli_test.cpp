@@ -7,11 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "rrr_process.h"
@@ -45,15 +44,13 @@ std::string Quoted(const std::vector<std::string>& args) {
   return line;
 }
 
-// Starts a run, stops it with SIGTERM once it wrote its `after`-th frame; returns its exit status.
+// Starts a run, stops it with SIGTERM once it wrote its `after`-th frame; returns its exit status
+// (-1 when it ended before that frame).
 int RunAndStop(const std::vector<std::string>& args, const fs::path& out, int after, const fs::path& log) {
   const pid_t pid = SpawnRrr(args, log, log);
-  const fs::path marker = out / "color" / (std::string(6 - std::to_string(after).size(), '0') + std::to_string(after) + ".png");
-  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  char marker[32];
+  std::snprintf(marker, sizeof(marker), "%06d.png", after);
+  if (!testing::WaitUntil(pid, [&] { return fs::exists(out / "color" / marker); })) return -1;
   kill(pid, SIGTERM);
   return ExitCodeOf(pid);
 }

@@ -8,8 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -51,6 +53,19 @@ inline int ExitCodeOf(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1000 - (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// Waits (up to a minute) until `ready()` holds or the process has exited (it is then reaped); true
+// when it holds.
+template <class F>
+inline bool WaitUntil(pid_t pid, const F& ready) {
+  for (int i = 0; i < 6000; ++i) {
+    if (ready()) return true;
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // exited before
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
 }
 
 // The files below `dir` named like a temporary of an atomic write ("*.tmp*").

@@ -30,20 +30,9 @@ using testing::RunRrr;
 using testing::SpawnRrr;
 using testing::TempDir;
 using testing::TemporaryFiles;
+using testing::WaitUntil;
 
 const std::string kSourceDir = testing::SourceDir();
-
-// Waits (up to a minute) until `ready()` holds or the process has exited; true when it holds.
-template <class F>
-bool WaitUntil(pid_t pid, const F& ready) {
-  for (int i = 0; i < 6000; ++i) {
-    if (ready()) return true;
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // exited before
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
-}
 
 TEST(CliStopSignals, ReconstructStoppedBySigtermWritesTheFramesDoneAndExits143) {
   TempDir dir("rrr_cli_stop_reconstruct");
