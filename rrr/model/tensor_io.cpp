@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cstring>
+#include <map>
 
 #include "rrr/core/error.h"
 
@@ -40,16 +41,37 @@ const char* DtypeName(const torch::Tensor& t, const std::string& name) {
                        std::string("unsupported dtype ") + c10::toString(t.scalar_type()));
   }
 }
+const std::map<std::string, torch::ScalarType>& TypesByName() {
+  static const std::map<std::string, torch::ScalarType> types = {
+      {"F32", torch::kFloat32}, {"F16", torch::kFloat16}, {"BF16", torch::kBFloat16}, {"F64", torch::kFloat64},
+      {"I64", torch::kInt64},   {"I32", torch::kInt32},   {"I16", torch::kInt16},     {"I8", torch::kInt8},
+      {"U8", torch::kUInt8},    {"BOOL", torch::kBool}};
+  return types;
+}
 }  // namespace
+
+torch::Tensor LoadTensorExact(const SafetensorsReader& reader, const std::string& name) {
+  const SafetensorsTensorInfo* info = reader.Find(name);
+  if (info == nullptr) throw InputError(reader.path(), "tensor '" + name + "'", "missing");
+  const auto type = TypesByName().find(info->dtype);
+  if (type == TypesByName().end()) {
+    throw InputError(reader.path(), "tensor '" + name + "' dtype", info->dtype, "a dtype rrr writes");
+  }
+  torch::Tensor out = torch::empty(info->shape, type->second);
+  if (out.numel() > 0) std::memcpy(out.data_ptr(), reader.Data(*info), out.nbytes());
+  return out;
+}
+
+void AddTensor(SafetensorsWriter& writer, const std::string& name, const torch::Tensor& tensor) {
+  const torch::Tensor t = tensor.detach().to(torch::kCPU).contiguous();
+  writer.Add(name, DtypeName(t, name), t.sizes().vec(), t.data_ptr(), t.numel() * t.element_size());
+}
 
 void SaveTensors(const std::string& path,
                  const std::vector<std::pair<std::string, torch::Tensor>>& tensors,
                  const std::map<std::string, std::string>& metadata) {
   SafetensorsWriter writer;
-  for (const auto& [name, tensor] : tensors) {
-    const torch::Tensor t = tensor.detach().to(torch::kCPU).contiguous();
-    writer.Add(name, DtypeName(t, name), t.sizes().vec(), t.data_ptr(), t.numel() * t.element_size());
-  }
+  for (const auto& [name, tensor] : tensors) AddTensor(writer, name, tensor);
   for (const auto& [key, value] : metadata) writer.SetMetadata(key, value);
   writer.Write(path);
 }

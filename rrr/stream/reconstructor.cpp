@@ -21,6 +21,7 @@
 #include "rrr/model/model_config.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/model/pose_encoding.h"
+#include "rrr/model/tensor_io.h"
 #include "rrr/stream/backend_journal.h"
 #include "rrr/stream/pose_aggregation.h"
 
@@ -96,32 +97,10 @@ void FillCommon(ReconstructedFrame& r, const SourceFrame& f, const torch::Tensor
   r.confidence = ToVector(conf);
 }
 
-// Saved stream state: tensors keep their dtype (the KV cache may be half precision on a GPU).
-std::string SafetensorsDtypeOf(const torch::Tensor& t) {
-  switch (t.scalar_type()) {
-    case torch::kFloat32: return "F32";
-    case torch::kFloat16: return "F16";
-    case torch::kBFloat16: return "BF16";
-    case torch::kFloat64: return "F64";
-    default: RRR_CHECK(false) << "no safetensors dtype for " << t.scalar_type(); return "";
-  }
-}
-
-void AddTensor(SafetensorsWriter& out, const std::string& name, const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
-  out.Add(name, SafetensorsDtypeOf(c), c.sizes().vec(), c.data_ptr(), static_cast<size_t>(c.nbytes()));
-}
-
+// A saved stream state's tensor on the reconstructor's device, in its stored dtype (the KV cache
+// may be half precision on a GPU).
 torch::Tensor ReadTensor(const SafetensorsReader& in, const std::string& name, const torch::Device& device) {
-  const SafetensorsTensorInfo* info = in.Find(name);
-  if (info == nullptr) throw InputError(in.path(), name, "missing", "the tensor of a saved stream state");
-  static const std::map<std::string, torch::ScalarType> kTypes = {
-      {"F32", torch::kFloat32}, {"F16", torch::kFloat16}, {"BF16", torch::kBFloat16}, {"F64", torch::kFloat64}};
-  const auto type = kTypes.find(info->dtype);
-  if (type == kTypes.end()) throw InputError(in.path(), name + " dtype", info->dtype, "F32, F16, BF16 or F64");
-  return torch::from_blob(const_cast<uint8_t*>(in.Data(*info)), info->shape, torch::TensorOptions().dtype(type->second))
-      .clone()
-      .to(device);
+  return LoadTensorExact(in, name).to(device);
 }
 
 }  // namespace
