@@ -1,6 +1,7 @@
 // rrr reconstruct: a video, an image folder or an image tensor in; camera poses, intrinsics,
 // depth maps, a point cloud and a COLMAP model out (docs/outputs.md), streamed frame by frame
 // through the R^3 network with bounded memory, or in full-context mode.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -108,7 +109,9 @@ void RegisterReconstruct(CLI::App& app) {
                 static_cast<long long>(report.rejected), static_cast<long long>(report.skipped),
                 static_cast<long long>(report.keyframes), static_cast<long long>(report.resets),
                 static_cast<long long>(report.points), report.seconds,
-                report.seconds > 0 ? report.frames / report.seconds : 0.0, report.device.c_str(),
+                // frames/s of this process: a resumed run did not compute the frames before its resume
+                report.seconds > 0 ? (report.frames - std::max<int64_t>(report.resumed_from, 0)) / report.seconds : 0.0,
+                report.device.c_str(),
                 run.out_dir.c_str());
     if (report.resumed_from >= 0) {
       std::printf("resumed after frame %lld of the interrupted run\n", static_cast<long long>(report.resumed_from));
