@@ -3,7 +3,7 @@
 rrr_add_library(rrr_io
   SOURCES text_format.cpp trajectory_io.cpp
     pil_resize.cpp image_preprocess.cpp
-    npy.cpp npz.cpp ply.cpp colmap_model.cpp image_io.cpp
+    npy.cpp npz.cpp ply.cpp colmap_model.cpp image_io.cpp known_intrinsics.cpp
     safetensors.cpp
   DEPS rrr_geometry
   PRIVATE_DEPS nlohmann_json::nlohmann_json
