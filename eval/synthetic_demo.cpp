@@ -10,6 +10,7 @@
 #include "data_loaders/synthetic_scene.h"
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
+#include "rrr/export/pictures.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/io/trajectory_io.h"
 #include "rrr/model/checkpoint_loader.h"
@@ -129,6 +130,11 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
       ground_truth, ChainConsecutiveEdges(options.checkpoint, options.model_config, scene_options, width, height),
       metrics, "synthetic ground truth", "chaining baseline");
   result.identity_ate_rmse = IdentityBaselineAte(ground_truth.Positions());
+  // The run drew trajectory.png without a ground truth; the demo has one.
+  if (run.output.pictures && result.accepted > 0) {
+    result.trajectory_picture = (fs::path(result.reconstruction_dir) / "trajectory.png").string();
+    ExportTrajectoryPicture(result.reconstruction_dir, result.trajectory_picture, &ground_truth);
+  }
   return result;
 }
 

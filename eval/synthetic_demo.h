@@ -40,6 +40,7 @@ struct SyntheticDemoResult {
   int image_width = 0, image_height = 0;
   double reconstruct_seconds = 0.0;
   std::string sequence_dir, reconstruction_dir;
+  std::string trajectory_picture;    // reconstruction_dir/trajectory.png with the ground truth, or empty
 };
 
 SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options);

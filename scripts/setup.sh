@@ -27,6 +27,10 @@ packages=(
   libopen3d-dev libceres-dev
   # real video clips for the reconstruction tests
   opencv-doc
+  # COLMAP itself reads and bundle-adjusts the COLMAP model rrr writes (tests/cli/export_cli_test.cpp)
+  colmap
+  # node runs the Khronos glTF validator on scene.glb (npm package, installed below)
+  nodejs
   # the fuzzing campaign (scripts/fuzz.sh): clang with libFuzzer and the sanitizers
   clang libclang-rt-14-dev
 )
@@ -38,8 +42,33 @@ for p in "${packages[@]}"; do
   fi
 done
 
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+# The Khronos glTF validator, from npm (pinned), into tools/npm/ (git-ignored); the scene.glb tests
+# say they are skipped where it is absent. Without npm or a network it is a warning, not a failure.
+install_gltf_validator() {
+  local version=2.0.0-dev.3.10
+  if [ -f "$root/tools/npm/node_modules/gltf-validator/package.json" ] &&
+     grep -q "\"version\": \"$version\"" "$root/tools/npm/node_modules/gltf-validator/package.json"; then
+    return 0
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm || true
+    fi
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "setup: warning: npm not found; the glTF validator tests will be skipped" >&2
+    return 0
+  fi
+  echo "setup: installing gltf-validator $version into tools/npm/"
+  npm install --prefix "$root/tools/npm" --no-audit --no-fund --loglevel=error "gltf-validator@$version" ||
+    echo "setup: warning: npm could not install gltf-validator; the glTF validator tests will be skipped" >&2
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present"
+  install_gltf_validator
   exit 0
 fi
 
@@ -53,4 +82,5 @@ echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_gltf_validator
 echo "setup: done"

@@ -17,6 +17,7 @@ add_executable(rrr
   cmd_eval_pairs.cpp
   cmd_demo.cpp
   cmd_eval.cpp
+  cmd_convert.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval_reconstruct
@@ -29,6 +30,7 @@ target_link_libraries(rrr PRIVATE
   rrr_model
   rrr_data
   rrr_reconstruct
+  rrr_export
   rrr_stream
   rrr_io
   rrr_core

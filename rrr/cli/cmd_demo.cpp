@@ -57,6 +57,10 @@ void RegisterDemo(CLI::App& app) {
                 static_cast<long long>(options->seed), static_cast<long long>(r.frames), r.image_width,
                 r.image_height, static_cast<long long>(r.accepted), r.reconstruct_seconds);
     std::printf("  input   %s\n  outputs %s\n", r.sequence_dir.c_str(), r.reconstruction_dir.c_str());
+    if (!r.trajectory_picture.empty()) {
+      std::printf("  pictures %s (against the ground truth), %s/depth_vis/, %s/conf_vis/\n",
+                  r.trajectory_picture.c_str(), r.reconstruction_dir.c_str(), r.reconstruction_dir.c_str());
+    }
     std::printf("%-28s %12s %16s\n", "trajectory (Sim(3)-aligned)", "ATE RMSE (m)", "RPE rot RMSE (deg)");
     std::printf("%-28s %12.4f %16.3f\n", "rrr reconstruct", r.reconstruction.ate.rmse,
                 r.reconstruction.rpe_rot_deg.rmse);

@@ -29,5 +29,6 @@ void RegisterTrain(CLI::App& app);
 void RegisterEvalPairs(CLI::App& app);
 void RegisterDemo(CLI::App& app);
 void RegisterEval(CLI::App& app);
+void RegisterConvert(CLI::App& app);
 
 }  // namespace rrr::cli

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterEvalPairs(app);
   rrr::cli::RegisterDemo(app);
   rrr::cli::RegisterEval(app);
+  rrr::cli::RegisterConvert(app);
 
   try {
     app.parse(argc, argv);

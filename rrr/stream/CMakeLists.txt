@@ -12,7 +12,7 @@ rrr_add_library(rrr_stream
 rrr_add_library(rrr_reconstruct
   SOURCES frame_source.cpp run_stats.cpp reconstructor.cpp reconstruction_writer.cpp
     reconstruct_run.cpp
-  DEPS rrr_stream rrr_refine rrr_model rrr_io
+  DEPS rrr_stream rrr_refine rrr_model rrr_io rrr_export
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 target_precompile_headers(rrr_reconstruct PRIVATE <torch/torch.h>)
 add_executable(stream_example examples/stream_example.cpp)

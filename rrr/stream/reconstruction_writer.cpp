@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,9 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
+#include "rrr/export/exporters.h"
+#include "rrr/export/pictures.h"
+#include "rrr/io/image_io.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/io/npy.h"
 #include "rrr/io/npz.h"
@@ -51,10 +55,6 @@ std::string TumLine(double stamp, const Rigid3& world_from_cam) {
   return out + "\n";
 }
 
-constexpr const char* kPoints3DHeader =
-    "# 3D point list with one line of data per point:\n"
-    "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n";
-
 constexpr const char* kTumHeader = "# timestamp tx ty tz qx qy qz qw (camera-to-world, OpenCV camera axes)\n";
 
 struct VoxelKey {
@@ -80,7 +80,13 @@ void WriterOptions::Visit(OptionVisitor& v) {
   v.Field("depth", depth, "write depth/ and conf/NNNNNN.npy");
   v.Field("cameras", cameras, "write camera/NNNNNN.npz");
   v.Field("points", points, "write points.ply");
-  v.Field("colmap", colmap, "write the colmap/ text model");
+  v.Field("colmap", colmap, "write the colmap/ model with tracks (needs output.depth and output.cameras)");
+  v.Field("colmap_format", colmap_format, "text (cameras.txt ...) or binary (cameras.bin ...)");
+  v.Section("colmap_tracks", colmap_tracks, "fusion of the COLMAP points and their tracks");
+  v.Field("nerfstudio", nerfstudio, "write transforms.json (needs output.cameras and output.color)");
+  v.Field("pictures", pictures, "write depth_vis/ and conf_vis/NNNNNN.png (viridis) and trajectory.png");
+  v.Field("glb", glb, "write scene.glb (glTF: points.ply's points, camera frustums, trajectory)");
+  v.Section("glb_scene", glb_scene, "what scene.glb holds");
   v.Field("point_confidence_quantile", point_confidence_quantile,
           "per frame, keep pixels whose confidence is at least this quantile (0 keeps all)");
   v.Field("point_stride", point_stride, "unproject every N-th pixel in x and y");
@@ -100,6 +106,14 @@ void WriterOptions::Check() const {
   RequireOption(stats_every >= 0, "output.stats_every", "must not be negative", "an integer >= 0");
   RequireOption(std::isfinite(resume_interval_s), "output.resume_interval_s", "not a number",
                 "seconds (0 = every frame, negative = no resume state)");
+  RequireOption(!colmap || (depth && cameras), "output.colmap", "needs output.depth and output.cameras",
+                "output.colmap=false, or the depth maps and cameras its tracks are made from");
+  RequireOption(!nerfstudio || (cameras && color), "output.nerfstudio", "needs output.cameras and output.color",
+                "output.nerfstudio=false, or the cameras and images transforms.json points to");
+  ParseColmapFormat(colmap_format, "output.colmap_format");
+  colmap_tracks.Check("output.colmap_tracks.");
+  RequireOption(!glb || cameras, "output.glb", "needs output.cameras", "output.glb=false, or the cameras it draws");
+  glb_scene.Check("output.glb_scene.");
 }
 
 std::string ResumeDirectory(const std::string& out_dir) { return (fs::path(out_dir) / "resume").string(); }
@@ -117,11 +131,10 @@ struct ReconstructionWriter::Impl {
   int64_t next_output = 0;
   int64_t frames_seen = 0;
   WriterSummary summary;
-  std::unique_ptr<AtomicFileWriter> tum, keyframes, stats, cameras_txt, images_txt, points_txt;
+  std::unique_ptr<AtomicFileWriter> tum, keyframes, stats;
   std::unique_ptr<PlyStreamWriter> ply;
   std::unordered_map<VoxelKey, VoxelAccumulator, VoxelKeyHash> voxels;
   bool first_event = true;
-  int64_t next_point_id = 1;
   // Segments: id, first / last stream frame, accepted frames.
   struct Segment {
     int id;
@@ -162,20 +175,16 @@ struct ReconstructionWriter::Impl {
   }
 
   void EmitPoint(const Eigen::Vector3d& p, const std::array<uint8_t, 3>& c, float conf) {
-    EmitPointTo(ply.get(), points_txt.get(), p, c, conf);
+    EmitPointTo(ply.get(), p, c, conf);
   }
 
-  void EmitPointTo(PlyStreamWriter* ply_out, AtomicFileWriter* txt_out, const Eigen::Vector3d& p,
-                   const std::array<uint8_t, 3>& c, float conf) {
+  void EmitPointTo(PlyStreamWriter* ply_out, const Eigen::Vector3d& p, const std::array<uint8_t, 3>& c, float conf) {
     if (ply_out) ply_out->Add(p, c, conf);
-    if (txt_out) {
-      // POINT3D_ID X Y Z R G B ERROR (empty track: the points come from depth maps, not matches)
-      txt_out->Write(std::to_string(next_point_id++) + " " + FormatDouble(p.x()) + " " + FormatDouble(p.y()) + " " +
-                     FormatDouble(p.z()) + " " + std::to_string(c[0]) + " " + std::to_string(c[1]) + " " +
-                     std::to_string(c[2]) + " 0\n");
-    }
     ++summary.points;
   }
+
+  std::chrono::steady_clock::time_point progress_start = std::chrono::steady_clock::now();
+  int64_t progress_first_frames = 0;
 
   void Progress(const ReconstructedFrame& f) {
     if (!tty) return;
@@ -188,7 +197,12 @@ struct ReconstructionWriter::Impl {
     } else {
       bar = std::to_string(frames_seen) + " frames";
     }
-    std::fprintf(stderr, "\r%s  segment %d  keyframes+cache %zu   ", bar.c_str(), f.segment, f.cache.size());
+    // Frames per second of this process (a resumed run counts from its resume).
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_start).count();
+    const double fps = seconds > 0 ? static_cast<double>(frames_seen - progress_first_frames) / seconds : 0.0;
+    std::fprintf(stderr, "\r%s  %.2f frames/s  %lld accepted  %lld rejected  segment %d  keyframes+cache %zu  %.0f MB   ",
+                 bar.c_str(), fps, static_cast<long long>(summary.frames_written), static_cast<long long>(summary.rejected),
+                 f.segment, f.cache.size(), static_cast<double>(CurrentResidentBytes()) / (1 << 20));
     std::fflush(stderr);
   }
 };
@@ -196,8 +210,7 @@ struct ReconstructionWriter::Impl {
 namespace {
 
 // The working files of a resumable writer, by part name.
-constexpr const char* kParts[] = {"trajectory.tum", "keyframes.json", "run_stats.jsonl", "points.ply",
-                                  "colmap.cameras.txt", "colmap.images.txt", "colmap.points3D.txt"};
+constexpr const char* kParts[] = {"trajectory.tum", "keyframes.json", "run_stats.jsonl", "points.ply"};
 
 int64_t PartLength(const nlohmann::json& state, const std::string& part) {
   const auto& lengths = state.at("part_bytes");
@@ -229,7 +242,10 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
     CreateDirectories((m.dir / "conf").string());
   }
   if (options.cameras) CreateDirectories((m.dir / "camera").string());
-  if (options.colmap) CreateDirectories((m.dir / "colmap").string());
+  if (options.pictures) {
+    CreateDirectories((m.dir / "depth_vis").string());
+    CreateDirectories((m.dir / "conf_vis").string());
+  }
   WriteFileAtomic((m.dir / "options.yaml").string(), options_yaml);
   if (m.resumable) CreateDirectories(m.resume_dir.string());
 
@@ -241,12 +257,12 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
       state = nlohmann::json::parse(found->second);
       m.next_output = state.at("next_output").get<int64_t>();
       m.frames_seen = state.at("frames_seen").get<int64_t>();
+      m.progress_first_frames = m.frames_seen;
       m.summary.frames_written = state.at("frames_written").get<int64_t>();
       m.summary.rejected = state.at("rejected").get<int64_t>();
       m.summary.skipped = state.at("skipped").get<int64_t>();
       m.summary.points = state.at("points").get<int64_t>();
       m.first_event = state.at("first_event").get<bool>();
-      m.next_point_id = state.at("next_point_id").get<int64_t>();
       for (const auto& seg : state.at("segments")) {
         m.segments.push_back({seg.at(0).get<int>(), seg.at(1).get<int64_t>(), seg.at(2).get<int64_t>(),
                               seg.at(3).get<int64_t>()});
@@ -282,7 +298,13 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
   }
   const bool fresh = resume == nullptr;
   auto at = [&](const std::string& part) { return fresh ? int64_t{-1} : PartLength(state, part); };
-  m.tum = m.Open(m.dir / "trajectory.tum", "trajectory.tum", at("trajectory.tum"));
+  if (options.live) {
+    // In place (its own working file; the commit's rename is then a no-op), flushed after every frame.
+    const std::string tum = (m.dir / "trajectory.tum").string();
+    m.tum = std::make_unique<AtomicFileWriter>(tum, tum, -1);
+  } else {
+    m.tum = m.Open(m.dir / "trajectory.tum", "trajectory.tum", at("trajectory.tum"));
+  }
   if (fresh) m.tum->Write(kTumHeader);
   m.keyframes = m.Open(m.dir / "keyframes.json", "keyframes.json", at("keyframes.json"));
   if (fresh) m.keyframes->Write("{\n  \"events\": [");
@@ -295,19 +317,6 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
       const int64_t count = fresh ? 0 : state.at("ply_points").get<int64_t>();
       m.ply = std::make_unique<PlyStreamWriter>(ply, (m.resume_dir / "points.ply.part").string(), at("points.ply"), count,
                                                 true, true);
-    }
-  }
-  if (options.colmap) {
-    m.cameras_txt = m.Open(m.dir / "colmap" / "cameras.txt", "colmap.cameras.txt", at("colmap.cameras.txt"));
-    m.images_txt = m.Open(m.dir / "colmap" / "images.txt", "colmap.images.txt", at("colmap.images.txt"));
-    m.points_txt = m.Open(m.dir / "colmap" / "points3D.txt", "colmap.points3D.txt", at("colmap.points3D.txt"));
-    if (fresh) {
-      m.cameras_txt->Write("# Camera list with one line of data per camera:\n"
-                           "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n");
-      m.images_txt->Write("# Image list with two lines of data per image:\n"
-                          "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-                          "#   POINTS2D[] as (X, Y, POINT3D_ID)\n");
-      m.points_txt->Write(kPoints3DHeader);
     }
   }
 }
@@ -323,7 +332,6 @@ void ReconstructionWriter::SaveState(SafetensorsWriter& out) const {
   state["skipped"] = m.summary.skipped;
   state["points"] = m.summary.points;
   state["first_event"] = m.first_event;
-  state["next_point_id"] = m.next_point_id;
   nlohmann::json segments = nlohmann::json::array();
   for (const auto& seg : m.segments) segments.push_back({seg.id, seg.first, seg.last, seg.frames});
   state["segments"] = segments;
@@ -334,11 +342,6 @@ void ReconstructionWriter::SaveState(SafetensorsWriter& out) const {
   if (m.ply) {
     bytes["points.ply"] = m.ply->Flush();
     state["ply_points"] = m.ply->count();
-  }
-  if (m.cameras_txt) {
-    bytes["colmap.cameras.txt"] = m.cameras_txt->Flush();
-    bytes["colmap.images.txt"] = m.images_txt->Flush();
-    bytes["colmap.points3D.txt"] = m.points_txt->Flush();
   }
   out.SetMetadata("writer", state.dump());
   if (!m.voxels.empty()) {
@@ -408,6 +411,10 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
     WriteNpy((m.dir / "depth" / (stem + ".npy")).string(), MakeNpyFloat32({f.height, f.width}, f.depth.data()));
     WriteNpy((m.dir / "conf" / (stem + ".npy")).string(), MakeNpyFloat32({f.height, f.width}, f.confidence.data()));
   }
+  if (m.options.pictures) {
+    WriteImage8((m.dir / "depth_vis" / (stem + ".png")).string(), DepthPicture(f.depth.data(), f.width, f.height));
+    WriteImage8((m.dir / "conf_vis" / (stem + ".png")).string(), ConfidencePicture(f.confidence.data(), f.width, f.height));
+  }
   if (m.options.cameras) {
     const Eigen::Matrix4d pose = f.world_from_cam.Matrix();
     const Eigen::Matrix3d k = f.intrinsics.Matrix();
@@ -420,19 +427,8 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
              {{"pose", MakeNpyFloat32({4, 4}, pose_f)}, {"intrinsics", MakeNpyFloat32({3, 3}, k_f)}});
   }
   m.tum->Write(TumLine(static_cast<double>(f.frame), f.world_from_cam));
-  if (m.cameras_txt) {
-    const PinholeIntrinsics& k = f.intrinsics;
-    m.cameras_txt->Write(std::to_string(out + 1) + " PINHOLE " + std::to_string(f.width) + " " +
-                         std::to_string(f.height) + " " + FormatDouble(k.fx) + " " + FormatDouble(k.fy) + " " +
-                         FormatDouble(k.cx) + " " + FormatDouble(k.cy) + "\n");
-    const Eigen::Quaterniond q = f.cam_from_world.quaternion();
-    const Eigen::Vector3d& t = f.cam_from_world.translation();
-    m.images_txt->Write(std::to_string(out + 1) + " " + FormatDouble(q.w()) + " " + FormatDouble(q.x()) + " " +
-                        FormatDouble(q.y()) + " " + FormatDouble(q.z()) + " " + FormatDouble(t.x()) + " " +
-                        FormatDouble(t.y()) + " " + FormatDouble(t.z()) + " " + std::to_string(out + 1) + " " + stem +
-                        ".png\n\n");
-  }
-  if (m.ply || m.points_txt) {
+  if (m.options.live) std::fflush(m.tum->file());
+  if (m.ply) {
     float threshold = -std::numeric_limits<float>::infinity();
     if (m.options.point_confidence_quantile > 0.0) {
       std::vector<float> sorted = f.confidence;
@@ -473,30 +469,18 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
   // that keeps its working files (which then hold no points) writes its committed point files anew.
   const std::map<VoxelKey, VoxelAccumulator> voxels(m.voxels.begin(), m.voxels.end());
   std::unique_ptr<PlyStreamWriter> voxel_ply;
-  std::unique_ptr<AtomicFileWriter> voxel_txt;
   PlyStreamWriter* ply_out = m.ply.get();
-  AtomicFileWriter* txt_out = m.points_txt.get();
-  const int64_t next_point_id = m.next_point_id;
-  if (keep_working_files && !voxels.empty()) {
-    if (m.ply) ply_out = (voxel_ply = std::make_unique<PlyStreamWriter>((m.dir / "points.ply").string(), true, true)).get();
-    if (m.points_txt) {
-      voxel_txt = std::make_unique<AtomicFileWriter>((m.dir / "colmap" / "points3D.txt").string());
-      voxel_txt->Write(kPoints3DHeader);
-      txt_out = voxel_txt.get();
-    }
+  if (keep_working_files && !voxels.empty() && m.ply) {
+    ply_out = (voxel_ply = std::make_unique<PlyStreamWriter>((m.dir / "points.ply").string(), true, true)).get();
   }
   for (const auto& [key, a] : voxels) {
     const double n = static_cast<double>(a.count);
-    m.EmitPointTo(ply_out, txt_out, a.sum / n,
+    m.EmitPointTo(ply_out, a.sum / n,
                   {static_cast<uint8_t>(std::lround(a.r / n)), static_cast<uint8_t>(std::lround(a.g / n)),
                    static_cast<uint8_t>(std::lround(a.b / n))},
                   static_cast<float>(a.confidence));
   }
-  if (keep_working_files) {
-    m.next_point_id = next_point_id;  // the working files go on without the voxel means
-  } else {
-    m.voxels.clear();
-  }
+  if (!keep_working_files) m.voxels.clear();
   nlohmann::json segments = nlohmann::json::array();
   for (const auto& s : m.segments) {
     segments.push_back({{"segment", s.id}, {"first_frame", s.first}, {"last_frame", s.last}, {"frames", s.frames}});
@@ -509,11 +493,6 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
     m.tum->Commit();
     m.stats->Commit();
     if (m.ply) m.ply->Finish();
-    if (m.cameras_txt) {
-      m.cameras_txt->Commit();
-      m.images_txt->Commit();
-      m.points_txt->Commit();
-    }
   } else {
     std::unique_ptr<AtomicFileWriter> keyframes = m.keyframes->CopyForCommit();
     keyframes->Write(keyframes_end);
@@ -525,15 +504,27 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
     } else if (m.ply) {
       m.ply->FinishCopy();
     }
-    if (m.cameras_txt) {
-      m.cameras_txt->CopyForCommit()->Commit();
-      m.images_txt->CopyForCommit()->Commit();
-      if (voxel_txt) {
-        voxel_txt->Commit();
-      } else {
-        m.points_txt->CopyForCommit()->Commit();
-      }
+  }
+  // The hand-offs are made from the per-frame files now on disk (rrr/export): the COLMAP model's
+  // tracks need every frame's depth, which the writer does not hold.
+  if ((m.options.colmap || m.options.nerfstudio) && m.summary.frames_written > 0) {
+    const OutputFolder folder(m.dir.string(), m.summary.frames_written);
+    if (m.options.colmap) {
+      const TrackFusionSummary tracks =
+          ExportColmap(folder, (m.dir / "colmap").string(), m.options.colmap_tracks,
+                       ParseColmapFormat(m.options.colmap_format, "output.colmap_format"));
+      RRR_LOG(kInfo) << "colmap/: " << tracks.points << " points with tracks, mean track length "
+                     << tracks.mean_track_length << ", mean reprojection error " << tracks.mean_reprojection_error
+                     << " px";
     }
+    if (m.options.nerfstudio) ExportNerfstudio(folder, (m.dir / "transforms.json").string());
+  }
+  if (m.options.glb && m.summary.frames_written > 0) {
+    ExportGltfScene(OutputFolder(m.dir.string(), m.summary.frames_written), (m.dir / "scene.glb").string(),
+                    m.options.glb_scene);
+  }
+  if (m.options.pictures && m.summary.frames_written > 0) {
+    ExportTrajectoryPicture(m.dir.string(), (m.dir / "trajectory.png").string());
   }
   if (refined != nullptr && refined->refined) {
     std::string text = kTumHeader;

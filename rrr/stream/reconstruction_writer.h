@@ -4,12 +4,13 @@
 // file; in short:
 //   color/NNNNNN.png, depth/NNNNNN.npy, conf/NNNNNN.npy, camera/NNNNNN.npz (pose = world_from_cam
 //   4x4 float32, intrinsics 3x3 float32), trajectory.tum, points.ply, colmap/{cameras,images,
-//   points3D}.txt, keyframes.json, run_stats.jsonl, options.yaml.
+//   points3D}.txt (points with tracks), transforms.json, keyframes.json, run_stats.jsonl, options.yaml.
 // NNNNNN is the output index (accepted frames numbered 0, 1, ... in stream order, as the official
 // demo compacts it); keyframes.json maps output indices to stream frames and source names.
-// Per-frame files are written atomically as they come; trajectory.tum, points.ply, the COLMAP
-// files and keyframes.json are streamed into temporary files and renamed into place by Finish(),
-// so an interrupted run leaves complete per-frame files and no torn aggregate file.
+// Per-frame files are written atomically as they come; trajectory.tum, points.ply and keyframes.json
+// are streamed into temporary files and renamed into place by Finish(), so an interrupted run leaves
+// complete per-frame files and no torn aggregate file. Finish() then makes the COLMAP model and
+// transforms.json from the per-frame files on disk (rrr/export), atomically too.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +19,8 @@
 #include <vector>
 
 #include "rrr/core/options.h"
+#include "rrr/export/gltf_scene.h"
+#include "rrr/export/track_fusion.h"
 #include "rrr/stream/frame_source.h"
 #include "rrr/stream/reconstructor.h"
 #include "rrr/stream/run_stats.h"
@@ -29,7 +32,13 @@ struct WriterOptions {
   bool depth = true;               // depth/NNNNNN.npy and conf/NNNNNN.npy
   bool cameras = true;             // camera/NNNNNN.npz
   bool points = true;              // points.ply
-  bool colmap = true;              // colmap/ text model
+  bool colmap = true;              // colmap/ model with tracks, made at the end from the per-frame files
+  std::string colmap_format = "text";  // text (*.txt) or binary (*.bin)
+  TrackFusionOptions colmap_tracks;     // how the COLMAP points and their tracks are fused
+  bool nerfstudio = true;          // transforms.json (nerfstudio / gsplat cameras)
+  bool pictures = true;            // depth_vis/ and conf_vis/NNNNNN.png, trajectory.png
+  bool glb = true;                 // scene.glb: points, camera frustums, trajectory (glTF)
+  GltfSceneOptions glb_scene;      // what scene.glb holds
   double point_confidence_quantile = 0.5;  // per frame, keep pixels whose confidence is >= this quantile
   int point_stride = 2;            // unproject every N-th pixel in x and y
   double voxel_size = 0.0;         // > 0: average points per voxel of this size (model units) before writing
@@ -39,6 +48,9 @@ struct WriterOptions {
   // two (0 = after every frame; negative = none, and the run cannot be resumed). The aggregate
   // files are then streamed into resume/*.part instead of pid-named temporaries.
   double resume_interval_s = 300.0;
+  // Set by the run for a live source, not an option: trajectory.tum is written in place and flushed
+  // after every frame (another program can follow it), and the progress line shows no total.
+  bool live = false;
   void Visit(OptionVisitor& v);
   void Check() const;
 };

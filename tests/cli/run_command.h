@@ -25,14 +25,14 @@ inline std::string ReadWholeFile(const std::filesystem::path& path) {
   return buffer.str();
 }
 
-// `arguments` is appended to the program path as is (quote paths with spaces yourself).
-inline CommandResult RunRrr(const std::string& arguments) {
+// Runs `command` in a shell (stdin from /dev/null) and captures its exit code and output.
+inline CommandResult RunShell(const std::string& command) {
   static int counter = 0;
   const auto base = std::filesystem::temp_directory_path() /
                     ("rrr_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const std::string out = base.string() + ".out", err = base.string() + ".err";
-  const std::string command = std::string("'") + RRR_PROGRAM + "' " + arguments + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
+  const std::string line = command + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(line.c_str());
   CommandResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.out = ReadWholeFile(out);
@@ -40,6 +40,11 @@ inline CommandResult RunRrr(const std::string& arguments) {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return result;
+}
+
+// `arguments` is appended to the program path as is (quote paths with spaces yourself).
+inline CommandResult RunRrr(const std::string& arguments) {
+  return RunShell(std::string("'") + RRR_PROGRAM + "' " + arguments);
 }
 
 }  // namespace rrr::testing

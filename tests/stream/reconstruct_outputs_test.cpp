@@ -19,6 +19,7 @@
 
 #include "rrr/core/file_util.h"
 #include "rrr/geometry/rotation.h"
+#include "rrr/io/colmap_model.h"
 #include "rrr/io/npy.h"
 #include "rrr/io/npz.h"
 #include "rrr/io/safetensors.h"
@@ -59,16 +60,16 @@ ReconstructedFrame PlaneFrame(int64_t id, bool accepted = true) {
 }
 
 // A COLMAP images.txt: image id -> (qw qx qy qz tx ty tz camera name), two lines per image.
-struct ColmapImage {
+struct ColmapTextImage {
   Eigen::Quaterniond q;
   Eigen::Vector3d t;
   int camera;
   std::string name;
 };
-std::map<int, ColmapImage> ParseColmapImages(const std::string& path) {
+std::map<int, ColmapTextImage> ParseColmapImages(const std::string& path) {
   std::istringstream in(ReadFileToString(path));
   std::string line;
-  std::map<int, ColmapImage> images;
+  std::map<int, ColmapTextImage> images;
   bool expect_points = false;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '#') continue;
@@ -80,7 +81,7 @@ std::map<int, ColmapImage> ParseColmapImages(const std::string& path) {
     std::istringstream f(line);
     int id;
     double qw, qx, qy, qz;
-    ColmapImage im;
+    ColmapTextImage im;
     f >> id >> qw >> qx >> qy >> qz >> im.t.x() >> im.t.y() >> im.t.z() >> im.camera >> im.name;
     EXPECT_FALSE(f.fail()) << line;
     im.q = Eigen::Quaterniond(qw, qx, qy, qz);
@@ -134,6 +135,9 @@ TEST(ReconstructOutputs, HandMadeFramesReadBackWithRealReaders) {
   ASSERT_TRUE(fs::exists(dir / "depth/000001.npy"));
   EXPECT_FALSE(fs::exists(dir / "depth/000002.npy"));
   EXPECT_TRUE(fs::exists(dir / "color/000001.png"));
+  EXPECT_TRUE(fs::exists(dir / "depth_vis/000001.png"));
+  EXPECT_TRUE(fs::exists(dir / "conf_vis/000001.png"));
+  EXPECT_TRUE(fs::exists(dir / "trajectory.png"));
   EXPECT_EQ(ReadFileToString((dir / "options.yaml").string()), "mode: stream\n");
 
   // npy: raw header, then values.
@@ -177,13 +181,25 @@ TEST(ReconstructOutputs, HandMadeFramesReadBackWithRealReaders) {
   const Rigid3 w2c(images.at(2).q.normalized().toRotationMatrix(), images.at(2).t);
   EXPECT_LT((w2c.Matrix() - PlaneFrame(3).cam_from_world.Matrix()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_EQ(images.at(2).name, "000001.png");
+  // COLMAP's pixel centres are at +0.5: cx 4 -> 4.5.
   const auto cameras = ParseColmapRows((dir / "colmap/cameras.txt").string());
   ASSERT_EQ(cameras.size(), 2u);
-  EXPECT_EQ(cameras[1], (std::vector<double>{2, -1, 8, 6, 10, 11, 4, 3}));
-  const auto points = ParseColmapRows((dir / "colmap/points3D.txt").string());
-  ASSERT_EQ(points.size(), 50u);
-  EXPECT_NEAR(points[0][1], p0.x(), 1e-9);
-  EXPECT_EQ(points[0][4], 69);
+  EXPECT_EQ(cameras[1], (std::vector<double>{2, -1, 8, 6, 10, 11, 4.5, 3.5}));
+  // The two frames' planes (depth 2 and 5) disagree: no point has the 3 observations a track needs.
+  EXPECT_TRUE(ReadColmapModelText((dir / "colmap").string()).points3D.empty());
+  // transforms.json: the c2w pose with the camera's y and z axes negated.
+  const nlohmann::json transforms = nlohmann::json::parse(ReadFileToString((dir / "transforms.json").string()));
+  ASSERT_EQ(transforms.at("frames").size(), 2u);
+  EXPECT_EQ(transforms["frames"][1]["file_path"], "color/000001.png");
+  EXPECT_EQ(transforms["frames"][1]["depth_file_path"], "depth/000001.npy");
+  EXPECT_EQ(transforms["ply_file_path"], "points.ply");
+  EXPECT_DOUBLE_EQ(transforms["frames"][1]["cx"].get<double>(), 4.5);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      const double sign = (c == 1 || c == 2) ? -1.0 : 1.0;
+      EXPECT_NEAR(transforms["frames"][1]["transform_matrix"][r][c].get<double>(), sign * expected(r, c), 1e-6);
+    }
+  }
 
   // keyframes.json: events and segments.
   std::ifstream kin(dir / "keyframes.json");
