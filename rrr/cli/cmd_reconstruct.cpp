@@ -5,32 +5,15 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include "rrr/cli/commands.h"
 #include "rrr/core/error.h"
 #include "rrr/core/stop_signal.h"
-#include "rrr/io/text_format.h"
+#include "rrr/core/log.h"
+#include "rrr/io/known_intrinsics.h"
 #include "rrr/stream/reconstruct_run.h"
 
 namespace rrr::cli {
-namespace {
-
-std::vector<double> ParseIntrinsics(const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    values.push_back(ParseDouble(item, "--intrinsics", "value " + std::to_string(values.size() + 1)));
-  }
-  if (values.size() != 4) {
-    throw InputError("--intrinsics", text, std::to_string(values.size()) + " values", "fx,fy,cx,cy in pixels");
-  }
-  return values;
-}
-
-}  // namespace
-
 void RegisterReconstruct(CLI::App& app) {
   struct Args {
     ReconstructRunOptions run;
@@ -42,13 +25,16 @@ void RegisterReconstruct(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "reconstruct",
       "Streaming 3D reconstruction with R^3: camera poses (c2w, OpenCV axes), intrinsics, depth and confidence "
-      "maps, a coloured point cloud and a COLMAP text model, written frame by frame into --out "
+      "maps, a coloured point cloud, a COLMAP model with tracks, nerfstudio's transforms.json and pictures, "
+      "written frame by frame into --out "
       "(layout in docs/outputs.md). Stream mode runs the network one frame at a time against a KV cache of "
       "the active context only, so memory is bounded by the context, not by the video. Ctrl-C / SIGTERM in "
       "stream mode stops after the current frame with complete outputs for the frames done (exit 130 / 143).");
   cmd->add_option("--input", r.input,
-                  "an image folder (.jpg/.jpeg/.png, sorted by name), a video file (every frame), or a .safetensors "
-                  "file with an image tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is")
+                  "an image folder (.jpg/.jpeg/.png, sorted by name), a video file (every frame), a .safetensors "
+                  "file with an image tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is; or live: a "
+                  "camera device (/dev/video0), a stream URL (rtsp://...), or - for PPM frames on standard input "
+                  "(ffmpeg ... -f image2pipe -c:v ppm -), each processed as it arrives, trajectory.tum flushed per frame")
       ->required();
   cmd->add_option("--input-key", r.input_options.input_key, "safetensors input: name of the image tensor")
       ->capture_default_str();
@@ -80,8 +66,9 @@ void RegisterReconstruct(CLI::App& app) {
                   "rrr_input_size) when it stores one, else 504")
       ->capture_default_str();
   cmd->add_option("--intrinsics", args->intrinsics,
-                  "known pinhole intrinsics fx,fy,cx,cy of the input images (before resize/crop): they replace the "
-                  "predicted focal for unprojection and export");
+                  "known pinhole intrinsics of the input images (before resize/crop): fx,fy,cx,cy in pixels, a file "
+                  "with a 3x3 matrix (text or .npy), or a COLMAP cameras.txt / cameras.bin with one undistorted "
+                  "camera; they replace the predicted focal for unprojection and export");
   cmd->add_flag("--strict", r.input_options.strict,
                 "stop with an error at the first unreadable frame (or, in an image folder, an image of another size "
                 "than the first) instead of skipping it with a warning (input.strict)");
@@ -96,7 +83,16 @@ void RegisterReconstruct(CLI::App& app) {
                   "--set output.voxel_size=0.02 (the names are those of options.yaml); repeatable");
   cmd->callback([args] {
     ReconstructRunOptions run = args->run;
-    if (!args->intrinsics.empty()) run.reconstructor.intrinsics = ParseIntrinsics(args->intrinsics);
+    if (!args->intrinsics.empty()) {
+      const KnownIntrinsics known = ParseKnownIntrinsics(args->intrinsics);
+      const PinholeIntrinsics& k = known.intrinsics;
+      run.reconstructor.intrinsics = {k.fx, k.fy, k.cx, k.cy};
+      RRR_LOG(kInfo) << "known intrinsics (" << known.form << "): fx " << k.fx << ", fy " << k.fy << ", cx " << k.cx
+                     << ", cy " << k.cy
+                     << (known.width > 0 ? " for " + std::to_string(known.width) + " x " + std::to_string(known.height) +
+                                               " images"
+                                         : std::string());
+    }
     ResolveReconstructOptions(run, args->sets);
     // Stream mode stops cleanly between frames on SIGINT / SIGTERM; the full-context forward is one
     // call, so there the signals keep their default action.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -117,16 +118,23 @@ class ImageFolderSource : public FrameSource {
 
 class VideoSource : public FrameSource {
  public:
-  VideoSource(const std::string& path, const FrameSourceOptions& o) : path_(path), options_(o), filter_(o) {
-    if (!fs::is_regular_file(path)) {
-      throw InputError(path, "", "no such file", "an image folder, a video file or a .safetensors file");
+  VideoSource(const std::string& path, const FrameSourceOptions& o)
+      : path_(path), options_(o), filter_(o), live_(IsLiveInput(path)) {
+    if (!live_ && !fs::is_regular_file(path)) {
+      throw InputError(path, "", "no such file",
+                       "an image folder, a video file, a .safetensors file, a camera device (/dev/videoN), a stream "
+                       "URL or - (PPM frames on standard input)");
     }
     if (!capture_.open(path) || !capture_.isOpened()) {
-      throw InputError(path, "", "cannot be opened as a video", "a video file OpenCV can decode (e.g. .avi, .mp4)");
+      throw InputError(path, "", live_ ? "cannot be opened as a live video source" : "cannot be opened as a video",
+                       live_ ? "a camera device or stream URL OpenCV's video I/O opens"
+                             : "a video file OpenCV can decode (e.g. .avi, .mp4)");
     }
+    // A live source states no count (or a meaningless one): a failed grab is its end.
     const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-    stated_frames_ = std::isfinite(count) && count > 0 ? static_cast<int64_t>(count) : -1;
+    stated_frames_ = !live_ && std::isfinite(count) && count > 0 ? static_cast<int64_t>(count) : -1;
   }
+  bool IsLive() const override { return live_; }
 
   std::optional<SourceFrame> Next() override {
     while (!ended_ && !filter_.Full(kept_)) {
@@ -170,7 +178,7 @@ class VideoSource : public FrameSource {
     }
     return std::nullopt;
   }
-  std::string Describe() const override { return "video " + path_; }
+  std::string Describe() const override { return (live_ ? "live video " : "video ") + path_; }
 
  private:
   void SkipUndecodable(int64_t source_index) {
@@ -188,6 +196,111 @@ class VideoSource : public FrameSource {
   std::vector<int64_t> undecoded_;  // failed grabs not yet followed by a decoded frame
   int64_t next_ = 0, kept_ = 0;
   bool ended_ = false, reported_empty_ = false;
+  bool live_ = false;
+};
+
+// PPM (P6, or P5 grey) images one after another on standard input, as `ffmpeg ... -f image2pipe
+// -c:v ppm -` writes them. Each frame is used as soon as its last byte arrives; the end of the input
+// at a frame boundary is the end of the stream, within a frame an InputError.
+class PpmStreamSource : public FrameSource {
+ public:
+  PpmStreamSource(std::FILE* in, const FrameSourceOptions& o) : in_(in), options_(o), filter_(o) {}
+
+  std::optional<SourceFrame> Next() override {
+    while (!filter_.Full(kept_)) {
+      std::optional<Image8> image = ReadFrame();
+      if (!image) return std::nullopt;
+      const int64_t source_index = next_++;
+      if (!filter_.Keep(source_index)) continue;
+      const std::string name = "stdin frame " + std::to_string(source_index);
+      if (first_width_ > 0 && (image->width != first_width_ || image->height != first_height_)) {
+        const std::string problem = "is " + std::to_string(image->width) + " x " + std::to_string(image->height) +
+                                    ", the first frame " + std::to_string(first_width_) + " x " +
+                                    std::to_string(first_height_);
+        if (options_.strict) throw InputError("standard input", name, problem, "frames of the first frame's size (input.strict)");
+        RRR_LOG(kWarning) << "standard input: " << name << " " << problem << "; frame skipped";
+        skipped_.push_back({source_index, name, problem});
+        continue;
+      }
+      first_width_ = image->width;
+      first_height_ = image->height;
+      SourceFrame f = MakeSourceFrame(*image, options_);
+      f.index = kept_++;
+      f.source_index = source_index;
+      f.name = name;
+      return f;
+    }
+    return std::nullopt;
+  }
+  std::string Describe() const override { return "PPM frames on standard input"; }
+  bool IsLive() const override { return true; }
+
+ private:
+  // One header token (whitespace and # comments before it), or "" at the end of the input.
+  std::string Token(bool first) {
+    std::string token;
+    int c;
+    while ((c = std::fgetc(in_)) != EOF) {
+      if (c == '#') {
+        while ((c = std::fgetc(in_)) != EOF && c != '\n') {
+        }
+        continue;
+      }
+      if (std::isspace(c)) {
+        if (!token.empty()) break;
+        continue;
+      }
+      token.push_back(static_cast<char>(c));
+      if (token.size() > 16) break;
+    }
+    if (token.empty() && !first) Truncated("its header");
+    return token;
+  }
+
+  [[noreturn]] void Truncated(const std::string& what) {
+    throw InputError("standard input", "stdin frame " + std::to_string(next_), "ends inside " + what,
+                     "whole PPM (P6 / P5) images one after another");
+  }
+
+  int HeaderNumber(const char* field, int low, int high) {
+    const std::string t = Token(false);
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (end == t.c_str() || *end != '\0' || v < low || v > high) {
+      throw InputError("standard input", "stdin frame " + std::to_string(next_) + " " + field, "'" + t + "'",
+                       "an integer in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
+    }
+    return static_cast<int>(v);
+  }
+
+  std::optional<Image8> ReadFrame() {
+    const std::string magic = Token(true);
+    if (magic.empty()) return std::nullopt;
+    if (magic != "P6" && magic != "P5") {
+      throw InputError("standard input", "stdin frame " + std::to_string(next_), "starts with '" + magic + "'",
+                       "a PPM (P6) or PGM (P5) image, e.g. ffmpeg -f image2pipe -c:v ppm -");
+    }
+    const int width = HeaderNumber("width", 1, 1 << 15), height = HeaderNumber("height", 1, 1 << 15);
+    const int maxval = HeaderNumber("maxval", 1, 65535);  // the single whitespace after it was read by Token
+    const int channels = magic == "P6" ? 3 : 1, bytes = maxval > 255 ? 2 : 1;
+    std::vector<uint8_t> raw(static_cast<size_t>(width) * height * channels * bytes);
+    if (std::fread(raw.data(), 1, raw.size(), in_) != raw.size()) Truncated("its pixels");
+    Image8 image(width, height, 3);
+    for (size_t p = 0; p < static_cast<size_t>(width) * height; ++p) {
+      for (int c = 0; c < 3; ++c) {
+        const size_t at = (p * channels + (channels == 3 ? c : 0)) * bytes;
+        const int value = bytes == 2 ? (raw[at] << 8 | raw[at + 1]) : raw[at];
+        image.pixels[p * 3 + c] = static_cast<uint8_t>(maxval == 255 ? value : (value * 255 + maxval / 2) / maxval);
+      }
+    }
+    return image;
+  }
+
+  std::FILE* in_;
+  FrameSourceOptions options_;
+  StrideFilter filter_;
+  int64_t next_ = 0, kept_ = 0;
+  int first_width_ = 0, first_height_ = 0;
 };
 
 class TensorSource : public FrameSource {
@@ -357,9 +470,19 @@ std::unique_ptr<FrameSource> OpenTensorFile(const std::string& path, const Frame
   return std::make_unique<TensorSource>(path, options);
 }
 
+bool IsLiveInput(const std::string& path) {
+  return path == "-" || path.rfind("/dev/video", 0) == 0 || path.find("://") != std::string::npos;
+}
+
+std::unique_ptr<FrameSource> OpenPpmStream(std::FILE* in, const FrameSourceOptions& options) {
+  options.Check();
+  return std::make_unique<PpmStreamSource>(in, options);
+}
+
 std::unique_ptr<FrameSource> OpenFrameSource(const std::string& path, const FrameSourceOptions& options) {
   options.Check();
   RequireOption(options.size > 0, "input.size", "0 was not resolved to a size", "a long edge >= patch_size");
+  if (path == "-") return OpenPpmStream(stdin, options);
   std::error_code ec;
   if (fs::is_directory(path, ec)) return OpenImageFolder(path, options);
   if (Lower(fs::path(path).extension().string()) == ".safetensors") return OpenTensorFile(path, options);

@@ -10,6 +10,10 @@
 //    again before preprocessing, because the official code writes each frame to a .jpg with
 //    cv2.imwrite and reads it back with PIL. A frame that fails to decode in the middle is
 //    skipped and recorded; a file that cannot be opened is an InputError.
+//  * Live sources (IsLive()): a camera device (/dev/videoN) or a stream URL (rtsp://, http://, ...)
+//    through OpenCV's video I/O like a video file, and "-": PPM (P6 / P5) frames one after another on
+//    standard input (ffmpeg -f image2pipe -c:v ppm -), each used as soon as it has arrived. Their
+//    length is unknown and they cannot be read again (no --resume).
 //  * safetensors: a float tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is (no
 //    resize; H and W must be multiples of the patch size), named by `input_key`.
 // Frame stride and maximum frame count apply after listing, as in the official code.
@@ -17,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -74,13 +79,20 @@ class FrameSource {
   virtual std::string Describe() const = 0;
   // Number of frames it will yield if known in advance (image folder, tensor), else -1.
   virtual int64_t ExpectedFrames() const { return -1; }
+  // A camera, a stream or standard input: frames arrive over time and cannot be read again.
+  virtual bool IsLive() const { return false; }
 
  protected:
   std::vector<SkippedFrame> skipped_;
 };
 
-// Picks the source by the path: a directory -> image folder, *.safetensors -> tensor, else video.
+// Picks the source by the path: "-" -> PPM frames on standard input, a directory -> image folder,
+// *.safetensors -> tensor, else video (a file, or live: /dev/videoN or a URL with "://").
 std::unique_ptr<FrameSource> OpenFrameSource(const std::string& path, const FrameSourceOptions& options);
+// "-", /dev/video*, or a URL.
+bool IsLiveInput(const std::string& path);
+// PPM frames read from `in` (standard input for "-"; tests pass a pipe).
+std::unique_ptr<FrameSource> OpenPpmStream(std::FILE* in, const FrameSourceOptions& options);
 
 std::unique_ptr<FrameSource> OpenImageFolder(const std::string& dir, const FrameSourceOptions& options);
 std::unique_ptr<FrameSource> OpenVideo(const std::string& path, const FrameSourceOptions& options);

@@ -135,6 +135,13 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   RRR_CHECK(source != nullptr);
   const auto start = std::chrono::steady_clock::now();
   RRR_LOG(kInfo) << "input: " << source->Describe();
+  // A live source cannot be read again: no resume state; its trajectory.tum is written in place and
+  // flushed after every frame, so that another program can follow the run.
+  const bool live = source->IsLive();
+  if (live && options.resume) {
+    throw InputError(options.input, "--resume", "a live source cannot be resumed",
+                     "a video file, an image folder or a tensor file (its frames can be read again)");
+  }
   // Resume state: the interrupted run's snapshot, checked before anything is loaded or written.
   std::unique_ptr<SafetensorsReader> resume_state;
   nlohmann::json resumed;
@@ -155,7 +162,7 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   auto network = LoadReconstructionNetwork(options.checkpoint, options.model_config, options.reconstructor.device);
   const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string resume_dir = ResumeDirectory(options.out_dir);
-  const bool resumable = options.mode == "stream" && options.output.resume_interval_s >= 0.0;
+  const bool resumable = options.mode == "stream" && options.output.resume_interval_s >= 0.0 && !live;
   if (!options.resume) {
     // A fresh run: a resume state left in the folder by an earlier run is not this run's.
     std::error_code ignored;
@@ -164,6 +171,7 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   }
   WriterOptions writer_options = options.output;
   if (!resumable) writer_options.resume_interval_s = -1.0;
+  if (live) writer_options.live = true;
   ReconstructionWriter writer(options.out_dir, writer_options, ToYaml(options), source->ExpectedFrames(),
                               resume_state.get());
   ReconstructRunReport report;
