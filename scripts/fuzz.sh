@@ -11,7 +11,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${RRR_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 seconds="${1:-60}"
 shift || true
-all_targets=(safetensors npy ply colmap_text colmap_binary trajectory options run_outputs image dataset_json dataset_text backend_journal)
+all_targets=(safetensors npy ply colmap_text colmap_binary trajectory options run_outputs image dataset_json dataset_text backend_journal ppm_stream known_intrinsics)
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=("${all_targets[@]}")
 if ! command -v clang++ >/dev/null 2>&1; then

@@ -9,10 +9,16 @@ rrr_add_library(rrr_stream
 # rrr_reconstruct: the streaming reconstructor on the network (frame sources, the network +
 # KV cache + back-end loop, full-context mode, incremental output writer, run statistics).
 # Unlike rrr_stream it links torch (through rrr_model), OpenCV and Open3D-free rrr_io.
+# rrr_frame_source: the frame sources alone (torch-free: OpenCV and rrr_io), so that the fuzz
+# replay of the PPM stream reader does not link LibTorch.
+rrr_add_library(rrr_frame_source
+  SOURCES frame_source.cpp
+  DEPS rrr_io rrr_core
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 rrr_add_library(rrr_reconstruct
-  SOURCES frame_source.cpp run_stats.cpp reconstructor.cpp reconstruction_writer.cpp
+  SOURCES run_stats.cpp reconstructor.cpp reconstruction_writer.cpp
     reconstruct_run.cpp
-  DEPS rrr_stream rrr_refine rrr_model rrr_io rrr_export
+  DEPS rrr_stream rrr_refine rrr_model rrr_io rrr_export rrr_frame_source
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 target_precompile_headers(rrr_reconstruct PRIVATE <torch/torch.h>)
 add_executable(stream_example examples/stream_example.cpp)

@@ -283,8 +283,14 @@ class PpmStreamSource : public FrameSource {
     const int width = HeaderNumber("width", 1, 1 << 15), height = HeaderNumber("height", 1, 1 << 15);
     const int maxval = HeaderNumber("maxval", 1, 65535);  // the single whitespace after it was read by Token
     const int channels = magic == "P6" ? 3 : 1, bytes = maxval > 255 ? 2 : 1;
-    std::vector<uint8_t> raw(static_cast<size_t>(width) * height * channels * bytes);
-    if (std::fread(raw.data(), 1, raw.size(), in_) != raw.size()) Truncated("its pixels");
+    // Read in chunks, so that a header promising a huge frame costs only the bytes that arrive.
+    const size_t expected = static_cast<size_t>(width) * height * channels * bytes;
+    std::vector<uint8_t> raw;
+    while (raw.size() < expected) {
+      const size_t at = raw.size(), chunk = std::min<size_t>(expected - at, size_t{1} << 22);
+      raw.resize(at + chunk);
+      if (std::fread(raw.data() + at, 1, chunk, in_) != chunk) Truncated("its pixels");
+    }
     Image8 image(width, height, 3);
     for (size_t p = 0; p < static_cast<size_t>(width) * height; ++p) {
       for (int c = 0; c < 3; ++c) {

@@ -71,3 +71,8 @@ set(stream ${PROJECT_SOURCE_DIR}/rrr/stream)
 rrr_add_fuzz_target(backend_journal SOURCE backend_journal_fuzzer.cpp
   PARSER_SOURCES ${stream}/backend_journal.cpp ${stream}/stream_backend.cpp ${stream}/fallback_fusion.cpp
   FUZZ_DEPS rrr_stream rrr_core REPLAY_DEPS rrr_stream)
+rrr_add_fuzz_target(ppm_stream SOURCE ppm_stream_fuzzer.cpp PARSER_SOURCES ${stream}/frame_source.cpp
+  FUZZ_DEPS rrr_io rrr_core opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio REPLAY_DEPS rrr_frame_source)
+rrr_add_fuzz_target(known_intrinsics SOURCE known_intrinsics_fuzzer.cpp
+  PARSER_SOURCES ${io}/known_intrinsics.cpp ${io}/colmap_model.cpp ${io}/text_format.cpp ${io}/npy.cpp
+  FUZZ_DEPS rrr_geometry rrr_core REPLAY_DEPS rrr_io)
