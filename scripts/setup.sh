@@ -31,6 +31,8 @@ packages=(
   colmap
   # node runs the Khronos glTF validator on scene.glb (npm package, installed below)
   nodejs
+  # rrr view: its HTTP server; headless Chromium loads the page in the tests
+  libcpp-httplib-dev chromium
   # the fuzzing campaign (scripts/fuzz.sh): clang with libFuzzer and the sanitizers
   clang libclang-rt-14-dev
 )
@@ -44,31 +46,35 @@ done
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
-# The Khronos glTF validator, from npm (pinned), into tools/npm/ (git-ignored); the scene.glb tests
-# say they are skipped where it is absent. Without npm or a network it is a warning, not a failure.
-install_gltf_validator() {
-  local version=2.0.0-dev.3.10
-  if [ -f "$root/tools/npm/node_modules/gltf-validator/package.json" ] &&
-     grep -q "\"version\": \"$version\"" "$root/tools/npm/node_modules/gltf-validator/package.json"; then
-    return 0
-  fi
+# From npm, pinned, into tools/npm/ (git-ignored): three.js, which `rrr view`'s page uses, and the
+# Khronos glTF validator of the scene.glb tests. Without npm or a network it is a warning: the tests
+# that need them say they are skipped, and `rrr view` says what is missing.
+npm_packages=(three@0.187.0 gltf-validator@2.0.0-dev.3.10)
+install_npm_packages() {
+  local missing_npm=()
+  for spec in "${npm_packages[@]}"; do
+    local name="${spec%@*}" version="${spec##*@}"
+    local manifest="$root/tools/npm/node_modules/$name/package.json"
+    if ! { [ -f "$manifest" ] && grep -q "\"version\": \"$version\"" "$manifest"; }; then missing_npm+=("$spec"); fi
+  done
+  [ ${#missing_npm[@]} -eq 0 ] && return 0
   if ! command -v npm >/dev/null 2>&1; then
     if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
       DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm || true
     fi
   fi
   if ! command -v npm >/dev/null 2>&1; then
-    echo "setup: warning: npm not found; the glTF validator tests will be skipped" >&2
+    echo "setup: warning: npm not found; not installed: ${missing_npm[*]}" >&2
     return 0
   fi
-  echo "setup: installing gltf-validator $version into tools/npm/"
-  npm install --prefix "$root/tools/npm" --no-audit --no-fund --loglevel=error "gltf-validator@$version" ||
-    echo "setup: warning: npm could not install gltf-validator; the glTF validator tests will be skipped" >&2
+  echo "setup: installing ${missing_npm[*]} into tools/npm/"
+  npm install --prefix "$root/tools/npm" --no-audit --no-fund --loglevel=error "${missing_npm[@]}" ||
+    echo "setup: warning: npm could not install ${missing_npm[*]}" >&2
 }
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present"
-  install_gltf_validator
+  install_npm_packages
   exit 0
 fi
 
@@ -82,5 +88,5 @@ echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
-install_gltf_validator
+install_npm_packages
 echo "setup: done"

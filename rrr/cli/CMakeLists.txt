@@ -18,6 +18,7 @@ add_executable(rrr
   cmd_demo.cpp
   cmd_eval.cpp
   cmd_convert.cpp
+  cmd_view.cpp
 )
 target_link_libraries(rrr PRIVATE
   rrr_eval_reconstruct
@@ -31,6 +32,7 @@ target_link_libraries(rrr PRIVATE
   rrr_data
   rrr_reconstruct
   rrr_export
+  rrr_viewer
   rrr_stream
   rrr_io
   rrr_core

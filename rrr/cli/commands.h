@@ -30,5 +30,6 @@ void RegisterEvalPairs(CLI::App& app);
 void RegisterDemo(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterConvert(CLI::App& app);
+void RegisterView(CLI::App& app);
 
 }  // namespace rrr::cli

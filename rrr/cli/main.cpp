@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   rrr::cli::RegisterDemo(app);
   rrr::cli::RegisterEval(app);
   rrr::cli::RegisterConvert(app);
+  rrr::cli::RegisterView(app);
 
   try {
     app.parse(argc, argv);
