@@ -77,7 +77,8 @@ KnownIntrinsics FromColmap(const std::map<int, ColmapCamera>& cameras, const std
 KnownIntrinsics ParseKnownIntrinsics(const std::string& argument) {
   KnownIntrinsics k;
   std::string source = argument;
-  if (fs::is_regular_file(argument)) {
+  std::error_code not_a_file;  // a name too long for a path is just not one (found by fuzzing)
+  if (fs::is_regular_file(argument, not_a_file)) {
     const std::string name = fs::path(argument).filename().string();
     const std::string ext = fs::path(argument).extension().string();
     if (name == "cameras.bin") {
