@@ -120,6 +120,32 @@ TEST(ViewerServer, ServesThePageTheFramesAndTheirPoints) {
   EXPECT_EQ(nlohmann::json::parse(Get(port, "/api/frames").second)["count"], 5);
 }
 
+// --gt: the ground truth's camera centres, Sim(3)-aligned to trajectory.tum (here the estimate
+// scaled by 3 and shifted, so they align back onto it).
+TEST(ViewerServer, GroundTruthIsAlignedToTheTrajectory) {
+  testing::TempDir dir("rrr_viewer_gt");
+  const fs::path out = dir.path() / "out";
+  test::PlaneScene scene(6);
+  for (size_t k = 0; k < scene.world_from_cam.size(); ++k) {
+    scene.world_from_cam[k].translation() += Eigen::Vector3d(0, 0.05 * k * k, 0.02 * k);  // not collinear
+  }
+  test::WriteFolder(out, scene);
+  Trajectory gt = ReadTumTrajectory((out / "trajectory.tum").string());
+  for (Rigid3& pose : gt.world_from_cam) pose.translation() = 3.0 * pose.translation() + Eigen::Vector3d(1, 2, 3);
+  WriteTumTrajectory((dir.path() / "gt.tum").string(), gt);
+  ViewerOptions o;
+  o.three_dir = FakeThree(dir.path() / "three");
+  o.ground_truth = (dir.path() / "gt.tum").string();
+  Running r(out.string(), o);
+  const nlohmann::json aligned = nlohmann::json::parse(Get(r.server.port(), "/api/ground_truth").second);
+  ASSERT_EQ(aligned.size(), 6u);
+  for (size_t k = 0; k < 6; ++k) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(aligned[k][c].get<double>(), scene.world_from_cam[k].translation()[c], 1e-9) << k << " " << c;
+    }
+  }
+}
+
 TEST(ViewerServer, ServesNothingOutsideTheFolder) {
   testing::TempDir dir("rrr_viewer_safe");
   const fs::path out = dir.path() / "out";
