@@ -27,7 +27,7 @@ void RegisterConvert(CLI::App& app) {
   cmd->add_option("--set", *overrides,
                   "name=value (repeatable): colmap_format (text / binary), colmap_tracks.{stride, window, "
                   "depth_tolerance, confidence_quantile, max_reprojection_error, min_track_length, max_points}, "
-                  "point_confidence_quantile, point_stride, glb.{max_points, max_frustums, frustum_size}");
+                  "point_confidence_quantile, point_stride, glb_scene.{max_points, max_frustums, frustum_size} (the names of options.yaml's output.*)");
   cmd->callback([options, in, overrides] {
     ApplyOverrides(VisitOf(*options), *overrides);
     const ConvertResult r = ConvertOutputFolder(*in, *options);
@@ -40,7 +40,7 @@ void RegisterConvert(CLI::App& app) {
     } else if (options->to == "nerfstudio") {
       std::printf("%s: %lld frames\n", r.path.c_str(), static_cast<long long>(r.frames));
     } else if (options->to == "glb") {
-      std::printf("%s: %lld points, %lld cameras, %.1f MB\n", r.path.c_str(), static_cast<long long>(r.points),
+      std::printf("%s: %lld points, %lld cameras, %.2f MB\n", r.path.c_str(), static_cast<long long>(r.points),
                   static_cast<long long>(r.frames), r.bytes / 1e6);
     } else {
       std::printf("%s: %lld points from %lld frames\n", r.path.c_str(), static_cast<long long>(r.points),

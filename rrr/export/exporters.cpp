@@ -146,12 +146,12 @@ void ConvertOptions::Visit(OptionVisitor& v) {
   v.Field("point_confidence_quantile", point_confidence_quantile,
           "ply: per frame, keep pixels whose confidence is at least this quantile (0 keeps all)");
   v.Field("point_stride", point_stride, "ply: unproject every N-th pixel in x and y");
-  v.Section("glb", glb, "the glTF scene");
+  v.Section("glb_scene", glb_scene, "what scene.glb holds");
 }
 
 void ConvertOptions::Check() const {
   RequireOneOf(to, {"colmap", "nerfstudio", "ply", "glb"}, "--to");
-  glb.Check("glb.");
+  glb_scene.Check("glb_scene.");
   ParseColmapFormat(colmap_format, "colmap_format");
   colmap_tracks.Check("colmap_tracks.");
   RequireOption(point_confidence_quantile >= 0.0 && point_confidence_quantile < 1.0, "point_confidence_quantile",
@@ -174,7 +174,7 @@ ConvertResult ConvertOutputFolder(const std::string& in_dir, ConvertOptions opti
     ExportNerfstudio(folder, r.path);
   } else if (options.to == "glb") {
     r.path = options.out.empty() ? (in / "scene.glb").string() : options.out;
-    const GltfSceneSummary glb = ExportGltfScene(folder, r.path, options.glb);
+    const GltfSceneSummary glb = ExportGltfScene(folder, r.path, options.glb_scene);
     r.points = glb.points;
     r.bytes = glb.bytes;
   } else {

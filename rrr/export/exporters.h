@@ -45,8 +45,8 @@ struct ConvertOptions {
   TrackFusionOptions colmap_tracks;
   double point_confidence_quantile = 0.5;
   int point_stride = 2;
-  GltfSceneOptions glb;
-  void Visit(OptionVisitor& v);     // the tunables (colmap_format, colmap_tracks.*, point_*, glb.*)
+  GltfSceneOptions glb_scene;      // as output.glb_scene of rrr reconstruct
+  void Visit(OptionVisitor& v);     // the tunables (colmap_format, colmap_tracks.*, point_*, glb_scene.*)
   void Check() const;
 };
 
