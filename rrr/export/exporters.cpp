@@ -10,6 +10,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/export/frame_points.h"
 #include "rrr/io/colmap_model.h"
 #include "rrr/io/ply.h"
 
@@ -80,9 +81,9 @@ int64_t ExportNerfstudio(const OutputFolder& folder, const std::string& path) {
   const bool depth = folder.has_depth();
   nlohmann::json frames = nlohmann::json::array();
   for (int64_t i = 0; i < folder.size(); ++i) {
-    // The size comes from the image (depth maps need not be read for it).
-    const OutputFrame f = folder.Read(i, false, true);
-    if (f.color.pixels.empty()) throw InputError(folder.ColorPath(i), "", "missing", "an image for every camera file");
+    if (!fs::exists(folder.ColorPath(i))) throw InputError(folder.ColorPath(i), "", "missing", "an image for every camera file");
+    const OutputFrame f = folder.Read(i, false, false);
+    const auto [width, height] = folder.ImageSize(i);  // from the PNG header: no image is decoded
     const Eigen::Matrix4d gl = OpenGlFromOpenCvCameraToWorld(f.world_from_cam.Matrix());
     nlohmann::json matrix = nlohmann::json::array();
     // + 0.0: a negated zero is written as 0, not -0.
@@ -92,8 +93,8 @@ int64_t ExportNerfstudio(const OutputFolder& folder, const std::string& path) {
                             {"fl_y", f.intrinsics.fy},
                             {"cx", f.intrinsics.cx + 0.5},
                             {"cy", f.intrinsics.cy + 0.5},
-                            {"w", f.width},
-                            {"h", f.height},
+                            {"w", width},
+                            {"h", height},
                             {"transform_matrix", matrix}};
     if (depth) frame["depth_file_path"] = RelativePath(folder.DepthPath(i), base);
     frames.push_back(frame);
@@ -117,23 +118,9 @@ int64_t ExportPointCloud(const OutputFolder& folder, const std::string& path, do
   for (int64_t i = 0; i < folder.size(); ++i) {
     const OutputFrame f = folder.Read(i, true, true);
     if (f.depth.empty()) throw InputError(folder.DepthPath(i), "", "missing", "a depth map for every camera file");
-    float threshold = -std::numeric_limits<float>::infinity();
-    if (confidence_quantile > 0.0) {
-      std::vector<float> sorted = f.confidence;
-      const size_t at = static_cast<size_t>(confidence_quantile * static_cast<double>(sorted.size() - 1));
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(at), sorted.end());
-      threshold = sorted[at];
-    }
-    for (int v = 0; v < f.height; v += stride) {
-      for (int u = 0; u < f.width; u += stride) {
-        const int64_t p = static_cast<int64_t>(v) * f.width + u;
-        const float d = f.depth[static_cast<size_t>(p)], c = f.confidence[static_cast<size_t>(p)];
-        if (!(d > 0.0f) || !std::isfinite(d) || !(c >= threshold)) continue;
-        std::array<uint8_t, 3> rgb = {128, 128, 128};
-        if (!f.color.pixels.empty()) std::copy_n(f.color.pixels.data() + p * 3, 3, rgb.begin());
-        ply.Add(f.world_from_cam * (static_cast<double>(d) * f.intrinsics.Ray(u, v)), rgb, c);
-      }
-    }
+    ForEachConfidentPoint(f.depth.data(), f.confidence.data(), f.color.pixels.empty() ? nullptr : f.color.pixels.data(),
+                          f.width, f.height, f.intrinsics, f.world_from_cam, confidence_quantile, stride,
+                          [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { ply.Add(x, rgb, c); });
   }
   const int64_t count = ply.count();
   ply.Finish();

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <map>
 #include <set>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -91,34 +91,15 @@ GltfSceneSummary ExportGltfScene(const OutputFolder& folder, const std::string& 
   // Cameras (poses, intrinsics, image size).
   std::vector<OutputFrame> frames;
   for (int64_t i = 0; i < folder.size(); ++i) {
-    // The image size comes from the image (or the depth map); only the camera is kept.
-    OutputFrame f = folder.Read(i, !folder.has_color(), folder.has_color());
-    if (f.width == 0) {  // neither: the predicted principal point is the image centre
+    OutputFrame f = folder.Read(i, false, false);
+    std::tie(f.width, f.height) = folder.ImageSize(i);
+    if (f.width == 0) {  // neither image nor depth: the predicted principal point is the image centre
       f.width = static_cast<int>(std::lround(2.0 * f.intrinsics.cx));
       f.height = static_cast<int>(std::lround(2.0 * f.intrinsics.cy));
     }
-    f.depth = {};
-    f.confidence = {};
-    f.color = Image8();
     frames.push_back(std::move(f));
   }
-  std::set<int64_t> keyframes;
-  const fs::path keyframes_path = fs::path(folder.dir()) / "keyframes.json";
-  if (fs::exists(keyframes_path)) {
-    try {
-      const nlohmann::json k = nlohmann::json::parse(ReadFileToString(keyframes_path.string()));
-      // An admission follows its frame's "frame" event; map stream frames to output indices.
-      std::map<int64_t, int64_t> output_of;
-      for (const auto& e : k.at("events")) {
-        if (e.value("type", "") == "frame" && e.contains("output")) output_of[e.at("frame").get<int64_t>()] = e.at("output").get<int64_t>();
-        if (e.value("type", "") == "admission" && output_of.count(e.at("frame").get<int64_t>())) {
-          keyframes.insert(output_of[e.at("frame").get<int64_t>()]);
-        }
-      }
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(keyframes_path.string(), "events", e.what(), "the keyframes.json rrr reconstruct writes");
-    }
-  }
+  const std::set<int64_t> keyframes = ReadRunEvents(folder.dir()).keyframes;
 
   PointCloud cloud;
   const fs::path ply = fs::path(folder.dir()) / "points.ply";

@@ -3,11 +3,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <regex>
 
+#include <nlohmann/json.hpp>
+
 #include "rrr/core/error.h"
+#include "rrr/core/file_util.h"
 #include "rrr/io/image_io.h"
 #include "rrr/io/npy.h"
 #include "rrr/io/npz.h"
@@ -80,6 +85,72 @@ std::string OutputFolder::ColorPath(int64_t i) const { return (fs::path(dir_) / 
 
 bool OutputFolder::has_depth() const { return fs::exists(DepthPath(0)) && fs::exists(ConfidencePath(0)); }
 bool OutputFolder::has_color() const { return fs::exists(ColorPath(0)); }
+
+void WriteCameraFile(const std::string& path, const Rigid3& world_from_cam, const PinholeIntrinsics& intrinsics) {
+  const Eigen::Matrix4d pose = world_from_cam.Matrix();
+  const Eigen::Matrix3d k = intrinsics.Matrix();
+  float pose_f[16], k_f[9];
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) pose_f[r * 4 + c] = static_cast<float>(pose(r, c));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) k_f[r * 3 + c] = static_cast<float>(k(r, c));
+  WriteNpz(path, {{"pose", MakeNpyFloat32({4, 4}, pose_f)}, {"intrinsics", MakeNpyFloat32({3, 3}, k_f)}});
+}
+
+RunEvents ReadRunEvents(const std::string& dir) {
+  RunEvents events;
+  const fs::path path = fs::path(dir) / "keyframes.json";
+  if (!fs::exists(path)) return events;
+  try {
+    const nlohmann::json k = nlohmann::json::parse(ReadFileToString(path.string()));
+    // An admission or rejection follows the "frame" event of the frame it is about (stream frame ids).
+    std::map<int64_t, int64_t> output_of;
+    int64_t last_output = -1;
+    for (const auto& e : k.at("events")) {
+      const std::string type = e.at("type").get<std::string>();
+      if (type == "frame") {
+        last_output = e.at("output").get<int64_t>();
+        output_of[e.at("frame").get<int64_t>()] = last_output;
+      } else if (type == "admission") {
+        const auto found = output_of.find(e.at("frame").get<int64_t>());
+        if (found != output_of.end()) events.keyframes.insert(found->second);
+      } else if (type == "rejection") {
+        events.rejected_after.push_back(last_output);
+      }
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string(), "events", e.what(), "the keyframes.json rrr reconstruct writes");
+  }
+  return events;
+}
+
+std::pair<int, int> OutputFolder::ImageSize(int64_t index) const {
+  const std::string color = ColorPath(index);
+  if (fs::exists(color)) {
+    // PNG: 8-byte signature, then the IHDR chunk: length, "IHDR", width and height (big-endian).
+    std::ifstream in(color, std::ios::binary);
+    unsigned char header[24] = {};
+    in.read(reinterpret_cast<char*>(header), sizeof(header));
+    static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (!in || std::memcmp(header, kSignature, 8) != 0 || std::memcmp(header + 12, "IHDR", 4) != 0) {
+      throw InputError(color, "header", "not a PNG file", "the color/NNNNNN.png rrr reconstruct writes");
+    }
+    auto be32 = [&](int at) {
+      return (uint32_t{header[at]} << 24) | (uint32_t{header[at + 1]} << 16) | (uint32_t{header[at + 2]} << 8) | header[at + 3];
+    };
+    const uint32_t width = be32(16), height = be32(20);
+    if (width < 1 || height < 1 || width > (1u << 16) || height > (1u << 16)) {
+      throw InputError(color, "IHDR", "implausible size " + std::to_string(width) + " x " + std::to_string(height),
+                       "an image of 1 .. 65536 pixels a side");
+    }
+    return {static_cast<int>(width), static_cast<int>(height)};
+  }
+  if (has_depth()) {
+    const OutputFrame f = Read(index, true, false);
+    return {f.width, f.height};
+  }
+  return {0, 0};
+}
 
 OutputFrame OutputFolder::Read(int64_t index, bool depth, bool color) const {
   RRR_CHECK(index >= 0 && index < count_) << "output frame " << index << " of " << count_;

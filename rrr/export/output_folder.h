@@ -7,7 +7,9 @@
 #pragma once
 
 #include <cstdint>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rrr/geometry/camera.h"
@@ -28,6 +30,19 @@ struct OutputFrame {
   Image8 color;                 // RGB; empty (0 x 0) when not read or absent
 };
 
+// Writes a camera/NNNNNN.npz as `rrr reconstruct` does (atomic): `pose` float32 (4, 4) world_from_cam,
+// `intrinsics` float32 (3, 3). OutputFolder::Read reads it back.
+void WriteCameraFile(const std::string& path, const Rigid3& world_from_cam, const PinholeIntrinsics& intrinsics);
+
+// What keyframes.json says of the accepted frames, by output index.
+struct RunEvents {
+  std::set<int64_t> keyframes;          // frames admitted to the keyframe bank
+  std::vector<int64_t> rejected_after;  // per frame the gate rejected: the last accepted frame before it (-1: none)
+};
+// `dir`/keyframes.json's events; empty when the file is absent (a run still going); InputError naming
+// the file when it is not the JSON rrr writes.
+RunEvents ReadRunEvents(const std::string& dir);
+
 class OutputFolder {
  public:
   // Lists camera/NNNNNN.npz; they must be numbered 0 .. N-1 without a gap (an InputError names the
@@ -43,6 +58,10 @@ class OutputFolder {
   // Frame `index`'s camera, and its depth + confidence and colour when asked for and present. A frame
   // whose depth is asked for and present for frame 0 but missing for it is an InputError.
   OutputFrame Read(int64_t index, bool depth, bool color) const;
+
+  // The frame's image size from color/'s PNG header (else the depth map's shape), without decoding
+  // the image; (0, 0) when the frame has neither.
+  std::pair<int, int> ImageSize(int64_t index) const;
 
   std::string CameraPath(int64_t index) const;
   std::string DepthPath(int64_t index) const;

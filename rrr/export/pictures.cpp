@@ -7,12 +7,12 @@
 #include <filesystem>
 #include <functional>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/export/output_folder.h"
 #include "rrr/geometry/alignment.h"
 #include "rrr/io/image_io.h"
 #include "rrr/io/trajectory_io.h"
@@ -162,32 +162,13 @@ void ExportTrajectoryPicture(const std::string& out_dir, const std::string& path
   const Trajectory est = ReadTumTrajectory((dir / "trajectory.tum").string());
   TrajectoryPictureInput in;
   for (const Rigid3& pose : est.world_from_cam) in.centres.push_back(pose.translation());
-  // keyframes.json: admissions and rejections by stream frame id; frame ids are trajectory.tum's stamps.
-  const std::string keyframes_path = (dir / "keyframes.json").string();
-  nlohmann::json keyframes;
-  try {
-    keyframes = nlohmann::json::parse(ReadFileToString(keyframes_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(keyframes_path, "", e.what(), "the keyframes.json rrr reconstruct writes");
+  // trajectory.tum has one line per accepted frame, in output order.
+  const RunEvents events = ReadRunEvents(out_dir);
+  for (int64_t output : events.keyframes) {
+    if (output < static_cast<int64_t>(est.size())) in.keyframes.push_back(static_cast<size_t>(output));
   }
-  auto last_accepted = [&](double frame) {
-    const auto it = std::upper_bound(est.timestamps.begin(), est.timestamps.end(), frame + 1e-9);
-    return static_cast<size_t>(std::max<std::ptrdiff_t>(it - est.timestamps.begin() - 1, 0));
-  };
-  int64_t rejections = 0;
-  if (keyframes.contains("events") && keyframes["events"].is_array()) {
-    for (const auto& e : keyframes["events"]) {
-      if (!e.is_object() || !e.contains("type") || !e.contains("frame") || !e["frame"].is_number()) continue;
-      const double frame = e["frame"].get<double>();
-      if (e["type"] == "admission") {
-        const size_t i = last_accepted(frame);
-        if (i < est.timestamps.size() && std::abs(est.timestamps[i] - frame) < 1e-6) in.keyframes.push_back(i);
-      } else if (e["type"] == "rejection") {
-        in.rejected_after.push_back(last_accepted(frame));
-        ++rejections;
-      }
-    }
-  }
+  for (int64_t output : events.rejected_after) in.rejected_after.push_back(static_cast<size_t>(std::max<int64_t>(output, 0)));
+  const int64_t rejections = static_cast<int64_t>(events.rejected_after.size());
   std::string aligned;
   if (ground_truth != nullptr && !ground_truth->world_from_cam.empty() && est.size() >= 3) {
     std::vector<Eigen::Vector3d> gt_points, est_points;

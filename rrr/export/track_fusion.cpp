@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "rrr/core/error.h"
+#include "rrr/export/frame_points.h"
 
 namespace rrr {
 
@@ -96,17 +97,10 @@ void TrackFusion::AddFrame(const TrackFusionFrame& f) {
   m.cameras.push_back({cam_from_world, f.intrinsics, f.width, f.height});
   const int64_t n = static_cast<int64_t>(f.width) * f.height;
 
-  float threshold = -std::numeric_limits<float>::infinity();
-  if (o.confidence_quantile > 0.0) {
-    std::vector<float> sorted(f.confidence, f.confidence + n);
-    const size_t at = static_cast<size_t>(o.confidence_quantile * static_cast<double>(sorted.size() - 1));
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(at), sorted.end());
-    threshold = sorted[at];
-  }
+  const float threshold = ConfidenceThreshold(f.confidence, n, o.confidence_quantile);
   auto usable = [&](int u, int v) {
     const int64_t p = static_cast<int64_t>(v) * f.width + u;
-    const float d = f.depth[p];
-    return d > 0.0f && std::isfinite(d) && f.confidence[p] >= threshold;
+    return UsablePixel(f.depth[p], f.confidence[p], threshold);
   };
   auto observe = [&](Track& t, int u, int v) {
     const int64_t p = static_cast<int64_t>(v) * f.width + u;

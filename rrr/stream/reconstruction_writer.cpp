@@ -22,11 +22,11 @@
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
 #include "rrr/export/exporters.h"
+#include "rrr/export/frame_points.h"
 #include "rrr/export/pictures.h"
 #include "rrr/io/image_io.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/io/npy.h"
-#include "rrr/io/npz.h"
 #include "rrr/io/ply.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/io/text_format.h"
@@ -415,38 +415,13 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
     WriteImage8((m.dir / "depth_vis" / (stem + ".png")).string(), DepthPicture(f.depth.data(), f.width, f.height));
     WriteImage8((m.dir / "conf_vis" / (stem + ".png")).string(), ConfidencePicture(f.confidence.data(), f.width, f.height));
   }
-  if (m.options.cameras) {
-    const Eigen::Matrix4d pose = f.world_from_cam.Matrix();
-    const Eigen::Matrix3d k = f.intrinsics.Matrix();
-    float pose_f[16], k_f[9];
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) pose_f[r * 4 + c] = static_cast<float>(pose(r, c));
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) k_f[r * 3 + c] = static_cast<float>(k(r, c));
-    WriteNpz((m.dir / "camera" / (stem + ".npz")).string(),
-             {{"pose", MakeNpyFloat32({4, 4}, pose_f)}, {"intrinsics", MakeNpyFloat32({3, 3}, k_f)}});
-  }
+  if (m.options.cameras) WriteCameraFile((m.dir / "camera" / (stem + ".npz")).string(), f.world_from_cam, f.intrinsics);
   m.tum->Write(TumLine(static_cast<double>(f.frame), f.world_from_cam));
   if (m.options.live) std::fflush(m.tum->file());
   if (m.ply) {
-    float threshold = -std::numeric_limits<float>::infinity();
-    if (m.options.point_confidence_quantile > 0.0) {
-      std::vector<float> sorted = f.confidence;
-      const size_t at = static_cast<size_t>(m.options.point_confidence_quantile * (sorted.size() - 1));
-      std::nth_element(sorted.begin(), sorted.begin() + at, sorted.end());
-      threshold = sorted[at];
-    }
-    const PinholeIntrinsics& k = f.intrinsics;
-    for (int v = 0; v < f.height; v += m.options.point_stride) {
-      for (int u = 0; u < f.width; u += m.options.point_stride) {
-        const int64_t p = static_cast<int64_t>(v) * f.width + u;
-        const float d = f.depth[p], c = f.confidence[p];
-        if (!(d > 0.0f) || !std::isfinite(d) || !(c >= threshold)) continue;
-        const Eigen::Vector3d cam = d * k.Ray(u, v);
-        const uint8_t* rgb = f.color.pixels.data() + p * 3;
-        m.AddPoint(f.world_from_cam * cam, {rgb[0], rgb[1], rgb[2]}, c);
-      }
-    }
+    ForEachConfidentPoint(f.depth.data(), f.confidence.data(), f.color.pixels.data(), f.width, f.height, f.intrinsics,
+                          f.world_from_cam, m.options.point_confidence_quantile, m.options.point_stride,
+                          [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { m.AddPoint(x, rgb, c); });
   }
   ++m.summary.frames_written;
   m.Progress(f);
@@ -507,7 +482,7 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
   }
   // The hand-offs are made from the per-frame files now on disk (rrr/export): the COLMAP model's
   // tracks need every frame's depth, which the writer does not hold.
-  if ((m.options.colmap || m.options.nerfstudio) && m.summary.frames_written > 0) {
+  if ((m.options.colmap || m.options.nerfstudio || m.options.glb) && m.summary.frames_written > 0) {
     const OutputFolder folder(m.dir.string(), m.summary.frames_written);
     if (m.options.colmap) {
       const TrackFusionSummary tracks =
@@ -518,10 +493,7 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
                      << " px";
     }
     if (m.options.nerfstudio) ExportNerfstudio(folder, (m.dir / "transforms.json").string());
-  }
-  if (m.options.glb && m.summary.frames_written > 0) {
-    ExportGltfScene(OutputFolder(m.dir.string(), m.summary.frames_written), (m.dir / "scene.glb").string(),
-                    m.options.glb_scene);
+    if (m.options.glb) ExportGltfScene(folder, (m.dir / "scene.glb").string(), m.options.glb_scene);
   }
   if (m.options.pictures && m.summary.frames_written > 0) {
     ExportTrajectoryPicture(m.dir.string(), (m.dir / "trajectory.png").string());

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -113,13 +114,9 @@ struct ViewerServer::Impl {
     try {
       const OutputFolder folder(dir, count);
       for (int64_t i = static_cast<int64_t>(frames.size()); i < count; ++i) {
-        // One camera per stream: the first frame's image gives every frame's size.
-        const OutputFrame f = folder.Read(i, false, frames.empty());
-        FrameInfo info{f.stem, f.world_from_cam, f.intrinsics, f.width, f.height};
-        if (!frames.empty()) {
-          info.width = frames.front().width;
-          info.height = frames.front().height;
-        }
+        const OutputFrame f = folder.Read(i, false, false);
+        FrameInfo info{f.stem, f.world_from_cam, f.intrinsics, 0, 0};
+        std::tie(info.width, info.height) = folder.ImageSize(i);
         if (info.width == 0) {
           info.width = static_cast<int>(std::lround(2 * f.intrinsics.cx));
           info.height = static_cast<int>(std::lround(2 * f.intrinsics.cy));

@@ -2,9 +2,6 @@
 // N+1 is sent only after frame N's outputs (its camera file and its trajectory.tum line) are on disk,
 // so the run must process each frame as it arrives and flush trajectory.tum per frame. Also: a live
 // source refuses --resume, and a stream that ends inside a frame is an error naming the frame.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -37,22 +34,11 @@ std::string Ppm(const Image8& image) {
 pid_t SpawnLive(const fs::path& out, const fs::path& log, int* feed, const std::vector<std::string>& extra = {}) {
   int fds[2];
   EXPECT_EQ(pipe(fds), 0);
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_adddup2(&files, fds[0], 0);
-  posix_spawn_file_actions_addclose(&files, fds[1]);
-  posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&files, 1, 2);
-  std::vector<std::string> strings = {RRR_PROGRAM, "reconstruct", "--input", "-", "--checkpoint",
-                                      testing::SourceDir() + "/models/r3_tiny_synthetic.safetensors", "--out",
-                                      out.string(), "--set", "output.progress=false"};
-  strings.insert(strings.end(), extra.begin(), extra.end());
-  std::vector<char*> argv;
-  for (std::string& s : strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, RRR_PROGRAM, &files, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&files);
+  std::vector<std::string> args = {"reconstruct", "--input", "-", "--checkpoint",
+                                   testing::SourceDir() + "/models/r3_tiny_synthetic.safetensors", "--out",
+                                   out.string(), "--set", "output.progress=false"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const pid_t pid = testing::SpawnRrr(args, log, log, fds[0], fds[1]);
   close(fds[0]);
   *feed = fds[1];
   return pid;

@@ -26,11 +26,14 @@ inline std::string SourceDir() {
 }
 
 // Starts the rrr program with `args`, stdout into `out` and stderr into `err` (the same file when
-// both are the same path).
+// both are the same path). `stdin_fd` >= 0 becomes its standard input (the read end of a pipe, whose
+// write end `close_in_child` the child must not hold).
 inline pid_t SpawnRrr(const std::vector<std::string>& args, const std::filesystem::path& out,
-                      const std::filesystem::path& err) {
+                      const std::filesystem::path& err, int stdin_fd = -1, int close_in_child = -1) {
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
+  if (stdin_fd >= 0) posix_spawn_file_actions_adddup2(&files, stdin_fd, 0);
+  if (close_in_child >= 0) posix_spawn_file_actions_addclose(&files, close_in_child);
   posix_spawn_file_actions_addopen(&files, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (err == out) {
     posix_spawn_file_actions_adddup2(&files, 1, 2);

@@ -36,13 +36,9 @@ void WriteCamerasAndPoints(const fs::path& dir) {
   Trajectory trajectory;
   for (int k = 0; k < 3; ++k) {
     const Rigid3 pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.5 * k, 0, 0));
-    const Eigen::Matrix4d m = pose.Matrix();
-    float pose_f[16], k_f[9] = {50, 0, 32, 0, 50, 24, 0, 0, 1};
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) pose_f[r * 4 + c] = static_cast<float>(m(r, c));
     char name[32];
     std::snprintf(name, sizeof(name), "%06d.npz", k);
-    WriteNpz((dir / "camera" / name).string(), {{"pose", MakeNpyFloat32({4, 4}, pose_f)}, {"intrinsics", MakeNpyFloat32({3, 3}, k_f)}});
+    WriteCameraFile((dir / "camera" / name).string(), pose, PinholeIntrinsics{50, 50, 32, 24});
     trajectory.timestamps.push_back(k);
     trajectory.world_from_cam.push_back(pose);
   }

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "rrr/core/file_util.h"
 #include "rrr/io/image_io.h"
 #include "rrr/io/trajectory_io.h"
@@ -68,10 +70,20 @@ TEST(Pictures, TrajectoryPictureMarksKeyframesRejectionsAndGroundTruth) {
     gt.world_from_cam.emplace_back(Eigen::Matrix3d::Identity(), 2.0 * Eigen::Vector3d(std::cos(a), 0.0, std::sin(a)));
   }
   WriteTumTrajectory((dir.path() / "trajectory.tum").string(), est);
+  // keyframes.json as the writer lays it out: a "frame" event (with its output index) per accepted
+  // frame, admissions of frames 0 and 12, the rejection of frame 7.
+  nlohmann::json events = nlohmann::json::array();
+  int64_t output = 0;
+  for (int k = 0; k < 20; ++k) {
+    if (k == 7) {
+      events.push_back({{"frame", k}, {"type", "rejection"}, {"score", 0.1}});
+      continue;
+    }
+    events.push_back({{"frame", k}, {"type", "frame"}, {"output", output++}});
+    if (k == 0 || k == 12) events.push_back({{"frame", k}, {"type", "admission"}, {"forced", false}});
+  }
   WriteFileAtomic((dir.path() / "keyframes.json").string(),
-                  R"({"events": [{"frame": 0, "type": "frame"}, {"frame": 0, "type": "admission", "forced": false},
-                     {"frame": 7, "type": "rejection", "score": 0.1}, {"frame": 12, "type": "admission"}],
-                     "segments": [], "final_keyframes": [0, 12]})");
+                  nlohmann::json({{"events", events}, {"segments", nlohmann::json::array()}, {"final_keyframes", {0, 12}}}).dump());
   const std::string path = (dir.path() / "trajectory.png").string();
   ExportTrajectoryPicture(dir.path().string(), path, &gt);
   const Image8 picture = ReadImageRgb8(path);

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <string>
 
+#include "rrr/export/output_folder.h"
 #include "rrr/geometry/trajectory.h"
 #include "rrr/io/image_io.h"
 #include "rrr/io/npy.h"
-#include "rrr/io/npz.h"
 #include "rrr/io/trajectory_io.h"
 #include "tests/export/plane_scene.h"
 
@@ -29,15 +29,7 @@ inline void WriteFolder(const std::filesystem::path& dir, const PlaneScene& scen
   for (size_t k = 0; k < scene.depth.size(); ++k) {
     const int i = static_cast<int>(k);
     const Rigid3& pose = scene.world_from_cam[k];
-    const Eigen::Matrix4d m = pose.Matrix();
-    const Eigen::Matrix3d kk = scene.intrinsics.Matrix();
-    float pose_f[16], k_f[9];
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) pose_f[r * 4 + c] = static_cast<float>(m(r, c));
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) k_f[r * 3 + c] = static_cast<float>(kk(r, c));
-    WriteNpz((dir / "camera" / (Stem(i) + ".npz")).string(),
-             {{"pose", MakeNpyFloat32({4, 4}, pose_f)}, {"intrinsics", MakeNpyFloat32({3, 3}, k_f)}});
+    WriteCameraFile((dir / "camera" / (Stem(i) + ".npz")).string(), pose, scene.intrinsics);
     WriteNpy((dir / "depth" / (Stem(i) + ".npy")).string(), MakeNpyFloat32({scene.height, scene.width}, scene.depth[k].data()));
     WriteNpy((dir / "conf" / (Stem(i) + ".npy")).string(),
              MakeNpyFloat32({scene.height, scene.width}, scene.confidence[k].data()));
