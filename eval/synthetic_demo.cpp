@@ -115,17 +115,25 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
   run.mode = options.mode;
   run.preset = options.preset;
   run.input_options.size = std::max(width, height);
+  if (options.metric_depth) run.reconstructor.metric_depth = (fs::path(result.sequence_dir) / "depth").string();
   ResolveReconstructOptions(run, options.overrides);
   const auto start = std::chrono::steady_clock::now();
   const ReconstructRunReport report = RunReconstruction(run);
   result.reconstruct_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.frames = report.frames;
   result.accepted = report.written;
+  result.units = report.units;
 
   TrajectoryMetricsOptions metrics;  // Sim(3), timestamps = frame indices
   const std::string estimate_path = (fs::path(result.reconstruction_dir) / "trajectory.tum").string();
   result.reconstruction = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), metrics,
                                              "synthetic ground truth", estimate_path);
+  if (options.metric_depth) {
+    TrajectoryMetricsOptions se3 = metrics;
+    se3.align = "se3";
+    result.metric = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), se3, "synthetic ground truth",
+                                       estimate_path);
+  }
   result.chaining = EvaluateTrajectory(
       ground_truth, ChainConsecutiveEdges(options.checkpoint, options.model_config, scene_options, width, height),
       metrics, "synthetic ground truth", "chaining baseline");

@@ -29,12 +29,17 @@ struct SyntheticDemoOptions {
   std::string mode = "stream";  // stream | full
   std::string preset = "paper";
   std::vector<std::string> overrides;  // --set for the reconstruction ("stream.gate.enabled=false")
+  // Anchor the reconstruction to the rendered depth (rrr reconstruct --metric-depth sequence/depth)
+  // and score it in metres too (SE(3) alignment, no scale).
+  bool metric_depth = false;
   void Check() const;
 };
 
 struct SyntheticDemoResult {
   TrajectoryMetrics reconstruction;  // rrr reconstruct's trajectory.tum vs ground truth
   TrajectoryMetrics chaining;        // the chaining baseline
+  TrajectoryMetrics metric;          // with metric_depth: SE(3)-aligned (reconstruction's Sim(3) scale: 1 = metres)
+  std::string units;                 // keyframes.json's units of the reconstruction
   double identity_ate_rmse = 0.0;    // the identity baseline
   int64_t frames = 0, accepted = 0;
   int image_width = 0, image_height = 0;

@@ -38,6 +38,13 @@ segment:
   drought_threshold_pct: 45  # drought threshold in percent of the warmup mean
   drought_warmup_frames: 5  # segment frames (anchor skipped) in the warmup mean
   min_segment_frames: 16  # no drought reset in a shorter segment
+metric:
+  pool: first  # first: the segment's first frame (paper); bridge: every bridge frame after a reset (official)
+  min_confidence: 1.02  # predicted-depth confidence a pixel must exceed
+  min_depth: 0.0001  # both depths must exceed this
+  trim_low: 0.05  # ratio quantile below which pixels are dropped
+  trim_high: 0.95  # ratio quantile above which pixels are dropped
+  min_pixels: 100  # fewer valid pixels: the segment is not anchored
 refine_at_end: false  # pose-graph refinement over the logged edges in Finish()
 refine:
   huber_rotation: 0.05  # Huber threshold on the chordal rotation residual ||R - R_hat||_F

@@ -38,11 +38,15 @@ void RegisterDemo(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--preset", options->preset, "stream preset (rrr reconstruct --help)")->capture_default_str();
   cmd->add_option("--set", options->overrides, "override a reconstruction option, name=value (repeatable)");
+  cmd->add_flag("--metric-depth", options->metric_depth,
+                "anchor the reconstruction to the rendered depth maps (rrr reconstruct --metric-depth "
+                "sequence/depth) and report its scale against the ground truth (1 = metres) and its ATE without "
+                "scale alignment (SE(3))");
   cmd->add_flag("--json", *json, "print one JSON object");
   cmd->callback([options, json] {
     const SyntheticDemoResult r = RunSyntheticDemo(*options);
     if (*json) {
-      const nlohmann::json j = {{"frames", r.frames},
+      nlohmann::json j = {{"frames", r.frames},
                                 {"accepted", r.accepted},
                                 {"ate_rmse", r.reconstruction.ate.rmse},
                                 {"chaining_ate_rmse", r.chaining.ate.rmse},
@@ -50,6 +54,11 @@ void RegisterDemo(CLI::App& app) {
                                 {"rpe_rot_rmse_deg", r.reconstruction.rpe_rot_deg.rmse},
                                 {"chaining_rpe_rot_rmse_deg", r.chaining.rpe_rot_deg.rmse},
                                 {"reconstruct_seconds", r.reconstruct_seconds}};
+      if (options->metric_depth) {
+        j["units"] = r.units;
+        j["sim3_scale"] = r.reconstruction.alignment.scale();
+        j["se3_ate_rmse"] = r.metric.ate.rmse;
+      }
       std::cout << j.dump() << std::endl;  // full double precision
       return;
     }
@@ -66,6 +75,11 @@ void RegisterDemo(CLI::App& app) {
                 r.reconstruction.rpe_rot_deg.rmse);
     std::printf("%-28s %12.4f %16.3f\n", "chaining baseline", r.chaining.ate.rmse, r.chaining.rpe_rot_deg.rmse);
     std::printf("%-28s %12.4f %16s\n", "identity baseline", r.identity_ate_rmse, "-");
+    if (options->metric_depth) {
+      std::printf("metric scale (%s): Sim(3) scale against the ground truth %.4f (1 = metres); ATE RMSE without "
+                  "scale alignment (SE(3)) %.4f m\n",
+                  r.units.c_str(), r.reconstruction.alignment.scale(), r.metric.ate.rmse);
+    }
   });
 }
 

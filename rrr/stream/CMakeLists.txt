@@ -3,7 +3,7 @@
 # Depends on rrr_refine -> rrr_geometry -> rrr_core; never on the model.
 rrr_add_library(rrr_stream
   SOURCES stream_options.cpp pose_aggregation.cpp keyframe_culling.cpp keyframe_bank.cpp context_policy.cpp
-    outlier_gate.cpp segment_manager.cpp fallback_fusion.cpp stream_backend.cpp backend_journal.cpp stream_simulator.cpp
+    outlier_gate.cpp segment_manager.cpp fallback_fusion.cpp metric_scale.cpp stream_backend.cpp backend_journal.cpp stream_simulator.cpp
   DEPS rrr_refine rrr_geometry rrr_core Eigen3::Eigen)
 
 # rrr_reconstruct: the streaming reconstructor on the network (frame sources, the network +
@@ -12,7 +12,7 @@ rrr_add_library(rrr_stream
 # rrr_frame_source: the frame sources alone (torch-free: OpenCV and rrr_io), so that the fuzz
 # replay of the PPM stream reader does not link LibTorch.
 rrr_add_library(rrr_frame_source
-  SOURCES frame_source.cpp
+  SOURCES frame_source.cpp metric_depth.cpp
   DEPS rrr_io rrr_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 rrr_add_library(rrr_reconstruct

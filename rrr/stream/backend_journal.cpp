@@ -109,6 +109,9 @@ std::string EncodeBackendCall(const BackendCall& call) {
       Put<uint8_t>(payload, call.depth_scale.has_value() ? 1 : 0);
       Put<double>(payload, call.depth_scale.value_or(0.0));
       break;
+    case BackendCall::Kind::kAnchorScale:
+      Put<double>(payload, call.anchor_scale);
+      break;
   }
   RRR_CHECK(payload.size() < (1ull << 32)) << "back-end journal record too large";
   std::string record;
@@ -161,7 +164,7 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
     Cursor c(data, at + 4, at + 4 + length, source, record);
     BackendCall call;
     const uint8_t kind = c.Get<uint8_t>("the record kind");
-    if (kind < 1 || kind > 3) c.Fail("unknown record kind " + std::to_string(kind));
+    if (kind < 1 || kind > 4) c.Fail("unknown record kind " + std::to_string(kind));
     call.kind = static_cast<BackendCall::Kind>(kind);
     if (call.kind == BackendCall::Kind::kPushFrame) {
       call.frame = c.Get<int64_t>("the frame id");
@@ -173,6 +176,9 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
       }
       const uint64_t edges = c.Count("the edges", kEdgeBytes);
       for (uint64_t k = 0; k < edges; ++k) call.edges.push_back(c.Edge());
+    } else if (call.kind == BackendCall::Kind::kAnchorScale) {
+      call.anchor_scale = c.Get<double>("the anchor scale");
+      if (!std::isfinite(call.anchor_scale) || !(call.anchor_scale > 0.0)) c.Fail("an anchor scale that is not a positive number");
     } else {
       const uint64_t edges = c.Count("the bridge edges", kEdgeBytes + 8);
       for (uint64_t k = 0; k < edges; ++k) {
@@ -216,6 +222,10 @@ void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& 
                          "a journal rrr wrote");
       }
       reset_pending = backend.PushFrame(call.frame, call.token, call.edges).reset != ResetReason::kNone;
+      continue;
+    }
+    if (call.kind == BackendCall::Kind::kAnchorScale) {
+      backend.AnchorScale(call.anchor_scale);
       continue;
     }
     if (!reset_pending) {

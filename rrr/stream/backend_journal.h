@@ -17,13 +17,14 @@
 namespace rrr {
 
 struct BackendCall {
-  enum class Kind : uint8_t { kPushFrame = 1, kReplayBridge = 2, kFuseBridgeReplay = 3 };
+  enum class Kind : uint8_t { kPushFrame = 1, kReplayBridge = 2, kFuseBridgeReplay = 3, kAnchorScale = 4 };
   Kind kind = Kind::kPushFrame;
   int64_t frame = -1;                    // kPushFrame
   std::vector<double> token;             // kPushFrame
   std::vector<PairEdge> edges;           // kPushFrame
   std::vector<BridgeEdge> bridge_edges;  // kReplayBridge, kFuseBridgeReplay
   std::optional<double> depth_scale;     // kFuseBridgeReplay
+  double anchor_scale = 1.0;             // kAnchorScale
 };
 
 // One record: payload length (uint32, little-endian), then the payload.

@@ -458,6 +458,8 @@ SourceFrame MakeSourceFrame(const Image8& rgb, const FrameSourceOptions& options
   f.scale_y = static_cast<double>(p.resized_height) / p.original_height;
   f.crop_left = p.crop_left;
   f.crop_top = p.crop_top;
+  f.original_width = p.original_width;
+  f.original_height = p.original_height;
   return f;
 }
 

@@ -58,6 +58,7 @@ struct SourceFrame {
   // Maps intrinsics of the original image to the network image (resize and crop); identity for
   // tensors.
   double scale_x = 1.0, scale_y = 1.0, crop_left = 0.0, crop_top = 0.0;
+  int original_width = 0, original_height = 0;  // the image before resize and crop (0: width, height)
   PinholeIntrinsics TransformIntrinsics(const PinholeIntrinsics& original) const;
 };
 

@@ -280,8 +280,10 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
       timing.write_s = seconds_since(write_start);
       ++report.frames;
       if (stats.FrameDone(latency, timing)) {
-        writer.WriteStats(stats.Sample(reconstructor.KvCacheBytes(),
-                                       static_cast<int64_t>(reconstructor.CacheFrameIds().size())));
+        RunStatsSample sample =
+            stats.Sample(reconstructor.KvCacheBytes(), static_cast<int64_t>(reconstructor.CacheFrameIds().size()));
+        sample.units = r.metric ? "metres" : "model";
+        writer.WriteStats(sample);
       }
       if (resumable && seconds_since(last_snapshot) >= options.output.resume_interval_s) {
         snapshot();
@@ -319,6 +321,7 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   report.rejected = ws.rejected;
   report.skipped = ws.skipped;
   report.points = ws.points;
+  report.units = ws.units;
   report.keyframes = summary.keyframe_admissions;
   report.resets = summary.resets;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

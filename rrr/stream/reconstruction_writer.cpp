@@ -135,10 +135,13 @@ struct ReconstructionWriter::Impl {
   std::unique_ptr<PlyStreamWriter> ply;
   std::unordered_map<VoxelKey, VoxelAccumulator, VoxelKeyHash> voxels;
   bool first_event = true;
-  // Segments: id, first / last stream frame, accepted frames.
+  // Segments: id, first / last stream frame, accepted frames, the scale factor of their depths and
+  // translations and whether it is metric (that of the segment's last accepted frame).
   struct Segment {
     int id;
     int64_t first, last, frames;
+    double scale = 1.0;
+    bool metric = false;
   };
   std::vector<Segment> segments;
   bool tty = false;
@@ -265,7 +268,8 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
       m.first_event = state.at("first_event").get<bool>();
       for (const auto& seg : state.at("segments")) {
         m.segments.push_back({seg.at(0).get<int>(), seg.at(1).get<int64_t>(), seg.at(2).get<int64_t>(),
-                              seg.at(3).get<int64_t>()});
+                              seg.at(3).get<int64_t>(), seg.size() > 4 ? seg.at(4).get<double>() : 1.0,
+                              seg.size() > 5 && seg.at(5).get<bool>()});
       }
       for (const char* part : kParts) PartLength(state, part);
     } catch (const nlohmann::json::exception& e) {
@@ -333,7 +337,7 @@ void ReconstructionWriter::SaveState(SafetensorsWriter& out) const {
   state["points"] = m.summary.points;
   state["first_event"] = m.first_event;
   nlohmann::json segments = nlohmann::json::array();
-  for (const auto& seg : m.segments) segments.push_back({seg.id, seg.first, seg.last, seg.frames});
+  for (const auto& seg : m.segments) segments.push_back({seg.id, seg.first, seg.last, seg.frames, seg.scale, seg.metric});
   state["segments"] = segments;
   nlohmann::json& bytes = state["part_bytes"];
   bytes["trajectory.tum"] = m.tum->Flush();
@@ -370,6 +374,14 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
     m.segments.push_back({f.segment, f.frame, f.frame, 0});
   }
   m.segments.back().last = f.frame;
+  if (f.metric_anchor) {
+    const MetricAnchorEvent& a = *f.metric_anchor;
+    nlohmann::json event = {{"frame", f.frame}, {"type", "metric_anchor"}, {"frames", a.frames}, {"missing", a.missing},
+                            {"pixels", a.pixels}, {"used", a.used}};
+    event["scale"] = a.scale ? nlohmann::json(*a.scale) : nlohmann::json(nullptr);
+    if (!a.scale) event["reason"] = a.reason;
+    m.Event(event);
+  }
   for (int64_t id : f.evicted) {
     if (id != f.frame || f.accepted) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", id}, {"reason", "context"}});
   }
@@ -381,6 +393,12 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   }
   const int64_t out = m.next_output++;
   ++m.segments.back().frames;
+  // A reset frame's depth may already carry the next segment's scale (depth_ransac): it speaks for
+  // its segment only when it is the segment's first accepted frame.
+  if (f.reset == ResetReason::kNone || m.segments.back().frames == 1) {
+    m.segments.back().scale = f.scale_factor;
+    m.segments.back().metric = f.metric;
+  }
   const std::string stem = OutputIndexName(out);
   nlohmann::json frame_event = {{"frame", f.frame},        {"type", "frame"},     {"output", out},
                                 {"source_index", f.source_index}, {"name", f.name}, {"segment", f.segment},
@@ -457,10 +475,18 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
   }
   if (!keep_working_files) m.voxels.clear();
   nlohmann::json segments = nlohmann::json::array();
+  int metric_segments = 0;
   for (const auto& s : m.segments) {
-    segments.push_back({{"segment", s.id}, {"first_frame", s.first}, {"last_frame", s.last}, {"frames", s.frames}});
+    segments.push_back({{"segment", s.id}, {"first_frame", s.first}, {"last_frame", s.last}, {"frames", s.frames},
+                        {"scale", s.scale}, {"units", s.metric ? "metres" : "model"}});
+    metric_segments += s.metric ? 1 : 0;
   }
-  const std::string keyframes_end = "\n  ],\n  \"segments\": " + segments.dump() +
+  // "metres" only when every segment is anchored; "mixed" says some are not (their warnings name them).
+  const char* units = metric_segments == 0 ? "model"
+                      : metric_segments == static_cast<int>(m.segments.size()) ? "metres"
+                                                                              : "mixed";
+  m.summary.units = units;
+  const std::string keyframes_end = "\n  ],\n  \"segments\": " + segments.dump() + ",\n  \"units\": \"" + units + "\"" +
                                     ",\n  \"final_keyframes\": " + nlohmann::json(final_keyframes).dump() + "\n}\n";
   if (!keep_working_files) {
     m.keyframes->Write(keyframes_end);

@@ -57,6 +57,7 @@ struct WriterOptions {
 
 struct WriterSummary {
   int64_t frames_written = 0, rejected = 0, skipped = 0, points = 0;
+  std::string units = "model";  // metres, model or mixed (keyframes.json "units")
 };
 
 class SafetensorsReader;

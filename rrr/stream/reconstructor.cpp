@@ -23,6 +23,8 @@
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
 #include "rrr/stream/backend_journal.h"
+#include "rrr/stream/metric_depth.h"
+#include "rrr/stream/metric_scale.h"
 #include "rrr/stream/pose_aggregation.h"
 
 namespace rrr {
@@ -103,12 +105,97 @@ torch::Tensor ReadTensor(const SafetensorsReader& in, const std::string& name, c
   return LoadTensorExact(in, name).to(device);
 }
 
+// The scale that maps the raw depths of `frames` (network outputs, H x W each) to their metric
+// depth maps; frames without a map are listed as missing and left out of the pool.
+MetricAnchorEvent FitMetricAnchor(const MetricDepthFolder& folder, const std::vector<const SourceFrame*>& frames,
+                                  const std::vector<std::vector<float>>& raw_depth,
+                                  const std::vector<std::vector<float>>& confidence, const MetricScaleOptions& options) {
+  MetricAnchorEvent event;
+  std::vector<std::vector<float>> maps;
+  std::vector<MetricDepthPair> pairs;
+  maps.reserve(frames.size());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    event.frames.push_back(frames[k]->index);
+    std::optional<std::vector<float>> map = folder.ForFrame(*frames[k]);
+    if (!map) {
+      event.missing.push_back(frames[k]->index);
+      continue;
+    }
+    RRR_CHECK(map->size() == raw_depth[k].size() && confidence[k].size() == raw_depth[k].size());
+    maps.push_back(std::move(*map));
+    pairs.push_back({raw_depth[k].data(), confidence[k].data(), maps.back().data(), raw_depth[k].size()});
+  }
+  if (pairs.empty()) {
+    event.reason = "no metric depth map in " + folder.dir() + " for frame " + std::to_string(frames.front()->index) +
+                   (frames.size() > 1 ? " or the other bridge frames" : "") + " ('" + frames.front()->name + "')";
+    return event;
+  }
+  const MetricScaleFit fit = FitMetricScale(pairs, options);
+  event.pixels = fit.pixels;
+  event.used = fit.used;
+  event.scale = fit.scale;
+  event.reason = fit.reason;
+  return event;
+}
+
+// A frame's geometry without its pixels: what reading its metric depth map needs.
+SourceFrame GeometryOf(const SourceFrame& f) {
+  SourceFrame g;
+  g.index = f.index;
+  g.source_index = f.source_index;
+  g.name = f.name;
+  g.width = f.width;
+  g.height = f.height;
+  g.scale_x = f.scale_x;
+  g.scale_y = f.scale_y;
+  g.crop_left = f.crop_left;
+  g.crop_top = f.crop_top;
+  g.original_width = f.original_width;
+  g.original_height = f.original_height;
+  return g;
+}
+
+nlohmann::json GeometryToJson(const SourceFrame& g) {
+  return {{"index", g.index},     {"source_index", g.source_index}, {"name", g.name},
+          {"width", g.width},     {"height", g.height},             {"scale_x", g.scale_x},
+          {"scale_y", g.scale_y}, {"crop_left", g.crop_left},       {"crop_top", g.crop_top},
+          {"original_width", g.original_width}, {"original_height", g.original_height}};
+}
+
+SourceFrame GeometryFromJson(const nlohmann::json& j) {
+  SourceFrame g;
+  g.index = j.at("index").get<int64_t>();
+  g.source_index = j.at("source_index").get<int64_t>();
+  g.name = j.at("name").get<std::string>();
+  g.width = j.at("width").get<int>();
+  g.height = j.at("height").get<int>();
+  g.scale_x = j.at("scale_x").get<double>();
+  g.scale_y = j.at("scale_y").get<double>();
+  g.crop_left = j.at("crop_left").get<double>();
+  g.crop_top = j.at("crop_top").get<double>();
+  g.original_width = j.at("original_width").get<int>();
+  g.original_height = j.at("original_height").get<int>();
+  return g;
+}
+
+void LogMetricAnchor(const MetricAnchorEvent& e, int segment) {
+  if (e.scale) {
+    RRR_LOG(kInfo) << "metric scale of segment " << segment << ": " << *e.scale << " (" << e.used << " pixels of "
+                   << e.frames.size() - e.missing.size() << " frame(s))";
+  } else {
+    RRR_LOG(kWarning) << "segment " << segment << " is not anchored to metric depth: " << e.reason
+                      << "; it keeps the scale its bridge gives it";
+  }
+}
+
 }  // namespace
 
 void ReconstructorOptions::Visit(OptionVisitor& v) {
   v.Field("device", device, "cpu, cuda or cuda:N");
   v.Field("intrinsics", intrinsics, "known fx, fy, cx, cy of the original images (empty = predicted focal)");
   v.Field("keep_pair_edges", keep_pair_edges, "record every frame's edges in the results");
+  v.Field("metric_depth", metric_depth, "folder of per-frame metric depth maps (.npy metres / 16-bit .png); empty = none");
+  v.Field("metric_depth_png_scale", metric_depth_png_scale, "metres per unit of a 16-bit depth PNG");
 }
 
 void ReconstructorOptions::Check() const {
@@ -120,6 +207,8 @@ void ReconstructorOptions::Check() const {
     PinholeIntrinsics k{intrinsics[0], intrinsics[1], intrinsics[2], intrinsics[3]};
     k.Check("--intrinsics");
   }
+  RequireOption(metric_depth_png_scale > 0.0, "reconstructor.metric_depth_png_scale", "must be > 0",
+                "metres per PNG unit, e.g. 0.001 for millimetres");
 }
 
 struct Reconstructor::Impl {
@@ -136,6 +225,9 @@ struct Reconstructor::Impl {
   };
   std::map<int64_t, KeptDepth> depths;         // depth_ransac: kept with the images
   std::deque<int64_t> recent_ids;
+  std::unique_ptr<MetricDepthFolder> metric_folder;  // metric anchoring, when a folder is given
+  std::map<int64_t, SourceFrame> geometry;     // metric anchoring: the kept frames' geometry (no pixels)
+  bool segment_metric = false;                 // the current segment is anchored
   std::mt19937_64 random;                      // depth-RANSAC hypotheses
   BackendJournalWriter* journal = nullptr;     // resumable runs: every back-end call, in order
   bool resets_possible = false;
@@ -150,16 +242,21 @@ struct Reconstructor::Impl {
     projected.clear();
     images.clear();
     depths.clear();
+    geometry.clear();
+    segment_metric = false;
     recent_ids.clear();
     random.seed(static_cast<std::uint64_t>(stream.segment.depth_ransac_seed));
     started = false;
     finished = false;
   }
 
-  void KeepReplayInputs(int64_t id, const torch::Tensor& image, const torch::Tensor& depth, const torch::Tensor& conf) {
+  void KeepReplayInputs(const SourceFrame& frame, const torch::Tensor& image, const torch::Tensor& depth,
+                        const torch::Tensor& conf) {
     if (!resets_possible) return;
+    const int64_t id = frame.index;
     images[id] = image;
     if (depth_ransac) depths[id] = KeptDepth{ToVector(depth), ToVector(conf)};
+    if (metric_folder) geometry[id] = GeometryOf(frame);
     recent_ids.push_back(id);
     const std::size_t keep = std::max<std::size_t>(stream.segment.num_bridge_frames, stream.context.recent_frames) + 1;
     while (recent_ids.size() > keep) recent_ids.pop_front();
@@ -170,6 +267,35 @@ struct Reconstructor::Impl {
     };
     for (auto it = images.begin(); it != images.end();) it = used(it->first) ? std::next(it) : images.erase(it);
     for (auto it = depths.begin(); it != depths.end();) it = used(it->first) ? std::next(it) : depths.erase(it);
+    for (auto it = geometry.begin(); it != geometry.end();) it = used(it->first) ? std::next(it) : geometry.erase(it);
+  }
+
+  void JournalAnchor(double scale) {
+    if (journal == nullptr) return;
+    BackendCall call;
+    call.kind = BackendCall::Kind::kAnchorScale;
+    call.anchor_scale = scale;
+    journal->Append(call);
+  }
+
+  // The metric scale of a new segment from the replayed bridge depths (bridge[0] alone, or every
+  // bridge frame with metric.pool bridge), handed to the back-end before it fuses the replay.
+  void AnchorBridge(const std::vector<int64_t>& bridge, const NetworkOutput& out, ReconstructedFrame& r) {
+    const std::size_t pooled = stream.metric.pool == "bridge" ? bridge.size() : 1;
+    std::vector<const SourceFrame*> frames;
+    std::vector<std::vector<float>> raw, conf;
+    for (std::size_t k = 0; k < pooled; ++k) {
+      const auto g = geometry.find(bridge[k]);
+      RRR_CHECK(g != geometry.end()) << "bridge frame " << bridge[k] << " has no kept geometry";
+      frames.push_back(&g->second);
+      raw.push_back(ToVector(out.depth.select(1, k).select(0, 0)));
+      conf.push_back(ToVector(out.depth_conf.select(1, k).select(0, 0)));
+    }
+    r.metric_anchor = FitMetricAnchor(*metric_folder, frames, raw, conf, stream.metric);
+    if (r.metric_anchor->scale) {
+      JournalAnchor(*r.metric_anchor->scale);
+      backend->AnchorScale(*r.metric_anchor->scale);
+    }
   }
 
   void Journal(BackendCall::Kind kind, const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale) {
@@ -220,9 +346,12 @@ struct Reconstructor::Impl {
         edges.push_back({bridge[dst[p]], MakeEdge(bridge[src[p]], &t[3 * p], &q[4 * p], cr[p], ct[p])});
       }
     }
+    if (metric_folder) AnchorBridge(bridge, out, r);
+    const bool anchored = r.metric_anchor && r.metric_anchor->scale;
     if (!depth_ransac) {
       Journal(BackendCall::Kind::kReplayBridge, edges, std::nullopt);
       backend->ReplayBridge(edges);
+      if (metric_folder) segment_metric = anchored;
       r.replay.bridge = bridge;
       r.replay.reason = r.reset;
       r.replay.scale = backend->scale_factor();
@@ -252,6 +381,7 @@ struct Reconstructor::Impl {
     Journal(BackendCall::Kind::kFuseBridgeReplay, edges, depth_scale);
     r.replay = backend->FuseBridgeReplay(edges, depth_scale);
     if (r.replay.accepted) {
+      if (metric_folder) segment_metric = anchored;
       cache = std::move(fresh);
       projected = std::move(fresh_projected);
       // The kept raw depths of the bridge: old (in the new segment's raw scale) and new, blended.
@@ -297,6 +427,9 @@ Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const Stre
   impl_->resets_possible = stream.segment.max_segment_frames > 0 || stream.segment.drought_enabled ||
                            (stream.gate.enabled && stream.segment.reset_on_loss_of_track);
   impl_->depth_ransac = stream.segment.scale == "depth_ransac";
+  if (!options.metric_depth.empty()) {
+    impl_->metric_folder = std::make_unique<MetricDepthFolder>(options.metric_depth, options.metric_depth_png_scale);
+  }
   impl_->Start();
 }
 
@@ -352,7 +485,20 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
     m.journal->Append(call);
   }
   const FrameResult fr = m.backend->PushFrame(frame.index, token, edges);
+  const torch::Tensor depth = out.depth.select(1, 0).select(0, 0), conf = out.depth_conf.select(1, 0).select(0, 0);
+  std::optional<MetricAnchorEvent> first_anchor;
+  if (m.metric_folder && !m.started) {
+    // The stream's first frame sets the first segment's scale (official: frame 0 sets scale_factor).
+    first_anchor = FitMetricAnchor(*m.metric_folder, {&frame}, {ToVector(depth)}, {ToVector(conf)}, m.stream.metric);
+    if (first_anchor->scale) {
+      m.JournalAnchor(*first_anchor->scale);
+      m.backend->AnchorScale(*first_anchor->scale);
+    }
+    m.segment_metric = first_anchor->scale.has_value();
+    LogMetricAnchor(*first_anchor, 0);
+  }
   const double scale_before = m.backend->scale_factor();
+  const bool metric_before = m.segment_metric;
   m.started = true;
   m.width = frame.width;
   m.height = frame.height;
@@ -365,14 +511,15 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
     if (m.cache.Contains(id)) m.cache.Evict(id);
     m.projected.erase(id);
   }
-  const torch::Tensor depth = out.depth.select(1, 0).select(0, 0), conf = out.depth_conf.select(1, 0).select(0, 0);
-  m.KeepReplayInputs(frame.index, image, depth, conf);
+  m.KeepReplayInputs(frame, image, depth, conf);
 
   ReconstructedFrame r;
+  r.metric_anchor = first_anchor;
   r.reset = fr.reset;
   r.bridge = fr.bridge;
   if (fr.reset != ResetReason::kNone) {
     m.ReplayBridge(fr.bridge, r);
+    if (r.metric_anchor && r.replay.accepted) LogMetricAnchor(*r.metric_anchor, m.backend->segment());
   } else {
     RRR_CHECK(m.cache.frame_ids() == fr.cache) << "KV cache and back-end context differ";
   }
@@ -388,6 +535,9 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   r.segment = fr.segment;
   r.score = context.empty() ? 100.0 : fr.score;
   r.scale_factor = scale;
+  // The frame belongs to the old segment unless the reset's scale already applies to it (depth_ransac).
+  r.metric = m.segment_metric;
+  if (fr.reset != ResetReason::kNone && !m.depth_ransac) r.metric = metric_before;
   r.references = context;
   r.cache = m.cache.frame_ids();
   r.evicted = fr.evicted;
@@ -448,6 +598,10 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
                    d.confidence.data());
   }
   meta["depths"] = ids;
+  nlohmann::json geometry = nlohmann::json::array();
+  for (const auto& [id, g] : m.geometry) geometry.push_back(GeometryToJson(g));
+  meta["geometry"] = geometry;
+  meta["segment_metric"] = m.segment_metric;
   meta["recent"] = std::vector<int64_t>(m.recent_ids.begin(), m.recent_ids.end());
   std::ostringstream random;
   random << m.random;
@@ -493,6 +647,13 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
       if (m.projected.count(id) == 0) {
         throw InputError(in.path(), "projected", "no token for cached frame " + std::to_string(id), "one per cached frame");
       }
+    }
+    if (meta.contains("geometry")) {
+      for (const auto& g : meta.at("geometry")) {
+        SourceFrame frame = GeometryFromJson(g);
+        m.geometry[frame.index] = std::move(frame);
+      }
+      m.segment_metric = meta.at("segment_metric").get<bool>();
     }
     const std::vector<int64_t> recent = meta.at("recent").get<std::vector<int64_t>>();
     m.recent_ids.assign(recent.begin(), recent.end());
@@ -589,6 +750,27 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
       }
     }
     result.frames.push_back(std::move(r));
+  }
+  if (!options.metric_depth.empty()) {
+    // One clip, one segment: frame 0 (the world origin) anchors it, so scaling every translation
+    // and depth by the same factor puts the whole reconstruction in metres.
+    const MetricDepthFolder folder(options.metric_depth, options.metric_depth_png_scale);
+    const MetricAnchorEvent event =
+        FitMetricAnchor(folder, {&frames[0]}, {ToVector(out.depth.select(1, 0).select(0, 0))},
+                        {ToVector(out.depth_conf.select(1, 0).select(0, 0))}, stream.metric);
+    LogMetricAnchor(event, 0);
+    if (event.scale) {
+      const double k = *event.scale;
+      for (ReconstructedFrame& r : result.frames) {
+        r.cam_from_world = Rigid3(r.cam_from_world.rotation(), k * r.cam_from_world.translation());
+        r.world_from_cam = r.cam_from_world.Inverse();
+        for (float& d : r.depth) d = static_cast<float>(d * k);
+        r.scale_factor = k;
+        r.metric = true;
+      }
+      for (Rigid3& p : result.initial_cam_from_world) p = Rigid3(p.rotation(), k * p.translation());
+    }
+    result.frames.front().metric_anchor = event;
   }
   return result;
 }

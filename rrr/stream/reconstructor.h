@@ -55,8 +55,21 @@ struct ReconstructorOptions {
   // for tensor inputs, of the tensor); empty = use the predicted focal (cx = W/2, cy = H/2).
   std::vector<double> intrinsics;
   bool keep_pair_edges = false;   // record every frame's edges in the result (tests, debugging)
+  // Metric anchoring (docs/streaming.md, "Metric scale"): a folder of per-frame metric depth maps
+  // (rrr/stream/metric_depth.h); empty = none, the reconstruction is in the model's own scale.
+  std::string metric_depth;
+  double metric_depth_png_scale = 0.001;  // metres per unit of a 16-bit depth PNG
   void Visit(OptionVisitor& v);
   void Check() const;
+};
+
+// A metric anchoring attempt: at the stream's first frame and at each reset's bridge replay.
+struct MetricAnchorEvent {
+  std::vector<int64_t> frames;   // the frames whose depths were pooled
+  std::vector<int64_t> missing;  // of those, frames without a metric depth map
+  long long pixels = 0, used = 0;  // qualifying pixels, and those left after trimming
+  std::optional<double> scale;   // metric / raw depth; none: the segment is not anchored
+  std::string reason;            // why not
 };
 
 // The result of one pushed frame.
@@ -79,6 +92,8 @@ struct ReconstructedFrame {
   int segment = 0;
   double score = 0.0;             // back-end gate score (official post_score; 100 for frame 0)
   double scale_factor = 1.0;       // the scale factor applied to depth
+  bool metric = false;             // the segment's scale is anchored to metric depth (metres)
+  std::optional<MetricAnchorEvent> metric_anchor;  // an anchoring attempt made in this step
   std::vector<int64_t> references;   // frames j was paired with (the context before j)
   std::vector<int64_t> cache;        // KV cache after this step, cache order
   std::vector<int64_t> evicted;      // frames evicted from the KV cache by this step

@@ -53,6 +53,7 @@ std::string RunStatsSample::ToJson() const {
   j["kv_cache_mb"] = kv_cache_mb;
   j["context_frames"] = context_frames;
   j["device"] = device;
+  j["units"] = units;
   return j.dump();
 }
 

@@ -43,6 +43,7 @@ struct RunStatsSample {
   double kv_cache_mb = 0.0;        // bytes allocated by the network's KV cache
   int64_t context_frames = 0;      // frames held in the KV cache
   std::string device;              // "cpu" or the accelerator's name
+  std::string units = "model";     // of the current segment's depths and translations: model or metres
   std::string ToJson() const;      // one JSON object, no newline
 };
 

@@ -220,6 +220,8 @@ double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
     if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0) ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
   }
   if (options_.segment.scale == "bridge" && !ratios.empty()) scale_factor_ = WeightedMedian(std::move(ratios));
+  if (pending_anchor_) scale_factor_ = *pending_anchor_;
+  pending_anchor_.reset();
   pending_bridge_.clear();
   return scale_factor_;
 }
@@ -290,6 +292,7 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
     --summary_.resets;
     ++summary_.rejected_replays;
     pending_bridge_.clear();
+    pending_anchor_.reset();
     before_reset_.reset();
     report.accepted = false;
     report.scale = scale_factor_;
@@ -305,7 +308,10 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
     weights.push_back(std::max(report.new_scores[k], 1e-4));
   }
   report.pose_scale = PoseDistanceScale(old_t, new_t, weights);
-  const double scale = ResolveFallbackScale(report.pose_scale, depth_scale);
+  // A metric anchor replaces the official depth / pose-distance scale (as the official code's metric
+  // scale over ref + bridge does).
+  const double scale = pending_anchor_ ? *pending_anchor_ : ResolveFallbackScale(report.pose_scale, depth_scale);
+  pending_anchor_.reset();
 
   // Bridge poses: old and replayed motion from bridge[0], blended, on bridge[0]'s old pose.
   const Rigid3 old_ref = frames_.at(ref).cam_from_world;
@@ -348,6 +354,17 @@ void StreamBackend::SetScaleFactor(double scale) {
     throw InputError("scale factor", "", "not a positive finite number", "a scale > 0");
   }
   scale_factor_ = scale;
+}
+
+void StreamBackend::AnchorScale(double scale) {
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    throw InputError("metric scale", "", "not a positive finite number", "a scale > 0");
+  }
+  if (pending_bridge_.empty()) {
+    scale_factor_ = scale;
+  } else {
+    pending_anchor_ = scale;
+  }
 }
 
 StreamSummary StreamBackend::Finish() {

@@ -109,6 +109,10 @@ class StreamBackend {
   BridgeReplayReport FuseBridgeReplay(const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale);
   // A known scale factor for the current segment's translations (e.g. metric depth).
   void SetScaleFactor(double scale);
+  // Metric anchoring: `scale` (metric / raw depth) is the current segment's scale factor from now on.
+  // Between a reset and its bridge replay it is the new segment's: ReplayBridge and FuseBridgeReplay
+  // use it instead of estimating a scale (a rejected drought replay discards it).
+  void AnchorScale(double scale);
   double scale_factor() const { return scale_factor_; }
 
   StreamSummary Finish();
@@ -147,6 +151,7 @@ class StreamBackend {
   struct Snapshot;
   std::shared_ptr<const Snapshot> before_reset_;
   double scale_factor_ = 1.0;
+  std::optional<double> pending_anchor_;  // AnchorScale between a reset and its replay
   int64_t last_frame_ = -1;
   bool started_ = false;
   StreamSummary summary_;

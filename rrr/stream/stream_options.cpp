@@ -95,12 +95,29 @@ void SegmentOptions::Check() const {
   RequireOption(min_segment_frames >= 0, "segment.min_segment_frames", "must be >= 0", "an integer >= 0");
 }
 
+void MetricScaleOptions::Visit(OptionVisitor& v) {
+  v.Field("pool", pool, "first: the segment's first frame (paper); bridge: every bridge frame after a reset (official)");
+  v.Field("min_confidence", min_confidence, "predicted-depth confidence a pixel must exceed");
+  v.Field("min_depth", min_depth, "both depths must exceed this");
+  v.Field("trim_low", trim_low, "ratio quantile below which pixels are dropped");
+  v.Field("trim_high", trim_high, "ratio quantile above which pixels are dropped");
+  v.Field("min_pixels", min_pixels, "fewer valid pixels: the segment is not anchored");
+}
+void MetricScaleOptions::Check() const {
+  RequireOneOf(pool, {"first", "bridge"}, "metric.pool");
+  RequireOption(min_depth >= 0.0, "metric.min_depth", "must be >= 0", "a number >= 0");
+  RequireOption(trim_low >= 0.0 && trim_low < trim_high && trim_high <= 1.0, "metric.trim_low / trim_high",
+                "not 0 <= trim_low < trim_high <= 1", "quantiles such as 0.05 and 0.95");
+  RequireOption(min_pixels >= 1, "metric.min_pixels", "must be >= 1", "an integer >= 1");
+}
+
 void StreamOptions::Visit(OptionVisitor& v) {
   v.Section("context", context, "KV-cache / reference policy");
   v.Section("keyframes", keyframes, "keyframe bank");
   v.Section("aggregation", aggregation, "confidence-weighted pose fusion");
   v.Section("gate", gate, "outlier gate");
   v.Section("segment", segment, "segment resets and bridges");
+  v.Section("metric", metric, "metric anchoring (with a metric-depth source)");
   v.Field("refine_at_end", refine_at_end, "pose-graph refinement over the logged edges in Finish()");
   v.Section("refine", refine, "pose-graph refinement");
 }
@@ -110,6 +127,7 @@ void StreamOptions::Check() const {
   aggregation.Check();
   gate.Check();
   segment.Check();
+  metric.Check();
   refine.Check();
 }
 
@@ -161,6 +179,8 @@ StreamOptions StreamPreset(const std::string& name) {
   o.keyframes.enabled = dynamic || fallback;
   o.segment.drought_enabled = fallback;
   if (fallback) o.segment.scale = "depth_ransac";
+  // The official fallback recomputes the metric scale over ref + bridge (docs/r3_official.md b.4).
+  if (fallback) o.metric.pool = "bridge";
   o.segment.max_segment_frames = name == "official-long" ? 300 : name == "official-strided" ? 100 : 0;
   return o;
 }

@@ -87,12 +87,29 @@ struct SegmentOptions {
   void Check() const;
 };
 
+// Metric anchoring (used only when the caller has a metric-depth source, e.g. rrr reconstruct
+// --metric-depth): how a segment's scale is fitted to metric depth (rrr/stream/metric_scale.h).
+struct MetricScaleOptions {
+  // Frames whose depths are pooled: "first" = the segment's first frame (paper: frame 0, after a
+  // reset the bridge's first frame); "bridge" = frame 0, and after a reset every bridge frame
+  // (official: the metric scale over ref + bridge).
+  std::string pool = "first";
+  double min_confidence = 1.02;   // predicted-depth confidence a pixel must exceed (official metric_min_conf)
+  double min_depth = 1e-4;        // both depths must exceed this (official 1e-4)
+  double trim_low = 0.05;         // ratios below this quantile are dropped before the median
+  double trim_high = 0.95;        // and above this one (official: 5 % / 95 %)
+  int min_pixels = 100;           // fewer valid pixels: the segment is not anchored (a warning)
+  void Visit(OptionVisitor& v);
+  void Check() const;
+};
+
 struct StreamOptions {
   ContextOptions context;
   KeyframeOptions keyframes;
   AggregationOptions aggregation;
   GateOptions gate;
   SegmentOptions segment;
+  MetricScaleOptions metric;
   bool refine_at_end = false;          // pose-graph refinement over the logged bank edges in Finish()
   PoseGraphOptions refine;
   void Visit(OptionVisitor& v);

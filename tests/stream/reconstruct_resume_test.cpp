@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rrr/core/error.h"
+#include "rrr/io/npy.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/stream/backend_journal.h"
 #include "rrr/stream/reconstructor.h"
@@ -59,20 +60,22 @@ void ExpectSameFrame(const ReconstructedFrame& a, const ReconstructedFrame& b) {
   EXPECT_EQ(a.reset, b.reset);
   EXPECT_EQ(a.replay.accepted, b.replay.accepted);
   EXPECT_EQ(a.replay.scale, b.replay.scale);
+  EXPECT_EQ(a.metric, b.metric);
 }
 
-TEST(ReconstructResume, RestoredAfterEveryFrameGoesOnAsTheUninterruptedStream) {
+// Stops the stream after every frame, restores it into a fresh reconstructor and compares the rest.
+void ExpectResumesAfterEveryFrame(const ReconstructorOptions& options, const std::string& tag) {
   const Clip& clip = TinyClipWithAReset();
   ASSERT_EQ(clip.frames.size(), 10u);
   std::vector<ReconstructedFrame> whole;
   {
-    Reconstructor r(clip.network, clip.stream, ReconstructorOptions());
+    Reconstructor r(clip.network, clip.stream, options);
     for (const SourceFrame& f : clip.frames) whole.push_back(r.Push(f));
   }
   bool reset_seen = false;
   for (const auto& f : whole) reset_seen |= f.reset != ResetReason::kNone;
   ASSERT_TRUE(reset_seen) << "the clip should cross a segment reset";
-  const fs::path dir = fs::temp_directory_path() / ("rrr_resume_" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("rrr_resume_" + tag + std::to_string(::getpid()));
   fs::create_directories(dir);
   for (size_t stop = 1; stop < clip.frames.size(); ++stop) {
     SCOPED_TRACE("stopped after " + std::to_string(stop) + " frames");
@@ -80,7 +83,7 @@ TEST(ReconstructResume, RestoredAfterEveryFrameGoesOnAsTheUninterruptedStream) {
     int64_t journal_bytes = 0;
     {
       BackendJournalWriter journal(journal_path, -1);
-      Reconstructor r(clip.network, clip.stream, ReconstructorOptions());
+      Reconstructor r(clip.network, clip.stream, options);
       r.SetBackendJournal(&journal);
       for (size_t k = 0; k < stop; ++k) r.Push(clip.frames[k]);
       SafetensorsWriter state;
@@ -90,11 +93,43 @@ TEST(ReconstructResume, RestoredAfterEveryFrameGoesOnAsTheUninterruptedStream) {
       // Pushed after the snapshot: the journal's tail past journal_bytes is not part of the state.
       r.Push(clip.frames[stop]);
     }
-    Reconstructor resumed(clip.network, clip.stream, ReconstructorOptions());
+    Reconstructor resumed(clip.network, clip.stream, options);
     resumed.RestoreState(SafetensorsReader(state_path), ReadBackendJournal(journal_path, journal_bytes));
     for (size_t k = stop; k < clip.frames.size(); ++k) ExpectSameFrame(whole[k], resumed.Push(clip.frames[k]));
   }
   fs::remove_all(dir);
+}
+
+TEST(ReconstructResume, RestoredAfterEveryFrameGoesOnAsTheUninterruptedStream) {
+  ExpectResumesAfterEveryFrame(ReconstructorOptions(), "plain");
+}
+
+// With metric anchoring the journal holds the anchors (frame 0, the reset's bridge) and the state
+// the kept frames' geometry, so a resumed stream anchors its later reset as the whole one does.
+TEST(ReconstructResume, MetricAnchoredStreamResumesExactly) {
+  const Clip& clip = TinyClipWithAReset();
+  const fs::path maps = fs::temp_directory_path() / ("rrr_resume_maps_" + std::to_string(::getpid()));
+  fs::create_directories(maps);
+  for (const SourceFrame& f : clip.frames) {
+    std::vector<float> depth(static_cast<size_t>(f.width) * f.height);
+    for (size_t k = 0; k < depth.size(); ++k) depth[k] = 1.5f + 0.01f * static_cast<float>(k % 97) + 0.1f * f.index;
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06lld.npy", static_cast<long long>(f.source_index));
+    WriteNpy((maps / name).string(), MakeNpyFloat32({f.height, f.width}, depth.data()));
+  }
+  ReconstructorOptions options;
+  options.metric_depth = maps.string();
+  {
+    Reconstructor r(clip.network, clip.stream, options);
+    int anchored = 0;
+    for (const SourceFrame& f : clip.frames) {
+      const ReconstructedFrame out = r.Push(f);
+      if (out.metric_anchor && out.metric_anchor->scale) ++anchored;
+    }
+    ASSERT_EQ(anchored, 2) << "frame 0 and the reset should both be anchored";
+  }
+  ExpectResumesAfterEveryFrame(options, "metric");
+  fs::remove_all(maps);
 }
 
 TEST(ReconstructResume, StateOfAnotherJournalIsRefused) {
