@@ -2,6 +2,7 @@
 # subcommand; add yours to the source list and your library to the link list.
 add_executable(rrr
   main.cpp
+  help_format.cpp
   cmd_eval_traj.cpp
   cmd_model_info.cpp
   cmd_plot_log.cpp

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rrr/cli/commands.h"
+#include "rrr/cli/help_format.h"
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
 #include "rrr/core/process_memory.h"
@@ -30,23 +31,25 @@ int main(int argc, char** argv) {
     rrr::SetComputeThreads(threads);
   });
 
-  rrr::cli::RegisterEvalTraj(app);
+  // Registered in the order of `rrr --help`'s groups (rrr/cli/help_format.cpp).
+  rrr::cli::RegisterReconstruct(app);
+  rrr::cli::RegisterDemo(app);
+  rrr::cli::RegisterView(app);
+  rrr::cli::RegisterConvert(app);
+  rrr::cli::RegisterTrain(app);
+  rrr::cli::RegisterExport(app);
   rrr::cli::RegisterModelInfo(app);
-  rrr::cli::RegisterPlotLog(app);
   rrr::cli::RegisterForward(app);
+  rrr::cli::RegisterEval(app);
+  rrr::cli::RegisterEvalTraj(app);
   rrr::cli::RegisterEvalDepth(app);
   rrr::cli::RegisterEvalPointmap(app);
+  rrr::cli::RegisterEvalPairs(app);
+  rrr::cli::RegisterPlotLog(app);
   rrr::cli::RegisterSynth(app);
   rrr::cli::RegisterDataCheck(app);
   rrr::cli::RegisterSimulateStream(app);
-  rrr::cli::RegisterReconstruct(app);
-  rrr::cli::RegisterExport(app);
-  rrr::cli::RegisterTrain(app);
-  rrr::cli::RegisterEvalPairs(app);
-  rrr::cli::RegisterDemo(app);
-  rrr::cli::RegisterEval(app);
-  rrr::cli::RegisterConvert(app);
-  rrr::cli::RegisterView(app);
+  rrr::cli::GroupSubcommands(app);
 
   try {
     app.parse(argc, argv);

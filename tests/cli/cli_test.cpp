@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "run_command.h"
@@ -17,7 +18,30 @@ const std::string kTrajectories = std::string(RRR_TEST_DATA_DIR) + "/trajectorie
 TEST(Cli, HelpListsSubcommandsAndVersionPrints) {
   const auto help = RunRrr("--help");
   EXPECT_EQ(help.exit_code, 0);
-  EXPECT_NE(help.out.find("eval-traj"), std::string::npos);
+  // Grouped by job, one line per subcommand, each subcommand once; the long text in its own --help.
+  const std::vector<std::string> groups = {"Reconstruct:", "Train and deploy:", "Evaluate:", "Data and developer tools:"};
+  std::size_t at = 0;
+  for (const std::string& g : groups) {
+    const std::size_t found = help.out.find("\n" + g + "\n", at);
+    ASSERT_NE(found, std::string::npos) << g << " missing or out of order in\n" << help.out;
+    at = found;
+  }
+  int listed = 0;
+  std::istringstream lines(help.out.substr(help.out.find("\nReconstruct:\n")));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  ", 0) != 0) continue;
+    ++listed;
+    EXPECT_LE(line.size(), 100u) << line;
+  }
+  EXPECT_EQ(listed, 17) << help.out;
+  for (const char* name : {"reconstruct", "demo", "view", "convert", "train", "export", "model-info", "forward", "eval",
+                           "eval-traj", "eval-depth", "eval-pointmap", "eval-pairs", "plot-log", "synth", "data-check",
+                           "simulate-stream"}) {
+    EXPECT_NE(help.out.find("\n  " + std::string(name) + " "), std::string::npos) << name;
+  }
+  const auto reconstruct = RunRrr("reconstruct --help");
+  EXPECT_EQ(reconstruct.exit_code, 0);
+  EXPECT_NE(reconstruct.out.find("written frame by frame into --out"), std::string::npos) << reconstruct.out;
   const auto version = RunRrr("--version");
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_EQ(version.out.rfind("rrr ", 0), 0u) << version.out;
