@@ -61,6 +61,20 @@ int64_t ConvertInt(const YAML::Node& node, const std::string& source, const std:
   return value;
 }
 
+std::string JoinChoicesImpl(const std::vector<std::string>& choices) {
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  return list;
+}
+
+void RequireChoice(const std::string& source, const std::string& key, const std::string& value,
+                   const std::vector<std::string>& allowed) {
+  for (const auto& a : allowed) {
+    if (a == value) return;
+  }
+  throw InputError(source, key, "unknown value '" + value + "'", "one of: " + JoinChoicesImpl(allowed));
+}
+
 // Applies a YAML mapping to the visited fields; rejects keys no field or section declares.
 class YamlApplier : public OptionVisitor {
  public:
@@ -95,6 +109,12 @@ class YamlApplier : public OptionVisitor {
   }
   void Field(const char* name, std::vector<std::string>& value, const char* doc) override {
     if (auto n = Lookup(name); n.IsDefined()) value = ConvertList<std::string>(n, source_, Key(name), "a list of strings");
+  }
+  void Choice(const char* name, std::string& value, const std::vector<std::string>& allowed, const char* doc) override {
+    if (auto n = Lookup(name); n.IsDefined()) {
+      value = Convert<std::string>(n, source_, Key(name), ("one of: " + JoinChoicesImpl(allowed)).c_str());
+      RequireChoice(source_, Key(name), value, allowed);
+    }
   }
 
  protected:
@@ -199,6 +219,11 @@ class DottedSetter : public OptionVisitor {
   }
   void Field(const char* name, std::vector<std::string>& v, const char* d) override {
     if (Match(name)) v = ConvertList<std::string>(value_, source_, target_, "a list of strings, e.g. [a, b]");
+  }
+  void Choice(const char* name, std::string& v, const std::vector<std::string>& allowed, const char* d) override {
+    if (!Match(name)) return;
+    v = Convert<std::string>(value_, source_, target_, ("one of: " + JoinChoicesImpl(allowed)).c_str());
+    RequireChoice(source_, target_, v, allowed);
   }
 
  protected:
@@ -396,6 +421,15 @@ std::vector<OptionInfo> ListOptions(const OptionsVisit& visit) {
 void RequireOption(bool condition, const std::string& name, const std::string& problem,
                    const std::string& expected) {
   if (!condition) throw InputError("option", name, problem, expected);
+}
+
+std::string JoinChoices(const std::vector<std::string>& choices) { return JoinChoicesImpl(choices); }
+
+int OptionVisitor::IndexOfChoice(const char* name, const std::string& text, const std::vector<std::string>& names) {
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == text) return static_cast<int>(k);
+  }
+  throw InputError("option", name, "unknown value '" + text + "'", "one of: " + JoinChoicesImpl(names));
 }
 
 void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed,

@@ -18,7 +18,9 @@
 // resolved-options YAML that every run writes. A list of structs (v.SectionList("mixture",
 // entries)) is a YAML sequence of mappings; a file replaces the whole list, and its items are
 // addressed as "mixture[2].weight" in overrides and error messages. Unknown keys and wrongly typed values are
-// InputErrors that name the key, so a typo never silently falls back to a default.
+// InputErrors that name the key, so a typo never silently falls back to a default. Modes are enums
+// (v.EnumField("scale", scale, {"bridge", "carry", "depth_ransac"}, doc)), spelled by name only here
+// at the options boundary; an unknown name is an InputError listing the valid ones.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +41,19 @@ class OptionVisitor {
   virtual void Field(const char* name, std::vector<int>& value, const char* doc) = 0;
   virtual void Field(const char* name, std::vector<double>& value, const char* doc) = 0;
   virtual void Field(const char* name, std::vector<std::string>& value, const char* doc) = 0;
+  // A string that must be one of `allowed`. Visitors that read values reject any other with an
+  // InputError naming the source, the key and the choices; the others see a plain string field.
+  virtual void Choice(const char* name, std::string& value, const std::vector<std::string>& allowed, const char* doc) {
+    Field(name, value, doc);
+  }
+
+  // An enum field, read and written as its name: names[i] is the name of the enumerator with value i.
+  template <typename E>
+  void EnumField(const char* name, E& value, const std::vector<std::string>& names, const char* doc) {
+    std::string text = names.at(static_cast<std::size_t>(value));
+    Choice(name, text, names, doc);
+    value = static_cast<E>(IndexOfChoice(name, text, names));
+  }
 
   // A nested options struct whose fields are addressed as "<name>.<field>".
   template <typename T>
@@ -71,6 +86,10 @@ class OptionVisitor {
   virtual int BeginList(const char* name, int current_size, const char* doc) = 0;
   virtual void BeginListItem(const char* item_name, int index) = 0;
   virtual void EndList() = 0;
+
+ private:
+  // Position of `text` in `names`; InputError listing the names when it is not one of them.
+  static int IndexOfChoice(const char* name, const std::string& text, const std::vector<std::string>& names);
 };
 
 using OptionsVisit = std::function<void(OptionVisitor&)>;
@@ -116,5 +135,7 @@ void RequireOption(bool condition, const std::string& name, const std::string& p
                    const std::string& expected);
 void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed,
                   const std::string& name);
+// "a, b, c".
+std::string JoinChoices(const std::vector<std::string>& choices);
 
 }  // namespace rrr

@@ -57,7 +57,7 @@ void Validate(const PoseGraph& graph) {
 }  // namespace
 
 double PoseGraphEdgeWeight(double logit, const PoseGraphOptions& options) {
-  if (options.weighting == "unit") return 1.0;
+  if (options.weighting == EdgeWeighting::kUnit) return 1.0;
   return logit > 30.0 ? logit : std::log1p(std::exp(logit));
 }
 

@@ -41,7 +41,7 @@ struct PoseGraphReport {
   std::string message;      // Ceres' own words on why it stopped
 };
 
-// Edge weight from a logit under options.weighting ("softplus" or "unit").
+// Edge weight from a logit under options.weighting (softplus of the logit, or 1).
 double PoseGraphEdgeWeight(double logit, const PoseGraphOptions& options);
 
 // The constants of one edge given the nodes' initial world_from_cam rotations.

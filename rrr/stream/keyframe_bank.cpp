@@ -50,7 +50,7 @@ AdmissionDecision KeyframeBank::Offer(int64_t frame, const std::vector<double>& 
   }
   d.max_similarity = MaxSimilarity(summary);
   bool admit = false;
-  if (options_.admission == "interval") {
+  if (options_.admission == KeyframeAdmission::kInterval) {
     admit = offers_ % options_.interval == 0;
   } else if (offers_since_admission_ >= options_.max_interval) {
     admit = d.forced = true;

@@ -36,10 +36,9 @@ std::vector<double> KeyframeUtilities(const std::vector<BankEntry>& entries) {
   return utility;
 }
 
-int SelectCullVictim(const std::vector<BankEntry>& entries, const std::string& culling, bool protect_anchor) {
-  RRR_CHECK(culling == "utility" || culling == "score") << culling;
+int SelectCullVictim(const std::vector<BankEntry>& entries, KeyframeCulling culling, bool protect_anchor) {
   const std::vector<double> value =
-      culling == "utility" ? KeyframeUtilities(entries) : [&] {
+      culling == KeyframeCulling::kUtility ? KeyframeUtilities(entries) : [&] {
         std::vector<double> s;
         for (const BankEntry& e : entries) s.push_back(e.score);
         return s;

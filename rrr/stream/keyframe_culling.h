@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "rrr/stream/stream_options.h"
+
 namespace rrr {
 
 struct BankEntry {
@@ -27,7 +29,7 @@ struct BankEntry {
 // without a recorded pair to the rest has c_j = 0.
 std::vector<double> KeyframeUtilities(const std::vector<BankEntry>& entries);
 
-// Index of the entry to cull: culling "utility" or "score"; -1 when nothing may be culled.
-int SelectCullVictim(const std::vector<BankEntry>& entries, const std::string& culling, bool protect_anchor);
+// Index of the entry to cull by the lowest utility or the lowest score; -1 when nothing may be culled.
+int SelectCullVictim(const std::vector<BankEntry>& entries, KeyframeCulling culling, bool protect_anchor);
 
 }  // namespace rrr

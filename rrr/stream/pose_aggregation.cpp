@@ -19,7 +19,7 @@ Rigid3 ComposeCandidate(const PoseCandidate& candidate, double scale_factor) {
 std::vector<std::size_t> SelectTopK(const std::vector<PoseCandidate>& candidates, const AggregationOptions& options) {
   std::vector<double> rank(candidates.size());
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    rank[i] = options.rank_by == "logit" ? AveragedLogit(candidates[i].edge) : AveragedConfidence(candidates[i].edge);
+    rank[i] = options.rank_by == ReferenceRanking::kLogit ? AveragedLogit(candidates[i].edge) : AveragedConfidence(candidates[i].edge);
   }
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
@@ -52,7 +52,7 @@ AggregatedPose AggregatePose(const std::vector<PoseCandidate>& candidates, doubl
   }
   AggregatedPose out;
   out.kept = SelectTopK(candidates, options);
-  const bool use_logits = options.weights == "softmax_logit";
+  const bool use_logits = options.weights == FusionWeights::kSoftmaxLogit;
   std::vector<double> sr, st;
   std::vector<Rigid3> proposals;
   for (std::size_t k : out.kept) {
@@ -69,7 +69,7 @@ AggregatedPose AggregatePose(const std::vector<PoseCandidate>& candidates, doubl
   const Eigen::Matrix3d rotation =
       AverageQuaternions(quaternions, out.rotation_weights, 0).normalized().toRotationMatrix();
   Eigen::Vector3d fused = Eigen::Vector3d::Zero();
-  const bool centres = options.fuse_translation == "camera_center";
+  const bool centres = options.fuse_translation == FusedTranslation::kCameraCenter;
   for (std::size_t k = 0; k < proposals.size(); ++k) {
     const Rigid3& p = proposals[k];
     const Eigen::Vector3d t = centres ? Eigen::Vector3d(-p.rotation().transpose() * p.translation()) : p.translation();

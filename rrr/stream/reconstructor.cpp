@@ -281,7 +281,7 @@ struct Reconstructor::Impl {
   // The metric scale of a new segment from the replayed bridge depths (bridge[0] alone, or every
   // bridge frame with metric.pool bridge), handed to the back-end before it fuses the replay.
   void AnchorBridge(const std::vector<int64_t>& bridge, const NetworkOutput& out, ReconstructedFrame& r) {
-    const std::size_t pooled = stream.metric.pool == "bridge" ? bridge.size() : 1;
+    const std::size_t pooled = stream.metric.pool == MetricPool::kBridge ? bridge.size() : 1;
     std::vector<const SourceFrame*> frames;
     std::vector<std::vector<float>> raw, conf;
     for (std::size_t k = 0; k < pooled; ++k) {
@@ -426,7 +426,7 @@ Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const Stre
   impl_->device = torch::Device(options.device);
   impl_->resets_possible = stream.segment.max_segment_frames > 0 || stream.segment.drought_enabled ||
                            (stream.gate.enabled && stream.segment.reset_on_loss_of_track);
-  impl_->depth_ransac = stream.segment.scale == "depth_ransac";
+  impl_->depth_ransac = stream.segment.scale == SegmentScale::kDepthRansac;
   if (!options.metric_depth.empty()) {
     impl_->metric_folder = std::make_unique<MetricDepthFolder>(options.metric_depth, options.metric_depth_png_scale);
   }

@@ -55,7 +55,7 @@ void SegmentManager::RestartCount() {
 
 std::vector<int64_t> SegmentManager::SelectBridge(const std::vector<int64_t>& recent_accepted,
                                                   const std::vector<int64_t>& cache_order) const {
-  const std::vector<int64_t>& source = options_.bridge_source == "cache" ? cache_order : recent_accepted;
+  const std::vector<int64_t>& source = options_.bridge_source == BridgeSource::kCache ? cache_order : recent_accepted;
   const std::size_t n = std::min<std::size_t>(source.size(), options_.num_bridge_frames);
   return std::vector<int64_t>(source.end() - n, source.end());
 }

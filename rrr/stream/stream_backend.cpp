@@ -37,7 +37,7 @@ StreamBackend::StreamBackend(const StreamOptions& options)
 }
 
 double StreamBackend::EdgeScore(const PairEdge& edge) const {
-  return options_.gate.score == "softplus_mean_logit" ? Softplus(AveragedLogit(edge)) : AveragedConfidence(edge);
+  return options_.gate.score == FrameScore::kSoftplusMeanLogit ? Softplus(AveragedLogit(edge)) : AveragedConfidence(edge);
 }
 
 FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& token,
@@ -127,7 +127,7 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     for (int64_t f : with_new) {
       if (!Contains(cache_, f)) r.evicted.push_back(f);
     }
-    if (options_.segment.scale == "depth_ransac") {
+    if (options_.segment.scale == SegmentScale::kDepthRansac) {
       for (const PairEdge& e : edges) {
         const Rigid3& m = e.target_from_reference;
         edge_log_[{e.reference, frame}] = BlendMotion{Rigid3(m.rotation(), scale_factor_ * m.translation()), e.quaternion_norm};
@@ -146,7 +146,7 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
 
   r.reset = segments_.AfterFrame(r.accepted, !first, score, loss_of_track);
   r.cache_before_reset = cache_;
-  if (r.reset == ResetReason::kDrought && options_.segment.scale == "depth_ransac") {
+  if (r.reset == ResetReason::kDrought && options_.segment.scale == SegmentScale::kDepthRansac) {
     before_reset_ = std::make_shared<const Snapshot>(
         Snapshot{bank_, gate_, segments_, cache_, anchors_, recent_, frames_, edge_log_});
   }
@@ -209,7 +209,7 @@ void StreamBackend::CheckReplayEdges(const std::vector<BridgeEdge>& edges) const
 }
 
 double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
-  if (options_.segment.scale == "depth_ransac") return FuseBridgeReplay(edges, std::nullopt).scale;
+  if (options_.segment.scale == SegmentScale::kDepthRansac) return FuseBridgeReplay(edges, std::nullopt).scale;
   CheckReplayEdges(edges);
   std::vector<std::pair<double, double>> ratios;  // (ratio, weight)
   for (const BridgeEdge& b : edges) {
@@ -219,7 +219,7 @@ double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
     const double t_old = old.translation().norm();
     if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0) ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
   }
-  if (options_.segment.scale == "bridge" && !ratios.empty()) scale_factor_ = WeightedMedian(std::move(ratios));
+  if (options_.segment.scale == SegmentScale::kBridge && !ratios.empty()) scale_factor_ = WeightedMedian(std::move(ratios));
   if (pending_anchor_) scale_factor_ = *pending_anchor_;
   pending_anchor_.reset();
   pending_bridge_.clear();
@@ -232,7 +232,7 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
   report.bridge = pending_bridge_;
   report.reason = pending_reason_;
   report.depth_scale = depth_scale;
-  if (options_.segment.scale != "depth_ransac") {
+  if (options_.segment.scale != SegmentScale::kDepthRansac) {
     report.scale = ReplayBridge(edges);
     report.cache = cache_;
     return report;
@@ -283,7 +283,7 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
     frames_ = s.frames;
     edge_log_ = s.edge_log;
     segments_.RestartCount();
-    if (options_.context.mode == "keyframes") {
+    if (options_.context.mode == ContextMode::kKeyframes) {
       anchors_.assign(bridge.begin(), bridge.begin() + std::min<std::size_t>(bridge.size(), options_.context.anchor_frames));
       const std::vector<int64_t> recent(recent_.begin(), recent_.end());
       cache_ = ApplyContextPolicy(options_.context, cache_, anchors_, bank_.Frames(), recent);

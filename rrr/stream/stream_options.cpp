@@ -7,47 +7,41 @@
 namespace rrr {
 
 void ContextOptions::Visit(OptionVisitor& v) {
-  v.Field("mode", mode, "keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment");
+  v.EnumField("mode", mode, {"keyframes", "all"}, "keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment");
   v.Field("recent_frames", recent_frames, "keyframes mode: also keep the last N accepted frames");
   v.Field("anchor_frames", anchor_frames, "first N frames of a segment always kept in the context");
 }
 void ContextOptions::Check() const {
-  RequireOneOf(mode, {"keyframes", "all"}, "context.mode");
   RequireOption(recent_frames >= 0, "context.recent_frames", "must be >= 0", "an integer >= 0");
   RequireOption(anchor_frames >= 1, "context.anchor_frames", "must be >= 1", "an integer >= 1");
 }
 
 void KeyframeOptions::Visit(OptionVisitor& v) {
   v.Field("enabled", enabled, "keep a keyframe bank at all");
-  v.Field("admission", admission, "novelty (max cosine below tau, forced after max_interval) or interval");
+  v.EnumField("admission", admission, {"novelty", "interval"}, "novelty (max cosine below tau, forced after max_interval) or interval");
   v.Field("novelty_threshold", novelty_threshold, "tau: admit when the max cosine to the bank is below");
   v.Field("max_interval", max_interval, "Delta_max: force-admit after this many frames without admission");
   v.Field("interval", interval, "interval admission: every N-th frame");
   v.Field("max_keyframes", max_keyframes, "M_max: bank capacity (protected anchor not counted)");
-  v.Field("culling", culling, "utility: lowest d_j*c_j; score: lowest running-max outgoing confidence");
+  v.EnumField("culling", culling, {"utility", "score"}, "utility: lowest d_j*c_j; score: lowest running-max outgoing confidence");
   v.Field("protect_anchor", protect_anchor, "the segment's first frame is never culled nor counted");
 }
 void KeyframeOptions::Check() const {
-  RequireOneOf(admission, {"novelty", "interval"}, "keyframes.admission");
   RequireOption(novelty_threshold > -1.0 && novelty_threshold <= 1.0, "keyframes.novelty_threshold",
                 "out of range", "a cosine in (-1, 1]");
   RequireOption(max_interval >= 1, "keyframes.max_interval", "must be >= 1", "an integer >= 1");
   RequireOption(interval >= 1, "keyframes.interval", "must be >= 1", "an integer >= 1");
   RequireOption(max_keyframes >= 1, "keyframes.max_keyframes", "must be >= 1", "an integer >= 1");
-  RequireOneOf(culling, {"utility", "score"}, "keyframes.culling");
 }
 
 void AggregationOptions::Visit(OptionVisitor& v) {
   v.Field("top_k", top_k, "references fused, ranked by averaged confidence; 0 = all (paper)");
-  v.Field("rank_by", rank_by, "confidence: mean of softplus confidences; logit: mean logit (official)");
-  v.Field("weights", weights, "softmax_confidence (paper) or softmax_logit (official)");
-  v.Field("fuse_translation", fuse_translation, "camera_center (paper, c2w) or cam_from_world (official w2c)");
+  v.EnumField("rank_by", rank_by, {"confidence", "logit"}, "confidence: mean of softplus confidences; logit: mean logit (official)");
+  v.EnumField("weights", weights, {"softmax_confidence", "softmax_logit"}, "softmax_confidence (paper) or softmax_logit (official)");
+  v.EnumField("fuse_translation", fuse_translation, {"camera_center", "cam_from_world"}, "camera_center (paper, c2w) or cam_from_world (official w2c)");
 }
 void AggregationOptions::Check() const {
   RequireOption(top_k >= 0, "aggregation.top_k", "must be >= 0", "0 (all references) or the number kept");
-  RequireOneOf(rank_by, {"confidence", "logit"}, "aggregation.rank_by");
-  RequireOneOf(weights, {"softmax_confidence", "softmax_logit"}, "aggregation.weights");
-  RequireOneOf(fuse_translation, {"camera_center", "cam_from_world"}, "aggregation.fuse_translation");
 }
 
 void GateOptions::Visit(OptionVisitor& v) {
@@ -55,7 +49,7 @@ void GateOptions::Visit(OptionVisitor& v) {
   v.Field("calibration_frames", calibration_frames, "N_cal: frames whose mean confidence is the baseline");
   v.Field("threshold_ratio", threshold_ratio, "tau_out: fraction of the baseline");
   v.Field("max_consecutive_rejections", max_consecutive_rejections, "N_rej: rejections in a row = loss of track");
-  v.Field("score", score, "mean_confidence (paper) or softplus_mean_logit (official post_score)");
+  v.EnumField("score", score, {"mean_confidence", "softplus_mean_logit"}, "mean_confidence (paper) or softplus_mean_logit (official post_score)");
 }
 void GateOptions::Check() const {
   RequireOption(calibration_frames >= 1, "gate.calibration_frames", "must be >= 1", "an integer >= 1");
@@ -63,15 +57,14 @@ void GateOptions::Check() const {
                 "a number in [0, 1)");
   RequireOption(max_consecutive_rejections >= 1, "gate.max_consecutive_rejections", "must be >= 1",
                 "an integer >= 1");
-  RequireOneOf(score, {"mean_confidence", "softplus_mean_logit"}, "gate.score");
 }
 
 void SegmentOptions::Visit(OptionVisitor& v) {
   v.Field("reset_on_loss_of_track", reset_on_loss_of_track, "reset the segment after N_rej rejections");
   v.Field("max_segment_frames", max_segment_frames, "L_max: reset when a segment has this many frames (0 off)");
   v.Field("num_bridge_frames", num_bridge_frames, "frames shared by consecutive segments");
-  v.Field("bridge_source", bridge_source, "recent: last accepted frames; cache: last frames in cache order");
-  v.Field("scale", scale, "bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official");
+  v.EnumField("bridge_source", bridge_source, {"recent", "cache"}, "recent: last accepted frames; cache: last frames in cache order");
+  v.EnumField("scale", scale, {"bridge", "carry", "depth_ransac"}, "bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official");
   v.Field("depth_ransac_seed", depth_ransac_seed, "seed of the depth-RANSAC hypotheses (depth_ransac)");
   v.Field("drought_enabled", drought_enabled, "official drought detector");
   v.Field("drought_length", drought_length, "consecutive low scores that make a drought");
@@ -86,8 +79,6 @@ void SegmentOptions::Check() const {
   RequireOption(max_segment_frames == 0 || max_segment_frames > num_bridge_frames,
                 "segment.max_segment_frames", "not larger than num_bridge_frames",
                 "0 or more than segment.num_bridge_frames");
-  RequireOneOf(bridge_source, {"recent", "cache"}, "segment.bridge_source");
-  RequireOneOf(scale, {"bridge", "carry", "depth_ransac"}, "segment.scale");
   RequireOption(depth_ransac_seed >= 0, "segment.depth_ransac_seed", "must be >= 0", "an integer >= 0");
   RequireOption(drought_length >= 1, "segment.drought_length", "must be >= 1", "an integer >= 1");
   RequireOption(drought_threshold_pct >= 0.0, "segment.drought_threshold_pct", "must be >= 0", "a number >= 0");
@@ -96,7 +87,7 @@ void SegmentOptions::Check() const {
 }
 
 void MetricScaleOptions::Visit(OptionVisitor& v) {
-  v.Field("pool", pool, "first: the segment's first frame (paper); bridge: every bridge frame after a reset (official)");
+  v.EnumField("pool", pool, {"first", "bridge"}, "first: the segment's first frame (paper); bridge: every bridge frame after a reset (official)");
   v.Field("min_confidence", min_confidence, "predicted-depth confidence a pixel must exceed");
   v.Field("min_depth", min_depth, "both depths must exceed this");
   v.Field("trim_low", trim_low, "ratio quantile below which pixels are dropped");
@@ -104,7 +95,6 @@ void MetricScaleOptions::Visit(OptionVisitor& v) {
   v.Field("min_pixels", min_pixels, "fewer valid pixels: the segment is not anchored");
 }
 void MetricScaleOptions::Check() const {
-  RequireOneOf(pool, {"first", "bridge"}, "metric.pool");
   RequireOption(min_depth >= 0.0, "metric.min_depth", "must be >= 0", "a number >= 0");
   RequireOption(trim_low >= 0.0 && trim_low < trim_high && trim_high <= 1.0, "metric.trim_low / trim_high",
                 "not 0 <= trim_low < trim_high <= 1", "quantiles such as 0.05 and 0.95");
@@ -154,16 +144,16 @@ StreamOptions StreamPreset(const std::string& name) {
   o.keyframes.novelty_threshold = 0.985;
   o.keyframes.max_interval = 30;
   o.keyframes.max_keyframes = 100;
-  o.keyframes.culling = "score";
+  o.keyframes.culling = KeyframeCulling::kScore;
   o.keyframes.protect_anchor = false;
   o.aggregation.top_k = 999;
-  o.aggregation.rank_by = "logit";
-  o.aggregation.weights = "softmax_logit";
-  o.aggregation.fuse_translation = "cam_from_world";
+  o.aggregation.rank_by = ReferenceRanking::kLogit;
+  o.aggregation.weights = FusionWeights::kSoftmaxLogit;
+  o.aggregation.fuse_translation = FusedTranslation::kCamFromWorld;
   o.gate.enabled = false;  // the demo passes --evict_low_conf_threshold 0
-  o.gate.score = "softplus_mean_logit";
+  o.gate.score = FrameScore::kSoftplusMeanLogit;
   o.segment.reset_on_loss_of_track = false;
-  o.segment.bridge_source = "cache";
+  o.segment.bridge_source = BridgeSource::kCache;
   o.segment.num_bridge_frames = 10;
   o.segment.min_segment_frames = 16;
   o.segment.drought_length = 3;
@@ -173,14 +163,14 @@ StreamOptions StreamPreset(const std::string& name) {
   o.context.anchor_frames = 1;
   const bool fallback = name == "official-long" || name == "official-strided";
   const bool dynamic = name == "official-local" || name == "official-long";
-  o.context.mode = dynamic ? "keyframes" : "all";
+  o.context.mode = dynamic ? ContextMode::kKeyframes : ContextMode::kAll;
   o.context.recent_frames = dynamic ? 1 : 0;
   // The registry is filled only in dynamic mode or with the fallback on.
   o.keyframes.enabled = dynamic || fallback;
   o.segment.drought_enabled = fallback;
-  if (fallback) o.segment.scale = "depth_ransac";
+  if (fallback) o.segment.scale = SegmentScale::kDepthRansac;
   // The official fallback recomputes the metric scale over ref + bridge (docs/r3_official.md b.4).
-  if (fallback) o.metric.pool = "bridge";
+  if (fallback) o.metric.pool = MetricPool::kBridge;
   o.segment.max_segment_frames = name == "official-long" ? 300 : name == "official-strided" ? 100 : 0;
   return o;
 }

@@ -12,11 +12,24 @@
 
 namespace rrr {
 
+// Modes are enums in the library; options files, --set and options.yaml spell them by the names
+// listed with each (OptionVisitor::EnumField).
+enum class ContextMode { kKeyframes, kAll };                     // keyframes, all
+enum class KeyframeAdmission { kNovelty, kInterval };            // novelty, interval
+enum class KeyframeCulling { kUtility, kScore };                 // utility, score
+enum class ReferenceRanking { kConfidence, kLogit };             // confidence, logit
+enum class FusionWeights { kSoftmaxConfidence, kSoftmaxLogit };  // softmax_confidence, softmax_logit
+enum class FusedTranslation { kCameraCenter, kCamFromWorld };    // camera_center, cam_from_world
+enum class FrameScore { kMeanConfidence, kSoftplusMeanLogit };   // mean_confidence, softplus_mean_logit
+enum class BridgeSource { kRecent, kCache };                     // recent, cache
+enum class SegmentScale { kBridge, kCarry, kDepthRansac };       // bridge, carry, depth_ransac
+enum class MetricPool { kFirst, kBridge };                       // first, bridge
+
 // Which frames stay in the network's KV cache (and so are the references of the next frame).
 struct ContextOptions {
   // "keyframes": segment anchors + keyframe bank (+ the recent_frames most recent frames);
   // "all": every accepted frame of the segment (official kv_cache_mode all).
-  std::string mode = "keyframes";
+  ContextMode mode = ContextMode::kKeyframes;
   int recent_frames = 0;   // keyframes mode: also keep the last N accepted frames (official dynamic: 1)
   int anchor_frames = 1;   // first N frames of a segment always kept (frame 1; official bank_initial_frames)
   void Visit(OptionVisitor& v);
@@ -26,12 +39,12 @@ struct ContextOptions {
 // Admission to and culling from the keyframe bank.
 struct KeyframeOptions {
   bool enabled = true;               // false: no bank is kept (official test preset keeps none)
-  std::string admission = "novelty"; // novelty: max cosine below tau; interval: every `interval` frames
+  KeyframeAdmission admission = KeyframeAdmission::kNovelty;  // novelty: max cosine below tau; interval: every `interval` frames
   double novelty_threshold = 0.98;   // tau: admit when max cosine of the token to the bank is below it
   int max_interval = 20;             // Delta_max: force-admit when this many frames passed without admission
   int interval = 10;                 // interval admission: every N-th frame
   int max_keyframes = 100;           // M_max, bank capacity (the protected anchor is not counted)
-  std::string culling = "utility";   // utility: lowest u_j = d_j * c_j; score: lowest frame score (official)
+  KeyframeCulling culling = KeyframeCulling::kUtility;  // utility: lowest u_j = d_j * c_j; score: lowest frame score (official)
   bool protect_anchor = true;        // the segment's first frame is never evicted and not counted in M_max
   void Visit(OptionVisitor& v);
   void Check() const;
@@ -42,10 +55,10 @@ struct AggregationOptions {
   // References fused, ranked by averaged confidence; 0 = all of them (the paper fuses every reference
   // "when computation permits" and calls top-K an efficiency cap, R^3 §3.2).
   int top_k = 0;
-  std::string rank_by = "confidence";      // confidence: (sp(l_R)+sp(l_T))/2; logit: (l_R+l_T)/2 (official)
-  std::string weights = "softmax_confidence";  // softmax over softplus confidences (paper) or "softmax_logit"
+  ReferenceRanking rank_by = ReferenceRanking::kConfidence;  // confidence: (sp(l_R)+sp(l_T))/2; logit: (l_R+l_T)/2 (official)
+  FusionWeights weights = FusionWeights::kSoftmaxConfidence;  // softmax over softplus confidences (paper) or "softmax_logit"
   // Averaged translation: "camera_center" (the paper's c2w t_j) or "cam_from_world" (official w2c pose_enc t).
-  std::string fuse_translation = "camera_center";
+  FusedTranslation fuse_translation = FusedTranslation::kCameraCenter;
   void Visit(OptionVisitor& v);
   void Check() const;
 };
@@ -58,7 +71,7 @@ struct GateOptions {
   int max_consecutive_rejections = 3;  // N_rej: this many rejections in a row = loss of track
   // Frame score: "mean_confidence" = mean_i (sp(l_R)+sp(l_T))/2 (paper);
   // "softplus_mean_logit" = mean_i sp((l_R+l_T)/2) (official post_score).
-  std::string score = "mean_confidence";
+  FrameScore score = FrameScore::kMeanConfidence;
   void Visit(OptionVisitor& v);
   void Check() const;
 };
@@ -69,13 +82,13 @@ struct SegmentOptions {
   int max_segment_frames = 0;          // L_max: reset when a segment has this many frames (0 = off)
   int num_bridge_frames = 5;           // frames shared by consecutive segments (paper: 3-10)
   // "recent": the last accepted frames; "cache": the last frames of the KV cache order (official).
-  std::string bridge_source = "recent";
+  BridgeSource bridge_source = BridgeSource::kRecent;
   // Scale of the new segment: "bridge" = weighted median ratio of old to replayed bridge translations
   // (when the caller supplies replayed bridge edges), "carry" = keep the previous scale factor,
   // "depth_ransac" = the official fallback acceptance: depth-RANSAC scale (supplied by the caller)
   // combined with the pose-distance scale, bridge poses blended old/new, drought replays accepted
   // only when the bridge scores do not drop (rrr/stream/fallback_fusion.h).
-  std::string scale = "bridge";
+  SegmentScale scale = SegmentScale::kBridge;
   int depth_ransac_seed = 0;           // seed of the depth-RANSAC hypotheses (official: unseeded global RNG)
   bool drought_enabled = false;        // official drought detector (modes long / strided)
   int drought_length = 3;              // consecutive low scores that make a drought
@@ -93,7 +106,7 @@ struct MetricScaleOptions {
   // Frames whose depths are pooled: "first" = the segment's first frame (paper: frame 0, after a
   // reset the bridge's first frame); "bridge" = frame 0, and after a reset every bridge frame
   // (official: the metric scale over ref + bridge).
-  std::string pool = "first";
+  MetricPool pool = MetricPool::kFirst;
   double min_confidence = 1.02;   // predicted-depth confidence a pixel must exceed (official metric_min_conf)
   double min_depth = 1e-4;        // both depths must exceed this (official 1e-4)
   double trim_low = 0.05;         // ratios below this quantile are dropped before the median

@@ -35,7 +35,7 @@ TEST(PaperProtocol, CheckpointRunsStreamAsThePaperDoes) {
     const StreamOptions& s = run.stream;
     // "When computation permits, we fuse all references" (method): top_k 0 = every reference.
     EXPECT_EQ(s.aggregation.top_k, 0) << name;
-    EXPECT_EQ(s.aggregation.weights, "softmax_confidence") << name;
+    EXPECT_EQ(s.aggregation.weights, FusionWeights::kSoftmaxConfidence) << name;
     EXPECT_EQ(s.keyframes.novelty_threshold, 0.98) << name;
     EXPECT_EQ(s.keyframes.max_keyframes, 100) << name;
     if (IsSinglePass(name)) {

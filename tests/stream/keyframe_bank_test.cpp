@@ -53,15 +53,15 @@ TEST(Culling, UtilityIsDistinctivenessTimesConfidence) {
   EXPECT_NEAR(u[0], c30 * 2.0, 1e-15);   // closest other is 11 (30 deg); best pair 2.0
   EXPECT_NEAR(u[1], c10 * 2.0, 1e-15);   // closest other is 12 (10 deg)
   EXPECT_NEAR(u[2], c10 * 1.0, 1e-15);
-  EXPECT_EQ(SelectCullVictim(e, "utility", true), 2);
+  EXPECT_EQ(SelectCullVictim(e, KeyframeCulling::kUtility, true), 2);
   // Score culling: the lowest score; ties go to the oldest frame.
   e[0].score = 0.7, e[1].score = 0.5, e[2].score = 0.5;
-  EXPECT_EQ(SelectCullVictim(e, "score", false), 1);
+  EXPECT_EQ(SelectCullVictim(e, KeyframeCulling::kScore, false), 1);
   // A protected anchor is never culled even with the lowest value.
   e[0].is_anchor = true;
   e[0].score = 0.1;
-  EXPECT_EQ(SelectCullVictim(e, "score", true), 1);
-  EXPECT_EQ(SelectCullVictim(e, "score", false), 0);
+  EXPECT_EQ(SelectCullVictim(e, KeyframeCulling::kScore, true), 1);
+  EXPECT_EQ(SelectCullVictim(e, KeyframeCulling::kScore, false), 0);
 }
 
 TEST(Culling, FullBankCullsBeforeAdmitting) {

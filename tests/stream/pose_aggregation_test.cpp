@@ -53,7 +53,7 @@ TEST(Fusion, SeparateSoftmaxWeightsOfConfidences) {
   EXPECT_NEAR(centre.x(), 2.0 * wt, 1e-14);
   EXPECT_NEAR(centre.y(), 0.0, 1e-15);
   // Official weights are the softmax of the raw logits.
-  o.weights = "softmax_logit";
+  o.weights = FusionWeights::kSoftmaxLogit;
   const AggregatedPose g = AggregatePose({a, b}, 1.0, o);
   EXPECT_NEAR(g.translation_weights[1], std::exp(2.0) / (std::exp(1.0) + std::exp(2.0)), 1e-15);
   EXPECT_NEAR(g.rotation_weights[1], std::exp(-1.0) / (std::exp(3.0) + std::exp(-1.0)), 1e-15);
@@ -88,13 +88,13 @@ TEST(TopK, RanksByAveragedConfidenceOrLogit) {
   AggregationOptions o;
   o.top_k = 2;
   EXPECT_EQ(SelectTopK(c, o), (std::vector<std::size_t>{0, 1}));
-  o.rank_by = "logit";
+  o.rank_by = ReferenceRanking::kLogit;
   EXPECT_EQ(SelectTopK(c, o), (std::vector<std::size_t>{1, 3}));
   o.top_k = 10;
   EXPECT_EQ(SelectTopK(c, o), (std::vector<std::size_t>{0, 1, 2, 3}));
   // Only kept candidates are fused: with K = 1 the pose is the best candidate's.
   o.top_k = 1;
-  o.rank_by = "confidence";
+  o.rank_by = ReferenceRanking::kConfidence;
   const std::vector<PoseCandidate> d = {Candidate(id, Rigid3(Rz(10), Eigen::Vector3d(1, 2, 3)), 0, 0),
                                         Candidate(id, Rigid3(Rz(50), Eigen::Vector3d(4, 5, 6)), 4, 4)};
   const AggregatedPose f = AggregatePose(d, 1.0, o);

@@ -57,7 +57,7 @@ TEST(SegmentManager, BridgeFromRecentFramesOrCacheOrder) {
   o.num_bridge_frames = 3;
   const std::vector<int64_t> recent = {7, 8, 9, 10, 11}, cache = {0, 4, 8, 11};
   EXPECT_EQ(SegmentManager(o).SelectBridge(recent, cache), (std::vector<int64_t>{9, 10, 11}));
-  o.bridge_source = "cache";
+  o.bridge_source = BridgeSource::kCache;
   EXPECT_EQ(SegmentManager(o).SelectBridge(recent, cache), (std::vector<int64_t>{4, 8, 11}));
   o.num_bridge_frames = 10;
   EXPECT_EQ(SegmentManager(o).SelectBridge(recent, cache), cache);

@@ -26,16 +26,16 @@ TEST(StreamPresets, PaperAndOfficialValues) {
   EXPECT_EQ(p.gate.calibration_frames, 3);
   EXPECT_EQ(p.gate.threshold_ratio, 0.15);
   EXPECT_EQ(p.gate.max_consecutive_rejections, 3);
-  EXPECT_EQ(p.keyframes.culling, "utility");
+  EXPECT_EQ(p.keyframes.culling, KeyframeCulling::kUtility);
   const StreamOptions l = StreamPreset("official-long");
   EXPECT_EQ(l.keyframes.novelty_threshold, 0.985);
   EXPECT_EQ(l.keyframes.max_interval, 30);
-  EXPECT_EQ(l.context.mode, "keyframes");
+  EXPECT_EQ(l.context.mode, ContextMode::kKeyframes);
   EXPECT_EQ(l.context.recent_frames, 1);
   EXPECT_EQ(l.segment.max_segment_frames, 300);
   EXPECT_TRUE(l.segment.drought_enabled);
   EXPECT_EQ(StreamPreset("official-strided").segment.max_segment_frames, 100);
-  EXPECT_EQ(StreamPreset("official-test").context.mode, "all");
+  EXPECT_EQ(StreamPreset("official-test").context.mode, ContextMode::kAll);
   EXPECT_FALSE(StreamPreset("official-test").keyframes.enabled);
 }
 
@@ -47,6 +47,36 @@ TEST(StreamPresets, OverridesAndErrors) {
   EXPECT_THROW(ResolveStreamOptions("paper", {"keyframes.novelty=0.9"}), InputError);
   EXPECT_THROW(ResolveStreamOptions("paper", {"keyframes.max_keyframes=0"}), InputError);
   EXPECT_THROW(ResolveStreamOptions("paper", {"aggregation.weights=mean"}), InputError);
+}
+
+TEST(StreamPresets, ModesAreEnumsSpelledByNameWithTheChoicesInErrors) {
+  const StreamOptions o = ResolveStreamOptions("paper", {"segment.scale=depth_ransac", "context.mode=all"});
+  EXPECT_EQ(o.segment.scale, SegmentScale::kDepthRansac);
+  EXPECT_EQ(o.context.mode, ContextMode::kAll);
+  StreamOptions copy = o;
+  const std::string yaml = ToYaml(copy);
+  EXPECT_NE(yaml.find("scale: depth_ransac"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("mode: all"), std::string::npos) << yaml;
+  try {
+    ResolveStreamOptions("paper", {"segment.scale=metric"});
+    FAIL() << "no error for an unknown mode";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("--set"), std::string::npos) << what;
+    EXPECT_NE(what.find("segment.scale"), std::string::npos) << what;
+    EXPECT_NE(what.find("'metric'"), std::string::npos) << what;
+    EXPECT_NE(what.find("bridge, carry, depth_ransac"), std::string::npos) << what;
+  }
+  StreamOptions from_yaml;
+  try {
+    ApplyYamlText(VisitOf(from_yaml), "gate:\n  score: median\n", "my_preset.yaml");
+    FAIL() << "no error for an unknown mode in a file";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("my_preset.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("gate.score"), std::string::npos) << what;
+    EXPECT_NE(what.find("mean_confidence, softplus_mean_logit"), std::string::npos) << what;
+  }
 }
 
 }  // namespace
