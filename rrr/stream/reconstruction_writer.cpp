@@ -385,8 +385,19 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   for (int64_t id : f.evicted) {
     if (id != f.frame || f.accepted) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", id}, {"reason", "context"}});
   }
+  auto reset_event = [&] {
+    if (f.reset == ResetReason::kNone) return;
+    m.Event({{"frame", f.frame},
+             {"type", "reset"},
+             {"reason", ResetName(f.reset)},
+             {"bridge", f.bridge},
+             {"accepted", f.replay.accepted},
+             {"scale", f.replay.scale}});
+  };
   if (!f.accepted) {
     m.Event({{"frame", f.frame}, {"type", "rejection"}, {"name", f.name}, {"score", f.score}});
+    // A loss-of-track reset happens on the rejection that ends the track.
+    reset_event();
     ++m.summary.rejected;
     m.Progress(f);
     return;
@@ -406,14 +417,7 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   m.Event(frame_event);
   if (f.keyframe) m.Event({{"frame", f.frame}, {"type", "admission"}, {"forced", f.forced_keyframe}});
   if (f.culled) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", *f.culled}, {"reason", "culled"}});
-  if (f.reset != ResetReason::kNone) {
-    m.Event({{"frame", f.frame},
-             {"type", "reset"},
-             {"reason", ResetName(f.reset)},
-             {"bridge", f.bridge},
-             {"accepted", f.replay.accepted},
-             {"scale", f.replay.scale}});
-  }
+  reset_event();
 
   const int64_t n = static_cast<int64_t>(f.width) * f.height;
   RRR_CHECK(static_cast<int64_t>(f.depth.size()) == n && static_cast<int64_t>(f.confidence.size()) == n)

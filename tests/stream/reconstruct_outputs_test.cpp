@@ -116,7 +116,10 @@ TEST(ReconstructOutputs, HandMadeFramesReadBackWithRealReaders) {
     ReconstructionWriter w(dir.string(), o, "mode: stream\n");
     w.Write(PlaneFrame(0));
     w.RecordSkipped({1, "broken.jpg", "cannot be decoded as an image"});
-    w.Write(PlaneFrame(2, /*accepted=*/false));
+    ReconstructedFrame f2 = PlaneFrame(2, /*accepted=*/false);
+    f2.reset = ResetReason::kLossOfTrack;  // the rejection that ends the track
+    f2.bridge = {0};
+    w.Write(f2);
     ReconstructedFrame f3 = PlaneFrame(3);
     f3.culled = 0;
     f3.evicted = {0};
@@ -206,9 +209,10 @@ TEST(ReconstructOutputs, HandMadeFramesReadBackWithRealReaders) {
   const nlohmann::json kf = nlohmann::json::parse(kin);
   std::vector<std::string> types;
   for (const auto& e : kf["events"]) types.push_back(e["type"]);
-  EXPECT_EQ(types, (std::vector<std::string>{"frame", "admission", "skipped", "rejection", "eviction", "frame",
+  EXPECT_EQ(types, (std::vector<std::string>{"frame", "admission", "skipped", "rejection", "reset", "eviction", "frame",
                                              "eviction"}));
-  EXPECT_EQ(kf["events"][6]["reason"], "culled");
+  EXPECT_EQ(kf["events"][4]["reason"], "loss_of_track");
+  EXPECT_EQ(kf["events"][7]["reason"], "culled");
   EXPECT_EQ(kf["final_keyframes"], nlohmann::json::array({3}));
   EXPECT_EQ(kf["segments"][0]["frames"], 2);
   std::ifstream sin(dir / "run_stats.jsonl");
