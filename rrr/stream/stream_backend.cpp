@@ -349,13 +349,6 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
   return report;
 }
 
-void StreamBackend::SetScaleFactor(double scale) {
-  if (!(scale > 0.0) || !std::isfinite(scale)) {
-    throw InputError("scale factor", "", "not a positive finite number", "a scale > 0");
-  }
-  scale_factor_ = scale;
-}
-
 void StreamBackend::AnchorScale(double scale) {
   if (!(scale > 0.0) || !std::isfinite(scale)) {
     throw InputError("metric scale", "", "not a positive finite number", "a scale > 0");

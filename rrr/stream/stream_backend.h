@@ -107,9 +107,7 @@ class StreamBackend {
   // applied to bridge[0]'s old pose (rrr/stream/fallback_fusion.h). The new scale replaces the old
   // (it is not multiplied by it), as in the official code.
   BridgeReplayReport FuseBridgeReplay(const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale);
-  // A known scale factor for the current segment's translations (e.g. metric depth).
-  void SetScaleFactor(double scale);
-  // Metric anchoring: `scale` (metric / raw depth) is the current segment's scale factor from now on.
+  // A known scale (metric anchoring: metric / raw depth) is the current segment's scale factor from now on.
   // Between a reset and its bridge replay it is the new segment's: ReplayBridge and FuseBridgeReplay
   // use it instead of estimating a scale (a rejected drought replay discards it).
   void AnchorScale(double scale);
