@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -10,6 +11,13 @@
 #include "rrr/core/file_util.h"
 
 namespace rrr {
+
+std::string JoinChoices(const std::vector<std::string>& choices) {
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  return list;
+}
+
 namespace {
 
 std::string JoinPath(const std::vector<std::string>& path, const std::string& leaf) {
@@ -61,18 +69,13 @@ int64_t ConvertInt(const YAML::Node& node, const std::string& source, const std:
   return value;
 }
 
-std::string JoinChoicesImpl(const std::vector<std::string>& choices) {
-  std::string list;
-  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-  return list;
-}
-
+// An InputError of `source` at `key` unless `value` is one of `allowed`.
 void RequireChoice(const std::string& source, const std::string& key, const std::string& value,
                    const std::vector<std::string>& allowed) {
   for (const auto& a : allowed) {
     if (a == value) return;
   }
-  throw InputError(source, key, "unknown value '" + value + "'", "one of: " + JoinChoicesImpl(allowed));
+  throw InputError(source, key, "unknown value '" + value + "'", "one of: " + JoinChoices(allowed));
 }
 
 // Applies a YAML mapping to the visited fields; rejects keys no field or section declares.
@@ -112,7 +115,7 @@ class YamlApplier : public OptionVisitor {
   }
   void Choice(const char* name, std::string& value, const std::vector<std::string>& allowed, const char* doc) override {
     if (auto n = Lookup(name); n.IsDefined()) {
-      value = Convert<std::string>(n, source_, Key(name), ("one of: " + JoinChoicesImpl(allowed)).c_str());
+      value = Convert<std::string>(n, source_, Key(name), ("one of: " + JoinChoices(allowed)).c_str());
       RequireChoice(source_, Key(name), value, allowed);
     }
   }
@@ -222,7 +225,7 @@ class DottedSetter : public OptionVisitor {
   }
   void Choice(const char* name, std::string& v, const std::vector<std::string>& allowed, const char* d) override {
     if (!Match(name)) return;
-    v = Convert<std::string>(value_, source_, target_, ("one of: " + JoinChoicesImpl(allowed)).c_str());
+    v = Convert<std::string>(value_, source_, target_, ("one of: " + JoinChoices(allowed)).c_str());
     RequireChoice(source_, target_, v, allowed);
   }
 
@@ -423,23 +426,14 @@ void RequireOption(bool condition, const std::string& name, const std::string& p
   if (!condition) throw InputError("option", name, problem, expected);
 }
 
-std::string JoinChoices(const std::vector<std::string>& choices) { return JoinChoicesImpl(choices); }
-
 int OptionVisitor::IndexOfChoice(const char* name, const std::string& text, const std::vector<std::string>& names) {
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (names[k] == text) return static_cast<int>(k);
-  }
-  throw InputError("option", name, "unknown value '" + text + "'", "one of: " + JoinChoicesImpl(names));
+  RequireChoice("option", name, text, names);
+  return static_cast<int>(std::find(names.begin(), names.end(), text) - names.begin());
 }
 
 void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed,
                   const std::string& name) {
-  for (const auto& a : allowed) {
-    if (a == value) return;
-  }
-  std::string list;
-  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-  throw InputError("option", name, "unknown value '" + value + "'", "one of: " + list);
+  RequireChoice("option", name, value, allowed);
 }
 
 }  // namespace rrr
