@@ -5,7 +5,8 @@
 // segment after a reset takes its own anchor, and missing or empty maps leave a segment unanchored.
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <functional>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 
@@ -22,6 +23,7 @@
 #include "rrr/stream/metric_scale.h"
 #include "rrr/stream/reconstruct_run.h"
 #include "rrr/stream/reconstruction_writer.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
@@ -30,12 +32,7 @@ namespace fs = std::filesystem;
 const std::string kData = RRR_TEST_DATA_DIR;
 const std::string kModel = kData + "/../../models/r3_tiny_synthetic.safetensors";
 
-fs::path TempDir(const std::string& tag) {
-  const fs::path p = fs::temp_directory_path() / ("rrr_metric_" + tag + "_" +
-                                                   std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-  fs::create_directories(p);
-  return p;
-}
+using testing::TempDir;
 
 TEST(MetricScale, FitIsTheTrimmedMedianOfTheConfidentRatios) {
   // 1000 good pixels at ratio 2.5, a few wild ones, and pixels each rule must drop.
@@ -99,7 +96,8 @@ SourceFrame SmallFrame(const std::string& name, int64_t source_index) {
 }
 
 TEST(MetricDepthFolder, ReadsNpyAndPngAndResamplesThroughTheImagesResizeAndCrop) {
-  const fs::path dir = TempDir("folder");
+  const TempDir folder_dir("rrr_metric_folder");
+  const fs::path& dir = folder_dir.path();
   // Original-resolution map: value = 10 * row + column (metres).
   std::vector<float> map(48);
   for (int y = 0; y < 6; ++y) {
@@ -145,7 +143,6 @@ TEST(MetricDepthFolder, ReadsNpyAndPngAndResamplesThroughTheImagesResizeAndCrop)
   EXPECT_THROW(folder.ForFrame(SmallFrame("img_d.jpg", 5)), InputError);
   EXPECT_THROW(MetricDepthFolder((dir / "absent").string(), 0.001), InputError);
   EXPECT_THROW(MetricDepthFolder(dir.string(), 0.0), InputError);
-  fs::remove_all(dir);
 }
 
 TEST(MetricScale, AnchorRecordsRoundTripThroughTheBackendJournal) {
@@ -168,15 +165,15 @@ TEST(MetricScale, AnchorRecordsRoundTripThroughTheBackendJournal) {
 class ReconstructMetric : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    sequence_ = new fs::path(TempDir("sequence"));
+    sequence_dir_ = new TempDir("rrr_metric_sequence");
+    sequence_ = &sequence_dir_->path();
     SyntheticSceneOptions scene;
     scene.frames = 40;
     scene.seed = 1000;
     WriteSyntheticSequence(scene, sequence_->string());
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*sequence_);
-    delete sequence_;
+    delete sequence_dir_;
   }
 
   static ReconstructRunReport Run(const fs::path& out, const std::string& metric_dir,
@@ -196,8 +193,9 @@ class ReconstructMetric : public ::testing::Test {
   }
 
   // A copy of the ground-truth depth folder, frame k's map times factor(k).
-  static fs::path ScaledDepth(const std::string& tag, const std::function<double(int)>& factor) {
-    const fs::path dir = TempDir(tag);
+  static std::unique_ptr<TempDir> ScaledDepth(const std::string& tag, const std::function<double(int)>& factor) {
+    auto folder = std::make_unique<TempDir>("rrr_metric_" + tag);
+    const fs::path& dir = folder->path();
     for (int k = 0; k < 40; ++k) {
       const std::string name = OutputIndexName(k) + ".npy";
       std::vector<float> d = ReadNpy((*sequence_ / "depth" / name).string()).ToFloat32();
@@ -205,19 +203,22 @@ class ReconstructMetric : public ::testing::Test {
       const NpyArray original = ReadNpy((*sequence_ / "depth" / name).string());
       WriteNpy((dir / name).string(), MakeNpyFloat32(original.shape, d.data()));
     }
-    return dir;
+    return folder;
   }
 
   static nlohmann::json Keyframes(const fs::path& out) {
     return nlohmann::json::parse(ReadFileToString((out / "keyframes.json").string()));
   }
 
-  static fs::path* sequence_;
+  static TempDir* sequence_dir_;
+  static const fs::path* sequence_;
 };
-fs::path* ReconstructMetric::sequence_ = nullptr;
+TempDir* ReconstructMetric::sequence_dir_ = nullptr;
+const fs::path* ReconstructMetric::sequence_ = nullptr;
 
 TEST_F(ReconstructMetric, AnchoredRunIsTheUnanchoredRunTimesTheFirstFramesScale) {
-  const fs::path plain = TempDir("plain"), metric = TempDir("anchored");
+  const TempDir plain_dir("rrr_metric_plain"), metric_dir("rrr_metric_anchored");
+  const fs::path &plain = plain_dir.path(), &metric = metric_dir.path();
   Run(plain, "");
   const ReconstructRunReport report = Run(metric, (*sequence_ / "depth").string());
   EXPECT_EQ(report.units, "metres");
@@ -276,21 +277,21 @@ TEST_F(ReconstructMetric, AnchoredRunIsTheUnanchoredRunTimesTheFirstFramesScale)
   std::string line;
   ASSERT_TRUE(std::getline(stats, line));
   EXPECT_EQ(nlohmann::json::parse(line).at("units"), "metres");
-  fs::remove_all(plain);
-  fs::remove_all(metric);
 }
 
 TEST_F(ReconstructMetric, EachSegmentTakesItsOwnAnchorAtItsReset) {
   // Frame 0's map is the truth, every later one twice the truth: segment 0 (anchored on frame 0)
   // keeps its scale, and every later segment (anchored on its bridge) doubles its scale.
   const fs::path truth = (*sequence_ / "depth");
-  const fs::path doubled = ScaledDepth("doubled", [](int k) { return k == 0 ? 1.0 : 2.0; });
+  const auto doubled_dir = ScaledDepth("doubled", [](int k) { return k == 0 ? 1.0 : 2.0; });
+  const fs::path& doubled = doubled_dir->path();
   for (const std::string& mode : {std::string("bridge"), std::string("depth_ransac")}) {
     for (const std::string& pool : {std::string("first"), std::string("bridge")}) {
       SCOPED_TRACE(mode + " / pool " + pool);
       const std::vector<std::string> sets = {"stream.segment.max_segment_frames=15", "stream.segment.scale=" + mode,
                                              "stream.metric.pool=" + pool};
-      const fs::path a = TempDir("truth"), b = TempDir("doubled_run");
+      const TempDir a_dir("rrr_metric_truth"), b_dir("rrr_metric_doubled_run");
+      const fs::path &a = a_dir.path(), &b = b_dir.path();
       Run(a, truth.string(), sets);
       Run(b, doubled.string(), sets);
       const nlohmann::json sa = Keyframes(a).at("segments"), sb = Keyframes(b).at("segments");
@@ -311,18 +312,17 @@ TEST_F(ReconstructMetric, EachSegmentTakesItsOwnAnchorAtItsReset) {
         EXPECT_EQ(e.at("frames").size(), anchors == 1 || pool == "first" ? 1u : 5u) << e.dump();
       }
       EXPECT_EQ(anchors, static_cast<int>(sa.size()));
-      fs::remove_all(a);
-      fs::remove_all(b);
     }
   }
-  fs::remove_all(doubled);
 }
 
 TEST_F(ReconstructMetric, MissingOrEmptyMapsLeaveTheSegmentUnanchoredAndBadOnesAreErrors) {
   // Frame 0 has no map: the first segment stays in model units; the later ones are anchored.
-  const fs::path gaps = ScaledDepth("gaps", [](int) { return 1.0; });
+  const auto gaps_dir = ScaledDepth("gaps", [](int) { return 1.0; });
+  const fs::path& gaps = gaps_dir->path();
   fs::remove(gaps / "000000.npy");
-  const fs::path out = TempDir("gaps_run");
+  const TempDir out_dir("rrr_metric_gaps_run");
+  const fs::path& out = out_dir.path();
   ReconstructRunReport report = Run(out, gaps.string(), {"stream.segment.max_segment_frames=15"});
   EXPECT_EQ(report.units, "mixed");
   nlohmann::json kf = Keyframes(out);
@@ -350,13 +350,11 @@ TEST_F(ReconstructMetric, MissingOrEmptyMapsLeaveTheSegmentUnanchoredAndBadOnesA
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("000000.npy"), std::string::npos) << e.what();
   }
-  fs::remove_all(out);
-  fs::remove_all(gaps);
 }
 
 TEST_F(ReconstructMetric, FullContextModeIsAnchoredOnItsFirstFrame) {
-  const fs::path plain = TempDir("full_plain"), metric = TempDir("full_metric");
-  ReconstructRunOptions o;
+  const TempDir plain_dir("rrr_metric_full_plain"), metric_dir("rrr_metric_full_metric");
+  const fs::path &plain = plain_dir.path(), &metric = metric_dir.path();
   Run(plain, "", {"mode=full", "input.max_frames=12"});
   Run(metric, (*sequence_ / "depth").string(), {"mode=full", "input.max_frames=12"});
   const double s = Keyframes(metric).at("segments")[0].at("scale").get<double>();
@@ -368,8 +366,6 @@ TEST_F(ReconstructMetric, FullContextModeIsAnchoredOnItsFirstFrame) {
     EXPECT_LT((b.world_from_cam[k].translation() - s * a.world_from_cam[k].translation()).norm(),
               1e-5 * (1.0 + s * a.world_from_cam[k].translation().norm()));
   }
-  fs::remove_all(plain);
-  fs::remove_all(metric);
 }
 
 }  // namespace

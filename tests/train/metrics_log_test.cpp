@@ -1,6 +1,5 @@
 // Tests of train/metrics_log and train/plot_log: JSONL round trip, resume truncation, malformed
 // lines, the progress line, and the plotted image (size and where the curve is drawn).
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,17 +10,17 @@
 #include "rrr/core/error.h"
 #include "train/metrics_log.h"
 #include "train/plot_log.h"
+#include "tests/common/temp_dir.h"
 
 namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A file in this test program's temporary folder, which is removed when the program ends.
 std::string TempPath(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("rrr_metrics_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-  fs::create_directories(dir);
-  return (dir / name).string();
+  static const testing::TempDir dir("rrr_metrics");
+  return dir.Sub(name);
 }
 
 MetricsRecord Record(int64_t step) {
