@@ -6,6 +6,7 @@
 
 #include "rrr/cli/commands.h"
 #include "rrr/model/da3_network.h"
+#include "rrr/model/mono_depth_network.h"
 #include "rrr/model/model_config.h"
 #include "rrr/model/parameter_summary.h"
 
@@ -29,8 +30,10 @@ void RegisterModelInfo(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print one JSON object (with total_params) instead of a table");
   cmd->callback([args] {
     const ModelConfig config = LoadModelConfig(args->model_config);
-    const Da3Network network(config, torch::TensorOptions().device(torch::kMeta));
-    const ParameterSummary summary = SummarizeParameters(*network, args->depth);
+    const torch::TensorOptions meta = torch::TensorOptions().device(torch::kMeta);
+    const ParameterSummary summary = config.mono()
+                                         ? SummarizeParameters(*MonoDepthNetwork(config, meta), args->depth)
+                                         : SummarizeParameters(*Da3Network(config, meta), args->depth);
     if (args->json) {
       std::cout << ParameterSummaryJson(summary, {{"model_config", args->model_config}, {"family", config.family}})
                 << std::endl;

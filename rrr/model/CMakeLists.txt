@@ -7,6 +7,7 @@ rrr_add_library(rrr_model
     uv_position_embedding.cpp
     dpt_fusion.cpp
     dual_dpt_head.cpp
+    dpt_head.cpp
     pose_encoding.cpp
     camera_decoder.cpp
     camera_decoder_relative.cpp
@@ -24,6 +25,7 @@ rrr_add_library(rrr_model
     dino_backbone.cpp
     camera_encoder.cpp
     da3_network.cpp
+    mono_depth_network.cpp
     checkpoint_loader.cpp
     forward_export.cpp
     compute_threads.cpp

@@ -62,13 +62,13 @@ struct LoadResult {
 
 // Fills every network parameter from `path`; a parameter absent from the file is an error unless
 // `may_be_absent(name)`, in which case it keeps its value.
-LoadResult LoadMatching(Da3Network& network, const std::string& path,
+LoadResult LoadMatching(torch::nn::Module& network, const std::string& configured_prefix, const std::string& path,
                         const std::function<bool(const std::string&)>& may_be_absent) {
   const SafetensorsReader reader(path);
-  const auto params = network->named_parameters(/*recurse=*/true);
+  const auto params = network.named_parameters(/*recurse=*/true);
 
   // Detect the prefix: the candidate naming the most parameters; ties go to the configured one.
-  std::vector<std::string> candidates = {network->config().weights_prefix};
+  std::vector<std::string> candidates = {configured_prefix};
   for (const char* p : {"model.", "da3.", "", "net.", "module.", "net.da3.", "net.model.", "module.da3.",
                         "module.model.", "net.module.", "net.module.da3.", "net.module.model."}) {
     if (std::find(candidates.begin(), candidates.end(), p) == candidates.end()) candidates.push_back(p);
@@ -138,8 +138,9 @@ LoadResult LoadMatching(Da3Network& network, const std::string& path,
 
 }  // namespace
 
-CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path) {
-  const CheckpointLoadReport report = LoadMatching(network, path, nullptr).report;
+CheckpointLoadReport LoadCheckpointInto(torch::nn::Module& network, const std::string& configured_prefix,
+                                        const std::string& path) {
+  const CheckpointLoadReport report = LoadMatching(network, configured_prefix, path, nullptr).report;
   if (!report.ignored.empty()) {
     std::ostringstream names;
     for (size_t i = 0; i < report.ignored.size() && i < 5; ++i) names << (i ? ", " : "") << report.ignored[i];
@@ -151,8 +152,12 @@ CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path
   return report;
 }
 
+CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path) {
+  return LoadCheckpointInto(*network, network->config().weights_prefix, path);
+}
+
 InitializationReport LoadInitialization(Da3Network& network, const std::string& path) {
-  LoadResult result = LoadMatching(network, path, IsFamilySpecific);
+  LoadResult result = LoadMatching(*network, network->config().weights_prefix, path, IsFamilySpecific);
   InitializationReport report;
   report.path = path;
   report.prefix = result.report.prefix;

@@ -33,6 +33,11 @@ struct CheckpointLoadReport {
 
 CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path);
 
+// The same for any module whose parameter names are the file's keys after a prefix
+// (`configured_prefix` wins ties in the prefix detection); used for the DA3-Metric network.
+CheckpointLoadReport LoadCheckpointInto(torch::nn::Module& network, const std::string& configured_prefix,
+                                        const std::string& path);
+
 // What LoadInitialization did, by network tensor name (file keys for `unused`).
 struct InitializationReport {
   std::string path;

@@ -10,6 +10,10 @@ namespace rrr {
 
 Da3NetworkImpl::Da3NetworkImpl(const ModelConfig& config, const torch::TensorOptions& to) : config_(config) {
   config_.Check();
+  if (config_.mono()) {
+    throw InputError("model config", "family", "da3_mono is the single-frame DPT network (MonoDepthNetwork)",
+                     "da3 or r3 for Da3Network");
+  }
   config_.head.dim_in = 2 * config_.backbone.embed_dim;
   config_.head.patch_size = config_.backbone.patch_size;
   backbone_ = register_module("backbone", Backbone(config_.backbone, to));

@@ -17,7 +17,7 @@ DinoVisionTransformerImpl::DinoVisionTransformerImpl(const BackboneOptions& o, c
   const int64_t c = o.embed_dim;
   patch_embed = register_module("patch_embed", PatchEmbed(o.patch_size, 3, c, to));
   cls_token = register_parameter("cls_token", torch::empty({1, 1, c}, to));
-  camera_token = register_parameter("camera_token", torch::empty({1, 2, c}, to));
+  if (o.cross_frame()) camera_token = register_parameter("camera_token", torch::empty({1, 2, c}, to));
   pos_embed = register_parameter("pos_embed",
                                  torch::empty({1, 1 + int64_t{o.pos_embed_grid} * o.pos_embed_grid, c}, to));
   auto list = register_module("blocks", torch::nn::ModuleList());
@@ -26,7 +26,7 @@ DinoVisionTransformerImpl::DinoVisionTransformerImpl(const BackboneOptions& o, c
     bo.dim = c;
     bo.num_heads = o.num_heads;
     bo.mlp_hidden = o.mlp_hidden();
-    bo.qk_norm = i >= o.qknorm_start;
+    bo.qk_norm = o.HasQkNorm(i);
     bo.norm_eps = o.block_norm_eps;
     bo.qk_norm_eps = o.qk_norm_eps;
     blocks.push_back(Block(bo, to));
@@ -52,7 +52,7 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
   x = x + InterpolatePositionEmbedding(pos_embed, gh, gw, img_h == img_w);
   x = x.view({b, s, n, c});
 
-  const bool use_rope = o.rope_freq > 0 && o.rope_start < o.depth;
+  const bool use_rope = o.HasRope(o.depth - 1);
   RopeTable rope_local, rope_global;
   if (use_rope) {
     rope_local = MakeRopeTable(gh, gw, o.head_dim(), o.rope_freq, /*global=*/false, x.options());
@@ -81,10 +81,10 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
   int global_index = 0;
   try {
     for (int i = 0; i < o.depth; ++i) {
-      if (i == o.alt_start - 1) {
+      if (o.cross_frame() && i == o.alt_start - 1) {
         out.memory_select_feat = x.narrow(2, 1, n - 1).mean(2);
       }
-      if (i == o.alt_start) {
+      if (o.cross_frame() && i == o.alt_start) {
         // In place, as the official code does: local_x (the same tensor) sees the token too.
         // When training, autograd has saved x for the pre-global outputs above; write into a copy
         // so their saved tensors are not modified in place.
@@ -103,7 +103,7 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
           }
         }
       }
-      const bool rope_here = use_rope && i >= o.rope_start;
+      const bool rope_here = o.HasRope(i);
       if (o.IsGlobalBlock(i)) {
         FrameLayout layout;
         layout.frames = s;
@@ -135,12 +135,17 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
         local_x = x;
       }
       if (std::find(o.out_layers.begin(), o.out_layers.end(), i) != o.out_layers.end()) {
-        out.features.push_back(
-            torch::cat({local_x.narrow(2, 1, n - 1), norm->forward(x.narrow(2, 1, n - 1))}, -1));
-        if (i == last_out) out.camera_token = torch::cat({local_x.select(2, 0), x.select(2, 0)}, -1);
+        if (o.cat_token) {
+          out.features.push_back(
+              torch::cat({local_x.narrow(2, 1, n - 1), norm->forward(x.narrow(2, 1, n - 1))}, -1));
+          if (i == last_out) out.camera_token = torch::cat({local_x.select(2, 0), x.select(2, 0)}, -1);
+        } else {
+          out.features.push_back(norm->forward(x.narrow(2, 1, n - 1)));
+          if (i == last_out) out.camera_token = x.select(2, 0);
+        }
       }
-      if (i == o.alt_start - 1) out.frame_tokens_pre_global = norm->forward(x.narrow(2, 1, n - 1));
-      if (i == o.alt_start) out.frame_tokens_alt_start = norm->forward(x.narrow(2, 1, n - 1));
+      if (o.cross_frame() && i == o.alt_start - 1) out.frame_tokens_pre_global = norm->forward(x.narrow(2, 1, n - 1));
+      if (o.cross_frame() && i == o.alt_start) out.frame_tokens_alt_start = norm->forward(x.narrow(2, 1, n - 1));
     }
   } catch (...) {
     if (cache != nullptr) cache->EndStep(false);

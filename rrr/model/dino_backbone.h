@@ -14,7 +14,9 @@
 //  * block alt_start - 1 and alt_start outputs, after the final norm, patches only, are exported
 //    (the pre-global frame tokens used for keyframe novelty).
 // RoPE: local positions (r + 1, c + 1), global ones all (1, 1), token 0 at (0, 0), from
-// rope_start on; QK-norm from qknorm_start on. Reference-view reordering is not implemented:
+// rope_start on; QK-norm from qknorm_start on. alt_start -1 (DA3-Metric / Mono): every block per
+// frame, no camera token, no pre-global outputs; cat_token false: an out layer's feature is norm(x)
+// alone (C wide) and the camera token output x's token 0. Reference-view reordering is not implemented:
 // the reference is the first frame (DA3's "first" strategy; R^3 disables reordering).
 #pragma once
 

@@ -58,9 +58,9 @@ torch::Tensor AuxOutputImpl::forward(const torch::Tensor& x) const {
   return conv5->forward(torch::relu(y));
 }
 
-MainOutputImpl::MainOutputImpl(int64_t f, int64_t last, const torch::TensorOptions& options) {
+MainOutputImpl::MainOutputImpl(int64_t f, int64_t last, const torch::TensorOptions& options, int64_t channels) {
   conv0 = register_module("0", Conv2dLayer(f / 2, last, 3, 1, 1, true, options));
-  conv2 = register_module("2", Conv2dLayer(last, 2, 1, 1, 0, true, options));
+  conv2 = register_module("2", Conv2dLayer(last, channels, 1, 1, 0, true, options));
 }
 
 torch::Tensor MainOutputImpl::forward(const torch::Tensor& x) const {

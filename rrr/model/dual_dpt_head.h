@@ -75,10 +75,12 @@ class AuxOutputImpl : public torch::nn::Module {
 };
 TORCH_MODULE(AuxOutput);
 
-// output_conv2: 0 = 3x3 conv f/2 -> last, 1 = ReLU, 2 = 1x1 conv last -> 2.
+// output_conv2: 0 = 3x3 conv f/2 -> last, 1 = ReLU, 2 = 1x1 conv last -> channels (2 for DualDPT's
+// depth + confidence; 1 for the DPT head's depth and sky outputs).
 class MainOutputImpl : public torch::nn::Module {
  public:
-  MainOutputImpl(int64_t features, int64_t last_features, const torch::TensorOptions& options);
+  MainOutputImpl(int64_t features, int64_t last_features, const torch::TensorOptions& options,
+                 int64_t channels = 2);
   torch::Tensor forward(const torch::Tensor& x) const;
   Conv2dLayer conv0{nullptr}, conv2{nullptr};
 };

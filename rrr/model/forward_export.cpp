@@ -9,6 +9,7 @@
 #include "rrr/io/safetensors.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
+#include "rrr/model/mono_depth_network.h"
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
 
@@ -72,6 +73,31 @@ void AddR3Outputs(const NetworkOutput& o, int64_t img_h, int64_t img_w, Named& o
   out.emplace_back("rel_mask", r.rel_mask.to(torch::kFloat32));
 }
 
+// da3_mono (DA3-Metric / Mono): one forward of the single-frame network on `images`.
+Named MonoOutputs(const ForwardExportOptions& options, const ModelConfig& config) {
+  if (options.condition) {
+    throw InputError("option", "--condition", "needs a DA3 model with a camera encoder",
+                     "family da3 with camera.encoder");
+  }
+  MonoDepthNetwork network(config);
+  LoadCheckpoint(network, options.weights);
+  network->eval();
+  const SafetensorsReader inputs(options.inputs);
+  const torch::Tensor images = ReadInput(inputs, "images", 5, options.frames);
+  if (images.size(2) != 3) throw InputError(options.inputs, "images", "not 3 channels", "(B, S, 3, H, W)");
+  c10::InferenceMode inference;
+  const MonoDepthOutput o = network->forward(images);
+  Named out;
+  out.emplace_back("depth", o.depth);
+  out.emplace_back("depth_head", o.depth_head);
+  out.emplace_back("sky", o.sky);
+  if (o.sky_depth.defined()) out.emplace_back("sky_max_depth", o.sky_depth.reshape({1}));
+  for (size_t k = 0; k < o.backbone.features.size(); ++k) {
+    out.emplace_back("feat_" + std::to_string(config.backbone.out_layers[k]), o.backbone.features[k]);
+  }
+  return out;
+}
+
 }  // namespace
 
 void ForwardExportOptions::Check() const {
@@ -86,6 +112,13 @@ void ForwardExportOptions::Check() const {
 std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const ForwardExportOptions& options) {
   options.Check();
   const ModelConfig config = LoadModelConfig(options.model_config);
+  if (config.mono()) {
+    const Named outputs = MonoOutputs(options, config);
+    SaveTensors(options.out, outputs, {{"producer", "rrr forward"}, {"family", config.family}});
+    std::vector<std::pair<std::string, std::vector<int64_t>>> written;
+    for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
+    return written;
+  }
   Da3Network network(config);
   LoadCheckpoint(network, options.weights);
   network->eval();

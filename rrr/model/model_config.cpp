@@ -20,14 +20,16 @@ void BackboneOptions::Visit(OptionVisitor& v) {
   v.Field("mlp_ratio", mlp_ratio, "MLP hidden width / embed_dim");
   v.Field("patch_size", patch_size, "pixels per patch side");
   v.Field("pos_embed_grid", pos_embed_grid, "side of the stored position-embedding grid");
-  v.Field("alt_start", alt_start, "first block with the camera token; global blocks are odd blocks >= it");
-  v.Field("qknorm_start", qknorm_start, "first block with q/k LayerNorm");
-  v.Field("rope_start", rope_start, "first block with 2D RoPE");
+  v.Field("alt_start", alt_start,
+          "first block with the camera token; global blocks are odd blocks >= it (-1: none, every block per frame)");
+  v.Field("qknorm_start", qknorm_start, "first block with q/k LayerNorm (-1: none)");
+  v.Field("rope_start", rope_start, "first block with 2D RoPE (-1: none)");
   v.Field("rope_freq", rope_freq, "RoPE base frequency");
   v.Field("out_layers", out_layers, "blocks whose outputs feed the head");
   v.Field("block_norm_eps", block_norm_eps, "norm1/norm2 LayerNorm eps");
   v.Field("final_norm_eps", final_norm_eps, "final LayerNorm eps");
   v.Field("qk_norm_eps", qk_norm_eps, "q/k LayerNorm eps");
+  v.Field("cat_token", cat_token, "out-layer features are [local | norm(x)] (false: norm(x) alone)");
 }
 
 void BackboneOptions::Check() const {
@@ -40,10 +42,10 @@ void BackboneOptions::Check() const {
   RequireOption(mlp_ratio > 0 && mlp_hidden() > 0, "backbone.mlp_ratio", "must be positive", "> 0");
   RequireOption(patch_size > 0, "backbone.patch_size", "must be positive", "> 0");
   RequireOption(pos_embed_grid > 0, "backbone.pos_embed_grid", "must be positive", "> 0");
-  RequireOption(alt_start >= 1 && alt_start < depth, "backbone.alt_start", "out of range",
-                "1 <= alt_start < depth");
-  RequireOption(qknorm_start >= 0, "backbone.qknorm_start", "must be >= 0", ">= 0");
-  RequireOption(rope_start >= 0, "backbone.rope_start", "must be >= 0", ">= 0");
+  RequireOption(alt_start == -1 || (alt_start >= 1 && alt_start < depth), "backbone.alt_start", "out of range",
+                "-1 (no cross-frame blocks) or 1 <= alt_start < depth");
+  RequireOption(qknorm_start >= -1, "backbone.qknorm_start", "must be >= -1", "-1 (none) or a block index");
+  RequireOption(rope_start >= -1, "backbone.rope_start", "must be >= -1", "-1 (none) or a block index");
   RequireOption(!out_layers.empty(), "backbone.out_layers", "is empty", "block indices");
   for (size_t k = 0; k < out_layers.size(); ++k) {
     RequireOption(out_layers[k] >= 0 && out_layers[k] < depth, "backbone.out_layers",
@@ -69,38 +71,48 @@ void CameraEncoderOptions::Check() const {
 }
 
 void CameraOptions::Visit(OptionVisitor& v) {
-  v.Field("decoder", decoder, "absolute (DA3 CameraDec) or relative (R^3 CameraDecRel)");
+  v.Field("decoder", decoder, "absolute (DA3 CameraDec), relative (R^3 CameraDecRel) or none (da3_mono)");
   v.Section("encoder", encoder, "pose-conditioning camera encoder (DA3 only)");
 }
 
 void CameraOptions::Check() const {
-  RequireOneOf(decoder, {"absolute", "relative"}, "camera.decoder");
+  RequireOneOf(decoder, {"absolute", "relative", "none"}, "camera.decoder");
   encoder.Check();
 }
 
 void ModelConfig::Visit(OptionVisitor& v) {
-  v.Field("family", family, "da3 (DepthAnything3Net + CameraDec) or r3 (+ CameraDecRel)");
+  v.Field("family", family,
+          "da3 (DepthAnything3Net + CameraDec), r3 (+ CameraDecRel) or da3_mono (DPT head, DA3-Metric / Mono)");
   v.Section("backbone", backbone, "DINOv2 backbone");
-  v.Section("head", head, "DualDPT head");
+  v.Section("head", head, "DualDPT head (DPT for da3_mono)");
   v.Section("camera", camera, "camera decoder / encoder");
   v.Field("weights_prefix", weights_prefix, "key prefix of the checkpoint files");
 }
 
 void ModelConfig::Check() const {
-  RequireOneOf(family, {"da3", "r3"}, "family");
+  RequireOneOf(family, {"da3", "r3", "da3_mono"}, "family");
   backbone.Check();
   camera.Check();
-  RequireOption((family == "r3") == (camera.decoder == "relative"), "camera.decoder",
+  const std::string fitting_decoder = family == "r3" ? "relative" : family == "da3" ? "absolute" : "none";
+  RequireOption(camera.decoder == fitting_decoder, "camera.decoder",
                 "family " + family + " does not fit decoder " + camera.decoder,
-                "da3 with absolute, r3 with relative");
-  RequireOption(!(family == "r3" && camera.encoder.enabled()), "camera.encoder",
-                "R^3 networks have no camera encoder", "no encoder section for family r3");
+                "da3 with absolute, r3 with relative, da3_mono with none");
+  if (mono()) {
+    RequireOption(!backbone.cross_frame(), "backbone.alt_start", "da3_mono networks have no cross-frame blocks",
+                  "-1");
+    RequireOption(!head.ray_branch, "head.ray_branch", "the DPT head of da3_mono has no ray branch", "false");
+  } else {
+    RequireOption(backbone.cross_frame(), "backbone.alt_start",
+                  "family " + family + " needs the camera token and global blocks", "1 <= alt_start < depth");
+  }
+  RequireOption(!(family != "da3" && camera.encoder.enabled()), "camera.encoder",
+                "only da3 networks have a camera encoder", "no encoder section for family " + family);
   RequireOption(camera.encoder.num_heads == 0 || backbone.embed_dim % camera.encoder.num_heads == 0,
                 "camera.encoder.num_heads", "must divide embed_dim", "a divisor of embed_dim");
   RequireOption(backbone.out_layers.size() == 4, "backbone.out_layers",
-                "DualDPT takes exactly four out layers", "4 block indices");
+                "the DPT heads take exactly four out layers", "4 block indices");
   DualDptOptions head_check = head;
-  head_check.dim_in = 2 * backbone.embed_dim;
+  head_check.dim_in = backbone.feature_dim();
   head_check.patch_size = backbone.patch_size;
   head_check.Check();
 }
@@ -113,7 +125,7 @@ ModelConfig FinishModelConfig(ModelConfig config, const std::string& source) {
   } catch (const InputError& e) {  // name the file, not just the option
     throw InputError(source, e.location(), e.problem(), e.expected());
   }
-  config.head.dim_in = 2 * config.backbone.embed_dim;
+  config.head.dim_in = config.backbone.feature_dim();
   config.head.patch_size = config.backbone.patch_size;
   return config;
 }

@@ -2,7 +2,7 @@
 rrr_add_test(test_model_heads SOURCES heads_test.cpp compute_threads_test.cpp cpu_kernels_test.cpp
   DEPS rrr_model ${CMAKE_DL_LIBS} TIMEOUT 120)
 rrr_add_test(test_model SOURCES network_parity_test.cpp streaming_test.cpp checkpoint_config_test.cpp
-  DEPS rrr_model TIMEOUT 300)
+  mono_depth_test.cpp DEPS rrr_model TIMEOUT 300)
 rrr_add_test(test_activation_checkpoint SOURCES activation_checkpoint_test.cpp DEPS rrr_model TIMEOUT 120)
 rrr_add_test(test_model_info SOURCES model_info_test.cpp DEPS rrr_model TIMEOUT 120)
 add_dependencies(test_model_info rrr)

@@ -1,6 +1,7 @@
 // tests/model/model_info_test: configs/model/*.yaml build the networks of the official code --
 // DA3-Large's 643 state-dict names and shapes exactly (data/parity/da3_large_keys.tsv) and
-// 410,941,767 parameters, R^3-large's 372,623,698, DA3-Small's 34,299,463 -- and `rrr
+// 410,941,767 parameters, R^3-large's 372,623,698, DA3-Small's 34,299,463, DA3-Metric-Large's
+// (data/parity/da3_metric_large_keys.tsv) 334,171,394 -- and `rrr
 // model-info` reports them. Networks are built on the meta device: no memory, no time.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 
 #include "rrr/io/safetensors.h"
 #include "rrr/model/da3_network.h"
+#include "rrr/model/mono_depth_network.h"
 #include "rrr/model/model_config.h"
 #include "rrr/model/parameter_summary.h"
 #include "tests/cli/run_command.h"
@@ -40,9 +42,9 @@ std::map<std::string, std::string> NetworkKeys(const std::string& config_path, P
   return keys;
 }
 
-// da3_large_keys.tsv: key <TAB> shape <TAB> dtype <TAB> storage, keys prefixed "model.".
-std::map<std::string, std::string> Da3LargeKeysTsv() {
-  std::ifstream in(std::string(RRR_TEST_DATA_DIR) + "/parity/da3_large_keys.tsv");
+// A key list of tests/data/parity: key <TAB> shape <TAB> dtype <TAB> storage, keys prefixed "model.".
+std::map<std::string, std::string> KeysTsv(const std::string& name) {
+  std::ifstream in(std::string(RRR_TEST_DATA_DIR) + "/parity/" + name);
   EXPECT_TRUE(in.good());
   std::map<std::string, std::string> keys;
   std::string line;
@@ -57,6 +59,8 @@ std::map<std::string, std::string> Da3LargeKeysTsv() {
   }
   return keys;
 }
+
+std::map<std::string, std::string> Da3LargeKeysTsv() { return KeysTsv("da3_large_keys.tsv"); }
 
 TEST(ModelConfigs, Da3LargeHasExactlyTheOfficialStateDict) {
   ParameterSummary summary;
@@ -75,6 +79,25 @@ TEST(ModelConfigs, Da3LargeHasExactlyTheOfficialStateDict) {
   EXPECT_EQ(summary.total_params, 410941767);
   EXPECT_EQ(summary.state_dict_entries, 643);
   EXPECT_EQ(summary.unique_tensors, 637);  // the tied aux LayerNorm counts once
+}
+
+// configs/model/da3_metric_large.yaml against the key list the official code builds for
+// da3metric-large.yaml (406 entries, none tied, 334,171,394 parameters).
+TEST(ModelConfigs, Da3MetricLargeHasExactlyTheOfficialStateDict) {
+  const MonoDepthNetwork net(LoadModelConfig(ConfigPath("da3_metric_large.yaml")),
+                             torch::TensorOptions().device(torch::kMeta));
+  std::map<std::string, std::string> ours;
+  for (const auto& item : net->named_parameters(true)) ours[item.key()] = ShapeString(item.value().sizes());
+  const auto official = KeysTsv("da3_metric_large_keys.tsv");
+  ASSERT_EQ(official.size(), 406u);
+  EXPECT_EQ(ours, official);
+  const ParameterSummary summary = SummarizeParameters(*net, 1);
+  EXPECT_EQ(summary.total_params, 334171394);
+  // The default architecture of a checkpoint without rrr metadata is the same network.
+  const ModelConfig fallback =
+      ResolveMonoModelConfig(std::string(RRR_TEST_DATA_DIR) + "/parity/da3_metric_tiny_a/weights.safetensors", "");
+  const MonoDepthNetwork again(fallback, torch::TensorOptions().device(torch::kMeta));
+  EXPECT_EQ(SummarizeParameters(*again, 1).total_params, 334171394);
 }
 
 TEST(ModelConfigs, R3LargeIsDa3LargeWithoutEncoderPlusThePairHead) {
