@@ -45,6 +45,7 @@ metric:
   trim_low: 0.05  # ratio quantile below which pixels are dropped
   trim_high: 0.95  # ratio quantile above which pixels are dropped
   min_pixels: 100  # fewer valid pixels: the segment is not anchored
+  network_depth: raw  # metric-depth network output: focal = depth * f / 300 (DA3), raw = as metres (official R^3)
 refine_at_end: false  # pose-graph refinement over the logged edges in Finish()
 refine:
   huber_rotation: 0.05  # Huber threshold on the chordal rotation residual ||R - R_hat||_F

@@ -69,7 +69,7 @@ void RegisterReconstruct(CLI::App& app) {
                   "known pinhole intrinsics of the input images (before resize/crop): fx,fy,cx,cy in pixels, a file "
                   "with a 3x3 matrix (text or .npy), or a COLMAP cameras.txt / cameras.bin with one undistorted "
                   "camera; they replace the predicted focal for unprojection and export");
-  cmd->add_option("--metric-depth", r.reconstructor.metric_depth,
+  CLI::Option* metric_depth = cmd->add_option("--metric-depth", r.reconstructor.metric_depth,
                   "a folder of per-frame metric depth maps (RGB-D, LiDAR, stereo): <image stem>.npy (metres) or "
                   ".png (16-bit, times --metric-depth-png-scale), else NNNNNN.npy/.png by source index; 0 = hole. "
                   "Each segment's poses and depths are scaled to metres by the median metric / predicted depth "
@@ -78,6 +78,17 @@ void RegisterReconstruct(CLI::App& app) {
   cmd->add_option("--metric-depth-png-scale", r.reconstructor.metric_depth_png_scale,
                   "metres per unit of a 16-bit depth PNG (0.001 = millimetres, ScanNet; TUM RGB-D: 0.0002)")
       ->capture_default_str();
+  cmd->add_option("--metric-checkpoint", r.reconstructor.metric_checkpoint,
+                  "a metric-depth network (DA3-Metric, e.g. DA3METRIC-LARGE's model.safetensors) run on the frames "
+                  "that anchor a segment (the first frame; at each reset bridge[0], or every bridge frame with "
+                  "stream.metric.pool bridge), instead of --metric-depth maps. Its depth is made metric by f / 300 "
+                  "(stream.metric.network_depth focal; the official presets: raw) (docs/streaming.md)")
+      ->check(CLI::ExistingFile)
+      ->excludes(metric_depth);
+  cmd->add_option("--metric-model-config", r.reconstructor.metric_model_config,
+                  "the metric network's architecture (configs/model/*.yaml, family da3_mono); default: the "
+                  "checkpoint's rrr metadata, else DA3METRIC-LARGE (configs/model/da3_metric_large.yaml)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--strict", r.input_options.strict,
                 "stop with an error at the first unreadable frame (or, in an image folder, an image of another size "
                 "than the first) instead of skipping it with a warning (input.strict)");
@@ -118,9 +129,11 @@ void RegisterReconstruct(CLI::App& app) {
                 report.seconds > 0 ? (report.frames - std::max<int64_t>(report.resumed_from, 0)) / report.seconds : 0.0,
                 report.device.c_str(),
                 run.out_dir.c_str());
-    if (!run.reconstructor.metric_depth.empty()) {
+    if (!run.reconstructor.metric_depth.empty() || !run.reconstructor.metric_checkpoint.empty()) {
       std::printf("scale: %s%s\n", report.units.c_str(),
-                  report.units == "metres" ? " (every segment anchored to --metric-depth)"
+                  report.units == "metres" ? (run.reconstructor.metric_depth.empty()
+                                                  ? " (every segment anchored to --metric-checkpoint)"
+                                                  : " (every segment anchored to --metric-depth)")
                                            : " (see the metric_anchor events in keyframes.json)");
     }
     if (report.resumed_from >= 0) {

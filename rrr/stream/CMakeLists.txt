@@ -16,7 +16,7 @@ rrr_add_library(rrr_frame_source
   DEPS rrr_io rrr_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 rrr_add_library(rrr_reconstruct
-  SOURCES run_stats.cpp reconstructor.cpp reconstruction_writer.cpp
+  SOURCES run_stats.cpp reconstructor.cpp reconstruction_writer.cpp metric_network.cpp
     reconstruct_run.cpp
   DEPS rrr_stream rrr_refine rrr_model rrr_io rrr_export rrr_frame_source
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)

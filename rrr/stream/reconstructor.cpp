@@ -24,6 +24,7 @@
 #include "rrr/model/tensor_io.h"
 #include "rrr/stream/backend_journal.h"
 #include "rrr/stream/metric_depth.h"
+#include "rrr/stream/metric_network.h"
 #include "rrr/stream/metric_scale.h"
 #include "rrr/stream/pose_aggregation.h"
 
@@ -105,29 +106,79 @@ torch::Tensor ReadTensor(const SafetensorsReader& in, const std::string& name, c
   return LoadTensorExact(in, name).to(device);
 }
 
+// Where the metric depth of an anchoring frame comes from: a folder of maps or a metric-depth network.
+struct MetricSource {
+  std::unique_ptr<MetricDepthFolder> folder;
+  std::unique_ptr<MetricDepthNetwork> network;
+  explicit operator bool() const { return folder != nullptr || network != nullptr; }
+};
+
+MetricSource OpenMetricSource(const ReconstructorOptions& options) {
+  MetricSource source;
+  if (!options.metric_depth.empty()) {
+    source.folder = std::make_unique<MetricDepthFolder>(options.metric_depth, options.metric_depth_png_scale);
+  }
+  if (!options.metric_checkpoint.empty()) {
+    source.network =
+        std::make_unique<MetricDepthNetwork>(options.metric_checkpoint, options.metric_model_config, options.device);
+  }
+  return source;
+}
+
+// One anchoring frame: its geometry, network input (for a metric network), focal length in network
+// pixels (for its f / 300 rule), and the raw network depth and confidence.
+struct AnchorFrame {
+  const SourceFrame* geometry = nullptr;
+  torch::Tensor image;
+  double focal_px = 0.0;
+  std::vector<float> raw_depth, confidence;
+};
+
+// The mean focal length (network pixels) the reconstruction uses for a frame: the known intrinsics
+// when given, else the predicted ones.
+double AnchorFocal(const SourceFrame& g, const torch::Tensor& fov_hw, const ReconstructorOptions& o) {
+  PinholeIntrinsics k;
+  if (o.intrinsics.empty()) {
+    const std::vector<double> fov = ToDoubles(fov_hw);
+    k = IntrinsicsFromFov(fov[0], fov[1], g.height, g.width);
+  } else {
+    k = g.TransformIntrinsics(PinholeIntrinsics{o.intrinsics[0], o.intrinsics[1], o.intrinsics[2], o.intrinsics[3]});
+  }
+  return 0.5 * (k.fx + k.fy);
+}
+
 // The scale that maps the raw depths of `frames` (network outputs, H x W each) to their metric
-// depth maps; frames without a map are listed as missing and left out of the pool.
-MetricAnchorEvent FitMetricAnchor(const MetricDepthFolder& folder, const std::vector<const SourceFrame*>& frames,
-                                  const std::vector<std::vector<float>>& raw_depth,
-                                  const std::vector<std::vector<float>>& confidence, const MetricScaleOptions& options) {
+// depth; frames without a metric map are listed as missing and left out of the pool.
+MetricAnchorEvent FitMetricAnchor(const MetricSource& source, const std::vector<AnchorFrame>& frames,
+                                  const MetricScaleOptions& options) {
   MetricAnchorEvent event;
-  std::vector<std::vector<float>> maps;
+  std::vector<std::optional<std::vector<float>>> maps;
+  if (source.network) {
+    std::vector<torch::Tensor> images;
+    std::vector<double> focal;
+    for (const AnchorFrame& f : frames) {
+      images.push_back(f.image);
+      focal.push_back(f.focal_px);
+    }
+    for (std::vector<float>& m : source.network->Predict(images, focal, options.network_depth)) maps.emplace_back(std::move(m));
+  } else {
+    for (const AnchorFrame& f : frames) maps.push_back(source.folder->ForFrame(*f.geometry));
+  }
   std::vector<MetricDepthPair> pairs;
-  maps.reserve(frames.size());
   for (std::size_t k = 0; k < frames.size(); ++k) {
-    event.frames.push_back(frames[k]->index);
-    std::optional<std::vector<float>> map = folder.ForFrame(*frames[k]);
-    if (!map) {
-      event.missing.push_back(frames[k]->index);
+    const AnchorFrame& f = frames[k];
+    event.frames.push_back(f.geometry->index);
+    if (!maps[k]) {
+      event.missing.push_back(f.geometry->index);
       continue;
     }
-    RRR_CHECK(map->size() == raw_depth[k].size() && confidence[k].size() == raw_depth[k].size());
-    maps.push_back(std::move(*map));
-    pairs.push_back({raw_depth[k].data(), confidence[k].data(), maps.back().data(), raw_depth[k].size()});
+    RRR_CHECK(maps[k]->size() == f.raw_depth.size() && f.confidence.size() == f.raw_depth.size());
+    pairs.push_back({f.raw_depth.data(), f.confidence.data(), maps[k]->data(), f.raw_depth.size()});
   }
   if (pairs.empty()) {
-    event.reason = "no metric depth map in " + folder.dir() + " for frame " + std::to_string(frames.front()->index) +
-                   (frames.size() > 1 ? " or the other bridge frames" : "") + " ('" + frames.front()->name + "')";
+    event.reason = "no metric depth map in " + source.folder->dir() + " for frame " +
+                   std::to_string(frames.front().geometry->index) +
+                   (frames.size() > 1 ? " or the other bridge frames" : "") + " ('" + frames.front().geometry->name + "')";
     return event;
   }
   const MetricScaleFit fit = FitMetricScale(pairs, options);
@@ -196,6 +247,8 @@ void ReconstructorOptions::Visit(OptionVisitor& v) {
   v.Field("keep_pair_edges", keep_pair_edges, "record every frame's edges in the results");
   v.Field("metric_depth", metric_depth, "folder of per-frame metric depth maps (.npy metres / 16-bit .png); empty = none");
   v.Field("metric_depth_png_scale", metric_depth_png_scale, "metres per unit of a 16-bit depth PNG");
+  v.Field("metric_checkpoint", metric_checkpoint, "metric-depth network (DA3-Metric safetensors) run on the anchoring frames; empty = none");
+  v.Field("metric_model_config", metric_model_config, "its model config (empty: the file's metadata, else DA3METRIC-LARGE)");
 }
 
 void ReconstructorOptions::Check() const {
@@ -209,6 +262,10 @@ void ReconstructorOptions::Check() const {
   }
   RequireOption(metric_depth_png_scale > 0.0, "reconstructor.metric_depth_png_scale", "must be > 0",
                 "metres per PNG unit, e.g. 0.001 for millimetres");
+  RequireOption(metric_depth.empty() || metric_checkpoint.empty(), "reconstructor.metric_checkpoint",
+                "given together with metric_depth", "one metric-depth source: a folder or a network");
+  RequireOption(metric_model_config.empty() || !metric_checkpoint.empty(), "reconstructor.metric_model_config",
+                "given without metric_checkpoint", "a metric checkpoint to go with it");
 }
 
 struct Reconstructor::Impl {
@@ -225,7 +282,7 @@ struct Reconstructor::Impl {
   };
   std::map<int64_t, KeptDepth> depths;         // depth_ransac: kept with the images
   std::deque<int64_t> recent_ids;
-  std::unique_ptr<MetricDepthFolder> metric_folder;  // metric anchoring, when a folder is given
+  MetricSource metric;                         // metric anchoring, when a folder or network is given
   std::map<int64_t, SourceFrame> geometry;     // metric anchoring: the kept frames' geometry (no pixels)
   bool segment_metric = false;                 // the current segment is anchored
   std::mt19937_64 random;                      // depth-RANSAC hypotheses
@@ -256,7 +313,7 @@ struct Reconstructor::Impl {
     const int64_t id = frame.index;
     images[id] = image;
     if (depth_ransac) depths[id] = KeptDepth{ToVector(depth), ToVector(conf)};
-    if (metric_folder) geometry[id] = GeometryOf(frame);
+    if (metric) geometry[id] = GeometryOf(frame);
     recent_ids.push_back(id);
     const std::size_t keep = std::max<std::size_t>(stream.segment.num_bridge_frames, stream.context.recent_frames) + 1;
     while (recent_ids.size() > keep) recent_ids.pop_front();
@@ -282,16 +339,21 @@ struct Reconstructor::Impl {
   // bridge frame with metric.pool bridge), handed to the back-end before it fuses the replay.
   void AnchorBridge(const std::vector<int64_t>& bridge, const NetworkOutput& out, ReconstructedFrame& r) {
     const std::size_t pooled = stream.metric.pool == MetricPool::kBridge ? bridge.size() : 1;
-    std::vector<const SourceFrame*> frames;
-    std::vector<std::vector<float>> raw, conf;
+    std::vector<AnchorFrame> frames;
     for (std::size_t k = 0; k < pooled; ++k) {
       const auto g = geometry.find(bridge[k]);
       RRR_CHECK(g != geometry.end()) << "bridge frame " << bridge[k] << " has no kept geometry";
-      frames.push_back(&g->second);
-      raw.push_back(ToVector(out.depth.select(1, k).select(0, 0)));
-      conf.push_back(ToVector(out.depth_conf.select(1, k).select(0, 0)));
+      AnchorFrame f;
+      f.geometry = &g->second;
+      if (metric.network) {
+        f.image = images.at(bridge[k]);
+        f.focal_px = AnchorFocal(g->second, out.relative.fov_hw.select(1, k).select(0, 0), options);
+      }
+      f.raw_depth = ToVector(out.depth.select(1, k).select(0, 0));
+      f.confidence = ToVector(out.depth_conf.select(1, k).select(0, 0));
+      frames.push_back(std::move(f));
     }
-    r.metric_anchor = FitMetricAnchor(*metric_folder, frames, raw, conf, stream.metric);
+    r.metric_anchor = FitMetricAnchor(metric, frames, stream.metric);
     if (r.metric_anchor->scale) {
       JournalAnchor(*r.metric_anchor->scale);
       backend->AnchorScale(*r.metric_anchor->scale);
@@ -346,12 +408,12 @@ struct Reconstructor::Impl {
         edges.push_back({bridge[dst[p]], MakeEdge(bridge[src[p]], &t[3 * p], &q[4 * p], cr[p], ct[p])});
       }
     }
-    if (metric_folder) AnchorBridge(bridge, out, r);
+    if (metric) AnchorBridge(bridge, out, r);
     const bool anchored = r.metric_anchor && r.metric_anchor->scale;
     if (!depth_ransac) {
       Journal(BackendCall::Kind::kReplayBridge, edges, std::nullopt);
       backend->ReplayBridge(edges);
-      if (metric_folder) segment_metric = anchored;
+      if (metric) segment_metric = anchored;
       r.replay.bridge = bridge;
       r.replay.reason = r.reset;
       r.replay.scale = backend->scale_factor();
@@ -381,7 +443,7 @@ struct Reconstructor::Impl {
     Journal(BackendCall::Kind::kFuseBridgeReplay, edges, depth_scale);
     r.replay = backend->FuseBridgeReplay(edges, depth_scale);
     if (r.replay.accepted) {
-      if (metric_folder) segment_metric = anchored;
+      if (metric) segment_metric = anchored;
       cache = std::move(fresh);
       projected = std::move(fresh_projected);
       // The kept raw depths of the bridge: old (in the new segment's raw scale) and new, blended.
@@ -427,9 +489,7 @@ Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const Stre
   impl_->resets_possible = stream.segment.max_segment_frames > 0 || stream.segment.drought_enabled ||
                            (stream.gate.enabled && stream.segment.reset_on_loss_of_track);
   impl_->depth_ransac = stream.segment.scale == SegmentScale::kDepthRansac;
-  if (!options.metric_depth.empty()) {
-    impl_->metric_folder = std::make_unique<MetricDepthFolder>(options.metric_depth, options.metric_depth_png_scale);
-  }
+  impl_->metric = OpenMetricSource(options);
   impl_->Start();
 }
 
@@ -487,9 +547,17 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   const FrameResult fr = m.backend->PushFrame(frame.index, token, edges);
   const torch::Tensor depth = out.depth.select(1, 0).select(0, 0), conf = out.depth_conf.select(1, 0).select(0, 0);
   std::optional<MetricAnchorEvent> first_anchor;
-  if (m.metric_folder && !m.started) {
+  if (m.metric && !m.started) {
     // The stream's first frame sets the first segment's scale (official: frame 0 sets scale_factor).
-    first_anchor = FitMetricAnchor(*m.metric_folder, {&frame}, {ToVector(depth)}, {ToVector(conf)}, m.stream.metric);
+    std::vector<AnchorFrame> anchor(1);
+    anchor[0].geometry = &frame;
+    if (m.metric.network) {
+      anchor[0].image = image;
+      anchor[0].focal_px = AnchorFocal(frame, out.relative.fov_hw.select(1, 0).select(0, 0), m.options);
+    }
+    anchor[0].raw_depth = ToVector(depth);
+    anchor[0].confidence = ToVector(conf);
+    first_anchor = FitMetricAnchor(m.metric, anchor, m.stream.metric);
     if (first_anchor->scale) {
       m.JournalAnchor(*first_anchor->scale);
       m.backend->AnchorScale(*first_anchor->scale);
@@ -751,13 +819,19 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
     }
     result.frames.push_back(std::move(r));
   }
-  if (!options.metric_depth.empty()) {
+  const MetricSource metric = OpenMetricSource(options);
+  if (metric) {
     // One clip, one segment: frame 0 (the world origin) anchors it, so scaling every translation
     // and depth by the same factor puts the whole reconstruction in metres.
-    const MetricDepthFolder folder(options.metric_depth, options.metric_depth_png_scale);
-    const MetricAnchorEvent event =
-        FitMetricAnchor(folder, {&frames[0]}, {ToVector(out.depth.select(1, 0).select(0, 0))},
-                        {ToVector(out.depth_conf.select(1, 0).select(0, 0))}, stream.metric);
+    std::vector<AnchorFrame> anchor(1);
+    anchor[0].geometry = &frames[0];
+    if (metric.network) {
+      anchor[0].image = images[0];
+      anchor[0].focal_px = AnchorFocal(frames[0], rel.fov_hw.select(1, 0).select(0, 0), options);
+    }
+    anchor[0].raw_depth = ToVector(out.depth.select(1, 0).select(0, 0));
+    anchor[0].confidence = ToVector(out.depth_conf.select(1, 0).select(0, 0));
+    const MetricAnchorEvent event = FitMetricAnchor(metric, anchor, stream.metric);
     LogMetricAnchor(event, 0);
     if (event.scale) {
       const double k = *event.scale;

@@ -59,6 +59,10 @@ struct ReconstructorOptions {
   // (rrr/stream/metric_depth.h); empty = none, the reconstruction is in the model's own scale.
   std::string metric_depth;
   double metric_depth_png_scale = 0.001;  // metres per unit of a 16-bit depth PNG
+  // Or a metric-depth network (DA3-Metric safetensors, rrr/stream/metric_network.h) run on the
+  // anchoring frames; empty = none. Not together with metric_depth.
+  std::string metric_checkpoint;
+  std::string metric_model_config;  // its architecture (empty: the file's metadata, else DA3METRIC-LARGE)
   void Visit(OptionVisitor& v);
   void Check() const;
 };

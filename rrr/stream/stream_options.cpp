@@ -93,6 +93,8 @@ void MetricScaleOptions::Visit(OptionVisitor& v) {
   v.Field("trim_low", trim_low, "ratio quantile below which pixels are dropped");
   v.Field("trim_high", trim_high, "ratio quantile above which pixels are dropped");
   v.Field("min_pixels", min_pixels, "fewer valid pixels: the segment is not anchored");
+  v.EnumField("network_depth", network_depth, {"focal", "raw"},
+              "metric-depth network output: focal = depth * f / 300 (DA3), raw = as metres (official R^3)");
 }
 void MetricScaleOptions::Check() const {
   RequireOption(min_depth >= 0.0, "metric.min_depth", "must be >= 0", "a number >= 0");
@@ -171,6 +173,8 @@ StreamOptions StreamPreset(const std::string& name) {
   if (fallback) o.segment.scale = SegmentScale::kDepthRansac;
   // The official fallback recomputes the metric scale over ref + bridge (docs/r3_official.md b.4).
   if (fallback) o.metric.pool = MetricPool::kBridge;
+  // The official code anchors on DA3-Metric's raw output, without DA3's f / 300 (docs/r3_official.md b.4).
+  o.metric.network_depth = MetricNetworkDepth::kRaw;
   o.segment.max_segment_frames = name == "official-long" ? 300 : name == "official-strided" ? 100 : 0;
   return o;
 }

@@ -24,6 +24,7 @@ enum class FrameScore { kMeanConfidence, kSoftplusMeanLogit };   // mean_confide
 enum class BridgeSource { kRecent, kCache };                     // recent, cache
 enum class SegmentScale { kBridge, kCarry, kDepthRansac };       // bridge, carry, depth_ransac
 enum class MetricPool { kFirst, kBridge };                       // first, bridge
+enum class MetricNetworkDepth { kFocal, kRaw };                  // focal, raw
 
 // Which frames stay in the network's KV cache (and so are the references of the next frame).
 struct ContextOptions {
@@ -112,6 +113,10 @@ struct MetricScaleOptions {
   double trim_low = 0.05;         // ratios below this quantile are dropped before the median
   double trim_high = 0.95;        // and above this one (official: 5 % / 95 %)
   int min_pixels = 100;           // fewer valid pixels: the segment is not anchored (a warning)
+  // With a metric-depth network (--metric-checkpoint): "focal" = its canonical depth times f / 300
+  // (f: the frame's focal in network pixels; DA3's metric rule); "raw" = its output as metres (the
+  // official R^3 code). Ignored for metric depth maps from a folder.
+  MetricNetworkDepth network_depth = MetricNetworkDepth::kFocal;
   void Visit(OptionVisitor& v);
   void Check() const;
 };

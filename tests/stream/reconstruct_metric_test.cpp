@@ -2,8 +2,10 @@
 // resampling through the image's resize and crop, bad files), the back-end journal record, and
 // whole `rrr reconstruct` runs of the bundled model on a rendered sequence with its exact depth as
 // --metric-depth: the anchored run is the unanchored one times the first frame's scale, each
-// segment after a reset takes its own anchor, and missing or empty maps leave a segment unanchored.
+// segment after a reset takes its own anchor, and missing or empty maps leave a segment unanchored;
+// and --metric-checkpoint (the parity fixture's tiny DA3-Metric) under both network_depth rules.
 #include <gtest/gtest.h>
+#include <torch/torch.h>
 
 #include <functional>
 #include <memory>
@@ -17,8 +19,11 @@
 #include "rrr/core/file_util.h"
 #include "rrr/io/image_io.h"
 #include "rrr/io/npy.h"
+#include "rrr/io/npz.h"
+#include "rrr/model/mono_depth_network.h"
 #include "rrr/io/trajectory_io.h"
 #include "rrr/stream/backend_journal.h"
+#include "rrr/stream/frame_source.h"
 #include "rrr/stream/metric_depth.h"
 #include "rrr/stream/metric_scale.h"
 #include "rrr/stream/reconstruct_run.h"
@@ -31,6 +36,7 @@ namespace fs = std::filesystem;
 
 const std::string kData = RRR_TEST_DATA_DIR;
 const std::string kModel = kData + "/../../models/r3_tiny_synthetic.safetensors";
+const std::string kMetricCase = kData + "/parity/da3_metric_tiny_a";
 
 using testing::TempDir;
 
@@ -177,8 +183,12 @@ class ReconstructMetric : public ::testing::Test {
   }
 
   static ReconstructRunReport Run(const fs::path& out, const std::string& metric_dir,
-                                  std::vector<std::string> sets = {}) {
+                                  std::vector<std::string> sets = {}, const std::string& metric_checkpoint = "") {
     ReconstructRunOptions o;
+    if (!metric_checkpoint.empty()) {
+      o.reconstructor.metric_checkpoint = metric_checkpoint;
+      o.reconstructor.metric_model_config = kMetricCase + "/model.json";
+    }
     o.input = (*sequence_ / "color").string();
     o.checkpoint = kModel;
     o.out_dir = out.string();
@@ -366,6 +376,74 @@ TEST_F(ReconstructMetric, FullContextModeIsAnchoredOnItsFirstFrame) {
     EXPECT_LT((b.world_from_cam[k].translation() - s * a.world_from_cam[k].translation()).norm(),
               1e-5 * (1.0 + s * a.world_from_cam[k].translation().norm()));
   }
+}
+
+// --metric-checkpoint: the metric network runs on frame 0's network input; "raw" takes its depth as
+// metres (official R^3), "focal" times f / 300 with frame 0's focal (DA3). Both scales are
+// recomputed here from the unanchored run's files and an independent forward of the network.
+TEST_F(ReconstructMetric, MetricNetworkAnchorsTheFirstFrameUnderBothRules) {
+  const TempDir plain_dir("rrr_metric_net_plain"), focal_dir("rrr_metric_net_focal"), raw_dir("rrr_metric_net_raw");
+  const fs::path &plain = plain_dir.path(), &focal = focal_dir.path(), &raw = raw_dir.path();
+  const std::string weights = kMetricCase + "/weights.safetensors";
+  Run(plain, "", {"input.max_frames=12"});
+  const ReconstructRunReport report = Run(focal, "", {"input.max_frames=12"}, weights);
+  Run(raw, "", {"input.max_frames=12", "stream.metric.network_depth=raw"}, weights);
+  EXPECT_EQ(report.units, "metres");
+  EXPECT_EQ(Keyframes(focal).at("units"), "metres");
+  const double s_focal = Keyframes(focal).at("segments")[0].at("scale").get<double>();
+  const double s_raw = Keyframes(raw).at("segments")[0].at("scale").get<double>();
+
+  // The network's depth of frame 0, from the same preprocessing.
+  FrameSourceOptions source_options;
+  source_options.size = 112;  // the bundled model's training size (its rrr_input_size)
+  const std::optional<SourceFrame> f0 = OpenFrameSource((*sequence_ / "color").string(), source_options)->Next();
+  ASSERT_TRUE(f0.has_value());
+  MonoDepthNetwork net(LoadModelConfig(kMetricCase + "/model.json"));
+  LoadCheckpoint(net, weights);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor image =
+      torch::from_blob(const_cast<float*>(f0->network_input.data()), {1, 1, 3, f0->height, f0->width}, torch::kFloat32);
+  const torch::Tensor metric = net->forward(image).depth.contiguous();
+  const std::vector<float> metric0(metric.data_ptr<float>(), metric.data_ptr<float>() + metric.numel());
+  const std::vector<float> raw0 = ReadNpy((plain / "depth" / "000000.npy").string()).ToFloat32();
+  const std::vector<float> conf0 = ReadNpy((plain / "conf" / "000000.npy").string()).ToFloat32();
+  ASSERT_EQ(metric0.size(), raw0.size());
+  const MetricScaleFit fit = FitMetricScale({{raw0.data(), conf0.data(), metric0.data(), raw0.size()}}, MetricScaleOptions());
+  ASSERT_TRUE(fit.scale.has_value());
+  EXPECT_NEAR(s_raw, *fit.scale, 1e-5 * s_raw);
+  const std::vector<float> k = ReadNpz((plain / "camera" / "000000.npz").string()).at("intrinsics").ToFloat32();
+  const double f = 0.5 * (k[0] + k[4]);
+  EXPECT_NEAR(s_focal, s_raw * f / 300.0, 1e-5 * s_focal);
+
+  // The anchored trajectory is the unanchored one times the scale.
+  const Trajectory a = ReadTumTrajectory((plain / "trajectory.tum").string());
+  const Trajectory b = ReadTumTrajectory((focal / "trajectory.tum").string());
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    EXPECT_LT((b.world_from_cam[j].translation() - s_focal * a.world_from_cam[j].translation()).norm(),
+              1e-5 * (1.0 + s_focal * a.world_from_cam[j].translation().norm()));
+  }
+}
+
+// With resets, every segment is anchored by the network on its bridge (pool bridge: all of it).
+TEST_F(ReconstructMetric, MetricNetworkAnchorsEverySegment) {
+  const TempDir out_dir("rrr_metric_net_resets");
+  const fs::path& out = out_dir.path();
+  Run(out, "", {"stream.segment.max_segment_frames=15", "stream.metric.pool=bridge"},
+      kMetricCase + "/weights.safetensors");
+  const nlohmann::json kf = Keyframes(out);
+  EXPECT_EQ(kf.at("units"), "metres");
+  ASSERT_GE(kf.at("segments").size(), 3u);
+  for (const auto& segment : kf.at("segments")) EXPECT_EQ(segment.at("units"), "metres") << segment.dump();
+  int anchors = 0;
+  for (const auto& e : kf.at("events")) {
+    if (e.at("type") != "metric_anchor") continue;
+    ++anchors;
+    EXPECT_EQ(e.at("frames").size(), anchors == 1 ? 1u : 5u) << e.dump();
+    EXPECT_GT(e.at("scale").get<double>(), 0.0);
+  }
+  EXPECT_EQ(anchors, static_cast<int>(kf.at("segments").size()));
 }
 
 }  // namespace
