@@ -16,9 +16,9 @@ set_source_files_properties(depth_metrics.cpp PROPERTIES COMPILE_OPTIONS -ffp-co
 # Benchmark runners (rrr eval --benchmark): metrics over dataset readers and per-frame predictions.
 rrr_add_library(rrr_eval_benchmarks SOURCES benchmark_common.cpp benchmark_pose.cpp benchmark_depth.cpp benchmark_robustness.cpp benchmark_pointmap.cpp benchmark_long_sequence.cpp DEPS rrr_eval PRIVATE_DEPS rrr_data rrr_io nlohmann_json::nlohmann_json opencv_imgproc)
 # --checkpoint runs of the benchmark runners (dataset sequences streamed through the reconstructor),
-# `rrr eval` as a library call and the paper tables
+# the benchmark registry (eval/benchmark_registry.h), `rrr eval` as a library call and the paper tables
 # (links LibTorch through rrr_reconstruct; kept apart so the metric-only targets stay torch-free).
-rrr_add_library(rrr_eval_reconstruct SOURCES sequence_frame_source.cpp benchmark_reconstruct.cpp benchmark_run.cpp paper_tables.cpp benchmark_sweep.cpp
+rrr_add_library(rrr_eval_reconstruct SOURCES sequence_frame_source.cpp benchmark_reconstruct.cpp benchmark_registry.cpp benchmark_run.cpp paper_tables.cpp benchmark_sweep.cpp
   DEPS rrr_eval_benchmarks rrr_reconstruct rrr_data PRIVATE_DEPS nlohmann_json::nlohmann_json)
 # Pairwise relative-pose accuracy of a checkpoint (rrr eval-pairs): the network over clips of the
 # data layer, preprocessed as in training.

@@ -8,10 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/benchmark_common.h"
-#include "eval/benchmark_depth.h"
-#include "eval/benchmark_long_sequence.h"
-#include "eval/benchmark_pointmap.h"
-#include "eval/benchmark_robustness.h"
+#include "eval/benchmark_registry.h"
 #include "eval/paper_tables.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
@@ -20,10 +17,6 @@
 namespace rrr {
 
 namespace {
-
-bool IsOneOf(const std::string& name, const std::vector<std::string>& names) {
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
 
 // The run's folder under OUT: "option=value" with every character that is not a letter, digit,
 // '.', '=', '_' or '-' replaced by '_'.
@@ -38,47 +31,7 @@ std::string FolderName(const std::string& option, const std::string& value) {
 }  // namespace
 
 std::vector<SummaryValue> BenchmarkSummary(const std::string& benchmark, const std::string& results_json_text) {
-  std::vector<SummaryValue> out;
-  auto add = [&](const std::string& header, const std::string& path, int decimals) {
-    const PaperTableCell c = ResultsValue(results_json_text, path);
-    out.push_back({header, c.present, c.value, decimals});
-  };
-  if (IsOneOf(benchmark, LongPoseBenchmarkNames()) || IsOneOf(benchmark, LongPointmapBenchmarkNames())) {
-    const nlohmann::json doc = nlohmann::json::parse(results_json_text, nullptr, false);
-    if (doc.is_discarded() || !doc.contains("lengths") || !doc["lengths"].is_array()) return out;
-    const bool pose = IsOneOf(benchmark, LongPoseBenchmarkNames());
-    for (std::size_t k = 0; k < doc["lengths"].size(); ++k) {
-      const std::string n = std::to_string(doc["lengths"][k].value("length", int64_t{0}));
-      const std::string at = "lengths/" + std::to_string(k) + "/";
-      if (pose) {
-        add("ATE " + n, at + "ate", 3);
-      } else {
-        add("Acc " + n, at + "acc", 3);
-        add("Comp " + n, at + "comp", 3);
-        add("NC " + n, at + "nc", 3);
-      }
-    }
-  } else if (IsOneOf(benchmark, RobustnessBenchmarkNames())) {
-    add("SR", "settings/*/success_rate", 3);
-    add("BFS", "settings/*/bfs", 3);
-    add("ATE", "settings/*/ate", 3);
-  } else if (IsOneOf(benchmark, DepthBenchmarkNames())) {
-    add("Abs Rel", "abs_rel", 3);
-    add("delta<1.25", "delta_1_25", 3);
-  } else if (IsOneOf(benchmark, PointmapBenchmarkNames())) {
-    add("Acc", "acc", 3);
-    add("Comp", "comp", 3);
-    add("NC", "nc", 3);
-  } else if (benchmark == "dl3dv_pose") {
-    add("ATE-norm (%)", "ate_norm_pct", 2);
-    add("ATE", "ate", 3);
-    add("Rot RMSE (deg)", "rot_rmse_deg", 2);
-  } else {
-    add("ATE", "ate", 4);
-    add("RPE-T", "rpe_trans", 4);
-    add("RPE-R", "rpe_rot_deg", 3);
-  }
-  return out;
+  return BenchmarkFamilyOf(benchmark).summary(benchmark, results_json_text);
 }
 
 SweepSpec ParseSweep(const std::string& text) {

@@ -1,7 +1,7 @@
 # The `rrr` program: thin subcommands over the libraries (CLI11). One cmd_<name>.cpp per
-# subcommand; add yours to the source list and your library to the link list.
-add_executable(rrr
-  main.cpp
+# subcommand, compiled once into rrr_cli (which the program and the CLI tests link); add yours to
+# the source list and your library to the link list.
+rrr_add_library(rrr_cli SOURCES
   help_format.cpp
   cmd_eval_traj.cpp
   cmd_model_info.cpp
@@ -20,8 +20,7 @@ add_executable(rrr
   cmd_eval.cpp
   cmd_convert.cpp
   cmd_view.cpp
-)
-target_link_libraries(rrr PRIVATE
+  DEPS
   rrr_eval_reconstruct
   rrr_eval_benchmarks
   rrr_eval_pairs
@@ -39,7 +38,8 @@ target_link_libraries(rrr PRIVATE
   rrr_core
   CLI11::CLI11
 )
-target_include_directories(rrr PRIVATE ${PROJECT_SOURCE_DIR})
+add_executable(rrr main.cpp)
+target_link_libraries(rrr PRIVATE rrr_cli)
 set_target_properties(rrr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # `rrr demo`'s default checkpoint: the one bundled in the source tree, found from any folder.
 set_source_files_properties(cmd_demo.cpp PROPERTIES COMPILE_DEFINITIONS

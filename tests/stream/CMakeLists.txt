@@ -5,8 +5,7 @@ rrr_add_test(test_stream
 rrr_add_test(test_reconstruct
   SOURCES reconstruct_source_test.cpp reconstruct_parity_test.cpp reconstruct_outputs_test.cpp
     reconstruct_cli_test.cpp reconstruct_soak_test.cpp reconstruct_resume_test.cpp reconstruct_metric_test.cpp
-    ${PROJECT_SOURCE_DIR}/rrr/cli/cmd_reconstruct.cpp
-  DEPS rrr_reconstruct rrr_data rrr_io opencv_core opencv_imgcodecs opencv_videoio Open3D::Open3D
+  DEPS rrr_cli rrr_reconstruct rrr_data rrr_io opencv_core opencv_imgcodecs opencv_videoio Open3D::Open3D
     nlohmann_json::nlohmann_json CLI11::CLI11 opencv_imgproc)
 if(RRR_BUILD_BENCHMARKS)
   # Bounded-memory benchmark of the reconstructor (tests/bench/; not registered with ctest).
