@@ -11,6 +11,9 @@
 #include <torch/nn/pimpl.h>
 #include <torch/types.h>
 
+#include <string>
+#include <vector>
+
 #include "rrr/model/head_layers.h"
 
 namespace rrr {
@@ -41,5 +44,38 @@ TORCH_MODULE(FeatureFusionBlock);
 
 // F.interpolate(x, size, mode="bilinear", align_corners=True).
 torch::Tensor ResizeBilinearAlignCorners(const torch::Tensor& x, int64_t out_h, int64_t out_w);
+
+// The per-stage layers in front of both DPT heads' fusion, registered on the head under the official
+// names: `projects.K` (1x1, dim_in -> out_channels[K]) and `resize_layers.K` (K = 0: ConvT x4,
+// 1: ConvT x2, 2: identity, 3: 3x3 stride-2 conv), relative to the patch grid.
+class DptStageLayers {
+ public:
+  DptStageLayers() = default;
+  DptStageLayers(torch::nn::Module& head, int64_t dim_in, const std::vector<int>& out_channels,
+                 const torch::TensorOptions& options);
+  torch::Tensor Project(int stage, const torch::Tensor& x) const { return projects_[stage]->forward(x); }
+  torch::Tensor Resize(int stage, const torch::Tensor& x) const;
+
+ private:
+  std::vector<Conv2dLayer> projects_;
+  ConvTranspose2dLayer resize0_{nullptr}, resize1_{nullptr};
+  Conv2dLayer resize3_{nullptr};
+};
+
+// `scratch.layer1_rn` .. `layer4_rn` (3x3, no bias, out_channels[K] -> features), registered on `scratch`.
+std::vector<Conv2dLayer> RegisterStageAdapters(torch::nn::Module& scratch, const std::vector<int>& out_channels,
+                                               int64_t features, const torch::TensorOptions& options);
+// `scratch.refinenet1<suffix>` .. `refinenet4<suffix>` (refinenet4 without a lateral input).
+std::vector<FeatureFusionBlock> RegisterFusionChain(torch::nn::Module& scratch, const std::string& suffix,
+                                                    int64_t features, const torch::TensorOptions& options);
+// The four (B, S, h*w, dim_in) out-layer features of a DPT head's input, checked against the image
+// size, as frame chunks: chunks[c][k] is feature k of frames [c * chunk, (c + 1) * chunk) of B * S.
+std::vector<std::vector<torch::Tensor>> DptInputChunks(const std::vector<torch::Tensor>& feats, int64_t image_h,
+                                                       int64_t image_w, int64_t patch_size, int64_t dim_in,
+                                                       int64_t chunk);
+
+// The top-down fusion of the adapted stages rn[0..3]: refinenet4(rn3) to rn2's size, then 3, 2 with
+// their laterals to the next size, refinenet1 doubling to 8h x 8w.
+torch::Tensor FuseRefineNetChain(const std::vector<FeatureFusionBlock>& chain, const std::vector<torch::Tensor>& rn);
 
 }  // namespace rrr

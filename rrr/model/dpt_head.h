@@ -57,9 +57,7 @@ class DptHeadImpl : public torch::nn::Module {
   DptOutput ForwardFrames(const std::vector<torch::Tensor>& feats, int64_t image_h, int64_t image_w) const;
 
   DualDptOptions options_;
-  std::vector<Conv2dLayer> projects_;
-  ConvTranspose2dLayer resize0_{nullptr}, resize1_{nullptr};
-  Conv2dLayer resize3_{nullptr};
+  DptStageLayers stages_;
   DptSingleScratch scratch_{nullptr};
 };
 TORCH_MODULE(DptHead);

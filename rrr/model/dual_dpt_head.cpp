@@ -69,21 +69,12 @@ torch::Tensor MainOutputImpl::forward(const torch::Tensor& x) const {
 
 DptScratchImpl::DptScratchImpl(const DualDptOptions& o, const torch::TensorOptions& to) {
   const int64_t f = o.features;
-  for (int k = 0; k < 4; ++k) {
-    layer_rn.push_back(register_module("layer" + std::to_string(k + 1) + "_rn",
-                                       Conv2dLayer(o.out_channels[k], f, 3, 1, 1, false, to)));
-  }
-  for (int k = 0; k < 4; ++k) {
-    refinenet.push_back(
-        register_module("refinenet" + std::to_string(k + 1), FeatureFusionBlock(f, /*has_residual=*/k < 3, to)));
-  }
+  layer_rn = RegisterStageAdapters(*this, o.out_channels, f, to);
+  refinenet = RegisterFusionChain(*this, "", f, to);
   output_conv1 = register_module("output_conv1", Conv2dLayer(f, f / 2, 3, 1, 1, true, to));
   output_conv2 = register_module("output_conv2", MainOutput(f, o.last_features, to));
   if (o.ray_branch) {
-    for (int k = 0; k < 4; ++k) {
-      refinenet_aux.push_back(register_module("refinenet" + std::to_string(k + 1) + "_aux",
-                                              FeatureFusionBlock(f, /*has_residual=*/k < 3, to)));
-    }
+    refinenet_aux = RegisterFusionChain(*this, "_aux", f, to);
     auto necks = register_module("output_conv1_aux", torch::nn::ModuleList());
     auto outputs = register_module("output_conv2_aux", torch::nn::ModuleList());
     aux_norm = LayerNormLayer(o.last_features, 1e-5, to);
@@ -101,19 +92,7 @@ DualDptHeadImpl::DualDptHeadImpl(const DualDptOptions& options, const torch::Ten
   options_.Check();
   const std::vector<int>& oc = options_.out_channels;
   norm_ = register_module("norm", LayerNormLayer(options_.dim_in, options_.norm_eps, to));
-  auto projects = register_module("projects", torch::nn::ModuleList());
-  for (int k = 0; k < 4; ++k) {
-    projects_.push_back(Conv2dLayer(options_.dim_in, oc[k], 1, 1, 0, true, to));
-    projects->push_back(projects_.back());
-  }
-  auto resize = register_module("resize_layers", torch::nn::ModuleList());
-  resize0_ = ConvTranspose2dLayer(oc[0], oc[0], 4, 4, to);
-  resize1_ = ConvTranspose2dLayer(oc[1], oc[1], 2, 2, to);
-  resize3_ = Conv2dLayer(oc[3], oc[3], 3, 2, 1, true, to);
-  resize->push_back(resize0_);
-  resize->push_back(resize1_);
-  resize->push_back(torch::nn::Identity());
-  resize->push_back(resize3_);
+  stages_ = DptStageLayers(*this, options_.dim_in, options_.out_channels, to);
   scratch_ = register_module("scratch", DptScratch(options_, to));
 }
 
@@ -124,25 +103,11 @@ void DualDptHeadImpl::set_frame_chunk(int frames) {
 
 DualDptOutput DualDptHeadImpl::forward(const std::vector<torch::Tensor>& feats, int64_t image_h, int64_t image_w,
                                        bool compute_ray) const {
-  RRR_CHECK(feats.size() == 4) << "DualDPT takes four out-layer features, got " << feats.size();
   RRR_CHECK(!compute_ray || options_.ray_branch) << "the ray branch was not built (head.ray_branch false)";
-  const int64_t p = options_.patch_size;
-  RRR_CHECK(image_h % p == 0 && image_w % p == 0)
-      << "image size " << image_h << "x" << image_w << " is not a multiple of the patch size " << p;
-  const int64_t B = feats[0].size(0), S = feats[0].size(1);
-  const int64_t hw = (image_h / p) * (image_w / p);
-  std::vector<torch::Tensor> flat;
-  for (const torch::Tensor& f : feats) {
-    RRR_CHECK(f.dim() == 4 && f.size(0) == B && f.size(1) == S && f.size(2) == hw && f.size(3) == options_.dim_in)
-        << "head feature of shape " << f.sizes() << ", expected (" << B << ", " << S << ", " << hw << ", "
-        << options_.dim_in << ")";
-    flat.push_back(f.reshape({B * S, hw, options_.dim_in}));
-  }
+  const int64_t B = feats.empty() ? 0 : feats[0].size(0), S = feats.empty() ? 0 : feats[0].size(1);
   std::vector<DualDptOutput> chunks;
-  for (int64_t n0 = 0; n0 < B * S; n0 += options_.frame_chunk) {
-    const int64_t n1 = std::min<int64_t>(n0 + options_.frame_chunk, B * S);
-    std::vector<torch::Tensor> part;
-    for (const torch::Tensor& f : flat) part.push_back(f.slice(0, n0, n1));
+  for (const auto& part :
+       DptInputChunks(feats, image_h, image_w, options_.patch_size, options_.dim_in, options_.frame_chunk)) {
     chunks.push_back(ForwardFrames(part, image_h, image_w, compute_ray));
   }
   auto gather = [&](torch::Tensor DualDptOutput::*field) -> torch::Tensor {
@@ -174,25 +139,14 @@ DualDptOutput DualDptHeadImpl::ForwardFrames(const std::vector<torch::Tensor>& f
   for (int k = 0; k < 4; ++k) {
     torch::Tensor x = norm_->forward(feats[k]);
     x = x.permute({0, 2, 1}).reshape({n, options_.dim_in, ph, pw});
-    x = AddUvPositionEmbedding(projects_[k]->forward(x), image_w, image_h);
-    if (k == 0) x = resize0_->forward(x);
-    if (k == 1) x = resize1_->forward(x);
-    if (k == 3) x = resize3_->forward(x);
+    x = stages_.Resize(k, AddUvPositionEmbedding(stages_.Project(k, x), image_w, image_h));
     rn[k] = s.layer_rn[k]->forward(x);
   }
-  auto size_of = [](const torch::Tensor& t, int d) { return t.size(d); };
 
   // 2) The two independent fusion chains, coarse to fine; refinenet1 doubles to 8ph x 8pw.
-  auto fuse = [&](const std::vector<FeatureFusionBlock>& chain) {
-    torch::Tensor out = chain[3]->forward(rn[3], torch::Tensor(), size_of(rn[2], 2), size_of(rn[2], 3));
-    out = chain[2]->forward(out, rn[2], size_of(rn[1], 2), size_of(rn[1], 3));
-    out = chain[1]->forward(out, rn[1], size_of(rn[0], 2), size_of(rn[0], 3));
-    return chain[0]->forward(out, rn[0], 0, 0);
-  };
-
   DualDptOutput result;
   {
-    torch::Tensor main = s.output_conv1->forward(fuse(s.refinenet));
+    torch::Tensor main = s.output_conv1->forward(FuseRefineNetChain(s.refinenet, rn));
     main = ResizeBilinearAlignCorners(main, ph * p, pw * p);
     main = AddUvPositionEmbedding(main, image_w, image_h);
     const torch::Tensor logits = s.output_conv2->forward(main);  // (N, 2, H, W)
@@ -201,7 +155,7 @@ DualDptOutput DualDptHeadImpl::ForwardFrames(const std::vector<torch::Tensor>& f
   }
   if (compute_ray) {
     // Only the last aux level is used; levels 0..2 would be computed and discarded upstream.
-    torch::Tensor aux = s.output_conv1_aux[3]->forward(fuse(s.refinenet_aux));
+    torch::Tensor aux = s.output_conv1_aux[3]->forward(FuseRefineNetChain(s.refinenet_aux, rn));
     aux = AddUvPositionEmbedding(aux, image_w, image_h);
     const torch::Tensor logits = s.output_conv2_aux[3]->forward(aux).permute({0, 2, 3, 1});  // (N, 8h, 8w, 7)
     result.ray = logits.slice(3, 0, 6).contiguous();

@@ -124,9 +124,7 @@ class DualDptHeadImpl : public torch::nn::Module {
 
   DualDptOptions options_;
   LayerNormLayer norm_{nullptr};
-  std::vector<Conv2dLayer> projects_;
-  ConvTranspose2dLayer resize0_{nullptr}, resize1_{nullptr};
-  Conv2dLayer resize3_{nullptr};
+  DptStageLayers stages_;
   DptScratch scratch_{nullptr};
 };
 TORCH_MODULE(DualDptHead);
