@@ -281,7 +281,6 @@ struct Reconstructor::Impl {
     std::vector<float> depth, confidence;  // raw (unscaled) network depth and its confidence
   };
   std::map<int64_t, KeptDepth> depths;         // depth_ransac: kept with the images
-  std::deque<int64_t> recent_ids;
   MetricSource metric;                         // metric anchoring, when a folder or network is given
   std::map<int64_t, SourceFrame> geometry;     // metric anchoring: the kept frames' geometry (no pixels)
   bool segment_metric = false;                 // the current segment is anchored
@@ -301,12 +300,12 @@ struct Reconstructor::Impl {
     depths.clear();
     geometry.clear();
     segment_metric = false;
-    recent_ids.clear();
     random.seed(static_cast<std::uint64_t>(stream.segment.depth_ransac_seed));
     started = false;
     finished = false;
   }
 
+  // A new frame's inputs for bridge replays (only when resets can happen).
   void KeepReplayInputs(const SourceFrame& frame, const torch::Tensor& image, const torch::Tensor& depth,
                         const torch::Tensor& conf) {
     if (!resets_possible) return;
@@ -314,17 +313,17 @@ struct Reconstructor::Impl {
     images[id] = image;
     if (depth_ransac) depths[id] = KeptDepth{ToVector(depth), ToVector(conf)};
     if (metric) geometry[id] = GeometryOf(frame);
-    recent_ids.push_back(id);
-    const std::size_t keep = std::max<std::size_t>(stream.segment.num_bridge_frames, stream.context.recent_frames) + 1;
-    while (recent_ids.size() > keep) recent_ids.pop_front();
-    // Bridges come from the cache order or the most recent frames: keep only those images.
-    const std::vector<int64_t>& context = backend->Context();
-    auto used = [&](int64_t f) {
-      return Contains(context, f) || std::find(recent_ids.begin(), recent_ids.end(), f) != recent_ids.end();
+  }
+
+  // Drops the inputs of the frames no later bridge can replay (the back-end's rule), once this
+  // frame's reset, if any, is resolved: a rejected replay brings the old context back.
+  void ForgetUnreplayableInputs() {
+    auto prune = [&](auto& kept) {
+      for (auto it = kept.begin(); it != kept.end();) it = backend->MayReplay(it->first) ? std::next(it) : kept.erase(it);
     };
-    for (auto it = images.begin(); it != images.end();) it = used(it->first) ? std::next(it) : images.erase(it);
-    for (auto it = depths.begin(); it != depths.end();) it = used(it->first) ? std::next(it) : depths.erase(it);
-    for (auto it = geometry.begin(); it != geometry.end();) it = used(it->first) ? std::next(it) : geometry.erase(it);
+    prune(images);
+    prune(depths);
+    prune(geometry);
   }
 
   void JournalAnchor(double scale) {
@@ -601,7 +600,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   r.forced_keyframe = fr.forced_keyframe;
   r.culled = fr.culled;
   r.segment = fr.segment;
-  r.score = context.empty() ? 100.0 : fr.score;
+  r.score = fr.score;
   r.scale_factor = scale;
   // The frame belongs to the old segment unless the reset's scale already applies to it (depth_ransac).
   r.metric = m.segment_metric;
@@ -619,6 +618,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   }
   if (m.options.keep_pair_edges) r.edges = edges;
   r.network_seconds = network_seconds;
+  if (m.resets_possible) m.ForgetUnreplayableInputs();
   return r;
 }
 
@@ -670,7 +670,6 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
   for (const auto& [id, g] : m.geometry) geometry.push_back(GeometryToJson(g));
   meta["geometry"] = geometry;
   meta["segment_metric"] = m.segment_metric;
-  meta["recent"] = std::vector<int64_t>(m.recent_ids.begin(), m.recent_ids.end());
   std::ostringstream random;
   random << m.random;
   meta["random"] = random.str();
@@ -723,8 +722,6 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
       }
       m.segment_metric = meta.at("segment_metric").get<bool>();
     }
-    const std::vector<int64_t> recent = meta.at("recent").get<std::vector<int64_t>>();
-    m.recent_ids.assign(recent.begin(), recent.end());
     std::istringstream random(meta.at("random").get<std::string>());
     random >> m.random;
     if (random.fail()) throw InputError(in.path(), "random", "unreadable", "a saved mt19937_64 state");

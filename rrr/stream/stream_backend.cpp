@@ -79,7 +79,6 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     score = 0.0;
     for (const PairEdge& e : edges) score += EdgeScore(e);
     score /= edges.size();
-    r.score = score;
     const GateVerdict v = gate_.Evaluate(score);
     r.gate_threshold = v.threshold;
     r.accepted = !v.rejected;
@@ -87,6 +86,7 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
   } else {
     r.accepted = true;
   }
+  r.score = score;
 
   if (r.accepted) {
     if (first) {
@@ -184,11 +184,12 @@ void StreamBackend::StartSegmentFromBridge(const std::vector<int64_t>& bridge) {
   pending_bridge_ = bridge;
 }
 
+bool StreamBackend::MayReplay(int64_t frame) const {
+  return Contains(cache_, frame) || std::find(recent_.begin(), recent_.end(), frame) != recent_.end();
+}
+
 void StreamBackend::ForgetUnusedFrames() {
-  for (auto it = frames_.begin(); it != frames_.end();) {
-    const bool used = Contains(cache_, it->first) || std::find(recent_.begin(), recent_.end(), it->first) != recent_.end();
-    it = used ? std::next(it) : frames_.erase(it);
-  }
+  for (auto it = frames_.begin(); it != frames_.end();) it = MayReplay(it->first) ? std::next(it) : frames_.erase(it);
   for (auto it = edge_log_.begin(); it != edge_log_.end();) {
     const bool used = frames_.count(it->first.first) > 0 && frames_.count(it->first.second) > 0;
     it = used ? std::next(it) : edge_log_.erase(it);

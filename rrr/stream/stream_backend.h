@@ -116,6 +116,10 @@ class StreamBackend {
   StreamSummary Finish();
 
   std::vector<int64_t> KeyframeIds() const { return bank_.Frames(); }
+  // Whether a later reset's bridge may replay `frame`: it is in the context or among the recent
+  // frames (the bridge comes from one or the other). A caller keeping per-frame network inputs for
+  // replays keeps exactly these frames' (asked after the frame's replay, if any, is resolved).
+  bool MayReplay(int64_t frame) const;
   int segment() const { return segments_.segment(); }
   const OutlierGate& gate() const { return gate_; }
   // Bytes held by the back-end's containers (excluding the refinement edge log if enabled).
