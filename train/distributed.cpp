@@ -68,10 +68,11 @@ bool NcclCompiledIn() {
 #endif
 }
 
-CollectiveBackend ResolveCollectiveBackend(const std::string& name, const torch::Device& device, bool nccl_available) {
-  if (name == "gloo") return CollectiveBackend::kGloo;
-  if (name == "auto") return device.is_cuda() && nccl_available ? CollectiveBackend::kNccl : CollectiveBackend::kGloo;
-  if (name != "nccl") throw InputError("option", "distributed.backend", "unknown back-end '" + name + "'", "auto, nccl or gloo");
+CollectiveBackend ResolveCollectiveBackend(BackendChoice choice, const torch::Device& device, bool nccl_available) {
+  if (choice == BackendChoice::kGloo) return CollectiveBackend::kGloo;
+  if (choice == BackendChoice::kAuto) {
+    return device.is_cuda() && nccl_available ? CollectiveBackend::kNccl : CollectiveBackend::kGloo;
+  }
   if (!nccl_available) {
     throw InputError("option", "distributed.backend",
                      "nccl requested, but this build of rrr has no NCCL (its LibTorch " + torch_compat::TorchVersion() +

@@ -23,6 +23,8 @@
 
 #include <torch/types.h>
 
+#include "train/train_modes.h"
+
 namespace rrr {
 
 enum class CollectiveBackend { kGloo, kNccl };
@@ -32,10 +34,10 @@ const char* CollectiveBackendName(CollectiveBackend backend);  // "gloo", "nccl"
 bool CudaCompiledIn();
 bool NcclCompiledIn();
 
-// The back-end for option `name` (auto, nccl or gloo) on `device`: auto is NCCL for a CUDA device
+// The back-end for option `choice` (auto, nccl or gloo) on `device`: auto is NCCL for a CUDA device
 // when `nccl_available`, Gloo otherwise. InputError (field distributed.backend) when nccl is asked
 // for on a CPU device or without NCCL.
-CollectiveBackend ResolveCollectiveBackend(const std::string& name, const torch::Device& device,
+CollectiveBackend ResolveCollectiveBackend(BackendChoice choice, const torch::Device& device,
                                            bool nccl_available = NcclCompiledIn());
 
 // The device a rank works on for option `device` (cpu or cuda): the CPU, or cuda:local_rank.

@@ -14,16 +14,13 @@
 
 #include <torch/types.h>
 
+#include "train/train_modes.h"
+
 namespace rrr {
 
 // The -alpha log c regulariser weight of the paper (alpha = 0.2).
 constexpr double kConfidenceAlpha = 0.2;
 
-// Which ordered pairs (i, j) the relative-pose loss averages over.
-enum class SupervisedPairs {
-  kCausal,  // i < j: past -> current, the frame-causal training of the paper (official triu(1))
-  kAll,     // every i != j
-};
 
 // (S, S) bool mask of the pairs in `pairs` for a clip of S frames (index [i, j] = edge i -> j).
 torch::Tensor PairSetMask(int64_t num_frames, SupervisedPairs pairs,

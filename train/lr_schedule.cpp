@@ -7,7 +7,6 @@
 namespace rrr {
 
 void LrScheduleOptions::Check() const {
-  RequireOneOf(kind, {"constant", "cosine"}, "kind");
   RequireOption(base_lr > 0 && std::isfinite(base_lr), "base_lr", "must be a positive number", "> 0");
   RequireOption(final_lr >= 0 && final_lr <= base_lr, "final_lr", "must lie in [0, base_lr]", "0 <= final_lr <= base_lr");
   RequireOption(warmup_steps >= 0, "warmup_steps", "must not be negative", ">= 0");
@@ -18,7 +17,7 @@ double LearningRateAt(const LrScheduleOptions& options, int64_t step) {
   if (step < options.warmup_steps) {
     return options.base_lr * static_cast<double>(step + 1) / static_cast<double>(options.warmup_steps);
   }
-  if (options.kind == "constant") return options.base_lr;
+  if (options.kind == LrScheduleKind::kConstant) return options.base_lr;
   const double progress = std::clamp(static_cast<double>(step - options.warmup_steps) /
                                          static_cast<double>(options.total_steps - options.warmup_steps),
                                      0.0, 1.0);

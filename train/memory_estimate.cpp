@@ -106,13 +106,13 @@ double MeasureTraining(Da3Network& network, const TrainOptions& options, int64_t
   forward.compute_depth = options.loss.depth_weight > 0;
   forward.compute_ray = false;
   forward.checkpoint_blocks = options.gradient_checkpointing;
-  forward.pairs = options.loss.pairs == "all" ? RelativePairSet::kAll : RelativePairSet::kCausal;
+  forward.pairs = options.loss.pairs == SupervisedPairs::kAll ? RelativePairSet::kAll : RelativePairSet::kCausal;
   auto tracker = std::make_shared<AllocationTracker>();
   {
     c10::DebugInfoGuard guard(c10::DebugInfoKind::PROFILER_STATE, tracker);
     NetworkOutput out;
     {
-      const BfloatAutocast autocast(options.precision == "bf16", torch::Device(torch::kCPU));
+      const BfloatAutocast autocast(options.precision == TrainPrecision::kBf16, torch::Device(torch::kCPU));
       out = network->forward(images, forward);
     }
     torch::Tensor loss = torch::zeros({}, torch::kFloat32);
@@ -287,7 +287,7 @@ TrainingMemoryEstimate EstimateTrainingMemory(const TrainOptions& options_in) {
   const int64_t tokens = TokensPerFrame(config, e.shape);
   const int max_views = std::max(options.data.views_max, options.data.views_max_late);
   const int world = DistributedEnvironment::FromEnvironment().world_size;
-  const bool bf16 = options.precision == "bf16";
+  const bool bf16 = options.precision == TrainPrecision::kBf16;
   const bool checkpointing = options.gradient_checkpointing;
   const double probability_bytes = ProbabilityBytes(bf16);
   auto scores = [&config, &tokens, math, checkpointing](int64_t s) {
@@ -356,7 +356,7 @@ double MeasureTrainingActivations(const TrainOptions& options, int64_t clips, in
 
 std::string FormatMemoryEstimate(const TrainingMemoryEstimate& e, const TrainOptions& options) {
   std::ostringstream out;
-  out << "memory per rank (device " << options.device << ", precision " << options.precision
+  out << "memory per rank (device " << options.device << ", precision " << (options.precision == TrainPrecision::kBf16 ? "bf16" : "fp32")
       << ", gradient checkpointing " << (options.gradient_checkpointing ? "on" : "off") << ", " << e.attention_kernel
       << " attention)\n";
   out << "  parameters        " << Megabytes(e.parameters) << "  (" << e.total_parameters << " fp32)\n";

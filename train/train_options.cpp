@@ -26,9 +26,8 @@ std::string ResolveRoot(const std::string& root, const std::string& data_root) {
   return (std::filesystem::path(data_root) / root).string();
 }
 
-// The registry name, the root folder and the depth target of one dataset; `prefix` names it in errors.
-void CheckDataset(const DatasetOptions& dataset, const std::string& depth_target, const std::string& data_root,
-                  const std::string& prefix, const std::string& depth_target_key) {
+// The registry name and the root folder of one dataset; `prefix` names it in errors.
+void CheckDataset(const DatasetOptions& dataset, const std::string& data_root, const std::string& prefix) {
   CheckSection(dataset, prefix);
   const std::string& name = dataset.name;
   const DatasetRegistry& registry = DatasetRegistry::Builtin();
@@ -44,14 +43,12 @@ void CheckDataset(const DatasetOptions& dataset, const std::string& depth_target
     RequireOption(std::filesystem::is_directory(root), prefix + ".root", "'" + root + "' is not a directory",
                   "an existing folder");
   }
-  RequireOneOf(depth_target, {"ground_truth", "teacher"}, depth_target_key);
 }
 
 }  // namespace
 
 void TrainDatasetEntry::Check() const {
   RequireOption(std::isfinite(weight) && weight > 0, "weight", "must be positive", "> 0");
-  RequireOneOf(depth_target, {"ground_truth", "teacher"}, "depth_target");
   RequireOption(max_sequences >= 0, "max_sequences", "must not be negative", ">= 0 (0 = all)");
 }
 
@@ -61,14 +58,14 @@ void TrainDepthTeacherOptions::Check() const {
 
 void TrainDataOptions::Check() const {
   if (mixture.empty()) {
-    CheckDataset(dataset, depth_target, data_root, "dataset", "depth_target");
+    CheckDataset(dataset, data_root, "dataset");
   } else {
     RequireOption(dataset.name.empty(), "dataset.name", "set together with data.mixture",
                   "either data.dataset or data.mixture");
     for (std::size_t i = 0; i < mixture.size(); ++i) {
       const std::string prefix = "mixture[" + std::to_string(i) + "]";
       CheckSection(mixture[i], prefix);
-      CheckDataset(mixture[i].dataset, mixture[i].depth_target, data_root, prefix, prefix + ".depth_target");
+      CheckDataset(mixture[i].dataset, data_root, prefix);
     }
   }
   RequireOption(clips_per_batch >= 1, "clips_per_batch", "must be at least 1", ">= 1");
@@ -125,13 +122,12 @@ std::vector<TrainDatasetEntry> TrainDataOptions::Datasets() const {
 
 bool TrainDataOptions::UsesDepthTeacher() const {
   for (const TrainDatasetEntry& entry : Datasets()) {
-    if (entry.depth_target == "teacher") return true;
+    if (entry.depth_target == DepthTarget::kTeacher) return true;
   }
   return false;
 }
 
 void TrainLossOptions::Check() const {
-  RequireOneOf(pairs, {"causal", "all"}, "pairs");
   RequireOption(alpha > 0 && std::isfinite(alpha), "alpha", "must be positive", "> 0");
   RequireOption(focal_weight >= 0, "focal_weight", "must not be negative", ">= 0");
   RequireOption(depth_weight >= 0, "depth_weight", "must not be negative", ">= 0");
@@ -153,7 +149,6 @@ void TrainModelOptions::Check() const {
 void TrainLogOptions::Check() const { RequireOption(every >= 1, "every", "must be at least 1", ">= 1"); }
 
 void TrainDistributedOptions::Check() const {
-  RequireOneOf(backend, {"auto", "nccl", "gloo"}, "backend");
   RequireOption(bucket_mb > 0, "bucket_mb", "must be positive", "> 0");
 }
 
@@ -162,7 +157,6 @@ void TrainOptions::Check() const {
   RequireOption(steps >= 1, "steps", "must be at least 1", ">= 1");
   RequireOption(seed >= 0, "seed", "must not be negative", ">= 0");
   RequireOneOf(device, {"cpu", "cuda"}, "device");
-  RequireOneOf(precision, {"fp32", "bf16"}, "precision");
   RequireOption(threads >= 0 && threads <= 1024, "threads", "out of range", "0..1024 (0 = as the command line set)");
   CheckSection(model, "model");
   CheckSection(data, "data");

@@ -15,6 +15,7 @@
 #include "rrr/core/options.h"
 #include "train/checkpoint.h"
 #include "train/optimizer.h"
+#include "train/train_modes.h"
 
 namespace rrr {
 
@@ -23,7 +24,7 @@ namespace rrr {
 struct TrainDatasetEntry {
   DatasetOptions dataset;
   double weight = 1.0;                     // share of the training clips (relative to the other entries)
-  std::string depth_target = "ground_truth";  // ground_truth, or teacher (loss.depth_teacher's depth)
+  DepthTarget depth_target = DepthTarget::kGroundTruth;  // ground_truth, or teacher (loss.depth_teacher's depth)
   int64_t max_sequences = 0;               // read only the first N sequences (0 = all)
 
   TrainDatasetEntry() { dataset.split = "train"; }
@@ -31,7 +32,7 @@ struct TrainDatasetEntry {
     dataset.Visit(v);
     v.Field("max_sequences", max_sequences, "read only the first N sequences of the dataset (0 = all)");
     v.Field("weight", weight, "share of the training clips, relative to the other entries");
-    v.Field("depth_target", depth_target, "depth supervision: ground_truth or teacher");
+    v.EnumField("depth_target", depth_target, {"ground_truth", "teacher"}, "depth supervision: ground_truth or teacher");
   }
   void Check() const;
 };
@@ -39,7 +40,7 @@ struct TrainDatasetEntry {
 struct TrainDataOptions {
   // Either one dataset (`dataset`, `depth_target`) or a mixture (`mixture`, one entry per dataset).
   DatasetOptions dataset;        // which dataset (registry name, root, split = train, reader params)
-  std::string depth_target = "ground_truth";  // depth supervision of `dataset`: ground_truth or teacher
+  DepthTarget depth_target = DepthTarget::kGroundTruth;  // depth supervision of `dataset`: ground_truth or teacher
   std::vector<TrainDatasetEntry> mixture;     // datasets sampled by weight (instead of `dataset`)
   std::string data_root;         // relative dataset roots are resolved against this folder
   int clips_per_batch = 1;       // clips in one micro-batch (global, split across ranks); see views_per_batch
@@ -65,7 +66,8 @@ struct TrainDataOptions {
   TrainDataOptions() { dataset.split = "train"; }
   void Visit(OptionVisitor& v) {
     v.Section("dataset", dataset, "the training dataset");
-    v.Field("depth_target", depth_target, "depth supervision of data.dataset: ground_truth or teacher");
+    v.EnumField("depth_target", depth_target, {"ground_truth", "teacher"},
+                "depth supervision of data.dataset: ground_truth or teacher");
     v.SectionList("mixture", mixture, "datasets sampled by weight, instead of data.dataset");
     v.Field("data_root", data_root, "folder that relative dataset roots are resolved against");
     v.Field("clips_per_batch", clips_per_batch, "clips per micro-batch over all ranks (when views_per_batch is 0)");
@@ -110,7 +112,7 @@ struct TrainDepthTeacherOptions {
 };
 
 struct TrainLossOptions {
-  std::string pairs = "causal";  // supervised ordered pairs: causal (i < j) or all (i != j)
+  SupervisedPairs pairs = SupervisedPairs::kCausal;  // supervised ordered pairs: causal (i < j) or all (i != j)
   double alpha = 0.2;            // -alpha log c regulariser
   double focal_weight = 1.0;     // weight of the L1 focal (fov) term
   double depth_weight = 1.0;     // weight of the depth loss (0: no depth supervision)
@@ -120,7 +122,7 @@ struct TrainLossOptions {
   TrainDepthTeacherOptions depth_teacher;  // used by datasets whose depth_target is teacher
 
   void Visit(OptionVisitor& v) {
-    v.Field("pairs", pairs, "causal or all");
+    v.EnumField("pairs", pairs, {"causal", "all"}, "causal or all");
     v.Field("alpha", alpha, "confidence regulariser weight");
     v.Field("focal_weight", focal_weight, "weight of the focal term");
     v.Field("depth_weight", depth_weight, "weight of the depth loss");
@@ -157,11 +159,12 @@ struct TrainLogOptions {
 };
 
 struct TrainDistributedOptions {
-  std::string backend = "auto";  // c10d back-end: auto (NCCL for CUDA ranks when built in, else Gloo), nccl, gloo
+  BackendChoice backend = BackendChoice::kAuto;  // c10d back-end: auto (NCCL for CUDA ranks when built in, else Gloo), nccl, gloo
   double bucket_mb = 25.0;       // gradient all-reduce bucket size
 
   void Visit(OptionVisitor& v) {
-    v.Field("backend", backend, "c10d back-end: auto (nccl on CUDA when built in, gloo otherwise), nccl or gloo");
+    v.EnumField("backend", backend, {"auto", "nccl", "gloo"},
+                "c10d back-end: auto (nccl on CUDA when built in, gloo otherwise), nccl or gloo");
     v.Field("bucket_mb", bucket_mb, "all-reduce bucket size in MiB");
   }
   void Check() const;
@@ -172,7 +175,7 @@ struct TrainOptions {
   int64_t steps = 25000;  // optimiser steps
   int64_t seed = 0;       // seeds the model init, the sampler and LibTorch's generator
   std::string device = "cpu";  // cpu, or cuda (each rank on cuda:LOCAL_RANK)
-  std::string precision = "fp32";  // network forward in fp32, or bf16 autocast (mixed precision)
+  TrainPrecision precision = TrainPrecision::kFp32;  // network forward in fp32, or bf16 autocast (mixed precision)
   bool gradient_checkpointing = false;  // recompute each backbone block in the backward pass
   int threads = 0;        // intra-op CPU threads for the run; 0 = as the command line set them
   TrainModelOptions model;
@@ -188,7 +191,8 @@ struct TrainOptions {
     v.Field("steps", steps, "optimiser steps");
     v.Field("seed", seed, "random seed");
     v.Field("device", device, "cpu, or cuda (each rank on cuda:LOCAL_RANK)");
-    v.Field("precision", precision, "fp32, or bf16: the network forward under bf16 autocast (losses stay fp32)");
+    v.EnumField("precision", precision, {"fp32", "bf16"},
+                "fp32, or bf16: the network forward under bf16 autocast (losses stay fp32)");
     v.Field("gradient_checkpointing", gradient_checkpointing,
             "recompute each backbone block in the backward pass instead of keeping its activations");
     v.Field("threads", threads, "intra-op CPU threads (0 = rrr --threads / one per core)");

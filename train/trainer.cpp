@@ -146,7 +146,7 @@ class ClipSource {
                               ": " + std::to_string(sampler.sequences().size()) + " sequences");
       components.push_back(std::move(sampler));
       weights.push_back(entry.weight);
-      teacher_.push_back(entry.depth_target == "teacher");
+      teacher_.push_back(entry.depth_target == DepthTarget::kTeacher);
     }
     sampler_ = std::make_unique<MixtureClipSampler>(std::move(components), std::move(weights), options.seed);
     for (std::size_t c = 0; c < descriptions_.size(); ++c) {
@@ -335,7 +335,7 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
                                                    const MicroBatch& micro_batch, const DepthTeacher* teacher,
                                                    const torch::Device& device) {
   const ClipTensors& batch = micro_batch.tensors;
-  const SupervisedPairs pairs = options.loss.pairs == "all" ? SupervisedPairs::kAll : SupervisedPairs::kCausal;
+  const SupervisedPairs pairs = options.loss.pairs;
   NetworkForwardOptions forward;
   forward.attention = GlobalAttentionMode::kCausal;
   forward.compute_depth = options.loss.depth_weight > 0;
@@ -344,7 +344,7 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
   forward.pairs = pairs == SupervisedPairs::kAll ? RelativePairSet::kAll : RelativePairSet::kCausal;
   NetworkOutput out;
   {
-    const BfloatAutocast autocast(options.precision == "bf16", device);
+    const BfloatAutocast autocast(options.precision == TrainPrecision::kBf16, device);
     out = network->forward(batch.images.to(device), forward);
   }
   // The losses run in fp32 whatever the forward's precision.
@@ -501,7 +501,8 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   }
   std::unique_ptr<DepthTeacher> teacher;
   if (options.loss.depth_weight > 0 && options.data.UsesDepthTeacher()) {
-    teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device, options.precision == "bf16");
+    teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device,
+                                             options.precision == TrainPrecision::kBf16);
     if (is_main) RRR_LOG(kInfo) << "depth teacher: " << options.loss.depth_teacher.checkpoint;
   }
   const int accumulation = options.optimizer.accumulation_steps;

@@ -74,11 +74,12 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
       EXPECT_EQ(datasets[i].dataset.name, names[i]);
       EXPECT_EQ(datasets[i].dataset.root, (data_root / names[i]).string());
       EXPECT_EQ(datasets[i].dataset.split, "train");
-      EXPECT_EQ(datasets[i].depth_target, synthetic.count(names[i]) ? "ground_truth" : "teacher") << names[i];
+      EXPECT_EQ(datasets[i].depth_target, synthetic.count(names[i]) ? DepthTarget::kGroundTruth : DepthTarget::kTeacher)
+          << names[i];
     }
     EXPECT_EQ(datasets[0].max_sequences, 2000);  // "the first 2,000 scenes" of AriaSyntheticENV
     EXPECT_TRUE(o.data.UsesDepthTeacher());
-    EXPECT_EQ(o.precision, "bf16");
+    EXPECT_EQ(o.precision, TrainPrecision::kBf16);
     EXPECT_TRUE(o.gradient_checkpointing);
     EXPECT_EQ(o.loss.depth_teacher.model_config, "configs/model/da3_large.yaml");
     // Without the teacher's weights the run fails before training, naming the key.
@@ -88,25 +89,25 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   const TrainOptions stage1 = LoadTrainOptions("configs/train/stage1_large.yaml", overrides);
   EXPECT_EQ(stage1.stage, 1);
   EXPECT_EQ(stage1.steps, 15000);
-  EXPECT_EQ(stage1.optimizer.schedule.kind, "constant");
+  EXPECT_EQ(stage1.optimizer.schedule.kind, LrScheduleKind::kConstant);
   EXPECT_DOUBLE_EQ(stage1.optimizer.schedule.base_lr, 1e-4);
   EXPECT_EQ(stage1.data.views_min, 4);
   EXPECT_EQ(stage1.data.views_max, 16);
   const TrainOptions stage2 = LoadTrainOptions("configs/train/stage2_large.yaml", overrides);
   EXPECT_EQ(stage2.steps, 25000);
-  EXPECT_EQ(stage2.optimizer.schedule.kind, "cosine");
+  EXPECT_EQ(stage2.optimizer.schedule.kind, LrScheduleKind::kCosine);
   EXPECT_DOUBLE_EQ(stage2.optimizer.schedule.final_lr, 1e-5);
   EXPECT_EQ(stage2.optimizer.accumulation_steps, 2);
   EXPECT_EQ(stage2.data.views_max_late, 32);
   EXPECT_DOUBLE_EQ(stage2.data.curriculum_switch, 0.5);
-  EXPECT_EQ(stage2.loss.pairs, "causal");
+  EXPECT_EQ(stage2.loss.pairs, SupervisedPairs::kCausal);
   EXPECT_DOUBLE_EQ(stage2.loss.alpha, 0.2);
   // The paper's dynamic batch (96 views per GPU with the teacher) and datasets at their own shapes.
   for (const TrainOptions* o : {&stage1, &stage2}) {
     EXPECT_EQ(o->data.views_per_batch, 96);
     EXPECT_EQ(o->data.ShapeOptions().mode, ClipShapeMode::kBuckets);
     EXPECT_EQ(o->data.long_side, 518);
-    EXPECT_EQ(o->distributed.backend, "auto");
+    EXPECT_EQ(o->distributed.backend, BackendChoice::kAuto);
   }
   // Fine-tuning the official checkpoint on one frame-folder dataset.
   fs::create_directories(data_root / "my_scenes");

@@ -76,7 +76,7 @@ class TrainerTest : public ::testing::Test {
     o.data.image_width = 56;
     o.data.image_height = 42;
     o.optimizer.weight_decay = 0.0;
-    o.optimizer.schedule.kind = "constant";
+    o.optimizer.schedule.kind = LrScheduleKind::kConstant;
     o.optimizer.schedule.base_lr = 1e-3;
     o.optimizer.schedule.total_steps = steps;
     o.checkpoint.every = 2;
@@ -174,7 +174,7 @@ TEST_F(TrainerTest, Bf16AutocastStepMatchesFp32ToBf16Rounding) {
   TrainOptions o = TinyOptions(2, 1);
   o.checkpoint.every = 100;
   Run(o, "fp32");
-  o.precision = "bf16";
+  o.precision = TrainPrecision::kBf16;
   const TrainerResult bf16 = Run(o, "bf16");
   ASSERT_EQ(bf16.step_losses.size(), 1u);
   for (const std::string term : {"rot_l1", "trans_l1", "focal", "depth_l1"}) {
@@ -251,7 +251,7 @@ TEST_F(TrainerTest, MixtureWithATeacherDatasetChangesOnlyTheDepthTerm) {
   o.loss.depth_teacher.checkpoint = ParityCase("da3_tiny_a/weights.safetensors");
   o.loss.depth_teacher.model_config = ParityCase("da3_tiny_a/model.json");
   Run(o, "ground_truth");
-  o.data.mixture[1].depth_target = "teacher";
+  o.data.mixture[1].depth_target = DepthTarget::kTeacher;
   Run(o, "teacher");
   for (const std::string term : {"rot", "trans", "focal"}) {
     EXPECT_EQ(MeanLoggedLoss(Path("teacher/metrics.jsonl"), term, 1, 1),
@@ -302,7 +302,7 @@ TEST_F(TrainerTest, FromScratchTinyModelFitsOneBatchOfPairs) {
   o.data.image_width = 112;
   o.data.image_height = 84;
   o.loss.depth_weight = 0.0;
-  o.optimizer.schedule.kind = "cosine";
+  o.optimizer.schedule.kind = LrScheduleKind::kCosine;
   o.optimizer.schedule.final_lr = 5e-5;
   o.optimizer.schedule.warmup_steps = 20;
   o.optimizer.grad_clip_norm = 1.0;
@@ -469,7 +469,7 @@ TEST_F(TrainerTest, MemoryEstimateExtrapolatesTheProbesToTheRealMicroBatch) {
     o.data.image_width = c.width;
     o.data.image_height = c.height;
     o.gradient_checkpointing = c.checkpointing;
-    o.precision = c.precision;
+    o.precision = std::string(c.precision) == "bf16" ? TrainPrecision::kBf16 : TrainPrecision::kFp32;
     const TrainingMemoryEstimate e = EstimateTrainingMemory(o);
     EXPECT_EQ(e.clips, c.budget / c.views);
     EXPECT_EQ(e.views, c.views);
@@ -509,7 +509,7 @@ TEST(DISABLED_TrainerWorker, MixtureRun) {
   o.data.strides = {1};
   o.data.views_per_batch = std::atoi(budget);
   o.optimizer.weight_decay = 0.0;
-  o.optimizer.schedule.kind = "constant";
+  o.optimizer.schedule.kind = LrScheduleKind::kConstant;
   o.optimizer.schedule.base_lr = 1e-2;
   o.optimizer.epsilon = 1.0;
   o.optimizer.schedule.total_steps = 4;

@@ -58,7 +58,7 @@ TEST(LrSchedule, ConstantCosineAndWarmup) {
   EXPECT_DOUBLE_EQ(LearningRateAt(constant, 0), 1e-4);
   EXPECT_DOUBLE_EQ(LearningRateAt(constant, 14999), 1e-4);
   LrScheduleOptions cosine;
-  cosine.kind = "cosine";
+  cosine.kind = LrScheduleKind::kCosine;
   cosine.total_steps = 25000;
   EXPECT_DOUBLE_EQ(LearningRateAt(cosine, 0), 1e-4);
   EXPECT_NEAR(LearningRateAt(cosine, 12500), 0.5 * (1e-4 + 1e-5), 1e-18);
@@ -168,7 +168,7 @@ OptimizerOptions ToyOptimizerOptions() {
   OptimizerOptions options;
   options.accumulation_steps = 2;
   options.grad_clip_norm = 0.5;
-  options.schedule.kind = "cosine";
+  options.schedule.kind = LrScheduleKind::kCosine;
   options.schedule.base_lr = 1e-2;
   options.schedule.final_lr = 1e-3;
   options.schedule.warmup_steps = 2;
@@ -366,26 +366,25 @@ TEST(DistributedDevices, EachCudaRankGetsItsLocalGpuAndBadRequestsAreClearErrors
 
 TEST(DistributedDevices, BackendAutoIsNcclOnCudaWhenBuiltInAndGlooOtherwise) {
   const torch::Device cpu(torch::kCPU), gpu(torch::kCUDA, 1);
-  EXPECT_EQ(ResolveCollectiveBackend("auto", gpu, true), CollectiveBackend::kNccl);
-  EXPECT_EQ(ResolveCollectiveBackend("auto", gpu, false), CollectiveBackend::kGloo);
-  EXPECT_EQ(ResolveCollectiveBackend("auto", cpu, true), CollectiveBackend::kGloo);
-  EXPECT_EQ(ResolveCollectiveBackend("gloo", gpu, true), CollectiveBackend::kGloo);
-  EXPECT_EQ(ResolveCollectiveBackend("nccl", gpu, true), CollectiveBackend::kNccl);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, gpu, true), CollectiveBackend::kNccl);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, gpu, false), CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, cpu, true), CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kGloo, gpu, true), CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kNccl, gpu, true), CollectiveBackend::kNccl);
   for (const auto& [device, available] : {std::pair{cpu, true}, std::pair{gpu, false}}) {
     try {
-      ResolveCollectiveBackend("nccl", device, available);
+      ResolveCollectiveBackend(BackendChoice::kNccl, device, available);
       FAIL() << "nccl accepted on " << device << " (available " << available << ")";
     } catch (const InputError& e) {
       EXPECT_EQ(e.location(), "distributed.backend");
     }
   }
-  EXPECT_THROW(ResolveCollectiveBackend("mpi", cpu, true), InputError);
   // This build: NCCL only with CUDA, and the default resolution follows it.
   if (NcclCompiledIn()) EXPECT_TRUE(CudaCompiledIn());
-  EXPECT_EQ(ResolveCollectiveBackend("auto", gpu), NcclCompiledIn() ? CollectiveBackend::kNccl : CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, gpu), NcclCompiledIn() ? CollectiveBackend::kNccl : CollectiveBackend::kGloo);
   if (!NcclCompiledIn()) {
     try {
-      ResolveCollectiveBackend("nccl", gpu);
+      ResolveCollectiveBackend(BackendChoice::kNccl, gpu);
       FAIL() << "nccl accepted by a build without it";
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("no NCCL"), std::string::npos) << e.what();

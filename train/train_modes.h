@@ -1,0 +1,33 @@
+// train/train_modes: the modes of a training config, as enums (read and written by name only at the
+// options boundary, rrr/core/options.h EnumField). Torch-free, so that the losses, the options
+// schema and the process-group setup share them.
+#pragma once
+
+namespace rrr {
+
+// Which ordered pairs (i, j) the relative-pose loss averages over (loss.pairs: causal, all).
+enum class SupervisedPairs {
+  kCausal,  // i < j: past -> current, the frame-causal training of the paper (official triu(1))
+  kAll,     // every i != j
+};
+
+// Where a dataset's depth supervision comes from (depth_target: ground_truth, teacher).
+enum class DepthTarget {
+  kGroundTruth,  // the dataset's own depth
+  kTeacher,      // the frozen DA3 teacher's depth (loss.depth_teacher)
+};
+
+// The network forward's precision (precision: fp32, bf16).
+enum class TrainPrecision {
+  kFp32,
+  kBf16,  // bf16 autocast for the forward; losses and the backward stay fp32
+};
+
+// The c10d back-end asked for (distributed.backend: auto, nccl, gloo).
+enum class BackendChoice {
+  kAuto,  // NCCL for CUDA ranks when built in, Gloo otherwise
+  kNccl,
+  kGloo,
+};
+
+}  // namespace rrr
