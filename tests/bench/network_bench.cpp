@@ -14,7 +14,8 @@
 // 2 * multiply-adds of every matmul (linear layers, attention q k^T and a v) and convolution
 // (incl. transposed); element-wise work is not counted. Output: a table, and --json FILE.
 // --write-checkpoint FILE saves the random network as a release checkpoint (with its config and
-// the image size), so that `rrr reconstruct` can run the very network timed here.
+// the image size), so that `rrr reconstruct` can run the very network timed here. A da3_mono config
+// (configs/model/da3_metric_large.yaml) times the metric-depth network's single-frame forward.
 #include <sys/resource.h>
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
@@ -37,6 +38,7 @@
 #include "rrr/model/da3_network.h"
 #include "rrr/model/kv_cache.h"
 #include "rrr/model/model_config.h"
+#include "rrr/model/mono_depth_network.h"
 #include "rrr/model/torch_compat.h"
 #include "rrr/model/weights_export.h"
 
@@ -246,6 +248,30 @@ int main(int argc, char** argv) {
               torch_compat::TorchVersion().c_str(), AttentionKernelName(EffectiveAttentionKernel()), linear.c_str(),
               heap_retained ? "retain" : "system", peak_n, machine_peak, cores, pool_peak, onednn_peak);
 
+  if (config.mono()) {
+    // DA3-Metric / Mono (--metric-checkpoint's network): one frame per forward, as the
+    // reconstructor runs it on each anchoring frame; the first call first-touches its buffers.
+    MonoDepthNetwork mono(config);
+    RandomizeWeights(*mono, 1234);
+    mono->eval();
+    const torch::Tensor frame = torch::randn({1, 1, 3, height, width});
+    std::vector<double> seconds;
+    for (int run = 0; run < std::max(stream_frames, 2); ++run) {
+      const auto t0 = Clock::now();
+      const MonoDepthOutput o = mono->forward(frame);
+      (void)o;
+      seconds.push_back(Seconds(t0, Clock::now()));
+      std::printf("metric-depth forward %d: %.3f s\n", run, seconds.back());
+    }
+    const std::vector<double> steady(seconds.begin() + 1, seconds.end());
+    out["mono_forward_first_s"] = seconds.front();
+    out["mono_forward_median_s"] = Median(steady);
+    out["peak_rss_gb"] = PeakRssGb();
+    std::printf("metric-depth network: median forward (calls 1..%zu) %.3f s per frame; peak resident memory %.2f GB\n",
+                seconds.size() - 1, Median(steady), PeakRssGb());
+    if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+    return 0;
+  }
   const auto t_build = Clock::now();
   Da3Network net(config);
   RandomizeWeights(*net, 1234);
