@@ -175,7 +175,7 @@ MetricAnchorEvent FitMetricAnchor(const MetricSource& source, const std::vector<
     RRR_CHECK(maps[k]->size() == f.raw_depth.size() && f.confidence.size() == f.raw_depth.size());
     pairs.push_back({f.raw_depth.data(), f.confidence.data(), maps[k]->data(), f.raw_depth.size()});
   }
-  if (pairs.empty()) {
+  if (pairs.empty()) {  // only a folder can lack maps: the network gives every frame one
     event.reason = "no metric depth map in " + source.folder->dir() + " for frame " +
                    std::to_string(frames.front().geometry->index) +
                    (frames.size() > 1 ? " or the other bridge frames" : "") + " ('" + frames.front().geometry->name + "')";
