@@ -168,14 +168,20 @@ InitializationReport LoadInitialization(Da3Network& network, const std::string& 
   return report;
 }
 
-ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config) {
+ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config,
+                                         const std::string& fallback_yaml, const std::string& fallback_name) {
   if (!model_config.empty()) return LoadModelConfig(model_config);
   const SafetensorsReader file(checkpoint);
   const auto stored = file.metadata().find("rrr_model_config");
   if (stored != file.metadata().end()) return ParseModelConfig(stored->second, checkpoint + " (metadata rrr_model_config)");
+  return ParseModelConfig(fallback_yaml, fallback_name);
+}
+
+ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config) {
   // R^3-Large: DA3-Large's backbone and head (the config defaults) with the relative decoder.
-  return ParseModelConfig("family: r3\ncamera:\n  decoder: relative\nweights_prefix: \"da3.\"\n",
-                          "the R^3-Large default config");
+  return ResolveCheckpointModelConfig(checkpoint, model_config,
+                                      "family: r3\ncamera:\n  decoder: relative\nweights_prefix: \"da3.\"\n",
+                                      "the R^3-Large default config");
 }
 
 bool CheckpointInputSize(const std::string& checkpoint, int* width, int* height) {

@@ -60,6 +60,10 @@ InitializationReport LoadInitialization(Da3Network& network, const std::string& 
 // config rrr stored in the checkpoint's metadata (`rrr_model_config`, written by `rrr export` and
 // `rrr train`); else R^3-Large, the shape of the released R^3 checkpoints, which carry none.
 ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config);
+// The same rule with another architecture for files without metadata: `fallback_yaml` (a model config's
+// text), named `fallback_name` in errors (the DA3-Metric network's, ResolveMonoModelConfig).
+ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const std::string& model_config,
+                                         const std::string& fallback_yaml, const std::string& fallback_name);
 
 // The network input size the checkpoint was trained at (metadata `rrr_input_size`, "WxH", written by
 // `rrr train` / `rrr export`): true and the sides when stored; false when absent; InputError naming

@@ -5,7 +5,6 @@
 
 
 #include "rrr/core/error.h"
-#include "rrr/io/safetensors.h"
 
 namespace rrr {
 
@@ -72,20 +71,14 @@ CheckpointLoadReport LoadCheckpoint(MonoDepthNetwork& network, const std::string
 }
 
 ModelConfig ResolveMonoModelConfig(const std::string& checkpoint, const std::string& model_config) {
-  if (!model_config.empty()) return LoadModelConfig(model_config);
-  const SafetensorsReader file(checkpoint);
-  const auto stored = file.metadata().find("rrr_model_config");
-  if (stored != file.metadata().end()) {
-    return ParseModelConfig(stored->second, checkpoint + " (metadata rrr_model_config)");
-  }
   // DA3METRIC-LARGE (da3metric-large.yaml): ViT-L, every block per frame, DPT head of width 256.
-  return ParseModelConfig(
-      "family: da3_mono\n"
-      "backbone:\n  alt_start: -1\n  qknorm_start: -1\n  rope_start: -1\n  cat_token: false\n"
-      "  out_layers: [4, 11, 17, 23]\n"
-      "head:\n  ray_branch: false\n"
-      "camera:\n  decoder: none\n",
-      "the DA3METRIC-LARGE default config");
+  return ResolveCheckpointModelConfig(checkpoint, model_config,
+                                      "family: da3_mono\n"
+                                      "backbone:\n  alt_start: -1\n  qknorm_start: -1\n  rope_start: -1\n"
+                                      "  cat_token: false\n  out_layers: [4, 11, 17, 23]\n"
+                                      "head:\n  ray_branch: false\n"
+                                      "camera:\n  decoder: none\n",
+                                      "the DA3METRIC-LARGE default config");
 }
 
 }  // namespace rrr
