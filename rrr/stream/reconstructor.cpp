@@ -147,6 +147,20 @@ double AnchorFocal(const SourceFrame& g, const torch::Tensor& fov_hw, const Reco
   return 0.5 * (k.fx + k.fy);
 }
 
+// Frame `k` of a network output (depth, confidence, and for a metric network its input and focal).
+AnchorFrame MakeAnchorFrame(const MetricSource& source, const SourceFrame& geometry, const torch::Tensor& image,
+                            const NetworkOutput& out, int64_t k, const ReconstructorOptions& options) {
+  AnchorFrame f;
+  f.geometry = &geometry;
+  if (source.network) {
+    f.image = image;
+    f.focal_px = AnchorFocal(geometry, out.relative.fov_hw.select(1, k).select(0, 0), options);
+  }
+  f.raw_depth = ToVector(out.depth.select(1, k).select(0, 0));
+  f.confidence = ToVector(out.depth_conf.select(1, k).select(0, 0));
+  return f;
+}
+
 // The scale that maps the raw depths of `frames` (network outputs, H x W each) to their metric
 // depth; frames without a metric map are listed as missing and left out of the pool.
 MetricAnchorEvent FitMetricAnchor(const MetricSource& source, const std::vector<AnchorFrame>& frames,
@@ -342,15 +356,7 @@ struct Reconstructor::Impl {
     for (std::size_t k = 0; k < pooled; ++k) {
       const auto g = geometry.find(bridge[k]);
       RRR_CHECK(g != geometry.end()) << "bridge frame " << bridge[k] << " has no kept geometry";
-      AnchorFrame f;
-      f.geometry = &g->second;
-      if (metric.network) {
-        f.image = images.at(bridge[k]);
-        f.focal_px = AnchorFocal(g->second, out.relative.fov_hw.select(1, k).select(0, 0), options);
-      }
-      f.raw_depth = ToVector(out.depth.select(1, k).select(0, 0));
-      f.confidence = ToVector(out.depth_conf.select(1, k).select(0, 0));
-      frames.push_back(std::move(f));
+      frames.push_back(MakeAnchorFrame(metric, g->second, images.at(bridge[k]), out, static_cast<int64_t>(k), options));
     }
     r.metric_anchor = FitMetricAnchor(metric, frames, stream.metric);
     if (r.metric_anchor->scale) {
@@ -548,15 +554,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   std::optional<MetricAnchorEvent> first_anchor;
   if (m.metric && !m.started) {
     // The stream's first frame sets the first segment's scale (official: frame 0 sets scale_factor).
-    std::vector<AnchorFrame> anchor(1);
-    anchor[0].geometry = &frame;
-    if (m.metric.network) {
-      anchor[0].image = image;
-      anchor[0].focal_px = AnchorFocal(frame, out.relative.fov_hw.select(1, 0).select(0, 0), m.options);
-    }
-    anchor[0].raw_depth = ToVector(depth);
-    anchor[0].confidence = ToVector(conf);
-    first_anchor = FitMetricAnchor(m.metric, anchor, m.stream.metric);
+    first_anchor = FitMetricAnchor(m.metric, {MakeAnchorFrame(m.metric, frame, image, out, 0, m.options)}, m.stream.metric);
     if (first_anchor->scale) {
       m.JournalAnchor(*first_anchor->scale);
       m.backend->AnchorScale(*first_anchor->scale);
@@ -820,15 +818,8 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
   if (metric) {
     // One clip, one segment: frame 0 (the world origin) anchors it, so scaling every translation
     // and depth by the same factor puts the whole reconstruction in metres.
-    std::vector<AnchorFrame> anchor(1);
-    anchor[0].geometry = &frames[0];
-    if (metric.network) {
-      anchor[0].image = images[0];
-      anchor[0].focal_px = AnchorFocal(frames[0], rel.fov_hw.select(1, 0).select(0, 0), options);
-    }
-    anchor[0].raw_depth = ToVector(out.depth.select(1, 0).select(0, 0));
-    anchor[0].confidence = ToVector(out.depth_conf.select(1, 0).select(0, 0));
-    const MetricAnchorEvent event = FitMetricAnchor(metric, anchor, stream.metric);
+    const MetricAnchorEvent event =
+        FitMetricAnchor(metric, {MakeAnchorFrame(metric, frames[0], images[0], out, 0, options)}, stream.metric);
     LogMetricAnchor(event, 0);
     if (event.scale) {
       const double k = *event.scale;
