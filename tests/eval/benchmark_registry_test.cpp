@@ -7,6 +7,7 @@
 
 #include "eval/benchmark_registry.h"
 #include "rrr/core/error.h"
+#include "tests/common/expect_error.h"
 
 namespace rrr {
 namespace {
@@ -28,14 +29,9 @@ TEST(BenchmarkRegistry, EveryBenchmarkHasExactlyOneFamily) {
 }
 
 TEST(BenchmarkRegistry, UnknownNamesListEveryBenchmark) {
-  try {
-    BenchmarkFamilyOf("sintel_psoe");
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("sintel_psoe"), std::string::npos) << what;
-    for (const std::string& name : BenchmarkNames()) EXPECT_NE(what.find(name), std::string::npos) << name;
-  }
+  std::vector<std::string> fragments = BenchmarkNames();
+  fragments.push_back("sintel_psoe");
+  testing::ExpectInputErrorMentions([] { BenchmarkFamilyOf("sintel_psoe"); }, fragments, "an unknown benchmark");
   BenchmarkRunRequest request;
   request.benchmark = "nope";
   request.predictions = "p";

@@ -15,6 +15,7 @@
 #include "rrr/model/da3_network.h"
 #include "rrr/model/forward_export.h"
 #include "rrr/model/mono_depth_network.h"
+#include "tests/common/expect_error.h"
 #include "tests/model/parity_util.h"
 
 namespace rrr {
@@ -132,12 +133,8 @@ TEST(MonoDepth, ConfigsAndCheckpointsAreChecked) {
                InputError);  // R^3 needs the camera token
   // A DA3-Large-shaped file is refused with the missing keys named.
   MonoDepthNetwork net(config);
-  try {
-    LoadCheckpoint(net, ParityCase("da3_tiny_a/weights.safetensors"));
-    ADD_FAILURE() << "a DA3 checkpoint loaded into the metric network";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sky_output_conv2"), std::string::npos) << e.what();
-  }
+  testing::ExpectInputErrorMentions([&] { LoadCheckpoint(net, ParityCase("da3_tiny_a/weights.safetensors")); },
+                                    {"sky_output_conv2"}, "a DA3 checkpoint loaded into the metric network");
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 #include "rrr/stream/metric_scale.h"
 #include "rrr/stream/reconstruct_run.h"
 #include "rrr/stream/reconstruction_writer.h"
+#include "tests/common/expect_error.h"
 #include "tests/common/temp_dir.h"
 
 namespace rrr {
@@ -38,6 +39,7 @@ const std::string kData = RRR_TEST_DATA_DIR;
 const std::string kModel = kData + "/../../models/r3_tiny_synthetic.safetensors";
 const std::string kMetricCase = kData + "/parity/da3_metric_tiny_a";
 
+using testing::ExpectInputErrorMentions;
 using testing::TempDir;
 
 TEST(MetricScale, FitIsTheTrimmedMedianOfTheConfidentRatios) {
@@ -136,15 +138,8 @@ TEST(MetricDepthFolder, ReadsNpyAndPngAndResamplesThroughTheImagesResizeAndCrop)
   EXPECT_FALSE(folder.ForFrame(SmallFrame("img_b.jpg", 3)).has_value());
   std::vector<float> square(36, 1.0f);
   WriteNpy((dir / "img_c.npy").string(), MakeNpyFloat32({6, 6}, square.data()));
-  try {
-    folder.ForFrame(SmallFrame("img_c.jpg", 4));
-    FAIL() << "no error for a 6 x 6 map of an 8 x 6 image";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("img_c.npy"), std::string::npos) << what;
-    EXPECT_NE(what.find("6 x 6"), std::string::npos) << what;
-    EXPECT_NE(what.find("8 x 6"), std::string::npos) << what;
-  }
+  ExpectInputErrorMentions([&] { folder.ForFrame(SmallFrame("img_c.jpg", 4)); }, {"img_c.npy", "6 x 6", "8 x 6"},
+                           "a 6 x 6 map of an 8 x 6 image");
   WriteNpy((dir / "img_d.npy").string(), MakeNpyFloat32({2, 6, 8}, std::vector<float>(96, 1.0f).data()));
   EXPECT_THROW(folder.ForFrame(SmallFrame("img_d.jpg", 5)), InputError);
   EXPECT_THROW(MetricDepthFolder((dir / "absent").string(), 0.001), InputError);
@@ -354,12 +349,7 @@ TEST_F(ReconstructMetric, MissingOrEmptyMapsLeaveTheSegmentUnanchoredAndBadOnesA
   // A map of another shape is an error naming it.
   std::vector<float> wrong(100 * 100, 1.0f);
   WriteNpy((gaps / "000000.npy").string(), MakeNpyFloat32({100, 100}, wrong.data()));
-  try {
-    Run(out, gaps.string());
-    FAIL() << "no error for a 100 x 100 map";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("000000.npy"), std::string::npos) << e.what();
-  }
+  ExpectInputErrorMentions([&] { Run(out, gaps.string()); }, {"000000.npy"}, "a 100 x 100 map");
 }
 
 TEST_F(ReconstructMetric, FullContextModeIsAnchoredOnItsFirstFrame) {

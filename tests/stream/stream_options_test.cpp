@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "rrr/core/error.h"
+#include "tests/common/expect_error.h"
 
 namespace rrr {
 namespace {
@@ -57,26 +58,13 @@ TEST(StreamPresets, ModesAreEnumsSpelledByNameWithTheChoicesInErrors) {
   const std::string yaml = ToYaml(copy);
   EXPECT_NE(yaml.find("scale: depth_ransac"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("mode: all"), std::string::npos) << yaml;
-  try {
-    ResolveStreamOptions("paper", {"segment.scale=metric"});
-    FAIL() << "no error for an unknown mode";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("--set"), std::string::npos) << what;
-    EXPECT_NE(what.find("segment.scale"), std::string::npos) << what;
-    EXPECT_NE(what.find("'metric'"), std::string::npos) << what;
-    EXPECT_NE(what.find("bridge, carry, depth_ransac"), std::string::npos) << what;
-  }
+  testing::ExpectInputErrorMentions([] { ResolveStreamOptions("paper", {"segment.scale=metric"}); },
+                                    {"--set", "segment.scale", "'metric'", "bridge, carry, depth_ransac"},
+                                    "an unknown mode");
   StreamOptions from_yaml;
-  try {
-    ApplyYamlText(VisitOf(from_yaml), "gate:\n  score: median\n", "my_preset.yaml");
-    FAIL() << "no error for an unknown mode in a file";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("my_preset.yaml"), std::string::npos) << what;
-    EXPECT_NE(what.find("gate.score"), std::string::npos) << what;
-    EXPECT_NE(what.find("mean_confidence, softplus_mean_logit"), std::string::npos) << what;
-  }
+  testing::ExpectInputErrorMentions(
+      [&] { ApplyYamlText(VisitOf(from_yaml), "gate:\n  score: median\n", "my_preset.yaml"); },
+      {"my_preset.yaml", "gate.score", "mean_confidence, softplus_mean_logit"}, "an unknown mode in a file");
 }
 
 }  // namespace
