@@ -356,7 +356,7 @@ double MeasureTrainingActivations(const TrainOptions& options, int64_t clips, in
 
 std::string FormatMemoryEstimate(const TrainingMemoryEstimate& e, const TrainOptions& options) {
   std::ostringstream out;
-  out << "memory per rank (device " << options.device << ", precision " << (options.precision == TrainPrecision::kBf16 ? "bf16" : "fp32")
+  out << "memory per rank (device " << options.device << ", precision " << TrainPrecisionNames().at(static_cast<std::size_t>(options.precision))
       << ", gradient checkpointing " << (options.gradient_checkpointing ? "on" : "off") << ", " << e.attention_kernel
       << " attention)\n";
   out << "  parameters        " << Megabytes(e.parameters) << "  (" << e.total_parameters << " fp32)\n";

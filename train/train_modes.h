@@ -3,6 +3,9 @@
 // schema and the process-group setup share them.
 #pragma once
 
+#include <string>
+#include <vector>
+
 namespace rrr {
 
 // Which ordered pairs (i, j) the relative-pose loss averages over (loss.pairs: causal, all).
@@ -22,6 +25,11 @@ enum class TrainPrecision {
   kFp32,
   kBf16,  // bf16 autocast for the forward; losses and the backward stay fp32
 };
+// Its names, in enumerator order (the config's spelling, also for messages).
+inline const std::vector<std::string>& TrainPrecisionNames() {
+  static const std::vector<std::string> names = {"fp32", "bf16"};
+  return names;
+}
 
 // The c10d back-end asked for (distributed.backend: auto, nccl, gloo).
 enum class BackendChoice {

@@ -191,7 +191,7 @@ struct TrainOptions {
     v.Field("steps", steps, "optimiser steps");
     v.Field("seed", seed, "random seed");
     v.Field("device", device, "cpu, or cuda (each rank on cuda:LOCAL_RANK)");
-    v.EnumField("precision", precision, {"fp32", "bf16"},
+    v.EnumField("precision", precision, TrainPrecisionNames(),
                 "fp32, or bf16: the network forward under bf16 autocast (losses stay fp32)");
     v.Field("gradient_checkpointing", gradient_checkpointing,
             "recompute each backbone block in the backward pass instead of keeping its activations");
