@@ -14,12 +14,12 @@ Da3NetworkImpl::Da3NetworkImpl(const ModelConfig& config, const torch::TensorOpt
     throw InputError("model config", "family", "da3_mono is the single-frame DPT network (MonoDepthNetwork)",
                      "da3 or r3 for Da3Network");
   }
-  config_.head.dim_in = 2 * config_.backbone.embed_dim;
+  config_.head.dim_in = config_.backbone.feature_dim();
   config_.head.patch_size = config_.backbone.patch_size;
   backbone_ = register_module("backbone", Backbone(config_.backbone, to));
   head_ = register_module("head", DualDptHead(config_.head, to));
   CameraDecoderOptions dec;
-  dec.dim_in = 2 * config_.backbone.embed_dim;
+  dec.dim_in = config_.backbone.feature_dim();  // the camera token is as wide as the features
   if (config_.relative()) {
     cam_dec_rel_ = register_module("cam_dec", CameraDecoderRelative(dec, to));
   } else {
