@@ -92,7 +92,9 @@ in_root() { chroot "$root" /usr/bin/env -i HOME=/root PATH=/usr/local/bin:/usr/b
 # ---- packages: the same set as scripts/setup.sh, under Debian 13's names ----
 packages=(build-essential cmake ninja-build pkg-config git ccache libeigen3-dev libopenblas0-pthread
   libopencv-dev libyaml-cpp-dev libhdf5-dev libcli11-dev libgtest-dev libgmock-dev nlohmann-json3-dev
-  libspdlog-dev libbenchmark-dev libzip-dev zipcmp zipmerge ziptool libopen3d-dev libceres-dev opencv-doc)
+  libspdlog-dev libbenchmark-dev libzip-dev zipcmp zipmerge ziptool libopen3d-dev libceres-dev opencv-doc
+  libcpp-httplib-dev)
+# Left out (their tests skip without them): colmap, nodejs and chromium (large; setup.sh has them).
 if [ "$variant" = cuda ]; then
   packages+=(libtorch-cuda-dev nvidia-cuda-toolkit libnccl-dev libgloo-cuda-dev)
 else
