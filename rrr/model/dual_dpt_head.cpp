@@ -90,7 +90,6 @@ DptScratchImpl::DptScratchImpl(const DualDptOptions& o, const torch::TensorOptio
 DualDptHeadImpl::DualDptHeadImpl(const DualDptOptions& options, const torch::TensorOptions& to)
     : options_(options) {
   options_.Check();
-  const std::vector<int>& oc = options_.out_channels;
   norm_ = register_module("norm", LayerNormLayer(options_.dim_in, options_.norm_eps, to));
   stages_ = DptStageLayers(*this, options_.dim_in, options_.out_channels, to);
   scratch_ = register_module("scratch", DptScratch(options_, to));
