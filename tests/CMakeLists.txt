@@ -1,12 +1,16 @@
 # GoogleTest suites, one folder per source module. Test data lives in tests/data/.
+# RRR_MODULES network builds the suites of its modules alone (see the top-level CMakeLists.txt).
 add_subdirectory(core)
 add_subdirectory(geometry)
-add_subdirectory(io)
 add_subdirectory(model)
+add_subdirectory(train)
+if(NOT RRR_MODULES STREQUAL "all")
+  return()
+endif()
+add_subdirectory(io)
 add_subdirectory(refine)
 add_subdirectory(stream)
 add_subdirectory(data_loaders)
-add_subdirectory(train)
 add_subdirectory(eval)
 add_subdirectory(export)
 add_subdirectory(viewer)

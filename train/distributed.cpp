@@ -142,12 +142,13 @@ struct DataParallel::Impl {
 };
 
 DataParallel::DataParallel(const DistributedEnvironment& environment, double bucket_mb,
-                           std::chrono::milliseconds timeout, CollectiveBackend backend, const torch::Device& device)
+                           std::chrono::milliseconds timeout, CollectiveBackend backend, const torch::Device& device,
+                           bool join_when_alone)
     : environment_(environment), bucket_mb_(bucket_mb), backend_(backend), device_(device),
       impl_(std::make_unique<Impl>()) {
   RRR_CHECK(bucket_mb_ > 0) << "bucket_mb must be positive";
   RRR_CHECK(backend_ != CollectiveBackend::kNccl || device_.is_cuda()) << "NCCL needs a CUDA device";
-  if (environment_.world_size == 1) return;  // a single process needs no group
+  if (environment_.world_size == 1 && !join_when_alone) return;  // a single process needs no group
   c10d::TCPStoreOptions store_options;
   store_options.port = static_cast<std::uint16_t>(environment_.master_port);
   store_options.isServer = environment_.rank == 0;
@@ -186,13 +187,15 @@ DataParallel::DataParallel(const DistributedEnvironment& environment, double buc
 
 DataParallel::~DataParallel() = default;
 
+bool DataParallel::joined() const { return impl_->group.defined(); }
+
 torch::Tensor DataParallel::ToCollectiveDevice(const torch::Tensor& t) const {
   if (backend_ == CollectiveBackend::kGloo && !t.device().is_cpu()) return t.to(torch::kCPU);
   return t;
 }
 
 void DataParallel::AverageGradients(const std::vector<torch::Tensor>& grads) {
-  if (environment_.world_size == 1) return;
+  if (!joined()) return;
   torch::NoGradGuard no_grad;
   const int64_t bucket_bytes = static_cast<int64_t>(bucket_mb_ * 1024 * 1024);
   // Buckets of consecutive gradients of one dtype, each flattened into one contiguous tensor.
@@ -228,7 +231,7 @@ void DataParallel::AverageGradients(const std::vector<torch::Tensor>& grads) {
 }
 
 void DataParallel::Broadcast(const std::vector<torch::Tensor>& tensors) {
-  if (environment_.world_size == 1) return;
+  if (!joined()) return;
   torch::NoGradGuard no_grad;
   for (const auto& t : tensors) {
     std::vector<torch::Tensor> one{ToCollectiveDevice(t.detach())};
@@ -240,7 +243,7 @@ void DataParallel::Broadcast(const std::vector<torch::Tensor>& tensors) {
 }
 
 double DataParallel::Mean(double value) {
-  if (environment_.world_size == 1) return value;
+  if (!joined()) return value;
   const torch::Device where = backend_ == CollectiveBackend::kNccl ? device_ : torch::Device(torch::kCPU);
   std::vector<torch::Tensor> one{torch::tensor({value}, torch::TensorOptions().dtype(torch::kDouble).device(where))};
   impl_->group->allreduce(one)->wait();
@@ -248,7 +251,7 @@ double DataParallel::Mean(double value) {
 }
 
 void DataParallel::Barrier() {
-  if (environment_.world_size == 1) return;
+  if (!joined()) return;
   c10d::BarrierOptions options;
   if (device_.is_cuda()) options.device_ids = {static_cast<int64_t>(device_.index())};
   impl_->group->barrier(options)->wait();

@@ -69,11 +69,13 @@ class DataParallel {
  public:
   // Joins the process group (blocks until all world_size ranks have joined or `timeout` passes).
   // `device` is where the rank's tensors live (its collectives run there with NCCL; Gloo stages
-  // CUDA tensors through host memory).
+  // CUDA tensors through host memory). A single process joins no group (every collective is then the
+  // identity) unless `join_when_alone`, which makes a group of one so that a one-GPU machine runs
+  // the back-end's real collectives (tests/bench/network_train_check).
   DataParallel(const DistributedEnvironment& environment, double bucket_mb = 25.0,
                std::chrono::milliseconds timeout = std::chrono::minutes(5),
                CollectiveBackend backend = CollectiveBackend::kGloo,
-               const torch::Device& device = torch::Device(torch::kCPU));
+               const torch::Device& device = torch::Device(torch::kCPU), bool join_when_alone = false);
   ~DataParallel();
   DataParallel(const DataParallel&) = delete;
   DataParallel& operator=(const DataParallel&) = delete;
@@ -89,6 +91,7 @@ class DataParallel {
   int rank() const { return environment_.rank; }
   int world_size() const { return environment_.world_size; }
   bool is_main() const { return environment_.rank == 0; }
+  bool joined() const;  // a process group was joined (world_size > 1, or join_when_alone)
   CollectiveBackend backend() const { return backend_; }
 
  private:

@@ -346,6 +346,22 @@ TEST(DataParallel, TwoGlooProcessesWithHalfBatchesEqualOneProcessWithTheWholeBat
 
 // Ranks on their devices and the back-end choice, without a GPU: the logic takes the visible device
 // count and NCCL's availability as inputs.
+TEST(DataParallel, ASingleProcessJoinsAGroupOfOneOnlyWhenAskedAndItsCollectivesKeepTheValues) {
+  DistributedEnvironment alone;
+  alone.master_port = FreePort();
+  EXPECT_FALSE(DataParallel(alone).joined());
+  DataParallel group(alone, 25.0, std::chrono::seconds(30), CollectiveBackend::kGloo, torch::Device(torch::kCPU),
+                     /*join_when_alone=*/true);
+  ASSERT_TRUE(group.joined());
+  const torch::Tensor grad = torch::arange(6, torch::kFloat).reshape({2, 3});
+  const torch::Tensor before = grad.clone();
+  group.AverageGradients({grad});
+  group.Broadcast({grad});
+  EXPECT_TRUE(torch::equal(grad, before));
+  EXPECT_DOUBLE_EQ(group.Mean(2.5), 2.5);
+  group.Barrier();
+}
+
 TEST(DistributedDevices, EachCudaRankGetsItsLocalGpuAndBadRequestsAreClearErrors) {
   EXPECT_EQ(RankDevice("cpu", 3, 0), torch::Device(torch::kCPU));
   EXPECT_EQ(RankDevice("cuda", 0, 8), torch::Device(torch::kCUDA, 0));
