@@ -38,6 +38,11 @@ void RegisterForward(CLI::App& app) {
   cmd->add_option("--frames", args->frames, "use only the first N views of the input (0 = all)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--device", args->device, "where the forward runs: cpu, cuda or cuda:N")->capture_default_str();
+  cmd->add_option("--precision", args->precision,
+                  "fp32, or bf16 (autocast on the device: products in bf16, norms and reductions in fp32)")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
+      ->capture_default_str();
   cmd->callback([args] {
     const auto written = RunForwardExport(*args);
     std::printf("wrote %zu tensors to %s\n", written.size(), args->out.c_str());

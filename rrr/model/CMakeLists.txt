@@ -38,5 +38,9 @@ target_precompile_headers(rrr_model PRIVATE <torch/torch.h>)
 # runtime is GCC's libgomp, the one Debian's LibTorch runs its own pool on (one pool, not two).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 set_source_files_properties(cpu_kernels.cpp PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
+# The CUDA allocator's statistics (torch_compat.h) exist only in CUDA builds of LibTorch.
+if(RRR_WITH_CUDA)
+  set_source_files_properties(torch_compat.cpp PROPERTIES COMPILE_DEFINITIONS RRR_WITH_CUDA)
+endif()
 # The runtime library only: OpenMP::OpenMP_CXX would put -fopenmp on every consumer's compile line.
 target_link_libraries(rrr_model PUBLIC ${OpenMP_CXX_LIBRARIES})

@@ -7,16 +7,36 @@
 #include "rrr/core/log.h"
 #include "rrr/core/options.h"
 #include "rrr/io/safetensors.h"
+#include "rrr/model/autocast.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/mono_depth_network.h"
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
+#include "rrr/model/torch_compat.h"
 
 namespace rrr {
 namespace {
 
 using Named = std::vector<std::pair<std::string, torch::Tensor>>;
+
+torch::Device ParseForwardDevice(const std::string& device) {
+  try {
+    const torch::Device parsed(device);
+    if (parsed.is_cpu() || parsed.is_cuda()) return parsed;
+  } catch (const std::exception&) {
+  }
+  throw InputError("option", "--device", "is '" + device + "'", "cpu, cuda or cuda:N");
+}
+
+// Outputs as fp32 on the CPU (bf16 autocast leaves some in bf16), as the reference files hold them.
+Named ToHostFloat(Named outputs) {
+  for (auto& [name, t] : outputs) {
+    t = t.to(torch::kCPU);
+    if (t.is_floating_point() && t.scalar_type() != torch::kFloat32) t = t.to(torch::kFloat32);
+  }
+  return outputs;
+}
 
 torch::Tensor ReadInput(const SafetensorsReader& reader, const std::string& name, int64_t dims, int frames) {
   if (reader.Find(name) == nullptr) throw InputError(reader.path(), "tensor '" + name + "'", "missing");
@@ -79,13 +99,16 @@ Named MonoOutputs(const ForwardExportOptions& options, const ModelConfig& config
     throw InputError("option", "--condition", "needs a DA3 model with a camera encoder",
                      "family da3 with camera.encoder");
   }
-  MonoDepthNetwork network(config);
+  const torch::Device device = ParseForwardDevice(options.device);
+  MonoDepthNetwork network(config, torch::TensorOptions().device(device));
   LoadCheckpoint(network, options.weights);
   network->eval();
   const SafetensorsReader inputs(options.inputs);
-  const torch::Tensor images = ReadInput(inputs, "images", 5, options.frames);
+  const torch::Tensor images = ReadInput(inputs, "images", 5, options.frames).to(device);
   if (images.size(2) != 3) throw InputError(options.inputs, "images", "not 3 channels", "(B, S, 3, H, W)");
   c10::InferenceMode inference;
+  const torch_compat::ScopedStrictFloat32 strict_fp32;
+  const BfloatAutocast autocast(options.precision == "bf16", device);
   const MonoDepthOutput o = network->forward(images);
   Named out;
   out.emplace_back("depth", o.depth);
@@ -95,7 +118,7 @@ Named MonoOutputs(const ForwardExportOptions& options, const ModelConfig& config
   for (size_t k = 0; k < o.backbone.features.size(); ++k) {
     out.emplace_back("feat_" + std::to_string(config.backbone.out_layers[k]), o.backbone.features[k]);
   }
-  return out;
+  return ToHostFloat(std::move(out));
 }
 
 }  // namespace
@@ -107,6 +130,8 @@ void ForwardExportOptions::Check() const {
   RequireOption(!out.empty(), "--out", "is required", "an output path");
   RequireOneOf(attention, {"full", "causal"}, "--attention");
   RequireOption(frames >= 0, "--frames", "must be >= 0", "0 (all) or a view count");
+  ParseForwardDevice(device);
+  RequireOneOf(precision, {"fp32", "bf16"}, "--precision");
 }
 
 std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const ForwardExportOptions& options) {
@@ -119,13 +144,15 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
     for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
     return written;
   }
-  Da3Network network(config);
+  const torch::Device device = ParseForwardDevice(options.device);
+  Da3Network network(config, torch::TensorOptions().device(device));
   LoadCheckpoint(network, options.weights);
   network->eval();
 
   const SafetensorsReader inputs(options.inputs);
   const bool r3 = config.family == "r3";
-  const torch::Tensor images = ReadInput(inputs, r3 ? "images_imagenet_normalized" : "images", 5, options.frames);
+  const torch::Tensor images =
+      ReadInput(inputs, r3 ? "images_imagenet_normalized" : "images", 5, options.frames).to(device);
   if (images.size(2) != 3) throw InputError(options.inputs, "images", "not 3 channels", "(B, S, 3, H, W)");
   const int64_t img_h = images.size(3), img_w = images.size(4);
   if (options.condition && (r3 || !config.camera.encoder.enabled())) {
@@ -134,6 +161,8 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
   }
 
   c10::InferenceMode inference;
+  const torch_compat::ScopedStrictFloat32 strict_fp32;  // fp32 means fp32 on a GPU too (no TF32)
+  const BfloatAutocast autocast(options.precision == "bf16", device);
   NetworkForwardOptions fo;
   fo.attention = options.attention == "causal" ? GlobalAttentionMode::kCausal : GlobalAttentionMode::kFull;
   fo.compute_ray = !r3;  // R^3 discards the ray branch; DA3's references hold it
@@ -146,16 +175,18 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
     AddDa3Outputs(o, config, "", outputs);
     if (options.condition) {
       NetworkForwardOptions cond = fo;
-      cond.cond_extrinsics = ReadInput(inputs, "cond_extrinsics", 4, options.frames);
-      cond.cond_intrinsics = ReadInput(inputs, "cond_intrinsics", 4, options.frames);
+      cond.cond_extrinsics = ReadInput(inputs, "cond_extrinsics", 4, options.frames).to(device);
+      cond.cond_intrinsics = ReadInput(inputs, "cond_intrinsics", 4, options.frames).to(device);
       const NetworkOutput c = network->forward(images, cond);
       outputs.emplace_back("posecond/cam_enc_tokens", c.cam_enc_tokens);
       AddDa3Outputs(c, config, "posecond/", outputs);
     }
   }
+  outputs = ToHostFloat(std::move(outputs));
   SaveTensors(options.out, outputs,
               {{"producer", "rrr forward"}, {"attention", options.attention},
-               {"condition", options.condition ? "true" : "false"}, {"family", config.family}});
+               {"condition", options.condition ? "true" : "false"}, {"family", config.family},
+               {"device", options.device}, {"precision", options.precision}});
   std::vector<std::pair<std::string, std::vector<int64_t>>> written;
   for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
   return written;

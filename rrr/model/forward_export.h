@@ -8,7 +8,8 @@
 //    `condition` also the posecond/ versions and posecond/cam_enc_tokens;
 //  * r3: depth, depth_conf, cam_token, cam_token_projected, memory_select_feat, abs_pose_enc,
 //    fov_hw, focal_xy and the pair outputs rel_* over all ordered pairs i != j.
-// The attention mode (full | causal) applies to the global blocks.
+// The attention mode (full | causal) applies to the global blocks. The forward runs on `device`
+// (cpu, cuda, cuda:N), in fp32 or under bf16 autocast; outputs are written as fp32.
 #pragma once
 
 #include <string>
@@ -25,6 +26,8 @@ struct ForwardExportOptions {
   std::string attention = "full";  // full | causal
   bool condition = false;        // DA3: also run with cond_extrinsics / cond_intrinsics (posecond/ keys)
   int frames = 0;                // use only the first `frames` views (0 = all)
+  std::string device = "cpu";    // cpu | cuda | cuda:N
+  std::string precision = "fp32";  // fp32 | bf16 (autocast on the device's backend)
   void Check() const;
 };
 

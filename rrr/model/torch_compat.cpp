@@ -1,7 +1,11 @@
 // rrr/model/torch_compat: see torch_compat.h.
 #include "rrr/model/torch_compat.h"
 
+#include <ATen/Context.h>
 #include <ATen/autocast_mode.h>
+#if defined(RRR_WITH_CUDA)
+#include <c10/cuda/CUDACachingAllocator.h>
+#endif
 
 namespace rrr::torch_compat {
 
@@ -36,5 +40,28 @@ void SetAutocastDtype(c10::DeviceType device, c10::ScalarType dtype) {
 }
 
 #endif
+
+#if defined(RRR_WITH_CUDA)
+int64_t CudaPeakAllocatedBytes(int device_index) {
+  const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(static_cast<c10::DeviceIndex>(device_index));
+  return stats.allocated_bytes[0].peak;  // [0]: the aggregate over small and large pools
+}
+void ResetCudaPeakMemory(int device_index) {
+  c10::cuda::CUDACachingAllocator::resetPeakStats(static_cast<c10::DeviceIndex>(device_index));
+}
+#else
+int64_t CudaPeakAllocatedBytes(int) { return -1; }
+void ResetCudaPeakMemory(int) {}
+#endif
+
+ScopedStrictFloat32::ScopedStrictFloat32()
+    : cublas_tf32_(at::globalContext().allowTF32CuBLAS()), cudnn_tf32_(at::globalContext().allowTF32CuDNN()) {
+  at::globalContext().setAllowTF32CuBLAS(false);
+  at::globalContext().setAllowTF32CuDNN(false);
+}
+ScopedStrictFloat32::~ScopedStrictFloat32() {
+  at::globalContext().setAllowTF32CuBLAS(cublas_tf32_);
+  at::globalContext().setAllowTF32CuDNN(cudnn_tf32_);
+}
 
 }  // namespace rrr::torch_compat

@@ -17,6 +17,7 @@
 #include <c10/core/ScalarType.h>
 #include <torch/version.h>
 
+#include <cstdint>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -57,6 +58,26 @@ bool AutocastEnabled(c10::DeviceType device);
 void SetAutocastEnabled(c10::DeviceType device, bool enabled);
 c10::ScalarType AutocastDtype(c10::DeviceType device);
 void SetAutocastDtype(c10::DeviceType device, c10::ScalarType dtype);
+
+// The CUDA caching allocator's peak of allocated bytes on GPU `device_index` since the last
+// ResetCudaPeakMemory (or the start), and its reset. In a build without CUDA (RRR_WITH_CUDA, set for
+// torch_compat.cpp when LibTorch has torch_cuda) the peak is -1 and the reset does nothing.
+int64_t CudaPeakAllocatedBytes(int device_index);
+void ResetCudaPeakMemory(int device_index);
+
+// Whether CUDA fp32 matrix products and convolutions may use TF32 (10-bit mantissa) tensor cores.
+// LibTorch lets cuDNN convolutions do so by default, which breaks fp32 parity at 2e-5; the strict
+// fp32 paths (rrr forward, the parity suites) turn it off for their forward.
+class ScopedStrictFloat32 {
+ public:
+  ScopedStrictFloat32();
+  ~ScopedStrictFloat32();
+  ScopedStrictFloat32(const ScopedStrictFloat32&) = delete;
+  ScopedStrictFloat32& operator=(const ScopedStrictFloat32&) = delete;
+
+ private:
+  bool cublas_tf32_, cudnn_tf32_;
+};
 
 // The key of a parameter in an optimiser's state map (`Key` is the map's key type: std::string
 // in LibTorch 1.x, void* in 2.x).

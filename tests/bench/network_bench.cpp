@@ -16,6 +16,9 @@
 // --write-checkpoint FILE saves the random network as a release checkpoint (with its config and
 // the image size), so that `rrr reconstruct` can run the very network timed here. A da3_mono config
 // (configs/model/da3_metric_large.yaml) times the metric-depth network's single-frame forward.
+// --device cuda runs it all on a GPU (each timing waits for the GPU's queue; the yardstick is the
+// GPU's own product; the CUDA allocator's peak memory is reported) and --precision bf16 under
+// autocast, as a GPU deployment runs.
 #include <sys/resource.h>
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
@@ -33,6 +36,7 @@
 
 #include "rrr/core/process_memory.h"
 #include "rrr/model/attention.h"
+#include "rrr/model/autocast.h"
 #include "rrr/model/compute_threads.h"
 #include "rrr/model/cpu_kernels.h"
 #include "rrr/model/da3_network.h"
@@ -61,15 +65,24 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Best-of-`repeats` GFLOP/s of an n x n x n float32 matrix product.
-double MatmulPeakGflops(int64_t n, int repeats) {
+// Waits for the device's queued work (a GPU runs asynchronously; timings must include it).
+void Sync(const torch::Device& device) {
+  if (device.is_cuda()) torch::cuda::synchronize(device.index());
+}
+
+// Best-of-`repeats` GFLOP/s of an n x n x n matrix product of `dtype` on `device`.
+double MatmulPeakGflops(int64_t n, int repeats, const torch::Device& device = torch::kCPU,
+                        torch::ScalarType dtype = torch::kFloat) {
   torch::NoGradGuard no_grad;
-  const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+  const auto options = torch::TensorOptions().device(device).dtype(dtype);
+  const torch::Tensor a = torch::randn({n, n}, options), b = torch::randn({n, n}, options);
   torch::Tensor c = torch::mm(a, b);  // warm-up (and first touch of c)
+  Sync(device);
   double best = 1e30;
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
     torch::mm_out(c, a, b);
+    Sync(device);
     best = std::min(best, Seconds(t0, Clock::now()));
   }
   return 2.0 * n * n * n / best / 1e9;
@@ -181,6 +194,7 @@ int main(int argc, char** argv) {
   int height = 210, width = 280, stream_frames = 7, clip_frames = 4, threads = 0, blas_threads = 1, peak_n = 2048;
   bool ray = false, skip_clip = false;
   std::string kernel = "auto", heap = "retain", linear = "onednn", profile_path, checkpoint_path;
+  std::string device_name = "cpu", precision = "fp32";
   app.add_option("--model-config", config_path, "configs/model/*.yaml")->required()->check(CLI::ExistingFile);
   app.add_option("--height", height, "image height (multiple of the patch size)")->capture_default_str();
   app.add_option("--width", width, "image width (multiple of the patch size)")->capture_default_str();
@@ -201,12 +215,25 @@ int main(int argc, char** argv) {
                  "torch::linear")
       ->check(CLI::IsMember({"onednn", "split", "plain"}))
       ->capture_default_str();
+  app.add_option("--device", device_name, "cpu, cuda or cuda:N (timings wait for the GPU's queue)")
+      ->capture_default_str();
+  app.add_option("--precision", precision, "fp32, or bf16 (autocast on the device)")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
+      ->capture_default_str();
   app.add_option("--json", json_path, "also write the results as JSON to this file");
   app.add_option("--profile", profile_path,
                  "write a LibTorch operator trace (Chrome trace JSON) of the last streaming step to this file");
   app.add_option("--write-checkpoint", checkpoint_path,
                  "save the random network as a safetensors checkpoint (for `rrr reconstruct`)");
   CLI11_PARSE(app, argc, argv);
+  const torch::Device device(device_name);
+  if (device.is_cuda() && !torch::cuda::is_available()) {
+    std::fprintf(stderr, "--device %s: this LibTorch (%s) sees no CUDA device\n", device_name.c_str(),
+                 torch_compat::TorchVersion().c_str());
+    return 1;
+  }
+  const bool bf16 = precision == "bf16";
+  const int cuda_index = device.is_cuda() ? std::max<int>(0, device.index()) : -1;
   const bool heap_retained = heap == "retain" && RetainFreedMemory().applied;
   SetAttentionKernel(ParseAttentionKernel(kernel, "--attention-kernel"));
   SetCpuLinearKernel(ParseCpuLinearKernel(linear, "--linear"));
@@ -215,7 +242,10 @@ int main(int argc, char** argv) {
   // The machine's yardstick: the product on every core, OpenBLAS's own threads doing the split.
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   SetComputeThreads(1, cores);
-  const double machine_peak = MatmulPeakGflops(peak_n, 5);
+  // On a GPU the yardstick is the GPU's own product in the run's precision.
+  const double machine_peak =
+      device.is_cuda() ? MatmulPeakGflops(peak_n, 5, device, bf16 ? torch::kBFloat16 : torch::kFloat)
+                       : MatmulPeakGflops(peak_n, 5);
   const ComputeThreads pools = SetComputeThreads(threads, blas_threads);
   torch::NoGradGuard no_grad;
   const ModelConfig config = LoadModelConfig(config_path);
@@ -233,33 +263,38 @@ int main(int argc, char** argv) {
   out["attention_kernel"] = AttentionKernelName(EffectiveAttentionKernel());
   out["linear"] = linear;
   out["heap"] = heap_retained ? "retain" : "system";
+  out["device"] = device.str();
+  out["precision"] = precision;
   // What the run's own pools reach on one big product (OpenBLAS at --blas-threads), and the
   // machine's peak on all cores; fractions below are of the machine's peak.
-  const double pool_peak = MatmulPeakGflops(peak_n, 5);
+  const double pool_peak = device.is_cuda() ? machine_peak : MatmulPeakGflops(peak_n, 5);
   const double peak = machine_peak;
   out["machine_peak_gflops"] = machine_peak;
   out["machine_peak_cores"] = cores;
   out["matmul_peak_gflops_run_pools"] = pool_peak;
-  const double onednn_peak = OneDnnPeakGflops(peak_n, 5);
+  const double onednn_peak = device.is_cuda() ? 0.0 : OneDnnPeakGflops(peak_n, 5);
   out["onednn_peak_gflops"] = onednn_peak;
-  std::printf("%s  %dx%d  threads %d (OpenBLAS %d)  LibTorch %s, %s attention, %s linear, heap %s\n"
-              "matmul %d^3: machine peak %.1f GFLOP/s (%d cores), %.1f GFLOP/s with the run's pools, oneDNN %.1f GFLOP/s\n",
-              config_path.c_str(), width, height, torch::get_num_threads(), pools.blas,
-              torch_compat::TorchVersion().c_str(), AttentionKernelName(EffectiveAttentionKernel()), linear.c_str(),
-              heap_retained ? "retain" : "system", peak_n, machine_peak, cores, pool_peak, onednn_peak);
+  std::printf("%s  %dx%d  %s %s  threads %d (OpenBLAS %d)  LibTorch %s, %s attention, %s linear, heap %s\n"
+              "matmul %d^3: machine peak %.1f GFLOP/s (%s), %.1f GFLOP/s with the run's pools, oneDNN %.1f GFLOP/s\n",
+              config_path.c_str(), width, height, device.str().c_str(), precision.c_str(), torch::get_num_threads(),
+              pools.blas, torch_compat::TorchVersion().c_str(), AttentionKernelName(EffectiveAttentionKernel()),
+              linear.c_str(), heap_retained ? "retain" : "system", peak_n, machine_peak,
+              device.is_cuda() ? "the GPU" : (std::to_string(cores) + " cores").c_str(), pool_peak, onednn_peak);
+  const BfloatAutocast autocast(bf16, device);
 
   if (config.mono()) {
     // DA3-Metric / Mono (--metric-checkpoint's network): one frame per forward, as the
     // reconstructor runs it on each anchoring frame; the first call first-touches its buffers.
-    MonoDepthNetwork mono(config);
+    MonoDepthNetwork mono(config, torch::TensorOptions().device(device));
     RandomizeWeights(*mono, 1234);
     mono->eval();
-    const torch::Tensor frame = torch::randn({1, 1, 3, height, width});
+    const torch::Tensor frame = torch::randn({1, 1, 3, height, width}).to(device);
     std::vector<double> seconds;
     for (int run = 0; run < std::max(stream_frames, 2); ++run) {
       const auto t0 = Clock::now();
       const MonoDepthOutput o = mono->forward(frame);
       (void)o;
+      Sync(device);
       seconds.push_back(Seconds(t0, Clock::now()));
       std::printf("metric-depth forward %d: %.3f s\n", run, seconds.back());
     }
@@ -273,7 +308,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   const auto t_build = Clock::now();
-  Da3Network net(config);
+  Da3Network net(config, torch::TensorOptions().device(device));
   RandomizeWeights(*net, 1234);
   net->eval();
   out["build_and_init_s"] = Seconds(t_build, Clock::now());
@@ -282,7 +317,8 @@ int main(int argc, char** argv) {
     std::printf("wrote %s (the random network, input size %dx%d)\n", checkpoint_path.c_str(), width, height);
   }
   const FlopModel flops{config, height / p, width / p};
-  const torch::Tensor frames = torch::randn({1, std::max(stream_frames, clip_frames), 3, height, width});
+  const torch::Tensor frames = torch::randn({1, std::max(stream_frames, clip_frames), 3, height, width}).to(device);
+  if (cuda_index >= 0) torch_compat::ResetCudaPeakMemory(cuda_index);
 
   // --- streaming: one frame per step against every cached frame ---
   FrameKVCache cache;
@@ -315,6 +351,7 @@ int main(int argc, char** argv) {
       }
       memory_z = context == 0 ? z : torch::cat({memory_z, z}, 1);
     }
+    Sync(device);
     const double s = Seconds(t0, Clock::now());
     profile.reset();  // writes the trace
     const double gflop =
@@ -339,8 +376,15 @@ int main(int argc, char** argv) {
   out["gflop_per_context_frame"] = gflop_per_context;
   out["head_gflop_depth_only"] = flops.Head(false) / 1e9;
   out["head_gflop_with_ray"] = flops.Head(true) / 1e9;
-  std::printf("streaming: median step (frames 1..%d) %.3f s; %.1f GFLOP per frame + %.2f GFLOP per context frame\n",
-              stream_frames - 1, Median(step_seconds), gflop_frame, gflop_per_context);
+  std::printf("streaming: median step (frames 1..%d) %.3f s (%.1f frames/s); %.1f GFLOP per frame + %.2f GFLOP per "
+              "context frame\n",
+              stream_frames - 1, Median(step_seconds), 1.0 / std::max(Median(step_seconds), 1e-12), gflop_frame,
+              gflop_per_context);
+  if (cuda_index >= 0) {
+    const double gb = torch_compat::CudaPeakAllocatedBytes(cuda_index) / 1e9;
+    out["stream_peak_gpu_gb"] = gb;
+    std::printf("streaming: peak GPU memory (CUDA allocator) %.2f GB\n", gb);
+  }
 
   // --- whole clip, frame-causal, in one call ---
   if (!skip_clip) {
@@ -352,10 +396,12 @@ int main(int argc, char** argv) {
       fo.pairs = RelativePairSet::kCausal;
       // Twice: the first call also first-touches the clip's buffers; the second is the steady state.
       double first_s = 0.0, s = 0.0;
+      if (cuda_index >= 0) torch_compat::ResetCudaPeakMemory(cuda_index);
       for (int run = 0; run < 2; ++run) {
         const auto t0 = Clock::now();
         const NetworkOutput o = net->forward(frames.slice(1, 0, clip_frames), fo);
         (void)o;
+        Sync(device);
         (run == 0 ? first_s : s) = Seconds(t0, Clock::now());
       }
       double gflop = 0;
@@ -368,9 +414,15 @@ int main(int argc, char** argv) {
       out[clip_ray ? "clip_with_ray" : "clip_depth_only"] = {{"frames", clip_frames},
                                                              {"seconds", s},
                                                              {"first_call_seconds", first_s},
+                                                             {"frames_per_second", clip_frames / s},
                                                              {"gflop", gflop},
                                                              {"gflops", gflop / s},
                                                              {"of_machine_peak", gflop / s / peak}};
+      if (cuda_index >= 0) {
+        const double gb = torch_compat::CudaPeakAllocatedBytes(cuda_index) / 1e9;
+        out[clip_ray ? "clip_with_ray" : "clip_depth_only"]["peak_gpu_gb"] = gb;
+        std::printf("clip: peak GPU memory (CUDA allocator) %.2f GB\n", gb);
+      }
     }
   }
   out["peak_rss_gb"] = PeakRssGb();

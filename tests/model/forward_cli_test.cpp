@@ -77,6 +77,12 @@ TEST(ForwardCli, BadInputsGiveClearErrors) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--condition"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
+
+  r = RunRrr(Args("r3_tiny_a", out, "--device tpu"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cpu, cuda or cuda:N"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

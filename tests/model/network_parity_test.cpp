@@ -2,7 +2,8 @@
 // parity fixtures (tests/data/parity, copied from data/parity), at the strict tolerance, for
 // every stored tensor: da3_tiny_a full, pose-conditioned, causal, prefix1 and prefix2;
 // r3_tiny_a causal and full with every ordered pair. Runs through RunForwardExport, the library
-// function behind `rrr forward`, so the written key names are checked too.
+// function behind `rrr forward`, so the written key names are checked too. The network runs on
+// RRR_TEST_DEVICE (tests/model/parity_util.h); the bf16 cases check autocast at its stated tolerance.
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <torch/torch.h>
@@ -17,8 +18,10 @@ namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExpectBf16Close;
 using testing::ExpectStrictClose;
 using testing::ParityCase;
+using testing::TestDevice;
 
 class NetworkParity : public ::testing::Test {
  protected:
@@ -34,7 +37,8 @@ class NetworkParity : public ::testing::Test {
   // Runs the export and compares every reference key starting with `ref_prefix` (minus the
   // prefix; keys with another '/' or '.'-prefix group are skipped) against our output.
   void RunAndCompare(const std::string& case_name, const std::string& reference, const std::string& attention,
-                     bool condition, int frames, const std::string& ref_prefix, size_t expected_keys) {
+                     bool condition, int frames, const std::string& ref_prefix, size_t expected_keys,
+                     const std::string& precision = "fp32") {
     ForwardExportOptions o;
     o.model_config = ParityCase(case_name + "/model.json");
     o.weights = ParityCase(case_name + "/weights.safetensors");
@@ -43,6 +47,8 @@ class NetworkParity : public ::testing::Test {
     o.attention = attention;
     o.condition = condition;
     o.frames = frames;
+    o.device = TestDevice();
+    o.precision = precision;
     RunForwardExport(o);
     const SafetensorsReader ours(out_);
     const SafetensorsReader ref(ParityCase(case_name + "/" + reference));
@@ -56,8 +62,9 @@ class NetworkParity : public ::testing::Test {
         if (!(condition && key.compare(0, 9, "posecond/") == 0)) continue;
       }
       ASSERT_NE(ours.Find(key), nullptr) << "our output lacks " << key;
-      const double d = ExpectStrictClose(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name),
-                                         case_name + " " + attention + " " + info.name);
+      const std::string what = case_name + " " + attention + " " + precision + " " + info.name;
+      const double d = precision == "bf16" ? ExpectBf16Close(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name), what)
+                                           : ExpectStrictClose(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name), what);
       RecordProperty(info.name, std::to_string(d));
       ++compared;
     }
@@ -90,6 +97,14 @@ TEST_F(NetworkParity, R3CausalAllOrderedPairs) {
 
 TEST_F(NetworkParity, R3FullAllOrderedPairs) {
   RunAndCompare("r3_tiny_a", "outputs.safetensors", "full", false, 0, "full.", 15);
+}
+
+TEST_F(NetworkParity, Da3FullUnderBf16AutocastWithinItsTolerance) {
+  RunAndCompare("da3_tiny_a", "outputs.safetensors", "full", /*condition=*/true, 0, "", 23, "bf16");
+}
+
+TEST_F(NetworkParity, R3CausalUnderBf16AutocastWithinItsTolerance) {
+  RunAndCompare("r3_tiny_a", "outputs.safetensors", "causal", false, 0, "", 15, "bf16");
 }
 
 }  // namespace

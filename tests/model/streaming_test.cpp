@@ -26,20 +26,25 @@ namespace {
 
 using testing::ExpectStrictClose;
 using testing::ParityCase;
+using testing::TestDevice;
 
 class Streaming : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     at::set_num_threads(std::max(1u, std::thread::hardware_concurrency()));
-    network_ = new Da3Network(LoadModelConfig(ParityCase("r3_tiny_a/model.json")));
+    // On RRR_TEST_DEVICE (parity_util.h), in strict fp32 (no TF32 on a GPU).
+    const torch::Device device(TestDevice());
+    strict_fp32_ = new torch_compat::ScopedStrictFloat32;
+    network_ = new Da3Network(LoadModelConfig(ParityCase("r3_tiny_a/model.json")), torch::TensorOptions().device(device));
     LoadCheckpoint(*network_, ParityCase("r3_tiny_a/weights.safetensors"));
     (*network_)->eval();
     const SafetensorsReader inputs(ParityCase("r3_tiny_a/inputs.safetensors"));
-    images_ = new torch::Tensor(LoadTensorF32(inputs, "images_imagenet_normalized"));
+    images_ = new torch::Tensor(LoadTensorF32(inputs, "images_imagenet_normalized").to(device));
   }
   static void TearDownTestSuite() {
     delete network_;
     delete images_;
+    delete strict_fp32_;
   }
 
   static NetworkOutput Batch(const torch::Tensor& images) {
@@ -75,9 +80,11 @@ class Streaming : public ::testing::Test {
 
   static Da3Network* network_;
   static torch::Tensor* images_;
+  static torch_compat::ScopedStrictFloat32* strict_fp32_;
 };
 Da3Network* Streaming::network_ = nullptr;
 torch::Tensor* Streaming::images_ = nullptr;
+torch_compat::ScopedStrictFloat32* Streaming::strict_fp32_ = nullptr;
 
 TEST_F(Streaming, OneFrameAtATimeEqualsBatchCausal) {
   c10::InferenceMode guard;
