@@ -99,8 +99,7 @@ std::string EncodeBackendCall(const BackendCall& call) {
       Put<uint64_t>(payload, call.edges.size());
       for (const PairEdge& e : call.edges) PutEdge(payload, e);
       break;
-    case BackendCall::Kind::kReplayBridge:
-    case BackendCall::Kind::kFuseBridgeReplay:
+    case BackendCall::Kind::kCompleteReset:
       Put<uint64_t>(payload, call.bridge_edges.size());
       for (const BridgeEdge& b : call.bridge_edges) {
         Put<int64_t>(payload, b.target);
@@ -165,7 +164,8 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
     BackendCall call;
     const uint8_t kind = c.Get<uint8_t>("the record kind");
     if (kind < 1 || kind > 4) c.Fail("unknown record kind " + std::to_string(kind));
-    call.kind = static_cast<BackendCall::Kind>(kind);
+    constexpr uint8_t kLegacyFuseBridgeReplay = 3;  // the same record as kCompleteReset
+    call.kind = kind == kLegacyFuseBridgeReplay ? BackendCall::Kind::kCompleteReset : static_cast<BackendCall::Kind>(kind);
     if (call.kind == BackendCall::Kind::kPushFrame) {
       call.frame = c.Get<int64_t>("the frame id");
       const uint64_t tokens = c.Count("the token", 8);
@@ -231,11 +231,7 @@ void ReplayBackendCalls(StreamBackend& backend, const std::vector<BackendCall>& 
     if (!reset_pending) {
       throw InputError(source, "call " + std::to_string(k), "replays a bridge without a reset", "a journal rrr wrote");
     }
-    if (call.kind == BackendCall::Kind::kReplayBridge) {
-      backend.ReplayBridge(call.bridge_edges);
-    } else {
-      backend.FuseBridgeReplay(call.bridge_edges, call.depth_scale);
-    }
+    backend.CompleteReset(call.bridge_edges, call.depth_scale);
     reset_pending = false;
   }
   if (reset_pending) throw InputError(source, "end", "between a reset and its bridge replay", "a journal rrr wrote");

@@ -17,13 +17,15 @@
 namespace rrr {
 
 struct BackendCall {
-  enum class Kind : uint8_t { kPushFrame = 1, kReplayBridge = 2, kFuseBridgeReplay = 3, kAnchorScale = 4 };
+  // kCompleteReset is StreamBackend::CompleteReset. Journals written before it was one call hold
+  // kind 3 for depth_ransac's replays; they are read as kCompleteReset (the record is the same).
+  enum class Kind : uint8_t { kPushFrame = 1, kCompleteReset = 2, kAnchorScale = 4 };
   Kind kind = Kind::kPushFrame;
   int64_t frame = -1;                    // kPushFrame
   std::vector<double> token;             // kPushFrame
   std::vector<PairEdge> edges;           // kPushFrame
-  std::vector<BridgeEdge> bridge_edges;  // kReplayBridge, kFuseBridgeReplay
-  std::optional<double> depth_scale;     // kFuseBridgeReplay
+  std::vector<BridgeEdge> bridge_edges;  // kCompleteReset
+  std::optional<double> depth_scale;     // kCompleteReset
   double anchor_scale = 1.0;             // kAnchorScale
 };
 

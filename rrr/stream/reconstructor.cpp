@@ -289,14 +289,21 @@ struct Reconstructor::Impl {
   torch::Device device{torch::kCPU};
   std::unique_ptr<StreamBackend> backend;
   FrameKVCache cache;
-  std::map<int64_t, torch::Tensor> projected;  // z (1, C) of every cached frame
-  std::map<int64_t, torch::Tensor> images;     // network inputs kept for bridge replays
   struct KeptDepth {
     std::vector<float> depth, confidence;  // raw (unscaled) network depth and its confidence
   };
-  std::map<int64_t, KeptDepth> depths;         // depth_ransac: kept with the images
+  // What the reconstructor keeps of one frame. Both parts follow the back-end's decisions: the
+  // projected camera token while the frame is in the context (FrameResult's cache / evicted, and a
+  // reset's replay), the replay inputs while a later bridge may replay it (StreamBackend::MayReplay).
+  struct KeptFrame {
+    torch::Tensor projected;              // z (1, C): the pair head's memory of a cached frame
+    torch::Tensor image;                  // network input, for bridge replays (resets possible)
+    std::optional<KeptDepth> depth;       // depth_ransac: raw depth kept with the image
+    std::optional<SourceFrame> geometry;  // metric anchoring: the frame's geometry (no pixels)
+    bool Empty() const { return !projected.defined() && !image.defined() && !depth && !geometry; }
+  };
+  std::map<int64_t, KeptFrame> kept;
   MetricSource metric;                         // metric anchoring, when a folder or network is given
-  std::map<int64_t, SourceFrame> geometry;     // metric anchoring: the kept frames' geometry (no pixels)
   bool segment_metric = false;                 // the current segment is anchored
   std::mt19937_64 random;                      // depth-RANSAC hypotheses
   BackendJournalWriter* journal = nullptr;     // resumable runs: every back-end call, in order
@@ -309,10 +316,7 @@ struct Reconstructor::Impl {
   void Start() {
     backend = std::make_unique<StreamBackend>(stream);
     cache.Clear();
-    projected.clear();
-    images.clear();
-    depths.clear();
-    geometry.clear();
+    kept.clear();
     segment_metric = false;
     random.seed(static_cast<std::uint64_t>(stream.segment.depth_ransac_seed));
     started = false;
@@ -323,21 +327,37 @@ struct Reconstructor::Impl {
   void KeepReplayInputs(const SourceFrame& frame, const torch::Tensor& image, const torch::Tensor& depth,
                         const torch::Tensor& conf) {
     if (!resets_possible) return;
-    const int64_t id = frame.index;
-    images[id] = image;
-    if (depth_ransac) depths[id] = KeptDepth{ToVector(depth), ToVector(conf)};
-    if (metric) geometry[id] = GeometryOf(frame);
+    KeptFrame& k = kept[frame.index];
+    k.image = image;
+    if (depth_ransac) k.depth = KeptDepth{ToVector(depth), ToVector(conf)};
+    if (metric) k.geometry = GeometryOf(frame);
   }
 
-  // Drops the inputs of the frames no later bridge can replay (the back-end's rule), once this
-  // frame's reset, if any, is resolved: a rejected replay brings the old context back.
+  // The frame left the context: its projected token goes.
+  void DropProjected(int64_t id) {
+    const auto it = kept.find(id);
+    if (it == kept.end()) return;
+    it->second.projected = torch::Tensor();
+    if (it->second.Empty()) kept.erase(it);
+  }
+
+  // Drops the replay inputs of the frames no later bridge can replay (the back-end's rule), once
+  // this frame's reset, if any, is resolved: a rejected replay brings the old context back.
   void ForgetUnreplayableInputs() {
-    auto prune = [&](auto& kept) {
-      for (auto it = kept.begin(); it != kept.end();) it = backend->MayReplay(it->first) ? std::next(it) : kept.erase(it);
-    };
-    prune(images);
-    prune(depths);
-    prune(geometry);
+    for (auto it = kept.begin(); it != kept.end();) {
+      if (!backend->MayReplay(it->first)) {
+        it->second.image = torch::Tensor();
+        it->second.depth.reset();
+        it->second.geometry.reset();
+      }
+      it = it->second.Empty() ? kept.erase(it) : std::next(it);
+    }
+  }
+
+  const KeptFrame& KeptReplayInputs(int64_t id) const {
+    const auto it = kept.find(id);
+    RRR_CHECK(it != kept.end() && it->second.image.defined()) << "bridge frame " << id << " has no kept image";
+    return it->second;
   }
 
   void JournalAnchor(double scale) {
@@ -354,9 +374,9 @@ struct Reconstructor::Impl {
     const std::size_t pooled = stream.metric.pool == MetricPool::kBridge ? bridge.size() : 1;
     std::vector<AnchorFrame> frames;
     for (std::size_t k = 0; k < pooled; ++k) {
-      const auto g = geometry.find(bridge[k]);
-      RRR_CHECK(g != geometry.end()) << "bridge frame " << bridge[k] << " has no kept geometry";
-      frames.push_back(MakeAnchorFrame(metric, g->second, images.at(bridge[k]), out, static_cast<int64_t>(k), options));
+      const KeptFrame& f = KeptReplayInputs(bridge[k]);
+      RRR_CHECK(f.geometry.has_value()) << "bridge frame " << bridge[k] << " has no kept geometry";
+      frames.push_back(MakeAnchorFrame(metric, *f.geometry, f.image, out, static_cast<int64_t>(k), options));
     }
     r.metric_anchor = FitMetricAnchor(metric, frames, stream.metric);
     if (r.metric_anchor->scale) {
@@ -365,26 +385,23 @@ struct Reconstructor::Impl {
     }
   }
 
-  void Journal(BackendCall::Kind kind, const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale) {
+  void JournalCompleteReset(const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale) {
     if (journal == nullptr) return;
     BackendCall call;
-    call.kind = kind;
+    call.kind = BackendCall::Kind::kCompleteReset;
     call.bridge_edges = edges;
     call.depth_scale = depth_scale;
     journal->Append(call);
   }
 
-  // Replays the bridge frames with full attention on a fresh cache and hands the replay to the
-  // back-end; the fresh cache replaces the live one unless the back-end rejects the replay.
-  void ReplayBridge(const std::vector<int64_t>& bridge, ReconstructedFrame& r) {
+  // Completes a reset: replays the bridge frames with full attention on a fresh cache, estimates
+  // the depth scale (depth_ransac) or the metric anchor, and hands the replay to the back-end's
+  // CompleteReset. The fresh cache replaces the live one unless the back-end rejects the replay;
+  // a rejected replay keeps the live cache, trimmed to the back-end's context.
+  void CompleteReset(const std::vector<int64_t>& bridge, ReconstructedFrame& r) {
     FrameKVCache fresh;
-    std::map<int64_t, torch::Tensor> fresh_projected;
     std::vector<torch::Tensor> frames;
-    for (int64_t id : bridge) {
-      auto it = images.find(id);
-      RRR_CHECK(it != images.end()) << "bridge frame " << id << " has no kept image";
-      frames.push_back(it->second);
-    }
+    for (int64_t id : bridge) frames.push_back(KeptReplayInputs(id).image);
     NetworkForwardOptions fo;
     fo.attention = GlobalAttentionMode::kFull;  // official fallback_replay_attention full
     fo.compute_ray = false;
@@ -393,7 +410,6 @@ struct Reconstructor::Impl {
     fo.reference_frame = 0;  // the new reference frame is forced to the reference token
     const NetworkOutput out = network->forward(torch::cat(frames, 1), fo);
     const torch::Tensor z = out.relative.projected;  // (1, B, C)
-    for (std::size_t k = 0; k < bridge.size(); ++k) fresh_projected[bridge[k]] = z.select(1, k);
     // Edges among the bridge frames, earlier -> later, for the new segment's scale.
     std::vector<BridgeEdge> edges;
     const int64_t n = static_cast<int64_t>(bridge.size());
@@ -415,65 +431,58 @@ struct Reconstructor::Impl {
     }
     if (metric) AnchorBridge(bridge, out, r);
     const bool anchored = r.metric_anchor && r.metric_anchor->scale;
-    if (!depth_ransac) {
-      Journal(BackendCall::Kind::kReplayBridge, edges, std::nullopt);
-      backend->ReplayBridge(edges);
-      if (metric) segment_metric = anchored;
-      r.replay.bridge = bridge;
-      r.replay.reason = r.reset;
-      r.replay.scale = backend->scale_factor();
-      r.replay.cache = backend->Context();
-      cache = std::move(fresh);
-      projected = std::move(fresh_projected);
-      RRR_CHECK(cache.frame_ids() == backend->Context()) << "KV cache and back-end context differ after a replay";
-      return;
-    }
-    // Depth-RANSAC scale of the kept raw depths (old) against the replayed ones (new).
+
+    // depth_ransac: the scale of the kept raw depths (old) against the replayed ones (new).
     std::map<int64_t, KeptDepth> replayed;
-    std::vector<DepthScalePair> pairs;
-    for (std::size_t k = 0; k < bridge.size(); ++k) {
-      KeptDepth& d = replayed[bridge[k]];
-      d.depth = ToVector(out.depth.select(1, k).select(0, 0));
-      d.confidence = ToVector(out.depth_conf.select(1, k).select(0, 0));
-      const auto old = depths.find(bridge[k]);
-      if (old == depths.end()) continue;
-      RRR_CHECK(old->second.depth.size() == d.depth.size());
-      pairs.push_back({old->second.depth.data(), d.depth.data(), d.confidence.data(), d.depth.size()});
-    }
     std::optional<double> depth_scale;
-    if (!pairs.empty()) {
-      r.depth_estimate = EstimateDepthScaleRansac(pairs, DepthScaleOptions(), random);
-      depth_scale = r.depth_estimate.scale;
+    if (depth_ransac) {
+      std::vector<DepthScalePair> pairs;
+      for (std::size_t k = 0; k < bridge.size(); ++k) {
+        KeptDepth& d = replayed[bridge[k]];
+        d.depth = ToVector(out.depth.select(1, k).select(0, 0));
+        d.confidence = ToVector(out.depth_conf.select(1, k).select(0, 0));
+        const std::optional<KeptDepth>& old = KeptReplayInputs(bridge[k]).depth;
+        if (!old) continue;
+        RRR_CHECK(old->depth.size() == d.depth.size());
+        pairs.push_back({old->depth.data(), d.depth.data(), d.confidence.data(), d.depth.size()});
+      }
+      if (!pairs.empty()) {
+        r.depth_estimate = EstimateDepthScaleRansac(pairs, DepthScaleOptions(), random);
+        depth_scale = r.depth_estimate.scale;
+      }
     }
-    Journal(BackendCall::Kind::kFuseBridgeReplay, edges, depth_scale);
-    r.replay = backend->FuseBridgeReplay(edges, depth_scale);
+    JournalCompleteReset(edges, depth_scale);
+    r.replay = backend->CompleteReset(edges, depth_scale);
+
     if (r.replay.accepted) {
       if (metric) segment_metric = anchored;
       cache = std::move(fresh);
-      projected = std::move(fresh_projected);
-      // The kept raw depths of the bridge: old (in the new segment's raw scale) and new, blended.
-      for (int64_t id : bridge) {
-        KeptDepth& d = replayed.at(id);
-        const auto old = depths.find(id);
-        if (old != depths.end()) {
+      for (auto it = kept.begin(); it != kept.end();) {  // the bridge is the whole new context
+        it->second.projected = torch::Tensor();
+        it = it->second.Empty() ? kept.erase(it) : std::next(it);
+      }
+      for (std::size_t k = 0; k < bridge.size(); ++k) kept[bridge[k]].projected = z.select(1, k);
+      // depth_ransac: the kept raw depths of the bridge, old (in the new segment's raw scale) and
+      // new, blended.
+      for (auto& [id, d] : replayed) {
+        std::optional<KeptDepth>& old = kept.at(id).depth;
+        if (old) {
           KeptDepth fused;
-          FuseBridgeDepth(old->second.depth, old->second.confidence, d.depth, d.confidence, r.replay.scale, fused.depth,
+          FuseBridgeDepth(old->depth, old->confidence, d.depth, d.confidence, r.replay.scale, fused.depth,
                           fused.confidence);
           d = std::move(fused);
         }
-        depths[id] = std::move(d);
+        old = std::move(d);
       }
     } else {
-      // Rejected: the live cache stays, trimmed to the back-end's context.
-      const std::vector<int64_t> held = cache.frame_ids();
+      const std::vector<int64_t> held = cache.frame_ids();  // a copy: Evict changes the list
       for (int64_t id : held) {
         if (!Contains(r.replay.cache, id)) {
           cache.Evict(id);
-          projected.erase(id);
+          DropProjected(id);
         }
       }
     }
-    RRR_CHECK(cache.frame_ids() == backend->Context()) << "KV cache and back-end context differ after a replay";
   }
 };
 
@@ -491,11 +500,10 @@ Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const Stre
   impl_->stream = stream;
   impl_->options = options;
   impl_->device = torch::Device(options.device);
-  impl_->resets_possible = stream.segment.max_segment_frames > 0 || stream.segment.drought_enabled ||
-                           (stream.gate.enabled && stream.segment.reset_on_loss_of_track);
   impl_->depth_ransac = stream.segment.scale == SegmentScale::kDepthRansac;
   impl_->metric = OpenMetricSource(options);
   impl_->Start();
+  impl_->resets_possible = impl_->backend->ResetsPossible();
 }
 
 Reconstructor::~Reconstructor() = default;
@@ -530,7 +538,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   std::vector<PairEdge> edges;
   if (!context.empty()) {
     std::vector<torch::Tensor> memory;
-    for (int64_t id : context) memory.push_back(m.projected.at(id));
+    for (int64_t id : context) memory.push_back(m.kept.at(id).projected);
     const torch::Tensor mem = torch::stack(memory, 1);  // (1, M, C)
     const int64_t n = mem.size(1);
     const RelativeEdges e =
@@ -570,11 +578,11 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
 
   // KV cache <- the back-end's decision. On a reset only the frames that left the context before it
   // go now (a rejected replay keeps the rest); the replay then replaces the cache.
-  m.projected[frame.index] = z.select(1, 0);
+  m.kept[frame.index].projected = z.select(1, 0);
   for (int64_t id : fr.evicted) {
     if (fr.reset != ResetReason::kNone && Contains(fr.cache_before_reset, id)) continue;
     if (m.cache.Contains(id)) m.cache.Evict(id);
-    m.projected.erase(id);
+    m.DropProjected(id);
   }
   m.KeepReplayInputs(frame, image, depth, conf);
 
@@ -583,10 +591,8 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   r.reset = fr.reset;
   r.bridge = fr.bridge;
   if (fr.reset != ResetReason::kNone) {
-    m.ReplayBridge(fr.bridge, r);
+    m.CompleteReset(fr.bridge, r);
     if (r.metric_anchor && r.replay.accepted) LogMetricAnchor(*r.metric_anchor, m.backend->segment());
-  } else {
-    RRR_CHECK(m.cache.frame_ids() == fr.cache) << "KV cache and back-end context differ";
   }
   // depth_ransac: the official fallback runs inside the step, before the depth is scaled.
   const double scale = m.depth_ransac ? m.backend->scale_factor() : scale_before;
@@ -605,15 +611,8 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   if (fr.reset != ResetReason::kNone && !m.depth_ransac) r.metric = metric_before;
   r.references = context;
   r.cache = m.cache.frame_ids();
-  r.evicted = fr.evicted;
-  if (fr.reset != ResetReason::kNone && !r.replay.accepted) {  // only what left the kept cache
-    r.evicted.clear();
-    std::vector<int64_t> before = context;
-    before.push_back(frame.index);
-    for (int64_t id : before) {
-      if (!Contains(r.cache, id)) r.evicted.push_back(id);
-    }
-  }
+  // A rejected replay keeps the old cache: the back-end says what the step evicted in the end.
+  r.evicted = fr.reset != ResetReason::kNone && !r.replay.accepted ? r.replay.evicted : fr.evicted;
   if (m.options.keep_pair_edges) r.edges = edges;
   r.network_seconds = network_seconds;
   if (m.resets_possible) m.ForgetUnreplayableInputs();
@@ -644,28 +643,30 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
     AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".keys", layer.keys());
     AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".values", layer.values());
   }
-  std::vector<int64_t> ids;
-  for (const auto& [id, z] : m.projected) {
-    ids.push_back(id);
-    AddTensor(out, "reconstructor.projected." + std::to_string(id), z);
-  }
-  meta["projected"] = ids;
-  ids.clear();
-  for (const auto& [id, image] : m.images) {
-    ids.push_back(id);
-    AddTensor(out, "reconstructor.image." + std::to_string(id), image);
-  }
-  meta["images"] = ids;
-  ids.clear();
-  for (const auto& [id, d] : m.depths) {
-    ids.push_back(id);
-    out.AddFloat32("reconstructor.depth." + std::to_string(id), {static_cast<int64_t>(d.depth.size())}, d.depth.data());
-    out.AddFloat32("reconstructor.depth_conf." + std::to_string(id), {static_cast<int64_t>(d.confidence.size())},
-                   d.confidence.data());
-  }
-  meta["depths"] = ids;
+  std::vector<int64_t> projected, images, depths;
   nlohmann::json geometry = nlohmann::json::array();
-  for (const auto& [id, g] : m.geometry) geometry.push_back(GeometryToJson(g));
+  for (const auto& [id, k] : m.kept) {
+    const std::string suffix = "." + std::to_string(id);
+    if (k.projected.defined()) {
+      projected.push_back(id);
+      AddTensor(out, "reconstructor.projected" + suffix, k.projected);
+    }
+    if (k.image.defined()) {
+      images.push_back(id);
+      AddTensor(out, "reconstructor.image" + suffix, k.image);
+    }
+    if (k.depth) {
+      depths.push_back(id);
+      const Impl::KeptDepth& d = *k.depth;
+      out.AddFloat32("reconstructor.depth" + suffix, {static_cast<int64_t>(d.depth.size())}, d.depth.data());
+      out.AddFloat32("reconstructor.depth_conf" + suffix, {static_cast<int64_t>(d.confidence.size())},
+                     d.confidence.data());
+    }
+    if (k.geometry) geometry.push_back(GeometryToJson(*k.geometry));
+  }
+  meta["projected"] = projected;
+  meta["images"] = images;
+  meta["depths"] = depths;
   meta["geometry"] = geometry;
   meta["segment_metric"] = m.segment_metric;
   std::ostringstream random;
@@ -699,24 +700,26 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
     m.cache.Restore(cache_frames, meta.at("tokens_per_frame").get<int64_t>(),
                     meta.at("cache_capacity_tokens").get<int64_t>(), keys, values);
     for (int64_t id : meta.at("projected").get<std::vector<int64_t>>()) {
-      m.projected[id] = ReadTensor(in, "reconstructor.projected." + std::to_string(id), m.device);
+      m.kept[id].projected = ReadTensor(in, "reconstructor.projected." + std::to_string(id), m.device);
     }
     for (int64_t id : meta.at("images").get<std::vector<int64_t>>()) {
-      m.images[id] = ReadTensor(in, "reconstructor.image." + std::to_string(id), m.device);
+      m.kept[id].image = ReadTensor(in, "reconstructor.image." + std::to_string(id), m.device);
     }
     for (int64_t id : meta.at("depths").get<std::vector<int64_t>>()) {
-      m.depths[id] = Impl::KeptDepth{in.ReadFloat32("reconstructor.depth." + std::to_string(id)),
-                               in.ReadFloat32("reconstructor.depth_conf." + std::to_string(id))};
+      m.kept[id].depth = Impl::KeptDepth{in.ReadFloat32("reconstructor.depth." + std::to_string(id)),
+                                         in.ReadFloat32("reconstructor.depth_conf." + std::to_string(id))};
     }
     for (int64_t id : cache_frames) {
-      if (m.projected.count(id) == 0) {
+      const auto k = m.kept.find(id);
+      if (k == m.kept.end() || !k->second.projected.defined()) {
         throw InputError(in.path(), "projected", "no token for cached frame " + std::to_string(id), "one per cached frame");
       }
     }
     if (meta.contains("geometry")) {
       for (const auto& g : meta.at("geometry")) {
         SourceFrame frame = GeometryFromJson(g);
-        m.geometry[frame.index] = std::move(frame);
+        const int64_t id = frame.index;
+        m.kept[id].geometry = std::move(frame);
       }
       m.segment_metric = meta.at("segment_metric").get<bool>();
     }

@@ -12,10 +12,10 @@
 //      the KV cache by id, so memory is bounded by the context, not by the stream;
 //   5. on a segment reset the bridge frames (kept images of the last frames, bounded) are replayed
 //      with full attention on a fresh cache, which replaces the old one unless the back-end rejects
-//      the replay; their edges set the new segment's scale (StreamBackend::ReplayBridge), or, with
-//      segment.scale depth_ransac (official), their edges and the depth-RANSAC scale of the kept
-//      raw depths against the replayed ones do, and the official bridge fusion runs
-//      (StreamBackend::FuseBridgeReplay; the kept raw depths of the bridge are blended as well).
+//      the replay; their edges (and, segment.scale depth_ransac (official), the depth-RANSAC scale
+//      of the kept raw depths against the replayed ones) go to StreamBackend::CompleteReset, which
+//      sets the new segment's scale (with depth_ransac it also runs the official bridge fusion, and
+//      the kept raw depths of the bridge are blended as well).
 // Depth is multiplied by the segment's scale factor, as the official code does; with depth_ransac
 // the reset frame's depth already gets the new segment's scale (the official fallback runs inside
 // that frame's step, before its depth is scaled).

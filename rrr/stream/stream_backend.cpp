@@ -21,18 +21,9 @@ constexpr double kFirstFrameScore = 100.0;
 
 }  // namespace
 
-struct StreamBackend::Snapshot {
-  KeyframeBank bank;
-  OutlierGate gate;
-  SegmentManager segments;
-  std::vector<int64_t> cache, anchors;
-  std::deque<int64_t> recent;
-  std::map<int64_t, FrameState> frames;
-  std::map<std::pair<int64_t, int64_t>, BlendMotion> edge_log;
-};
-
 StreamBackend::StreamBackend(const StreamOptions& options)
-    : options_(options), bank_(options.keyframes), gate_(options.gate), segments_(options.segment) {
+    : options_(options),
+      state_{KeyframeBank(options.keyframes), OutlierGate(options.gate), SegmentManager(options.segment), {}, {}, {}, {}, {}} {
   options_.Check();
 }
 
@@ -50,7 +41,7 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
   NormalizeToken(token);  // validates
   std::set<int64_t> seen;
   for (const PairEdge& e : edges) {
-    if (!Contains(cache_, e.reference)) {
+    if (!Contains(state_.cache, e.reference)) {
       throw InputError(source, "edge from frame " + std::to_string(e.reference), "reference not in the context",
                        "edges from frames of Context()");
     }
@@ -58,7 +49,7 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
       throw InputError(source, "edge from frame " + std::to_string(e.reference), "duplicate edge", "one edge per reference");
     }
   }
-  if (!cache_.empty() && edges.empty()) {
+  if (!state_.cache.empty() && edges.empty()) {
     throw InputError(source, "edges", "no edges for a non-empty context", "an edge from at least one context frame");
   }
   last_frame_ = frame;
@@ -69,17 +60,18 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
 
   FrameResult r;
   r.frame = frame;
-  r.segment = segments_.segment();
+  r.segment = state_.segments.segment();
   r.num_references = static_cast<int>(edges.size());
   summary_.peak_context = std::max(summary_.peak_context, r.num_references);
-  const bool first = cache_.empty();
+  const bool first = state_.cache.empty();
+  const std::vector<int64_t> context_at_step = state_.cache;
   bool loss_of_track = false;
   double score = kFirstFrameScore;
   if (!first) {
     score = 0.0;
     for (const PairEdge& e : edges) score += EdgeScore(e);
     score /= edges.size();
-    const GateVerdict v = gate_.Evaluate(score);
+    const GateVerdict v = state_.gate.Evaluate(score);
     r.gate_threshold = v.threshold;
     r.accepted = !v.rejected;
     loss_of_track = v.loss_of_track;
@@ -94,43 +86,43 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     } else {
       std::vector<PoseCandidate> candidates;
       // Candidates in cache order (the sign reference is the first kept one).
-      for (int64_t ref : cache_) {
+      for (int64_t ref : state_.cache) {
         for (const PairEdge& e : edges) {
-          if (e.reference == ref) candidates.push_back({e, frames_.at(ref).cam_from_world});
+          if (e.reference == ref) candidates.push_back({e, state_.frames.at(ref).cam_from_world});
         }
       }
       r.cam_from_world = AggregatePose(candidates, scale_factor_, options_.aggregation).cam_from_world;
     }
     r.world_from_cam = r.cam_from_world.Inverse();
-    frames_[frame] = FrameState{r.cam_from_world, token, score};
+    state_.frames[frame] = FrameState{r.cam_from_world, token, score};
     std::vector<std::pair<int64_t, double>> confidences;
     for (const PairEdge& e : edges) {
       confidences.emplace_back(e.reference, AveragedConfidence(e));
-      bank_.UpdateScore(e.reference, EdgeScore(e));
+      state_.bank.UpdateScore(e.reference, EdgeScore(e));
     }
     if (options_.keyframes.enabled) {
-      const AdmissionDecision a = bank_.Offer(frame, token, confidences, score);
+      const AdmissionDecision a = state_.bank.Offer(frame, token, confidences, score);
       r.keyframe = a.admitted;
       r.forced_keyframe = a.forced;
       r.culled = a.culled;
       summary_.keyframe_admissions += a.admitted ? 1 : 0;
     }
-    if (static_cast<int>(anchors_.size()) < options_.context.anchor_frames) anchors_.push_back(frame);
-    recent_.push_back(frame);
+    if (static_cast<int>(state_.anchors.size()) < options_.context.anchor_frames) state_.anchors.push_back(frame);
+    state_.recent.push_back(frame);
     const std::size_t keep_recent =
         std::max<std::size_t>(options_.segment.num_bridge_frames, options_.context.recent_frames);
-    while (recent_.size() > keep_recent) recent_.pop_front();
-    std::vector<int64_t> with_new = cache_;
+    while (state_.recent.size() > keep_recent) state_.recent.pop_front();
+    std::vector<int64_t> with_new = state_.cache;
     with_new.push_back(frame);
-    const std::vector<int64_t> recent(recent_.begin(), recent_.end());
-    cache_ = ApplyContextPolicy(options_.context, with_new, anchors_, bank_.Frames(), recent);
+    const std::vector<int64_t> recent(state_.recent.begin(), state_.recent.end());
+    state_.cache = ApplyContextPolicy(options_.context, with_new, state_.anchors, state_.bank.Frames(), recent);
     for (int64_t f : with_new) {
-      if (!Contains(cache_, f)) r.evicted.push_back(f);
+      if (!Contains(state_.cache, f)) r.evicted.push_back(f);
     }
     if (options_.segment.scale == SegmentScale::kDepthRansac) {
       for (const PairEdge& e : edges) {
         const Rigid3& m = e.target_from_reference;
-        edge_log_[{e.reference, frame}] = BlendMotion{Rigid3(m.rotation(), scale_factor_ * m.translation()), e.quaternion_norm};
+        state_.edge_log[{e.reference, frame}] = BlendMotion{Rigid3(m.rotation(), scale_factor_ * m.translation()), e.quaternion_norm};
       }
     }
     if (options_.refine_at_end) {
@@ -144,16 +136,17 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     ++summary_.rejected;
   }
 
-  r.reset = segments_.AfterFrame(r.accepted, !first, score, loss_of_track);
-  r.cache_before_reset = cache_;
+  r.reset = state_.segments.AfterFrame(r.accepted, !first, score, loss_of_track);
+  r.cache_before_reset = state_.cache;
   if (r.reset == ResetReason::kDrought && options_.segment.scale == SegmentScale::kDepthRansac) {
-    before_reset_ = std::make_shared<const Snapshot>(
-        Snapshot{bank_, gate_, segments_, cache_, anchors_, recent_, frames_, edge_log_});
+    before_reset_ = state_;
   }
   if (r.reset != ResetReason::kNone) {
-    const std::vector<int64_t> recent(recent_.begin(), recent_.end());
-    r.bridge = segments_.SelectBridge(recent, cache_);
-    for (int64_t f : cache_) {
+    reset_step_frames_ = context_at_step;
+    reset_step_frames_.push_back(frame);
+    const std::vector<int64_t> recent(state_.recent.begin(), state_.recent.end());
+    r.bridge = state_.segments.SelectBridge(recent, state_.cache);
+    for (int64_t f : state_.cache) {
       if (!Contains(r.bridge, f) && !Contains(r.evicted, f)) r.evicted.push_back(f);
     }
     StartSegmentFromBridge(r.bridge);
@@ -161,38 +154,43 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     ++summary_.resets;
   }
   ForgetUnusedFrames();
-  r.cache = cache_;
+  r.cache = state_.cache;
   return r;
 }
 
 void StreamBackend::StartSegmentFromBridge(const std::vector<int64_t>& bridge) {
   RRR_CHECK(!bridge.empty());
-  segments_.BeginSegment();
-  gate_.ClearRejections();
-  bank_.Clear();
-  cache_ = bridge;
-  anchors_.clear();
+  state_.segments.BeginSegment();
+  state_.gate.ClearRejections();
+  state_.bank.Clear();
+  state_.cache = bridge;
+  state_.anchors.clear();
   for (std::size_t k = 0; k < bridge.size() && static_cast<int>(k) < options_.context.anchor_frames; ++k) {
-    anchors_.push_back(bridge[k]);
+    state_.anchors.push_back(bridge[k]);
   }
   // The bridge frames keep the absolute poses of the previous segment (pose continuity by
   // composition through them) and pass through admission again, oldest first.
   if (options_.keyframes.enabled) {
-    for (int64_t f : bridge) bank_.Offer(f, frames_.at(f).token, {}, frames_.at(f).score);
+    for (int64_t f : bridge) state_.bank.Offer(f, state_.frames.at(f).token, {}, state_.frames.at(f).score);
   }
-  recent_.assign(bridge.begin(), bridge.end());
+  state_.recent.assign(bridge.begin(), bridge.end());
   pending_bridge_ = bridge;
 }
 
 bool StreamBackend::MayReplay(int64_t frame) const {
-  return Contains(cache_, frame) || std::find(recent_.begin(), recent_.end(), frame) != recent_.end();
+  return Contains(state_.cache, frame) || std::find(state_.recent.begin(), state_.recent.end(), frame) != state_.recent.end();
+}
+
+bool StreamBackend::ResetsPossible() const {
+  const SegmentOptions& s = options_.segment;
+  return s.max_segment_frames > 0 || s.drought_enabled || (options_.gate.enabled && s.reset_on_loss_of_track);
 }
 
 void StreamBackend::ForgetUnusedFrames() {
-  for (auto it = frames_.begin(); it != frames_.end();) it = MayReplay(it->first) ? std::next(it) : frames_.erase(it);
-  for (auto it = edge_log_.begin(); it != edge_log_.end();) {
-    const bool used = frames_.count(it->first.first) > 0 && frames_.count(it->first.second) > 0;
-    it = used ? std::next(it) : edge_log_.erase(it);
+  for (auto it = state_.frames.begin(); it != state_.frames.end();) it = MayReplay(it->first) ? std::next(it) : state_.frames.erase(it);
+  for (auto it = state_.edge_log.begin(); it != state_.edge_log.end();) {
+    const bool used = state_.frames.count(it->first.first) > 0 && state_.frames.count(it->first.second) > 0;
+    it = used ? std::next(it) : state_.edge_log.erase(it);
   }
 }
 
@@ -209,36 +207,43 @@ void StreamBackend::CheckReplayEdges(const std::vector<BridgeEdge>& edges) const
   }
 }
 
-double StreamBackend::ReplayBridge(const std::vector<BridgeEdge>& edges) {
-  if (options_.segment.scale == SegmentScale::kDepthRansac) return FuseBridgeReplay(edges, std::nullopt).scale;
+BridgeReplayReport StreamBackend::CompleteReset(const std::vector<BridgeEdge>& edges,
+                                                std::optional<double> depth_scale) {
   CheckReplayEdges(edges);
-  std::vector<std::pair<double, double>> ratios;  // (ratio, weight)
-  for (const BridgeEdge& b : edges) {
-    const int64_t i = b.edge.reference, j = b.target;
-    const Rigid3 old = frames_.at(j).cam_from_world * frames_.at(i).cam_from_world.Inverse();
-    const double t_new = b.edge.target_from_reference.translation().norm();
-    const double t_old = old.translation().norm();
-    if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0) ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
-  }
-  if (options_.segment.scale == SegmentScale::kBridge && !ratios.empty()) scale_factor_ = WeightedMedian(std::move(ratios));
-  if (pending_anchor_) scale_factor_ = *pending_anchor_;
-  pending_anchor_.reset();
-  pending_bridge_.clear();
-  return scale_factor_;
-}
-
-BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>& edges,
-                                                   std::optional<double> depth_scale) {
+  if (options_.segment.scale == SegmentScale::kDepthRansac) return FuseDepthRansacReplay(edges, depth_scale);
   BridgeReplayReport report;
   report.bridge = pending_bridge_;
   report.reason = pending_reason_;
   report.depth_scale = depth_scale;
-  if (options_.segment.scale != SegmentScale::kDepthRansac) {
-    report.scale = ReplayBridge(edges);
-    report.cache = cache_;
-    return report;
+  scale_factor_ = pending_anchor_ ? *pending_anchor_ : ScaleFromBridgeTranslations(edges);
+  pending_anchor_.reset();
+  pending_bridge_.clear();
+  report.scale = scale_factor_;
+  report.cache = state_.cache;
+  return report;
+}
+
+// segment.scale bridge: the weighted median of |t_old| / |t_new|; keep (or no usable edge): the
+// scale in force.
+double StreamBackend::ScaleFromBridgeTranslations(const std::vector<BridgeEdge>& edges) const {
+  std::vector<std::pair<double, double>> ratios;  // (ratio, weight)
+  for (const BridgeEdge& b : edges) {
+    const int64_t i = b.edge.reference, j = b.target;
+    const Rigid3 old = state_.frames.at(j).cam_from_world * state_.frames.at(i).cam_from_world.Inverse();
+    const double t_new = b.edge.target_from_reference.translation().norm();
+    const double t_old = old.translation().norm();
+    if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0) ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
   }
-  CheckReplayEdges(edges);
+  if (options_.segment.scale == SegmentScale::kBridge && !ratios.empty()) return WeightedMedian(std::move(ratios));
+  return scale_factor_;
+}
+
+BridgeReplayReport StreamBackend::FuseDepthRansacReplay(const std::vector<BridgeEdge>& edges,
+                                                        std::optional<double> depth_scale) {
+  BridgeReplayReport report;
+  report.bridge = pending_bridge_;
+  report.reason = pending_reason_;
+  report.depth_scale = depth_scale;
   const std::vector<int64_t> bridge = pending_bridge_;
   const int64_t ref = bridge.front();
   auto replay_edge = [&](int64_t reference, int64_t target) -> const PairEdge* {
@@ -268,26 +273,18 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
                                                 : AggregatePose(candidates, 1.0, options_.aggregation).cam_from_world;
     report.new_scores.push_back(candidates.empty() ? 0.0 : score / candidates.size());
   }
-  for (int64_t f : bridge) report.old_scores.push_back(frames_.at(f).score);
+  for (int64_t f : bridge) report.old_scores.push_back(state_.frames.at(f).score);
 
   if (pending_reason_ == ResetReason::kDrought && before_reset_ &&
       !FallbackImprovesBridgeScores(report.old_scores, report.new_scores)) {
     // Rejected: back to the state before the reset; the segment goes on with its length count
     // restarted. In keyframes mode the segment is re-anchored on bridge[0] (official dynamic cut).
-    const Snapshot& s = *before_reset_;
-    bank_ = s.bank;
-    gate_ = s.gate;
-    segments_ = s.segments;
-    cache_ = s.cache;
-    anchors_ = s.anchors;
-    recent_ = s.recent;
-    frames_ = s.frames;
-    edge_log_ = s.edge_log;
-    segments_.RestartCount();
+    state_ = *before_reset_;
+    state_.segments.RestartCount();
     if (options_.context.mode == ContextMode::kKeyframes) {
-      anchors_.assign(bridge.begin(), bridge.begin() + std::min<std::size_t>(bridge.size(), options_.context.anchor_frames));
-      const std::vector<int64_t> recent(recent_.begin(), recent_.end());
-      cache_ = ApplyContextPolicy(options_.context, cache_, anchors_, bank_.Frames(), recent);
+      state_.anchors.assign(bridge.begin(), bridge.begin() + std::min<std::size_t>(bridge.size(), options_.context.anchor_frames));
+      const std::vector<int64_t> recent(state_.recent.begin(), state_.recent.end());
+      state_.cache = ApplyContextPolicy(options_.context, state_.cache, state_.anchors, state_.bank.Frames(), recent);
     }
     ForgetUnusedFrames();
     --summary_.resets;
@@ -297,14 +294,17 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
     before_reset_.reset();
     report.accepted = false;
     report.scale = scale_factor_;
-    report.cache = cache_;
+    report.cache = state_.cache;
+    for (int64_t f : reset_step_frames_) {
+      if (!Contains(state_.cache, f)) report.evicted.push_back(f);
+    }
     return report;
   }
 
   std::vector<Eigen::Vector3d> old_t, new_t;
   std::vector<double> weights;
   for (std::size_t k = 0; k < bridge.size(); ++k) {
-    old_t.push_back(frames_.at(bridge[k]).cam_from_world.translation());
+    old_t.push_back(state_.frames.at(bridge[k]).cam_from_world.translation());
     new_t.push_back(replay_pose.at(bridge[k]).translation());
     weights.push_back(std::max(report.new_scores[k], 1e-4));
   }
@@ -315,7 +315,7 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
   pending_anchor_.reset();
 
   // Bridge poses: old and replayed motion from bridge[0], blended, on bridge[0]'s old pose.
-  const Rigid3 old_ref = frames_.at(ref).cam_from_world;
+  const Rigid3 old_ref = state_.frames.at(ref).cam_from_world;
   std::map<int64_t, Rigid3> fused;
   for (std::size_t k = 0; k < bridge.size(); ++k) {
     const int64_t f = bridge[k];
@@ -326,27 +326,27 @@ BridgeReplayReport StreamBackend::FuseBridgeReplay(const std::vector<BridgeEdge>
     const PairEdge* replayed = replay_edge(ref, f);
     if (replayed == nullptr) continue;  // no replayed motion (only possible for a caller's partial replay): keep
     const Rigid3& m = replayed->target_from_reference;
-    const auto old_edge = edge_log_.find({ref, f});
-    fused[f] = old_edge == edge_log_.end()
+    const auto old_edge = state_.edge_log.find({ref, f});
+    fused[f] = old_edge == state_.edge_log.end()
                    ? Rigid3(m.rotation(), scale * m.translation()) * old_ref  // no old edge: the replayed motion alone
                    : FuseBridgePose(old_ref, old_edge->second, BlendMotion{m, replayed->quaternion_norm},
                                     report.old_scores[k], report.new_scores[k], scale);
   }
   for (std::size_t k = 0; k < bridge.size(); ++k) {
-    FrameState& state = frames_.at(bridge[k]);
+    FrameState& state = state_.frames.at(bridge[k]);
     if (fused.count(bridge[k]) > 0) state.cam_from_world = fused.at(bridge[k]);
     state.score = report.new_scores[k];
   }
   // The log now holds the replay's edges, unscaled (the official replay logs them at scale 1).
-  edge_log_.clear();
+  state_.edge_log.clear();
   for (const BridgeEdge& b : edges) {
-    edge_log_[{b.edge.reference, b.target}] = BlendMotion{b.edge.target_from_reference, b.edge.quaternion_norm};
+    state_.edge_log[{b.edge.reference, b.target}] = BlendMotion{b.edge.target_from_reference, b.edge.quaternion_norm};
   }
   scale_factor_ = scale;
   pending_bridge_.clear();
   before_reset_.reset();
   report.scale = scale;
-  report.cache = cache_;
+  report.cache = state_.cache;
   return report;
 }
 
@@ -388,10 +388,12 @@ StreamSummary StreamBackend::Finish() {
 }
 
 std::size_t StreamBackend::MemoryBytes() const {
-  std::size_t bytes = sizeof(*this) + bank_.MemoryBytes();
-  bytes += (cache_.capacity() + anchors_.capacity() + recent_.size() + pending_bridge_.capacity()) * sizeof(int64_t);
-  bytes += edge_log_.size() * (sizeof(std::pair<int64_t, int64_t>) + sizeof(BlendMotion) + 32);
-  for (const auto& [id, state] : frames_) bytes += sizeof(id) + sizeof(state) + state.token.capacity() * sizeof(double) + 32;
+  std::size_t bytes = sizeof(*this) + state_.bank.MemoryBytes();
+  bytes += (state_.cache.capacity() + state_.anchors.capacity() + state_.recent.size() + pending_bridge_.capacity() +
+            reset_step_frames_.capacity()) *
+           sizeof(int64_t);
+  bytes += state_.edge_log.size() * (sizeof(std::pair<int64_t, int64_t>) + sizeof(BlendMotion) + 32);
+  for (const auto& [id, state] : state_.frames) bytes += sizeof(id) + sizeof(state) + state.token.capacity() * sizeof(double) + 32;
   return bytes;
 }
 

@@ -8,8 +8,8 @@
 //     FrameResult r = backend.PushFrame(j, token_j, edges);   // edges refs[k] -> j
 //     evict r.evicted from the KV cache (r.cache is what remains, in cache order)
 //     if (r.reset): replay r.bridge on a fresh cache, pass the replay's edges among the bridge
-//                   frames to ReplayBridge() (or, segment.scale depth_ransac, with the depth scale
-//                   to FuseBridgeReplay()); keep the fresh cache unless the replay was rejected.
+//                   frames (and, segment.scale depth_ransac, the depth scale) to CompleteReset();
+//                   keep the fresh cache unless the replay was rejected.
 //   StreamSummary s = backend.Finish();         // optional pose-graph refinement
 //
 // Memory is bounded by the context: the back-end keeps state only for frames in the cache and
@@ -51,7 +51,7 @@ struct FrameResult {
   ResetReason reset = ResetReason::kNone;  // a segment reset happened after this frame
   std::vector<int64_t> bridge;    // on reset: frames to replay on a fresh cache, in order
   // The context after this frame before any reset (= cache without one): what the KV cache holds
-  // again if the replay is rejected (FuseBridgeReplay).
+  // again if the replay is rejected (CompleteReset).
   std::vector<int64_t> cache_before_reset;
 };
 
@@ -61,7 +61,7 @@ struct BridgeEdge {
   PairEdge edge;   // edge.reference -> target
 };
 
-// What FuseBridgeReplay decided.
+// What CompleteReset decided.
 struct BridgeReplayReport {
   std::vector<int64_t> bridge;
   ResetReason reason = ResetReason::kNone;
@@ -74,6 +74,9 @@ struct BridgeReplayReport {
   std::optional<double> depth_scale;  // depth_ransac: the caller's depth-RANSAC scale
   std::vector<double> old_scores, new_scores;  // depth_ransac: bridge frame scores before / in the replay
   std::vector<int64_t> cache;         // the context after the call
+  // Rejected: the frames of the reset's step (its context and the frame) that are not in the
+  // restored context, i.e. what the step evicted in the end (FrameResult::evicted no longer holds).
+  std::vector<int64_t> evicted;
 };
 
 struct StreamSummary {
@@ -90,38 +93,44 @@ class StreamBackend {
  public:
   explicit StreamBackend(const StreamOptions& options);
 
-  const std::vector<int64_t>& Context() const { return cache_; }
+  const std::vector<int64_t>& Context() const { return state_.cache; }
   // Frame ids must increase. `edges` must come from frames of Context(), each at most once, and
   // be non-empty unless the context is empty (the stream's first frame). InputError otherwise.
   FrameResult PushFrame(int64_t frame, const std::vector<double>& token, const std::vector<PairEdge>& edges);
-  // After a reset: the replay's edges among the bridge frames set the new segment's scale
-  // factor (segment.scale "bridge": confidence-weighted median of |t_old| / |t_new| over the
-  // edges, t_old from the bridge frames' stored poses). Returns the scale factor in use.
-  // segment.scale "depth_ransac": FuseBridgeReplay(edges, no depth scale).
-  double ReplayBridge(const std::vector<BridgeEdge>& edges);
-  // The official fallback acceptance (segment.scale "depth_ransac"; other modes: as ReplayBridge):
-  // replay poses by the streaming aggregation over the replay edges (bridge[0] = identity), replay
-  // scores (bridge[0]: 100), a drought replay rejected unless FallbackImprovesBridgeScores, scale =
-  // ResolveFallbackScale(pose-distance scale, depth_scale), and each bridge frame's pose the blend of
-  // its old motion from bridge[0] (the edge logged at its step) and the replayed one times the scale,
-  // applied to bridge[0]'s old pose (rrr/stream/fallback_fusion.h). The new scale replaces the old
-  // (it is not multiplied by it), as in the official code.
-  BridgeReplayReport FuseBridgeReplay(const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale);
+  // After a reset, the one call that completes it: the replay's edges among the bridge frames set
+  // the new segment's scale factor, by segment.scale:
+  //  * bridge: the confidence-weighted median of |t_old| / |t_new| over the edges (t_old from the
+  //    bridge frames' stored poses); keep: the scale stays. The replay is always accepted.
+  //  * depth_ransac (the official fallback acceptance): replay poses by the streaming aggregation
+  //    over the replay edges (bridge[0] = identity), replay scores (bridge[0]: 100), a drought
+  //    replay rejected unless FallbackImprovesBridgeScores (the back-end is then back in its state
+  //    before the reset), scale = ResolveFallbackScale(pose-distance scale, depth_scale), and each
+  //    bridge frame's pose the blend of its old motion from bridge[0] (the edge logged at its step)
+  //    and the replayed one times the scale, applied to bridge[0]'s old pose
+  //    (rrr/stream/fallback_fusion.h). The new scale replaces the old (it is not multiplied by it),
+  //    as in the official code. `depth_scale` is used by this mode only.
+  // A pending AnchorScale replaces the estimate in every mode. InputError when no reset is pending or
+  // an edge is not between two bridge frames.
+  BridgeReplayReport CompleteReset(const std::vector<BridgeEdge>& edges,
+                                   std::optional<double> depth_scale = std::nullopt);
   // A known scale (metric anchoring: metric / raw depth) is the current segment's scale factor from now on.
-  // Between a reset and its bridge replay it is the new segment's: ReplayBridge and FuseBridgeReplay
-  // use it instead of estimating a scale (a rejected drought replay discards it).
+  // Between a reset and CompleteReset it is the new segment's: CompleteReset uses it instead of
+  // estimating a scale (a rejected drought replay discards it).
   void AnchorScale(double scale);
   double scale_factor() const { return scale_factor_; }
 
   StreamSummary Finish();
 
-  std::vector<int64_t> KeyframeIds() const { return bank_.Frames(); }
+  std::vector<int64_t> KeyframeIds() const { return state_.bank.Frames(); }
   // Whether a later reset's bridge may replay `frame`: it is in the context or among the recent
   // frames (the bridge comes from one or the other). A caller keeping per-frame network inputs for
   // replays keeps exactly these frames' (asked after the frame's replay, if any, is resolved).
   bool MayReplay(int64_t frame) const;
-  int segment() const { return segments_.segment(); }
-  const OutlierGate& gate() const { return gate_; }
+  // Whether the options let a segment end at all (length cap, drought, or the gate's loss of track):
+  // when not, no frame is ever replayed and a caller need keep no replay inputs.
+  bool ResetsPossible() const;
+  int segment() const { return state_.segments.segment(); }
+  const OutlierGate& gate() const { return state_.gate; }
   // Bytes held by the back-end's containers (excluding the refinement edge log if enabled).
   std::size_t MemoryBytes() const;
 
@@ -131,27 +140,34 @@ class StreamBackend {
     std::vector<double> token;
     double score = 0.0;
   };
+  // Everything a rejected drought replay restores: one copyable value.
+  struct SegmentState {
+    KeyframeBank bank;
+    OutlierGate gate;
+    SegmentManager segments;
+    std::vector<int64_t> cache;
+    std::vector<int64_t> anchors;
+    std::deque<int64_t> recent;  // last accepted frames of the segment (bridge + recency)
+    std::map<int64_t, FrameState> frames;
+    // segment.scale depth_ransac: edges reference -> target among the kept frames, translation
+    // times the scale in force when logged (the replay's edges unscaled, as the official log holds
+    // them).
+    std::map<std::pair<int64_t, int64_t>, BlendMotion> edge_log;
+  };
   double EdgeScore(const PairEdge& edge) const;
   void StartSegmentFromBridge(const std::vector<int64_t>& bridge);
   void ForgetUnusedFrames();
   void CheckReplayEdges(const std::vector<BridgeEdge>& edges) const;
+  double ScaleFromBridgeTranslations(const std::vector<BridgeEdge>& edges) const;
+  BridgeReplayReport FuseDepthRansacReplay(const std::vector<BridgeEdge>& edges, std::optional<double> depth_scale);
 
   StreamOptions options_;
-  KeyframeBank bank_;
-  OutlierGate gate_;
-  SegmentManager segments_;
-  std::vector<int64_t> cache_;
-  std::vector<int64_t> anchors_;
-  std::deque<int64_t> recent_;          // last accepted frames of the segment (bridge + recency)
-  std::map<int64_t, FrameState> frames_;
+  SegmentState state_;
   std::vector<int64_t> pending_bridge_;
   ResetReason pending_reason_ = ResetReason::kNone;
-  // segment.scale depth_ransac: edges reference -> target among the kept frames, translation times
-  // the scale in force when logged (the replay's edges unscaled, as the official log holds them).
-  std::map<std::pair<int64_t, int64_t>, BlendMotion> edge_log_;
+  std::vector<int64_t> reset_step_frames_;  // the reset step's context and frame
   // A drought reset under depth_ransac: the state before it, restored if the replay is rejected.
-  struct Snapshot;
-  std::shared_ptr<const Snapshot> before_reset_;
+  std::optional<SegmentState> before_reset_;
   double scale_factor_ = 1.0;
   std::optional<double> pending_anchor_;  // AnchorScale between a reset and its replay
   int64_t last_frame_ = -1;

@@ -248,7 +248,7 @@ SimulationResult SimulateStream(const Trajectory& ground_truth, const StreamOpti
           replay.push_back({r.bridge[b], e});
         }
       }
-      backend.ReplayBridge(replay);
+      backend.CompleteReset(replay);
     }
     if (memory_sample_every > 0 && stream_id % memory_sample_every == 0) {
       result.memory.push_back({stream_id, backend.MemoryBytes(), ResidentBytes()});

@@ -18,7 +18,7 @@
 //    vec(R) / (sqrt(2) * token_scale_deg in radians)], so the cosine between two frames' tokens is about
 //    exp(-|du|^2 / 2): novelty follows the motion, and revisited places look familiar.
 //  * Segment scale: after each reset, the "network" continues at a new scale exp(N(0, scale_jitter));
-//    the bridge replay's edges are handed to StreamBackend::ReplayBridge, which recovers it.
+//    the bridge replay's edges are handed to StreamBackend::CompleteReset, which recovers it.
 // Every edge is a deterministic function of (seed, i, j), so chaining and the back-end see the same
 // draws when they use the same pair.
 #pragma once

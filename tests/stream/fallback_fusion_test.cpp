@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "rrr/geometry/rotation.h"
@@ -121,8 +122,10 @@ StreamOptions DroughtOptions() {
 }
 
 // Frames 0..7 confident (logit 2), then low (logit -3) until the drought fires (3 low frames).
-FrameResult RunIntoDrought(StreamBackend& b, int64_t& j) {
+// `step_context`: the context the reset's frame was paired with.
+FrameResult RunIntoDrought(StreamBackend& b, int64_t& j, std::vector<int64_t>* step_context = nullptr) {
   for (;; ++j) {
+    if (step_context != nullptr) *step_context = b.Context();
     std::vector<PairEdge> edges;
     for (int64_t i : b.Context()) edges.push_back(Edge(i, j, 1.0, j < 8 ? 2.0 : -3.0));
     const FrameResult r = b.PushFrame(j, {std::cos(0.3 * j), std::sin(0.3 * j)}, edges);
@@ -143,14 +146,22 @@ std::vector<BridgeEdge> Replay(const std::vector<int64_t>& bridge, double scale,
 TEST(FallbackFusion, DroughtReplayThatLowersTheScoresIsRejected) {
   StreamBackend b(DroughtOptions());
   int64_t j = 0;
-  const FrameResult r = RunIntoDrought(b, j);
+  std::vector<int64_t> step_context;
+  const FrameResult r = RunIntoDrought(b, j, &step_context);
   ASSERT_EQ(r.reset, ResetReason::kDrought);
   EXPECT_EQ(b.Context(), r.bridge);
-  const BridgeReplayReport report = b.FuseBridgeReplay(Replay(r.bridge, 0.5, -4.0), 2.0);
+  const BridgeReplayReport report = b.CompleteReset(Replay(r.bridge, 0.5, -4.0), 2.0);
   EXPECT_FALSE(report.accepted);
   EXPECT_LT(report.new_scores.back(), report.old_scores.back());
   EXPECT_EQ(b.Context(), r.cache_before_reset);  // the live context stays
   EXPECT_EQ(report.cache, r.cache_before_reset);
+  // What the step evicted in the end: its context and frame, less the restored context.
+  std::vector<int64_t> evicted;
+  step_context.push_back(r.frame);
+  for (int64_t f : step_context) {
+    if (std::find(report.cache.begin(), report.cache.end(), f) == report.cache.end()) evicted.push_back(f);
+  }
+  EXPECT_EQ(report.evicted, evicted);
   EXPECT_EQ(b.segment(), r.segment);
   EXPECT_EQ(b.scale_factor(), 1.0);
   // The segment goes on: exact edges keep giving exact poses.
@@ -169,7 +180,7 @@ TEST(FallbackFusion, AcceptedReplaySetsTheScaleAndKeepsTheTrajectory) {
   const FrameResult r = RunIntoDrought(b, j);
   ASSERT_EQ(r.reset, ResetReason::kDrought);
   const double network_scale = 0.5;  // the replayed segment's translations are half as long
-  const BridgeReplayReport report = b.FuseBridgeReplay(Replay(r.bridge, network_scale, 2.0), 1.0 / network_scale);
+  const BridgeReplayReport report = b.CompleteReset(Replay(r.bridge, network_scale, 2.0), 1.0 / network_scale);
   ASSERT_TRUE(report.accepted);
   EXPECT_NEAR(report.pose_scale, 2.0, 1e-9);
   EXPECT_NEAR(report.scale, 2.0, 1e-9);

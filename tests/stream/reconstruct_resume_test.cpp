@@ -158,7 +158,7 @@ TEST(BackendJournal, RecordsRoundTripAndTornOrForeignRecordsAreInputErrors) {
   e.quaternion_norm = 1.25;
   push.edges = {e, e};
   BackendCall fuse;
-  fuse.kind = BackendCall::Kind::kFuseBridgeReplay;
+  fuse.kind = BackendCall::Kind::kCompleteReset;
   fuse.bridge_edges = {{5, e}};
   fuse.depth_scale = 0.875;
   const std::string data = EncodeBackendCall(push) + EncodeBackendCall(fuse);
@@ -169,7 +169,7 @@ TEST(BackendJournal, RecordsRoundTripAndTornOrForeignRecordsAreInputErrors) {
   ASSERT_EQ(calls[0].edges.size(), 2u);
   EXPECT_TRUE(calls[0].edges[1].target_from_reference.rotation() == e.target_from_reference.rotation());
   EXPECT_EQ(calls[0].edges[1].quaternion_norm, 1.25);
-  EXPECT_EQ(calls[1].kind, BackendCall::Kind::kFuseBridgeReplay);
+  EXPECT_EQ(calls[1].kind, BackendCall::Kind::kCompleteReset);
   EXPECT_EQ(calls[1].bridge_edges.at(0).target, 5);
   EXPECT_EQ(calls[1].depth_scale, 0.875);
   for (size_t cut = 1; cut < data.size(); ++cut) {

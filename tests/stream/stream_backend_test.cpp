@@ -84,7 +84,7 @@ TEST(StreamBackend, LengthCapResetKeepsPosesContinuousAndCarriesScale) {
       std::vector<BridgeEdge> replay;
       for (std::size_t a = 0; a < r.bridge.size(); ++a)
         for (std::size_t c = a + 1; c < r.bridge.size(); ++c) replay.push_back({r.bridge[c], ExactEdge(r.bridge[a], r.bridge[c], scale)});
-      EXPECT_NEAR(b.ReplayBridge(replay), 1.0 / scale, 1e-9);
+      EXPECT_NEAR(b.CompleteReset(replay).scale, 1.0 / scale, 1e-9);
       EXPECT_EQ(r.segment + 1, b.segment());
     }
   }
@@ -143,6 +143,24 @@ TEST(StreamBackend, RefinementAtEndKeepsExactPoses) {
   for (std::size_t k = 0; k < s.refined_frames.size(); ++k) ExpectPose(s.refined_cam_from_world[k], GtCamFromWorld(k), 1e-7);
 }
 
+TEST(StreamBackend, ResetsArePossibleOnlyWhenAnOptionCanEndASegment) {
+  StreamOptions o;
+  o.segment.max_segment_frames = 0;
+  o.segment.drought_enabled = false;
+  o.segment.reset_on_loss_of_track = true;
+  o.gate.enabled = false;  // no gate, no loss of track
+  EXPECT_FALSE(StreamBackend(o).ResetsPossible());
+  o.gate.enabled = true;
+  EXPECT_TRUE(StreamBackend(o).ResetsPossible());
+  o.segment.reset_on_loss_of_track = false;
+  EXPECT_FALSE(StreamBackend(o).ResetsPossible());
+  o.segment.max_segment_frames = 50;
+  EXPECT_TRUE(StreamBackend(o).ResetsPossible());
+  o.segment.max_segment_frames = 0;
+  o.segment.drought_enabled = true;
+  EXPECT_TRUE(StreamBackend(o).ResetsPossible());
+}
+
 TEST(StreamBackend, ValidatesInput) {
   StreamBackend b{StreamOptions()};
   EXPECT_THROW(b.PushFrame(0, GtToken(0), {ExactEdge(5, 0)}), InputError);  // reference not in context
@@ -151,7 +169,7 @@ TEST(StreamBackend, ValidatesInput) {
   EXPECT_THROW(b.PushFrame(1, GtToken(1), {}), InputError);                 // no edges
   EXPECT_THROW(b.PushFrame(1, GtToken(1), {ExactEdge(0, 1), ExactEdge(0, 1)}), InputError);  // duplicate
   EXPECT_THROW(b.PushFrame(1, {std::nan(""), 0, 0}, {ExactEdge(0, 1)}), InputError);
-  EXPECT_THROW(b.ReplayBridge({}), InputError);  // no reset pending
+  EXPECT_THROW(b.CompleteReset({}), InputError);  // no reset pending
 }
 
 }  // namespace
