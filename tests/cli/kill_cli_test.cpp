@@ -162,6 +162,13 @@ TEST(CliKills, TrainKilledAtTwentyMomentsResumesAndFinishes) {
     }
   }
   EXPECT_EQ(landed, kKills);  // 400 steps take far longer than the latest kill
+  // On a loaded machine the program may not reach its first checkpoint before the latest of the
+  // random kills: kill later runs until one exists, so that the resume below starts from one.
+  for (int wait_ms = 4000; !fs::exists(run / "checkpoints" / "latest") && wait_ms <= 64000; wait_ms *= 2) {
+    RunAndKill(args, std::chrono::milliseconds(wait_ms), dir.path() / "kill.log");
+    if (fs::exists(run)) ExpectEveryOutputValid(run);
+  }
+  ASSERT_TRUE(fs::exists(run / "checkpoints" / "latest")) << "no checkpoint within 64 s of a start";
   // The same command resumes from the last checkpoint and trains to the end.
   const auto resumed = RunRrr("train --config '" + config + "' --out '" + run.string() + "'");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
