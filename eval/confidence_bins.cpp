@@ -70,8 +70,10 @@ std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation, const 
 
 std::string ConfidenceBinsSvg(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation) {
   std::vector<SvgPanel> panels;
-  for (const auto& [title, bins] : {std::make_pair("rotation error by rotation confidence", &rotation),
-                                    std::make_pair("translation direction error by translation confidence", &translation)}) {
+  const std::pair<const char*, const std::vector<ConfidenceBin>*> kinds[] = {
+      {"rotation error by rotation confidence", &rotation},
+      {"translation direction error by translation confidence", &translation}};
+  for (const auto& [title, bins] : kinds) {
     SvgPanel panel;
     panel.title = title;
     panel.x_label = "confidence bin, low to high (tick: mean confidence)";
