@@ -57,7 +57,9 @@ std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation, const 
   std::ostringstream csv;
   csv << "component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg\n";
   char line[256];
-  for (const auto& [name, bins] : {std::make_pair("rotation", &rotation), std::make_pair("translation", &translation)}) {
+  const std::pair<const char*, const std::vector<ConfidenceBin>*> components[] = {{"rotation", &rotation},
+                                                                                 {"translation", &translation}};
+  for (const auto& [name, bins] : components) {
     for (std::size_t b = 0; b < bins->size(); ++b) {
       const ConfidenceBin& x = (*bins)[b];
       std::snprintf(line, sizeof(line), "%s,%zu,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", name, b, static_cast<long long>(x.count),
@@ -99,7 +101,9 @@ std::string ConfidenceBinsMarkdown(const std::vector<ConfidenceBin>& rotation, c
   md << "| component | bin | pairs | confidence (min .. max) | mean error (deg) | median error (deg) |\n"
      << "|---|---:|---:|---|---:|---:|\n";
   char line[256];
-  for (const auto& [name, bins] : {std::make_pair("rotation", &rotation), std::make_pair("translation", &translation)}) {
+  const std::pair<const char*, const std::vector<ConfidenceBin>*> components[] = {{"rotation", &rotation},
+                                                                                 {"translation", &translation}};
+  for (const auto& [name, bins] : components) {
     for (std::size_t b = 0; b < bins->size(); ++b) {
       const ConfidenceBin& x = (*bins)[b];
       std::snprintf(line, sizeof(line), "| %s | %zu | %lld | %.4g .. %.4g | %.3f | %.3f |\n", name, b,

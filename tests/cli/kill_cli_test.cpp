@@ -78,10 +78,14 @@ int ExpectEveryOutputValid(const fs::path& dir) {
       } else if (ext == ".tum") {
         ReadTumTrajectory(path);
       } else if (ext == ".json") {
-        nlohmann::json::parse(ReadWholeFile(path));
+        const nlohmann::json parsed = nlohmann::json::parse(ReadWholeFile(path));  // throws on a broken file
+        (void)parsed;
       } else if (ext == ".jsonl") {
         std::ifstream in(path);
-        for (std::string line; std::getline(in, line);) nlohmann::json::parse(line);
+        for (std::string line; std::getline(in, line);) {
+          const nlohmann::json parsed = nlohmann::json::parse(line);
+          (void)parsed;
+        }
       } else if (ext == ".yaml") {
         EXPECT_FALSE(ReadWholeFile(path).empty()) << path;
       } else if (e.path().filename() == "cameras.txt") {

@@ -66,7 +66,10 @@ TEST(CliStopSignals, ReconstructStoppedBySigtermWritesTheFramesDoneAndExits143) 
   int stats = 0;
   std::ifstream run_stats(out / "run_stats.jsonl");
   for (std::string line; std::getline(run_stats, line);) {
-    EXPECT_NO_THROW(nlohmann::json::parse(line)) << line;
+    EXPECT_NO_THROW({
+      const nlohmann::json parsed = nlohmann::json::parse(line);
+      (void)parsed;
+    }) << line;
     ++stats;
   }
   EXPECT_EQ(stats, written);
