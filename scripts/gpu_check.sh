@@ -62,6 +62,12 @@ while [ $# -gt 0 ]; do
   shift
 done
 
+# Folders given on the command line are relative to where the script was started.
+abspath() { case "$1" in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac }
+[ -n "$deps" ] && deps="$(abspath "$deps")"
+[ -n "$out" ] && out="$(abspath "$out")"
+build="$(abspath "$build")"
+
 # ---- --fetch-deps: on a Debian 12 machine with apt ----
 if [ -n "$fetch_deps" ]; then
   mkdir -p "$fetch_deps" && cd "$fetch_deps" || die "cannot make $fetch_deps"
@@ -100,7 +106,7 @@ command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,memory.total,dri
 # ---- the small libraries: the system's, or the .deb files of --deps unpacked ----
 prefix_path="$torch_prefix"
 if [ -n "$deps" ]; then
-  deps="$(cd "$deps" && pwd)" || die "--deps $deps is not a folder"
+  [ -d "$deps" ] || die "--deps $deps is not a folder"
   root="$deps/root"
   if [ ! -f "$root/.unpacked" ]; then
     rm -rf "$root" && mkdir -p "$root"
