@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "rrr/io/safetensors.h"
 #include "rrr/model/tensor_io.h"
@@ -24,15 +26,26 @@ inline std::string TestDevice() {
   return device != nullptr && *device != '\0' ? device : "cpu";
 }
 
+// The checks every comparison starts with: `ours` is defined, has ref's shape and is finite.
+// Returns both in float64 on the CPU, or nothing when a comparison cannot go on.
+inline std::optional<std::pair<torch::Tensor, torch::Tensor>> ComparableTensors(const torch::Tensor& ours_in,
+                                                                                const torch::Tensor& ref_in,
+                                                                                const std::string& what) {
+  EXPECT_TRUE(ours_in.defined()) << what << " is missing";
+  if (!ours_in.defined()) return std::nullopt;
+  torch::Tensor ours = ours_in.detach().to(torch::kFloat64).cpu();
+  torch::Tensor ref = ref_in.detach().to(torch::kFloat64).cpu();
+  EXPECT_EQ(ours.sizes(), ref.sizes()) << what;
+  if (ours.sizes() != ref.sizes()) return std::nullopt;
+  EXPECT_TRUE(torch::isfinite(ours).all().item<bool>()) << what << " has non-finite values";
+  return std::make_pair(std::move(ours), std::move(ref));
+}
+
 // |ours - ref| <= 2e-5 + 2e-5 |ref| for every element; returns the max abs difference.
 inline double ExpectStrictClose(const torch::Tensor& ours_in, const torch::Tensor& ref_in, const std::string& what) {
-  EXPECT_TRUE(ours_in.defined()) << what << " is missing";
-  if (!ours_in.defined()) return 0;
-  const torch::Tensor ours = ours_in.detach().to(torch::kFloat64).cpu();
-  const torch::Tensor ref = ref_in.detach().to(torch::kFloat64).cpu();
-  EXPECT_EQ(ours.sizes(), ref.sizes()) << what;
-  if (ours.sizes() != ref.sizes()) return 0;
-  EXPECT_TRUE(torch::isfinite(ours).all().item<bool>()) << what << " has non-finite values";
+  const auto tensors = ComparableTensors(ours_in, ref_in, what);
+  if (!tensors) return 0;
+  const auto& [ours, ref] = *tensors;
   const torch::Tensor diff = (ours - ref).abs();
   const torch::Tensor excess = diff - (2e-5 + 2e-5 * ref.abs());
   const double max_diff = ours.numel() ? diff.max().item<double>() : 0.0;
@@ -48,13 +61,9 @@ inline double ExpectStrictClose(const torch::Tensor& ours_in, const torch::Tenso
 // Returns the ratio.
 constexpr double kBf16Tolerance = 0.1;
 inline double ExpectBf16Close(const torch::Tensor& ours_in, const torch::Tensor& ref_in, const std::string& what) {
-  EXPECT_TRUE(ours_in.defined()) << what << " is missing";
-  if (!ours_in.defined()) return 0;
-  const torch::Tensor ours = ours_in.detach().to(torch::kFloat64).cpu();
-  const torch::Tensor ref = ref_in.detach().to(torch::kFloat64).cpu();
-  EXPECT_EQ(ours.sizes(), ref.sizes()) << what;
-  if (ours.sizes() != ref.sizes() || ours.numel() == 0) return 0;
-  EXPECT_TRUE(torch::isfinite(ours).all().item<bool>()) << what << " has non-finite values";
+  const auto tensors = ComparableTensors(ours_in, ref_in, what);
+  if (!tensors || tensors->first.numel() == 0) return 0;
+  const auto& [ours, ref] = *tensors;
   const double ratio = (ours - ref).abs().max().item<double>() / std::max(ref.abs().max().item<double>(), 1e-12);
   EXPECT_LE(ratio, kBf16Tolerance) << what << ": max |d| / max |ref| = " << ratio;
   return ratio;
