@@ -1,7 +1,7 @@
 # rrr: native C++17 / LibTorch framework for R^3 streaming 3D reconstruction.
-# One project; every folder is its own library target, in the dependency order of
-# docs/architecture.md: core -> geometry -> io -> model -> refine -> stream ->
-# data_loaders -> train -> eval -> cli.
+# One project; every folder is its own library target (or targets), in the dependency order of
+# docs/architecture.md: core -> geometry -> io -> export -> viewer -> model -> refine -> stream ->
+# reconstruct -> data_loaders -> train -> eval -> cli.
 cmake_minimum_required(VERSION 3.18)
 project(rrr VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -18,7 +18,7 @@ option(RRR_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(RRR_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 # all: every module (Debian 12 / 13 with scripts/setup.sh's packages). network: the network, the
 # training core and their checks alone -- core, geometry, io (without image codecs and .npz), model,
-# train's data-free core, tests/model, network_bench and gpu_step_check -- which need only LibTorch,
+# train's data-free core, their suites, network_bench and network_train_check -- which need only LibTorch,
 # Eigen, yaml-cpp, nlohmann-json, CLI11 and GoogleTest, not OpenCV, HDF5, libzip, Ceres or Open3D
 # (scripts/gpu_check.sh builds it on GPU machines that have PyTorch and nothing else).
 set(RRR_MODULES all CACHE STRING "Which modules to build: all or network")
@@ -47,6 +47,7 @@ if(RRR_MODULES STREQUAL "all")
   add_subdirectory(rrr/export)
   add_subdirectory(rrr/viewer)
   add_subdirectory(rrr/stream)
+  add_subdirectory(rrr/reconstruct)
   add_subdirectory(data_loaders)
 endif()
 add_subdirectory(train)

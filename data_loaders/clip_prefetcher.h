@@ -29,8 +29,8 @@ struct LoadedClip {
 using LoadedBatch = std::vector<LoadedClip>;
 
 struct ClipPrefetcherOptions {
-  int threads = 2;            // worker threads (0 = load in Next())
-  int queue_depth = 4;        // batches held ahead of the consumer
+  int threads = 2;              // worker threads (0 = load in Next())
+  int queue_depth = 4;          // batches held ahead of the consumer
   bool normalize_scene = true;  // apply NormalizeClipScene to clips with poses
   ViewPreprocessOptions preprocess;
 };

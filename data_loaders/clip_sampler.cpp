@@ -48,11 +48,12 @@ void ClipSamplerOptions::Check() const {
   RequireOption(max_views >= min_views, "max_views", "is below min_views", ">= min_views");
   RequireOption(!strides.empty(), "strides", "is empty", "at least one stride");
   for (int s : strides) RequireOption(s >= 1, "strides", "has a stride below 1", "strides >= 1");
-  RequireOption(max_view_angle_degrees >= 0 && max_view_angle_degrees <= 180, "max_view_angle_degrees",
-                "out of range", "0..180");
+  RequireOption(max_view_angle_degrees >= 0 && max_view_angle_degrees <= 180, "max_view_angle_degrees", "out of range",
+                "0..180");
   RequireOption(max_baseline >= 0, "max_baseline", "is negative", ">= 0");
   RequireOption(frames_per_batch >= max_views, "frames_per_batch", "is below max_views", ">= max_views");
-  RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range", "in [0, 1]");
+  RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range",
+                "in [0, 1]");
   RequireOption(world_size >= 1, "world_size", "must be positive", ">= 1");
   RequireOption(rank >= 0 && rank < world_size, "rank", "out of range", "0..world_size-1");
 }
@@ -78,7 +79,8 @@ bool ClipSampler::Overlaps(const FrameRecord& a, const FrameRecord& b) const {
 }
 
 std::vector<ClipRef> ClipSampler::Clips(int64_t epoch) const {
-  Random rng(static_cast<uint64_t>(options_.seed) * 0x9E3779B97F4A7C15ull ^ static_cast<uint64_t>(epoch) * 0xBF58476D1CE4E5B9ull);
+  Random rng(static_cast<uint64_t>(options_.seed) * 0x9E3779B97F4A7C15ull ^
+             static_cast<uint64_t>(epoch) * 0xBF58476D1CE4E5B9ull);
   std::vector<ClipRef> clips;
   for (std::size_t s = 0; s < sequences_.size(); ++s) {
     const std::size_t n = sequences_[s]->size();
@@ -92,8 +94,7 @@ std::vector<ClipRef> ClipSampler::Clips(int64_t epoch) const {
       ClipRef clip;
       clip.sequence = s;
       for (std::size_t f = start; f < n && clip.frames.size() < static_cast<std::size_t>(views); f += stride) {
-        if (!clip.frames.empty() &&
-            !Overlaps(sequences_[s]->record(clip.frames.back()), sequences_[s]->record(f))) {
+        if (!clip.frames.empty() && !Overlaps(sequences_[s]->record(clip.frames.back()), sequences_[s]->record(f))) {
           break;  // camera jump: the clip ends here
         }
         clip.frames.push_back(f);
@@ -101,8 +102,8 @@ std::vector<ClipRef> ClipSampler::Clips(int64_t epoch) const {
       const std::size_t used = clip.frames.empty() ? 1 : (clip.frames.back() - start + 1);
       if (clip.frames.size() >= static_cast<std::size_t>(options_.min_views)) {
         // Drawn only when enabled, so runs without reversal sample as before it existed.
-        if (options_.reverse_probability > 0 &&
-            static_cast<double>(rng.Below(1ull << 30)) < options_.reverse_probability * static_cast<double>(1ull << 30)) {
+        if (options_.reverse_probability > 0 && static_cast<double>(rng.Below(1ull << 30)) <
+                                                    options_.reverse_probability * static_cast<double>(1ull << 30)) {
           std::reverse(clip.frames.begin(), clip.frames.end());
         }
         clips.push_back(std::move(clip));
@@ -136,8 +137,7 @@ std::vector<ClipBatch> ClipSampler::Batches(int64_t epoch) const {
   return batches;
 }
 
-MixtureClipSampler::MixtureClipSampler(std::vector<ClipSampler> components, std::vector<double> weights,
-                                       int64_t seed)
+MixtureClipSampler::MixtureClipSampler(std::vector<ClipSampler> components, std::vector<double> weights, int64_t seed)
     : components_(std::move(components)), seed_(seed) {
   RRR_CHECK(!components_.empty() && components_.size() == weights.size())
       << components_.size() << " components, " << weights.size() << " weights";
@@ -196,7 +196,8 @@ std::vector<ClipRef> MixtureClipSampler::Clips(int64_t epoch) const {
       start += static_cast<int64_t>(part.size());
     }
   }
-  Random rng(static_cast<uint64_t>(seed_) * 0xD1B54A32D192ED03ull ^ static_cast<uint64_t>(epoch) * 0x94D049BB133111EBull);
+  Random rng(static_cast<uint64_t>(seed_) * 0xD1B54A32D192ED03ull ^
+             static_cast<uint64_t>(epoch) * 0x94D049BB133111EBull);
   rng.Shuffle(clips);
   return clips;
 }

@@ -6,11 +6,11 @@
 // optical axes within max_view_angle_degrees and centres within max_baseline) cuts a clip where
 // the camera jumps, and drops it if fewer than min_views remain. With reverse_probability > 0 a
 // clip is played backwards with that chance: a camera path run in reverse is a camera path too,
-// and it keeps a causal model from reading the motion's direction off the frame order alone. Clips are then shuffled, sharded
-// by rank (clip i goes to rank i % world_size; every rank gets the same count, so steps stay in
-// lockstep) and packed into dynamic batches: consecutive clips while the total number of frames
-// stays within frames_per_batch. Everything is a deterministic function of (seed, epoch).
-// Only the FrameRecords are used (poses, names); no pixels are read.
+// and it keeps a causal model from reading the motion's direction off the frame order alone. Clips are then shuffled,
+// sharded by rank (clip i goes to rank i % world_size; every rank gets the same count, so steps stay in lockstep) and
+// packed into dynamic batches: consecutive clips while the total number of frames stays within frames_per_batch.
+// Everything is a deterministic function of (seed, epoch). Only the FrameRecords are used (poses, names); no pixels are
+// read.
 #pragma once
 
 #include <cstdint>
@@ -38,7 +38,7 @@ struct ClipSamplerOptions {
 };
 
 struct ClipRef {
-  std::size_t sequence = 0;        // index into the sampler's sequences
+  std::size_t sequence = 0;         // index into the sampler's sequences
   std::vector<std::size_t> frames;  // frame indices in clip order: increasing, or decreasing when reversed
 };
 

@@ -18,12 +18,9 @@ ClipShapeMode ParseClipShapeMode(const std::string& name, const std::string& fie
 
 const char* ClipShapeModeName(ClipShapeMode mode) {
   switch (mode) {
-    case ClipShapeMode::kBuckets:
-      return "buckets";
-    case ClipShapeMode::kNative:
-      return "native";
-    default:
-      return "fixed";
+    case ClipShapeMode::kBuckets: return "buckets";
+    case ClipShapeMode::kNative: return "native";
+    default: return "fixed";
   }
 }
 

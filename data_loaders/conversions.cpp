@@ -54,8 +54,7 @@ cv::Mat DepthFromUint16(const cv::Mat& raw, double metres_per_unit, const std::v
     float* out = depth.ptr<float>(r);
     for (int c = 0; c < raw.cols; ++c) {
       const uint16_t v = in[c];
-      const bool invalid =
-          v == 0 || std::find(invalid_codes.begin(), invalid_codes.end(), v) != invalid_codes.end();
+      const bool invalid = v == 0 || std::find(invalid_codes.begin(), invalid_codes.end(), v) != invalid_codes.end();
       out[c] = invalid ? 0.0f : static_cast<float>(v * metres_per_unit);
     }
   }
@@ -96,8 +95,7 @@ cv::Mat Float16BitsFromDepth(const cv::Mat& depth) {
   return cv::Mat(half.rows, half.cols, CV_16UC1, half.data).clone();
 }
 
-cv::Mat ZDepthFromRayDistanceMap(const cv::Mat& distance, const PinholeIntrinsics& intrinsics,
-                                 double pixel_offset) {
+cv::Mat ZDepthFromRayDistanceMap(const cv::Mat& distance, const PinholeIntrinsics& intrinsics, double pixel_offset) {
   RRR_CHECK(distance.type() == CV_32FC1) << "ZDepthFromRayDistanceMap needs CV_32FC1";
   cv::Mat depth(distance.size(), CV_32FC1);
   for (int r = 0; r < distance.rows; ++r) {
@@ -233,9 +231,9 @@ cv::Mat ReadSintelDepth(const std::string& path) {
   }
   const std::size_t expected = 12 + static_cast<std::size_t>(width) * height * 4;
   if (bytes.size() != expected) {
-    throw InputError(path, "data", "file has " + std::to_string(bytes.size()) + " bytes",
-                     std::to_string(expected) + " bytes for " + std::to_string(width) + "x" +
-                         std::to_string(height) + " float32");
+    throw InputError(
+        path, "data", "file has " + std::to_string(bytes.size()) + " bytes",
+        std::to_string(expected) + " bytes for " + std::to_string(width) + "x" + std::to_string(height) + " float32");
   }
   cv::Mat depth(height, width, CV_32FC1);
   std::memcpy(depth.data, bytes.data() + 12, expected - 12);
@@ -291,7 +289,8 @@ void WriteSintelCamera(const std::string& path, const SintelCamera& camera) {
 }
 
 cv::Mat ReadRawFloat32Depth(const std::string& path, int width, int height) {
-  if (width <= 0 || height <= 0) throw InputError(path, "size", "image size unknown or not positive", "width, height > 0");
+  if (width <= 0 || height <= 0)
+    throw InputError(path, "size", "image size unknown or not positive", "width, height > 0");
   const std::string bytes = ReadFileToString(path);
   const std::size_t expected = static_cast<std::size_t>(width) * height * 4;
   if (bytes.size() != expected) {
@@ -382,8 +381,7 @@ Hdf5Array ReadHdf5Dataset(const std::string& path, const std::string& dataset_na
     if (count > (int64_t{1} << 30)) throw InputError(path, dataset_name, "HDF5 dataset too large", "< 2^30 elements");
   }
   array.values.resize(static_cast<std::size_t>(count));
-  if (count > 0 &&
-      H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.values.data()) < 0) {
+  if (count > 0 && H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.values.data()) < 0) {
     throw InputError(path, dataset_name, "cannot read HDF5 dataset (corrupt or truncated file)", "readable data");
   }
   return array;
@@ -400,7 +398,8 @@ cv::Mat Hdf5ArrayToMat(const Hdf5Array& array, const std::string& source) {
   cv::Mat m(static_cast<int>(s[0]), static_cast<int>(s[1]), CV_32FC1);
   for (int r = 0; r < m.rows; ++r) {
     float* out = m.ptr<float>(r);
-    for (int c = 0; c < m.cols; ++c) out[c] = static_cast<float>(array.values[static_cast<std::size_t>(r) * m.cols + c]);
+    for (int c = 0; c < m.cols; ++c)
+      out[c] = static_cast<float>(array.values[static_cast<std::size_t>(r) * m.cols + c]);
   }
   return m;
 }

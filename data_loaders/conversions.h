@@ -25,16 +25,16 @@ namespace rrr {
 // ---- Depth units --------------------------------------------------------------------------
 
 // Metres per stored unit of the common integer depth encodings.
-constexpr double kMillimetre = 1e-3;       // ScanNet, ARKitScenes, 7-Scenes, NRGBD, WildRGBD, ASE
-constexpr double kCentimetre = 1e-2;       // Virtual KITTI 2
-constexpr double kKittiDepthUnit = 1.0 / 256.0;   // KITTI depth annotations
-constexpr double kTumDepthUnit = 1.0 / 5000.0;    // TUM RGB-D, Bonn
+constexpr double kMillimetre = 1e-3;             // ScanNet, ARKitScenes, 7-Scenes, NRGBD, WildRGBD, ASE
+constexpr double kCentimetre = 1e-2;             // Virtual KITTI 2
+constexpr double kKittiDepthUnit = 1.0 / 256.0;  // KITTI depth annotations
+constexpr double kTumDepthUnit = 1.0 / 5000.0;   // TUM RGB-D, Bonn
 
 // uint16 (CV_16UC1) depth -> float metres: value * metres_per_unit. 0 and every code in
 // `invalid_codes` (e.g. 65535 for 7-Scenes, VKITTI2 sky) become 0. InputError(source, ...) when
 // `raw` is not CV_16UC1.
-cv::Mat DepthFromUint16(const cv::Mat& raw, double metres_per_unit,
-                        const std::vector<uint16_t>& invalid_codes = {}, const std::string& source = "");
+cv::Mat DepthFromUint16(const cv::Mat& raw, double metres_per_unit, const std::vector<uint16_t>& invalid_codes = {},
+                        const std::string& source = "");
 
 // Mask (CV_8UC1, 255 = set) of the pixels of a uint16 map equal to `code` (e.g. VKITTI2 sky 65535).
 cv::Mat MaskOfUint16Code(const cv::Mat& raw, uint16_t code);
@@ -82,9 +82,8 @@ Rigid3 WorldFromCamFromPyTorch3D(const Eigen::Matrix3d& R, const Eigen::Vector3d
 // format "ndc_isotropic": s = min(W, H) / 2 for both axes; "ndc_norm_image_bounds": s = (W/2, H/2).
 // f_px = f_ndc * s, c_px = (W/2, H/2) - pp_ndc * s. InputError for another format.
 PinholeIntrinsics IntrinsicsFromPyTorch3DNdc(const Eigen::Vector2d& focal_length_ndc,
-                                             const Eigen::Vector2d& principal_point_ndc, int width,
-                                             int height, const std::string& format,
-                                             const std::string& source = "");
+                                             const Eigen::Vector2d& principal_point_ndc, int width, int height,
+                                             const std::string& format, const std::string& source = "");
 
 // COLMAP camera -> pinhole intrinsics in rrr's pixel convention. COLMAP puts the centre of the
 // top-left pixel at (0.5, 0.5); rrr at (0, 0), so cx = cx_colmap - 0.5, cy = cy_colmap - 0.5.
@@ -129,8 +128,7 @@ Hdf5Array ReadHdf5Dataset(const std::string& path, const std::string& dataset_na
 // A 2D array (or 3D with a trailing size-1 axis) as a CV_32FC1 Mat; InputError otherwise.
 cv::Mat Hdf5ArrayToMat(const Hdf5Array& array, const std::string& source);
 // Writes one dataset (float32 when `as_float32`, else float64) into a new file, for fixtures.
-void WriteHdf5Dataset(const std::string& path, const std::string& dataset_name,
-                      const std::vector<int64_t>& shape, const std::vector<double>& values,
-                      bool as_float32 = true);
+void WriteHdf5Dataset(const std::string& path, const std::string& dataset_name, const std::vector<int64_t>& shape,
+                      const std::vector<double>& values, bool as_float32 = true);
 
 }  // namespace rrr

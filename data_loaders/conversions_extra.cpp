@@ -126,8 +126,8 @@ double AseRgbValidRadius(int image_size) {
 }
 
 Rigid3 AseDeviceFromRgbCamera() {
-  const Eigen::Quaterniond q = QuaternionFromWxyz(0.9441858687689326, 0.326409343828490850,
-                                                  0.029274992008313648, 0.033361059956531547);
+  const Eigen::Quaterniond q =
+      QuaternionFromWxyz(0.9441858687689326, 0.326409343828490850, 0.029274992008313648, 0.033361059956531547);
   return Rigid3(q, Eigen::Vector3d(-0.007530096566173914, -0.010908549841580260, -0.003598063315542823));
 }
 
@@ -177,8 +177,7 @@ cv::Mat OmniWorldDepthFromPng(const cv::Mat& raw, const std::string& source) {
   return depth;
 }
 
-PinholeIntrinsics HyperSimIntrinsicsFromProjection(const Eigen::Matrix4d& m, int width, int height,
-                                                   double* skew) {
+PinholeIntrinsics HyperSimIntrinsicsFromProjection(const Eigen::Matrix4d& m, int width, int height, double* skew) {
   RRR_CHECK(width > 0 && height > 0) << "image size " << width << "x" << height;
   PinholeIntrinsics k;
   k.fx = m(0, 0) * width / 2.0;
@@ -226,8 +225,7 @@ cv::Mat TonemapHyperSimColor(const cv::Mat& hdr, const cv::Mat& valid) {
 }
 
 Rigid3 InterpolatePose(double t0, const Rigid3& a, double t1, const Rigid3& b, double t) {
-  RRR_CHECK(t0 < t1 && t >= t0 && t <= t1) << "interpolation time " << t << " outside [" << t0 << ", "
-                                           << t1 << "]";
+  RRR_CHECK(t0 < t1 && t >= t0 && t <= t1) << "interpolation time " << t << " outside [" << t0 << ", " << t1 << "]";
   const double w = (t - t0) / (t1 - t0);
   const Eigen::Quaterniond qa = a.quaternion(), qb = b.quaternion();
   const Eigen::Quaterniond q = qa.slerp(w, qb);  // Eigen's slerp takes the shorter arc

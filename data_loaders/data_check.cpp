@@ -39,8 +39,7 @@ std::string IntrinsicsProblem(const PinholeIntrinsics& k, int width, int height)
   return "";
 }
 
-SequenceCheck CheckSequence(const Dataset& dataset, const std::string& name,
-                            const DataCheckOptions& o) {
+SequenceCheck CheckSequence(const Dataset& dataset, const std::string& name, const DataCheckOptions& o) {
   SequenceCheck check;
   check.name = name;
   SequencePtr seq;
@@ -63,7 +62,8 @@ SequenceCheck CheckSequence(const Dataset& dataset, const std::string& name,
   std::vector<std::size_t> indices;
   const std::size_t n = seq->size();
   const std::size_t want = o.max_frames > 0 ? std::min<std::size_t>(n, o.max_frames) : n;
-  for (std::size_t i = 0; i < want; ++i) indices.push_back(want == n ? i : i * (n - 1) / std::max<std::size_t>(1, want - 1));
+  for (std::size_t i = 0; i < want; ++i)
+    indices.push_back(want == n ? i : i * (n - 1) / std::max<std::size_t>(1, want - 1));
   std::vector<double> frame_medians;
   std::vector<std::string> frame_names;
   double valid_sum = 0;
@@ -124,14 +124,15 @@ void DataCheckOptions::Visit(OptionVisitor& v) {
   v.Field("max_frames", max_frames, "frames loaded per sequence, evenly spread (0 = all)");
   v.Field("min_metric_depth", min_metric_depth, "lowest plausible median depth of a metric sequence, metres");
   v.Field("max_metric_depth", max_metric_depth, "highest plausible median depth of a metric sequence, metres");
-  v.Field("max_depth_jump", max_depth_jump, "largest plausible factor between a frame's and the sequence's median depth");
+  v.Field("max_depth_jump", max_depth_jump,
+          "largest plausible factor between a frame's and the sequence's median depth");
   v.Field("min_valid_fraction", min_valid_fraction, "report frames with less valid depth than this (0 = off)");
 }
 
 void DataCheckOptions::Check() const {
   RequireOption(max_frames >= 0, "max_frames", "is negative", ">= 0");
-  RequireOption(min_metric_depth > 0 && max_metric_depth > min_metric_depth, "max_metric_depth",
-                "range is empty", "0 < min_metric_depth < max_metric_depth");
+  RequireOption(min_metric_depth > 0 && max_metric_depth > min_metric_depth, "max_metric_depth", "range is empty",
+                "0 < min_metric_depth < max_metric_depth");
   RequireOption(max_depth_jump > 1, "max_depth_jump", "must exceed 1", "> 1");
   RequireOption(min_valid_fraction >= 0 && min_valid_fraction <= 1, "min_valid_fraction", "out of range", "0..1");
 }
@@ -145,8 +146,8 @@ std::size_t DataCheckReport::ProblemCount() const {
 std::string DataCheckReport::Summary() const {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-40s %7s %7s %7s %10s %12s %7s  %s\n", "sequence", "frames", "checked",
-                "missing", "unreadable", "median_depth", "valid%", "status");
+  std::snprintf(line, sizeof(line), "%-40s %7s %7s %7s %10s %12s %7s  %s\n", "sequence", "frames", "checked", "missing",
+                "unreadable", "median_depth", "valid%", "status");
   out += line;
   for (const SequenceCheck& s : sequences) {
     std::snprintf(line, sizeof(line), "%-40s %7zu %7zu %7zu %10zu %12.4g %7.1f  %s\n", s.name.c_str(), s.frames,
@@ -168,7 +169,8 @@ DataCheckReport CheckDataset(const DatasetOptions& dataset_options, const DataCh
   const DatasetPtr dataset = OpenDataset(dataset_options);
   DataCheckReport report;
   report.dataset = dataset_options.name;
-  for (const std::string& name : dataset->ListSequences()) report.sequences.push_back(CheckSequence(*dataset, name, options));
+  for (const std::string& name : dataset->ListSequences())
+    report.sequences.push_back(CheckSequence(*dataset, name, options));
   return report;
 }
 

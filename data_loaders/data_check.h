@@ -30,12 +30,12 @@ struct DataCheckOptions {
 
 struct SequenceCheck {
   std::string name;
-  std::size_t frames = 0;      // frames the reader lists
-  std::size_t checked = 0;     // frames loaded
+  std::size_t frames = 0;   // frames the reader lists
+  std::size_t checked = 0;  // frames loaded
   std::size_t missing_files = 0;
-  std::size_t unreadable = 0;  // frames whose loading failed
-  double median_depth = 0.0;   // median over checked frames of each frame's median valid depth
-  double valid_fraction = 0.0; // mean fraction of valid depth pixels
+  std::size_t unreadable = 0;         // frames whose loading failed
+  double median_depth = 0.0;          // median over checked frames of each frame's median valid depth
+  double valid_fraction = 0.0;        // mean fraction of valid depth pixels
   std::vector<std::string> problems;  // one line each, naming the file or frame
   bool ok() const { return problems.empty(); }
 };

@@ -20,8 +20,7 @@ void DatasetOptions::Check() const {
   RequireOption(!name.empty(), "name", "is empty", "a dataset registry name");
   for (const std::string& p : params) {
     const auto eq = p.find('=');
-    RequireOption(eq != std::string::npos && eq > 0, "params", "entry '" + p + "' is malformed",
-                  "key=value");
+    RequireOption(eq != std::string::npos && eq > 0, "params", "entry '" + p + "' is malformed", "key=value");
   }
 }
 
@@ -45,7 +44,8 @@ int64_t DatasetOptions::IntParam(const std::string& key, int64_t fallback, int64
     throw InputError("option", "params." + key, "'" + text + "' is not an integer", "an integer");
   }
   if (value < min_value) {
-    throw InputError("option", "params." + key, std::to_string(value) + " is too small", ">= " + std::to_string(min_value));
+    throw InputError("option", "params." + key, std::to_string(value) + " is too small",
+                     ">= " + std::to_string(min_value));
   }
   return value;
 }
@@ -68,8 +68,7 @@ void DatasetOptions::RequireKnownParams(const std::vector<std::string>& known) c
   }
 }
 
-std::vector<std::string> FilterSequences(const std::vector<std::string>& available,
-                                         const DatasetOptions& options) {
+std::vector<std::string> FilterSequences(const std::vector<std::string>& available, const DatasetOptions& options) {
   if (options.sequences.empty()) return available;
   for (const std::string& want : options.sequences) {
     if (std::find(available.begin(), available.end(), want) == available.end()) {

@@ -62,7 +62,6 @@ using DatasetPtr = std::unique_ptr<Dataset>;
 
 // Helper for readers: keeps the names listed in options.sequences (all when it is empty) and
 // throws InputError for a requested name that is not in `available`.
-std::vector<std::string> FilterSequences(const std::vector<std::string>& available,
-                                         const DatasetOptions& options);
+std::vector<std::string> FilterSequences(const std::vector<std::string>& available, const DatasetOptions& options);
 
 }  // namespace rrr

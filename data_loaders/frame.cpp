@@ -28,8 +28,7 @@ void ZeroInvalidDepth(cv::Mat& depth) {
   }
 }
 
-static void CheckMask(const cv::Mat& mask, const cv::Size& size, const std::string& source,
-                      const char* field) {
+static void CheckMask(const cv::Mat& mask, const cv::Size& size, const std::string& source, const char* field) {
   if (mask.empty()) return;
   if (mask.type() != CV_8UC1 || mask.size() != size) {
     throw InputError(source, field, "mask has the wrong type or size",

@@ -22,16 +22,16 @@
 namespace rrr {
 
 struct Frame {
-  cv::Mat image;       // CV_8UC3, RGB, H x W
-  cv::Mat depth;       // CV_32FC1, z-depth, 0 = invalid; same size as image, or empty
-  cv::Mat valid_mask;  // CV_8UC1, 255 where depth is valid ground truth; empty when depth is empty
-  cv::Mat sky_mask;    // CV_8UC1, 255 on sky (far, excluded from depth losses); optional
+  cv::Mat image;         // CV_8UC3, RGB, H x W
+  cv::Mat depth;         // CV_32FC1, z-depth, 0 = invalid; same size as image, or empty
+  cv::Mat valid_mask;    // CV_8UC1, 255 where depth is valid ground truth; empty when depth is empty
+  cv::Mat sky_mask;      // CV_8UC1, 255 on sky (far, excluded from depth losses); optional
   cv::Mat dynamic_mask;  // CV_8UC1, 255 on moving objects; optional
 
   PinholeIntrinsics intrinsics;
   bool has_intrinsics = true;  // false where the dataset ships no calibration (KITTI gathered eval)
-  Rigid3 world_from_cam;  // camera-to-world, OpenCV axes
-  bool has_pose = false;  // true when world_from_cam is ground truth (not for e.g. KITTI depth eval)
+  Rigid3 world_from_cam;       // camera-to-world, OpenCV axes
+  bool has_pose = false;       // true when world_from_cam is ground truth (not for e.g. KITTI depth eval)
 
   double timestamp = 0.0;  // seconds where the dataset has times, else the frame index
   int64_t index = 0;       // position of the frame in its sequence

@@ -32,7 +32,8 @@ Eigen::MatrixXd NpyToMatrix(const NpyArray& a, int rows, int cols, const std::st
   Eigen::MatrixXd m(rows, cols);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
-      const double x = a.fortran_order ? v[static_cast<std::size_t>(c) * rows + r] : v[static_cast<std::size_t>(r) * cols + c];
+      const double x =
+          a.fortran_order ? v[static_cast<std::size_t>(c) * rows + r] : v[static_cast<std::size_t>(r) * cols + c];
       if (!std::isfinite(x)) throw InputError(source, key, "value is not finite", "finite numbers");
       m(r, c) = x;
     }
@@ -85,8 +86,9 @@ SequencePtr OpenFrameFolder(const std::string& dir, const std::string& name) {
   if (has_trajectory) {
     trajectory = ReadTumTrajectory(trajectory_path);
     if (trajectory.size() != stems.size()) {
-      throw InputError(trajectory_path, "", "has " + std::to_string(trajectory.size()) + " poses but color/ has " +
-                                                std::to_string(stems.size()) + " images",
+      throw InputError(trajectory_path, "",
+                       "has " + std::to_string(trajectory.size()) + " poses but color/ has " +
+                           std::to_string(stems.size()) + " images",
                        "one pose per frame");
     }
   }
@@ -106,7 +108,8 @@ SequencePtr OpenFrameFolder(const std::string& dir, const std::string& name) {
     const Eigen::Matrix4d pose = NpyToMatrix(arrays.at("pose"), 4, 4, rec.files["camera"], "pose");
     rec.world_from_cam = Rigid3::FromMatrix(pose);
     rec.has_pose = true;
-    rec.intrinsics = PinholeIntrinsics::FromMatrix(NpyToMatrix(arrays.at("intrinsics"), 3, 3, rec.files["camera"], "intrinsics"));
+    rec.intrinsics =
+        PinholeIntrinsics::FromMatrix(NpyToMatrix(arrays.at("intrinsics"), 3, 3, rec.files["camera"], "intrinsics"));
     rec.intrinsics.Check(rec.files["camera"]);
     rec.has_intrinsics = true;
     rec.timestamp = has_trajectory ? trajectory.timestamps[i] : static_cast<double>(i);
@@ -136,26 +139,25 @@ SequencePtr OpenFrameFolder(const std::string& dir, const std::string& name) {
 }
 
 void RegisterFrameFolderDataset(DatasetRegistry& registry) {
-  registry.Register(
-      "frame_folder", "color/ depth/ camera/ per-frame folders (rrr synth, rrr reconstruct, CUT3R, R^3 demo)",
-      [](const DatasetOptions& o) -> DatasetPtr {
-        o.RequireKnownParams({});
-        RequireDirectory(o.root, "frame folder root");
-        std::vector<std::string> names;
-        const bool single = IsFrameFolder(o.root);
-        if (single) {
-          names.push_back(std::filesystem::path(o.root).filename().string());
-        } else {
-          for (const std::string& sub : ListSubdirectories(o.root))
-            if (IsFrameFolder(JoinPath(o.root, sub))) names.push_back(sub);
-        }
-        DatasetInfo info{"frame_folder", "per-frame folders", false, false, true, true};
-        const std::string root = o.root;
-        return std::make_unique<ListedDataset>(info, o, names,
-                                               [root, single](const std::string& name) {
-                                                 return OpenFrameFolder(single ? root : JoinPath(root, name), name);
-                                               });
-      });
+  registry.Register("frame_folder",
+                    "color/ depth/ camera/ per-frame folders (rrr synth, rrr reconstruct, CUT3R, R^3 demo)",
+                    [](const DatasetOptions& o) -> DatasetPtr {
+                      o.RequireKnownParams({});
+                      RequireDirectory(o.root, "frame folder root");
+                      std::vector<std::string> names;
+                      const bool single = IsFrameFolder(o.root);
+                      if (single) {
+                        names.push_back(std::filesystem::path(o.root).filename().string());
+                      } else {
+                        for (const std::string& sub : ListSubdirectories(o.root))
+                          if (IsFrameFolder(JoinPath(o.root, sub))) names.push_back(sub);
+                      }
+                      DatasetInfo info{"frame_folder", "per-frame folders", false, false, true, true};
+                      const std::string root = o.root;
+                      return std::make_unique<ListedDataset>(info, o, names, [root, single](const std::string& name) {
+                        return OpenFrameFolder(single ? root : JoinPath(root, name), name);
+                      });
+                    });
 }
 
 }  // namespace rrr

@@ -42,8 +42,7 @@ Frame Sequence::LoadFrame(std::size_t i) const {
   return frame;
 }
 
-SequencePtr SubsetSequence(const SequencePtr& sequence, std::size_t first, std::size_t stride,
-                           std::size_t max_frames) {
+SequencePtr SubsetSequence(const SequencePtr& sequence, std::size_t first, std::size_t stride, std::size_t max_frames) {
   RRR_CHECK(sequence != nullptr && stride >= 1) << "SubsetSequence needs a sequence and stride >= 1";
   std::vector<FrameRecord> records;
   std::vector<std::size_t> original;

@@ -20,9 +20,9 @@ namespace rrr {
 
 // What is known about a frame without reading its pixels.
 struct FrameRecord {
-  int64_t index = 0;      // position in the sequence (0-based, temporal order)
-  std::string name;       // file stem or id
-  double timestamp = 0.0; // seconds, or the frame index where the dataset has no times
+  int64_t index = 0;       // position in the sequence (0-based, temporal order)
+  std::string name;        // file stem or id
+  double timestamp = 0.0;  // seconds, or the frame index where the dataset has no times
   bool has_pose = false;
   Rigid3 world_from_cam;  // camera-to-world, OpenCV axes (valid when has_pose)
   bool has_intrinsics = false;
@@ -72,7 +72,6 @@ using SequencePtr = std::shared_ptr<const Sequence>;
 // `sequence`, at most max_frames of them (0 = no limit). Records are re-indexed from 0; frames are
 // loaded by the original sequence. E.g. TUM / ScanNet eval: stride 3, 90 frames; Bonn: first 30,
 // 110 frames.
-SequencePtr SubsetSequence(const SequencePtr& sequence, std::size_t first, std::size_t stride,
-                           std::size_t max_frames);
+SequencePtr SubsetSequence(const SequencePtr& sequence, std::size_t first, std::size_t stride, std::size_t max_frames);
 
 }  // namespace rrr

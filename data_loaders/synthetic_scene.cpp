@@ -295,7 +295,8 @@ Frame SyntheticScene::Render(int frame) const {
       depth[u] = static_cast<float>(hit.t);
       moving[u] = hit.moving ? 255 : 0;
       const Eigen::Vector3d c = Geometry::Shade(*hit.texture, o + hit.t * d);
-      for (int ch = 0; ch < 3; ++ch) rgb[u][ch] = static_cast<uint8_t>(std::lround(255.0 * std::clamp(c[ch], 0.0, 1.0)));
+      for (int ch = 0; ch < 3; ++ch)
+        rgb[u][ch] = static_cast<uint8_t>(std::lround(255.0 * std::clamp(c[ch], 0.0, 1.0)));
     }
   }
   f.intrinsics = k;
@@ -334,8 +335,8 @@ SequencePtr MakeSyntheticSequence(const SyntheticSceneOptions& options, const st
   info.name = name;
   info.metric = true;
   info.dynamic = options.moving_objects > 0;
-  return std::make_shared<Sequence>(info, std::move(records),
-                                    [scene](const FrameRecord& rec) { return scene->Render(static_cast<int>(rec.index)); });
+  return std::make_shared<Sequence>(
+      info, std::move(records), [scene](const FrameRecord& rec) { return scene->Render(static_cast<int>(rec.index)); });
 }
 
 int WriteSyntheticSequence(const SyntheticSceneOptions& options, const std::string& out_dir) {
@@ -385,7 +386,8 @@ class SyntheticDataset : public Dataset {
   }
   DatasetInfo Info() const override {
     return {"synthetic", "procedural rooms rendered exactly on the CPU (data_loaders/synthetic_scene.h)",
-            true, base_.moving_objects > 0, true, true};
+            true,        base_.moving_objects > 0,
+            true,        true};
   }
   std::vector<std::string> ListSequences() const override { return names_; }
   SequencePtr OpenSequence(const std::string& name) const override {
@@ -410,8 +412,9 @@ class SyntheticDataset : public Dataset {
 }  // namespace
 
 void RegisterSyntheticDataset(DatasetRegistry& registry) {
-  registry.Register("synthetic", "procedural rooms with exact depth and poses (params: scenes, frames, width, "
-                                 "height, seed, moving_objects, distractor_every)",
+  registry.Register("synthetic",
+                    "procedural rooms with exact depth and poses (params: scenes, frames, width, "
+                    "height, seed, moving_objects, distractor_every)",
                     [](const DatasetOptions& o) { return std::make_unique<SyntheticDataset>(o); });
 }
 

@@ -37,7 +37,7 @@ void ColourJitter(cv::Mat& rgb, const ViewPreprocessOptions& o, std::mt19937_64&
       cv::Vec3f v = p[x] * static_cast<float>(b);
       const float gray = 0.299f * v[0] + 0.587f * v[1] + 0.114f * v[2];
       for (int ch = 0; ch < 3; ++ch) {
-        float y = gray + static_cast<float>(s) * (v[ch] - gray);                           // saturation
+        float y = gray + static_cast<float>(s) * (v[ch] - gray);                                          // saturation
         y = static_cast<float>(mean_gray) + static_cast<float>(c) * (y - static_cast<float>(mean_gray));  // contrast
         p[x][ch] = std::clamp(y, 0.0f, 1.0f);
       }
@@ -51,7 +51,8 @@ std::vector<float> NormaliseImageNet(const cv::Mat& rgb01) {
   for (int r = 0; r < h; ++r) {
     const cv::Vec3f* p = rgb01.ptr<cv::Vec3f>(r);
     for (int x = 0; x < w; ++x)
-      for (int ch = 0; ch < 3; ++ch) out[(static_cast<std::size_t>(ch) * h + r) * w + x] = (p[x][ch] - kMean[ch]) / kStd[ch];
+      for (int ch = 0; ch < 3; ++ch)
+        out[(static_cast<std::size_t>(ch) * h + r) * w + x] = (p[x][ch] - kMean[ch]) / kStd[ch];
   }
   return out;
 }
@@ -62,7 +63,8 @@ void ViewPreprocessOptions::Visit(OptionVisitor& v) {
   v.Field("resize", resize, "r3 (official long side 504 + centre crop to multiples of 14) or da3 (nearest multiple)");
   v.Field("long_side", long_side, "target long side in pixels");
   v.Field("patch", patch, "image sides become multiples of this");
-  v.Field("target_width", target_width, "with target_height: resize to cover this size, then centre-crop to it (0 = off)");
+  v.Field("target_width", target_width,
+          "with target_height: resize to cover this size, then centre-crop to it (0 = off)");
   v.Field("target_height", target_height, "see target_width");
   v.Field("augment", augment, "colour augmentation (training only)");
   v.Field("brightness", brightness, "brightness jitter b: factor in [1-b, 1+b]");
@@ -73,8 +75,8 @@ void ViewPreprocessOptions::Visit(OptionVisitor& v) {
 void ViewPreprocessOptions::Check() const {
   RequireOneOf(resize, {"r3", "da3"}, "resize");
   RequireOption(patch >= 1 && long_side >= patch && long_side <= 8192, "long_side", "out of range", "patch..8192");
-  RequireOption((target_width == 0) == (target_height == 0), "target_width", "set without target_height (or the reverse)",
-                "both 0, or both positive");
+  RequireOption((target_width == 0) == (target_height == 0), "target_width",
+                "set without target_height (or the reverse)", "both 0, or both positive");
   RequireOption(target_width >= 0 && target_width <= 8192 && target_height >= 0 && target_height <= 8192,
                 "target_width", "out of range", "0..8192");
   for (double x : {brightness, contrast, saturation}) {
@@ -104,7 +106,8 @@ NetworkView PreprocessView(const Frame& frame, const ViewPreprocessOptions& o, s
     left = (resized_w - o.target_width) / 2;
     top = (resized_h - o.target_height) / 2;
     Image8 in(w0, h0, 3);
-    for (int r = 0; r < h0; ++r) std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + 3 * w0, in.Row(r));
+    for (int r = 0; r < h0; ++r)
+      std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + 3 * w0, in.Row(r));
     const Image8 resized = PilResize(in, resized_w, resized_h, scale < 1 ? PilFilter::kLanczos : PilFilter::kBicubic);
     const Image8 cropped = PilCrop(resized, left, top, o.target_width, o.target_height);
     rgb8 = cv::Mat(cropped.height, cropped.width, CV_8UC3);
@@ -113,14 +116,16 @@ NetworkView PreprocessView(const Frame& frame, const ViewPreprocessOptions& o, s
     }
   } else if (o.resize == "r3") {
     Image8 in(w0, h0, 3);
-    for (int r = 0; r < h0; ++r) std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + 3 * w0, in.Row(r));
+    for (int r = 0; r < h0; ++r)
+      std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + 3 * w0, in.Row(r));
     const PreprocessedImage p = PreprocessLikeR3(in, o.long_side, o.patch);
     resized_w = p.resized_width;
     resized_h = p.resized_height;
     left = p.crop_left;
     top = p.crop_top;
     rgb8 = cv::Mat(p.rgb.height, p.rgb.width, CV_8UC3);
-    for (int r = 0; r < p.rgb.height; ++r) std::copy(p.rgb.Row(r), p.rgb.Row(r) + 3 * p.rgb.width, rgb8.ptr<uint8_t>(r));
+    for (int r = 0; r < p.rgb.height; ++r)
+      std::copy(p.rgb.Row(r), p.rgb.Row(r) + 3 * p.rgb.width, rgb8.ptr<uint8_t>(r));
   } else {
     Da3TargetSize(w0, h0, o.long_side, o.patch, &resized_w, &resized_h);
     cv::resize(frame.image, rgb8, cv::Size(resized_w, resized_h), 0, 0,

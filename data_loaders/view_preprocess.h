@@ -37,10 +37,10 @@ struct ViewPreprocessOptions {
   int patch = 14;             // sides become multiples of this
   int target_width = 0;       // > 0 with target_height: cover-resize and centre-crop to this size
   int target_height = 0;
-  bool augment = false;       // colour augmentation (training only)
-  double brightness = 0.2;    // brightness factor drawn from [1 - b, 1 + b]
-  double contrast = 0.2;      // contrast factor drawn from [1 - c, 1 + c]
-  double saturation = 0.2;    // saturation factor drawn from [1 - s, 1 + s]
+  bool augment = false;     // colour augmentation (training only)
+  double brightness = 0.2;  // brightness factor drawn from [1 - b, 1 + b]
+  double contrast = 0.2;    // contrast factor drawn from [1 - c, 1 + c]
+  double saturation = 0.2;  // saturation factor drawn from [1 - s, 1 + s]
 
   void Visit(OptionVisitor& v);
   void Check() const;

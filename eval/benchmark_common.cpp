@@ -14,8 +14,7 @@
 namespace rrr {
 
 DatasetPtr OpenBenchmarkDataset(const std::string& dataset, const std::string& root,
-                                const std::vector<std::string>& params,
-                                const std::vector<std::string>& sequences) {
+                                const std::vector<std::string>& params, const std::vector<std::string>& sequences) {
   DatasetOptions d;
   d.name = dataset;
   d.root = root;
@@ -87,8 +86,9 @@ std::vector<int64_t> ReadOutputStreamFrames(const std::string& path) {
     }
     const int64_t output = e["output"].get<int64_t>();
     if (output != static_cast<int64_t>(frames.size())) {
-      throw InputError(path, "events", "output " + std::to_string(output) + " follows output " +
-                                           std::to_string(static_cast<int64_t>(frames.size()) - 1),
+      throw InputError(path, "events",
+                       "output " + std::to_string(output) + " follows output " +
+                           std::to_string(static_cast<int64_t>(frames.size()) - 1),
                        "outputs numbered 0, 1, 2, ... in stream order");
     }
     frames.push_back(e["frame"].get<int64_t>());

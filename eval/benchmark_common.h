@@ -16,8 +16,7 @@ namespace rrr {
 
 // Opens `dataset` at `root` with reader params and an optional sequence filter (empty = all).
 DatasetPtr OpenBenchmarkDataset(const std::string& dataset, const std::string& root,
-                                const std::vector<std::string>& params,
-                                const std::vector<std::string>& sequences);
+                                const std::vector<std::string>& params, const std::vector<std::string>& sequences);
 
 // InputError unless `dir` is a folder (one per-frame output folder per sequence).
 void RequirePredictionsFolder(const std::string& dir);

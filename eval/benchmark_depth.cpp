@@ -85,7 +85,6 @@ DepthMap ReadPredictedDepth(const std::string& path, int height, int width) {
   return m;
 }
 
-
 }  // namespace
 
 DepthBenchmarkResult RunDepthBenchmark(const std::string& benchmark, const DepthBenchmarkOptions& options,
@@ -109,7 +108,8 @@ DepthBenchmarkResult RunDepthBenchmark(const std::string& benchmark, const Depth
       g.width = f.depth.cols;
       g.values.reserve(static_cast<std::size_t>(g.height) * g.width);
       for (int r = 0; r < g.height; ++r) {
-        for (int c = 0; c < g.width; ++c) g.values.push_back(f.valid_mask.at<uint8_t>(r, c) ? f.depth.at<float>(r, c) : 0.0);
+        for (int c = 0; c < g.width; ++c)
+          g.values.push_back(f.valid_mask.at<uint8_t>(r, c) ? f.depth.at<float>(r, c) : 0.0);
       }
       const std::string path = pred_dir + "/depth/" + ZeroPad(static_cast<long long>(i), 6) + ".npy";
       if (!fs::exists(path)) throw InputError(path, "", "missing", "one depth/NNNNNN.npy per ground-truth frame");
@@ -139,13 +139,14 @@ std::string DepthBenchmarkMarkdown(const DepthBenchmarkResult& r) {
   md << "| sequence | frames | Abs Rel ↓ | δ<1.25 ↑ | FPS | peak memory (MB) |\n|---|---:|---:|---:|---:|---:|\n";
   for (std::size_t i = 0; i < r.evaluation.sequences.size(); ++i) {
     const DepthMetrics& m = r.evaluation.sequences[i];
-    md << "| " << m.name << " | " << m.num_frames << " | " << FormatFixed(m.abs_rel, 3) << " | " << FormatFixed(100 * m.delta_1_25, 1)
-       << " | " << (r.stats[i].present ? FormatFixed(r.stats[i].frames_per_second, 2) : "n/a") << " | "
+    md << "| " << m.name << " | " << m.num_frames << " | " << FormatFixed(m.abs_rel, 3) << " | "
+       << FormatFixed(100 * m.delta_1_25, 1) << " | "
+       << (r.stats[i].present ? FormatFixed(r.stats[i].frames_per_second, 2) : "n/a") << " | "
        << (r.stats[i].present ? FormatFixed(r.stats[i].peak_resident_mb, 0) : "n/a") << " |\n";
   }
   const DepthMetrics& a = r.evaluation.average;
-  md << "| **weighted mean** | | **" << FormatFixed(a.abs_rel, 3) << "** | **" << FormatFixed(100 * a.delta_1_25, 1) << "** | "
-     << (r.num_with_stats ? FormatFixed(r.mean_fps, 2) : "n/a") << " | "
+  md << "| **weighted mean** | | **" << FormatFixed(a.abs_rel, 3) << "** | **" << FormatFixed(100 * a.delta_1_25, 1)
+     << "** | " << (r.num_with_stats ? FormatFixed(r.mean_fps, 2) : "n/a") << " | "
      << (r.num_with_stats ? FormatFixed(r.peak_memory_mb, 0) + " (max)" : "n/a") << " |\n";
   return md.str();
 }

@@ -36,8 +36,8 @@ std::vector<std::string> DepthBenchmarkNames();
 struct DepthBenchmarkResult {
   std::string benchmark;
   DepthBenchmarkOptions options;
-  DepthEvaluation evaluation;             // per sequence + weighted average
-  std::vector<SequenceRunStats> stats;            // per sequence, same order
+  DepthEvaluation evaluation;           // per sequence + weighted average
+  std::vector<SequenceRunStats> stats;  // per sequence, same order
   double mean_fps = 0.0, peak_memory_mb = 0.0;
   std::size_t num_with_stats = 0;
 };

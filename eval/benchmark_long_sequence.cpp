@@ -117,9 +117,8 @@ PoseBenchmarkOptions PoseOptionsAtLength(const LongPoseBenchmarkOptions& options
   return o;
 }
 
-PointmapBenchmarkOptions PointmapOptionsAtLength(const LongPointmapBenchmarkOptions& options,
-                                                 const std::string& root, int64_t length,
-                                                 std::vector<std::string>* too_short) {
+PointmapBenchmarkOptions PointmapOptionsAtLength(const LongPointmapBenchmarkOptions& options, const std::string& root,
+                                                 int64_t length, std::vector<std::string>* too_short) {
   options.Check();
   PointmapBenchmarkOptions o = options.pointmap;
   o.kf_every = static_cast<int>(options.selection.stride);
@@ -250,8 +249,8 @@ std::string LongSequenceMarkdown(const LongSequenceResult& r) {
     if (!row.evaluated) {
       md << (pose ? "n/a | n/a | n/a | " : "n/a | n/a | n/a | n/a | n/a | n/a | ");
     } else if (pose) {
-      md << FormatFixed(row.ate, 5) << " | " << FormatFixed(row.rpe_trans, 5) << " | " << FormatFixed(row.rpe_rot_deg, 5)
-         << " | ";
+      md << FormatFixed(row.ate, 5) << " | " << FormatFixed(row.rpe_trans, 5) << " | "
+         << FormatFixed(row.rpe_rot_deg, 5) << " | ";
     } else {
       const PointmapMetrics& m = row.pointmap;
       md << FormatFixed(m.acc, 3) << " | " << FormatFixed(m.acc_med, 3) << " | " << FormatFixed(m.comp, 3) << " | "

@@ -28,9 +28,9 @@
 namespace rrr {
 
 struct LongSequenceSelection {
-  std::vector<int> lengths;      // frames per stream, e.g. 100, 200, ..., 1000
-  int64_t stride = 1;            // take every stride-th frame from the start
-  bool skip_shorter = true;      // leave out sequences with fewer than N frames at a length N
+  std::vector<int> lengths;  // frames per stream, e.g. 100, 200, ..., 1000
+  int64_t stride = 1;        // take every stride-th frame from the start
+  bool skip_shorter = true;  // leave out sequences with fewer than N frames at a length N
 
   void Visit(OptionVisitor& v);
   void Check() const;
@@ -63,9 +63,8 @@ LongPointmapBenchmarkOptions LongPointmapBenchmarkPreset(const std::string& benc
 // (`too_short` receives the others; empty options.sequences means none is long enough).
 PoseBenchmarkOptions PoseOptionsAtLength(const LongPoseBenchmarkOptions& options, const std::string& root,
                                          int64_t length, std::vector<std::string>* too_short);
-PointmapBenchmarkOptions PointmapOptionsAtLength(const LongPointmapBenchmarkOptions& options,
-                                                 const std::string& root, int64_t length,
-                                                 std::vector<std::string>* too_short);
+PointmapBenchmarkOptions PointmapOptionsAtLength(const LongPointmapBenchmarkOptions& options, const std::string& root,
+                                                 int64_t length, std::vector<std::string>* too_short);
 
 // One row of the sweep.
 struct LongSequenceRow {
@@ -94,12 +93,12 @@ LongSequenceRow LongRowFromPointmap(int64_t length, const PointmapBenchmarkResul
 // One length's selection, handed to the sweep's hook before it is scored.
 struct LongSequenceStage {
   int length = 0;
-  std::string tag;                       // "n<N>": the sub-folder of predictions and results
-  std::string dataset;                   // reader registry name
-  std::vector<std::string> params;       // reader params at this length
-  std::vector<std::string> sequences;    // the sequences long enough (never empty here)
-  BenchmarkFrameSelection select;        // point maps: the frames of each sequence
-  std::vector<std::string> too_short;    // left out at this length
+  std::string tag;                     // "n<N>": the sub-folder of predictions and results
+  std::string dataset;                 // reader registry name
+  std::vector<std::string> params;     // reader params at this length
+  std::vector<std::string> sequences;  // the sequences long enough (never empty here)
+  BenchmarkFrameSelection select;      // point maps: the frames of each sequence
+  std::vector<std::string> too_short;  // left out at this length
 };
 // Returns false to stop before scoring (--plan-only writes the plan); --checkpoint reconstructs
 // the stage into <predictions>/<tag> and returns true.

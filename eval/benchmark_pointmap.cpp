@@ -120,7 +120,8 @@ PredictedView ReadPredictedView(const std::string& dir, std::size_t index) {
   for (int64_t s : d.shape) {
     if (s != 1) dims.push_back(s);
   }
-  if (dims.size() != 2 || d.fortran_order) throw InputError(depth_path, "shape", "not a C-order 2-D map", "(H, W) depth");
+  if (dims.size() != 2 || d.fortran_order)
+    throw InputError(depth_path, "shape", "not a C-order 2-D map", "(H, W) depth");
   v.height = static_cast<int>(dims[0]);
   v.width = static_cast<int>(dims[1]);
   v.depth = d.ToFloat32();
@@ -257,9 +258,9 @@ PointmapBenchmarkResult RunPointmapBenchmark(const std::string& benchmark, const
       int top = 0, left = 0, bottom = g.height, right = g.width;
       if (options.crop_size > 0) {
         if (options.crop_size > g.width || options.crop_size > g.height) {
-          throw InputError(pred_dir, "crop_size", "crop of " + std::to_string(options.crop_size) +
-                                                      " pixels exceeds the " + std::to_string(g.width) + "x" +
-                                                      std::to_string(g.height) + " view",
+          throw InputError(pred_dir, "crop_size",
+                           "crop of " + std::to_string(options.crop_size) + " pixels exceeds the " +
+                               std::to_string(g.width) + "x" + std::to_string(g.height) + " view",
                            "predictions at least crop_size on each side");
         }
         top = g.height / 2 - options.crop_size / 2;
@@ -303,7 +304,8 @@ std::string PointmapBenchmarkMarkdown(const PointmapBenchmarkResult& r) {
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ", keyframe stride " << r.options.kf_every
      << (r.options.kf_cap_half_length ? " capped at N/2" : "") << ")\n\n";
-  md << "| scene | frames | Acc mean ↓ | Acc med ↓ | Comp mean ↓ | Comp med ↓ | NC mean ↑ | NC med ↑ | FPS | peak memory (MB) |\n";
+  md << "| scene | frames | Acc mean ↓ | Acc med ↓ | Comp mean ↓ | Comp med ↓ | NC mean ↑ | NC med ↑ | FPS | peak "
+        "memory (MB) |\n";
   md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   auto cells = [&](const PointmapMetrics& m) {
     md << FormatFixed(m.acc, 3) << " | " << FormatFixed(m.acc_med, 3) << " | " << FormatFixed(m.comp, 3) << " | "

@@ -28,7 +28,8 @@ void PoseBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("dataset_params", dataset_params, "reader params: the evaluation subset (first=, stride=, max_frames=)");
   v.Field("sequences", sequences, "restrict to these sequences (empty = all the reader lists)");
   v.Field("prediction_source", prediction_source,
-          "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum; trajectory_refined: <seq>/trajectory_refined.tum "
+          "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum; trajectory_refined: "
+          "<seq>/trajectory_refined.tum "
           "(rrr reconstruct with stream.refine_at_end)");
   v.Field("gt_timestamps_when_lengths_match", gt_timestamps_when_lengths_match,
           "equal lengths: the prediction takes the ground-truth timestamps (CUT3R)");
@@ -149,7 +150,9 @@ SequenceRunStats ReadSequenceRunStats(const std::string& dir) {
 namespace {
 
 // The pose as a TUM row carries it (normalised quaternion), so files and memory agree.
-Rigid3 AsTumPose(const Rigid3& pose) { return Rigid3(QuaternionFromMatrix(pose.rotation()).normalized(), pose.translation()); }
+Rigid3 AsTumPose(const Rigid3& pose) {
+  return Rigid3(QuaternionFromMatrix(pose.rotation()).normalized(), pose.translation());
+}
 
 }  // namespace
 
@@ -180,8 +183,9 @@ Trajectory ReadPredictedTrajectory(const std::string& dir, const std::string& so
   if (source == "trajectory" || source == "trajectory_refined") {
     const std::string path = dir + "/" + source + ".tum";
     if (!fs::exists(path)) {
-      throw InputError(path, "", "missing", source == "trajectory" ? "a TUM trajectory of the run"
-                                                                   : "the refined trajectory of a run with stream.refine_at_end");
+      throw InputError(path, "", "missing",
+                       source == "trajectory" ? "a TUM trajectory of the run"
+                                              : "the refined trajectory of a run with stream.refine_at_end");
     }
     return ReadTumTrajectory(path);
   }
@@ -234,7 +238,8 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
       s.ground_truth.Append(r.timestamp, AsTumPose(r.world_from_cam));
     }
     const std::string pred_dir = predictions_dir + "/" + name;
-    if (!fs::is_directory(pred_dir)) throw InputError(pred_dir, "", "missing", "the method's outputs of sequence " + name);
+    if (!fs::is_directory(pred_dir))
+      throw InputError(pred_dir, "", "missing", "the method's outputs of sequence " + name);
     s.estimate = ReadPredictedTrajectory(pred_dir, options.prediction_source);
     s.gt_frames = s.ground_truth.size();
     s.predicted_frames = s.estimate.size();
@@ -252,7 +257,8 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
       }
       for (std::size_t i = 0; i < frames.size(); ++i) {
         if (frames[i] < 0 || frames[i] >= static_cast<int64_t>(s.ground_truth.size())) {
-          throw InputError(kf, "events", "output " + std::to_string(i) + " is stream frame " + std::to_string(frames[i]),
+          throw InputError(kf, "events",
+                           "output " + std::to_string(i) + " is stream frame " + std::to_string(frames[i]),
                            "a frame of the " + std::to_string(s.ground_truth.size()) + "-frame subset");
         }
         s.estimate.timestamps[i] = s.ground_truth.timestamps[static_cast<std::size_t>(frames[i])];
@@ -263,7 +269,8 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
       for (double& t : s.estimate.timestamps) {
         const auto frame = static_cast<int64_t>(std::llround(t));
         if (frame < 0 || frame >= static_cast<int64_t>(s.ground_truth.size()) || std::abs(t - frame) > 1e-9) {
-          throw InputError(pred_dir + "/trajectory_refined.tum", "", "time stamp " + std::to_string(t) + " is not a frame id",
+          throw InputError(pred_dir + "/trajectory_refined.tum", "",
+                           "time stamp " + std::to_string(t) + " is not a frame id",
                            "frame ids of the " + std::to_string(s.ground_truth.size()) + "-frame subset");
         }
         t = s.ground_truth.timestamps[static_cast<std::size_t>(frame)];
@@ -344,7 +351,8 @@ std::string PoseBenchmarkMarkdown(const PoseBenchmarkResult& r) {
   for (const PoseSequenceResult& s : r.sequences) {
     md << "| " << s.name << " | " << s.gt_frames << " | ";
     if (s.evaluated) {
-      md << FormatFixed(s.ate, 5) << " | " << FormatFixed(s.rpe_trans, 5) << " | " << FormatFixed(s.rpe_rot_deg, 5) << " | ";
+      md << FormatFixed(s.ate, 5) << " | " << FormatFixed(s.rpe_trans, 5) << " | " << FormatFixed(s.rpe_rot_deg, 5)
+         << " | ";
     } else {
       md << "skipped | | | ";
     }

@@ -8,8 +8,8 @@
 // launch.py does); with fewer outputs than GT frames (frames the run rejected) and a
 // keyframes.json in the folder, output i takes the GT timestamp of the stream frame keyframes.json
 // gives it (reconstruct's runs on the subset: stream frame = GT frame); then EvaluateTrajectory
-// (evo-exact ATE / RPE, Sim(3), association within 0.01 s). Per-sequence values are rounded to 6 decimals (evo's result files) before the
-// dataset mean over sequences. Sequences whose alignment is degenerate are skipped, as CUT3R does.
+// (evo-exact ATE / RPE, Sim(3), association within 0.01 s). Per-sequence values are rounded to 6 decimals (evo's result
+// files) before the dataset mean over sequences. Sequences whose alignment is degenerate are skipped, as CUT3R does.
 #pragma once
 
 #include <string>
@@ -22,14 +22,14 @@
 namespace rrr {
 
 struct PoseBenchmarkOptions {
-  std::string dataset;                      // reader registry name: sintel | tum_rgbd | scannet_test
-  std::vector<std::string> dataset_params;  // reader params ("stride=3", "max_frames=90", ...)
-  std::vector<std::string> sequences;       // restrict to these (empty = all the reader lists)
-  std::string prediction_source = "camera"; // camera: camera/*.npz; trajectory: trajectory.tum;
-                                            // trajectory_refined: trajectory_refined.tum
+  std::string dataset;                           // reader registry name: sintel | tum_rgbd | scannet_test
+  std::vector<std::string> dataset_params;       // reader params ("stride=3", "max_frames=90", ...)
+  std::vector<std::string> sequences;            // restrict to these (empty = all the reader lists)
+  std::string prediction_source = "camera";      // camera: camera/*.npz; trajectory: trajectory.tum;
+                                                 // trajectory_refined: trajectory_refined.tum
   bool gt_timestamps_when_lengths_match = true;  // CUT3R: the prediction takes the GT stamps
-  int sample_sequences = 0;   // > 0: evaluate a seeded random subset of this many listed sequences
-  int64_t sample_seed = 0;    // seed of that subset (the robustness sampler's clean draw)
+  int sample_sequences = 0;                      // > 0: evaluate a seeded random subset of this many listed sequences
+  int64_t sample_seed = 0;                       // seed of that subset (the robustness sampler's clean draw)
   std::string table = "relpose";  // markdown columns: relpose (ATE, RPE) | dl3dv (ATE-norm, ATE, Rot RMSE)
   TrajectoryMetricsOptions metrics;
 
@@ -82,9 +82,9 @@ struct PoseSequenceResult {
   std::size_t gt_frames = 0, predicted_frames = 0;
   bool outputs_mapped_by_keyframes = false;  // fewer outputs than GT frames, matched via keyframes.json
   bool evaluated = false;
-  std::string skip_reason;          // when !evaluated
+  std::string skip_reason;                               // when !evaluated
   double ate = 0.0, rpe_trans = 0.0, rpe_rot_deg = 0.0;  // rounded to 6 decimals
-  TrajectoryMetrics metrics;        // unrounded
+  TrajectoryMetrics metrics;                             // unrounded
   SequenceRunStats stats;
   Trajectory ground_truth, estimate;  // the inputs handed to EvaluateTrajectory
 };

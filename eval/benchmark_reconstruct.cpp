@@ -12,20 +12,21 @@
 #include "rrr/core/file_util.h"
 #include "rrr/core/log.h"
 #include "rrr/stream/outlier_gate.h"
-#include "rrr/stream/reconstruct_run.h"
-#include "rrr/stream/run_stats.h"
+#include "rrr/reconstruct/reconstruct_run.h"
+#include "rrr/reconstruct/run_stats.h"
 
 namespace rrr {
 
 std::string BenchmarkStreamPreset(const std::string& benchmark) {
-  for (const char* single_pass : {"dl3dv_pose", "scannet_pose_long", "tum_dynamics_pose_long", "sevenscenes_pointmap_long"}) {
+  for (const char* single_pass :
+       {"dl3dv_pose", "scannet_pose_long", "tum_dynamics_pose_long", "sevenscenes_pointmap_long"}) {
     if (benchmark == single_pass) return "paper-single-pass";
   }
   return "paper";
 }
 
-ReconstructRunOptions ResolveBenchmarkReconstruction(const BenchmarkReconstructOptions& options, const std::string& input,
-                                                     const std::string& out_dir) {
+ReconstructRunOptions ResolveBenchmarkReconstruction(const BenchmarkReconstructOptions& options,
+                                                     const std::string& input, const std::string& out_dir) {
   ReconstructRunOptions run;
   run.input = input;
   run.out_dir = out_dir;
@@ -109,7 +110,8 @@ std::vector<SequenceReconstruction> ReconstructRobustnessStreams(const std::vect
   const GateOptions gate = ResolveBenchmarkReconstruction(options, "robustness streams", predictions_dir).stream.gate;
   if (options.mode == "stream" && gate.enabled && clean_prefix < GateCalibrationStreamFrames(gate)) {
     throw InputError("option", "calibration_prefix",
-                     std::to_string(clean_prefix) + " clean frames, but the outlier gate calibrates on stream frames 1.." +
+                     std::to_string(clean_prefix) +
+                         " clean frames, but the outlier gate calibrates on stream frames 1.." +
                          std::to_string(gate.calibration_frames) + " (frame 0 has no reference to be scored against)",
                      "calibration_prefix >= " + std::to_string(GateCalibrationStreamFrames(gate)) +
                          " (1 + gate.calibration_frames)");

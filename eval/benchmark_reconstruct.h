@@ -20,17 +20,17 @@
 
 #include "eval/benchmark_common.h"
 #include "eval/benchmark_robustness.h"
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 
 namespace rrr {
 
 struct BenchmarkReconstructOptions {
-  std::string benchmark;                // whose protocol preset applies when `preset` is empty
-  std::string checkpoint;               // R^3 safetensors checkpoint
-  std::string model_config;             // model config (empty = R^3-Large)
-  std::string mode = "stream";          // stream | full
-  std::string preset;                   // stream preset name or YAML file; empty = BenchmarkStreamPreset
-  std::vector<std::string> overrides;   // ReconstructRunOptions dotted overrides ("input.size=518")
+  std::string benchmark;               // whose protocol preset applies when `preset` is empty
+  std::string checkpoint;              // R^3 safetensors checkpoint
+  std::string model_config;            // model config (empty = R^3-Large)
+  std::string mode = "stream";         // stream | full
+  std::string preset;                  // stream preset name or YAML file; empty = BenchmarkStreamPreset
+  std::vector<std::string> overrides;  // ReconstructRunOptions dotted overrides ("input.size=518")
 };
 
 // The stream preset of the paper's protocol for `benchmark`: "paper-single-pass" for the
@@ -40,18 +40,18 @@ std::string BenchmarkStreamPreset(const std::string& benchmark);
 
 // The reconstruct options of a --checkpoint run of options.benchmark on `input` into `out_dir`: the
 // preset (BenchmarkStreamPreset when empty), then the overrides, resolved and checked.
-ReconstructRunOptions ResolveBenchmarkReconstruction(const BenchmarkReconstructOptions& options, const std::string& input,
-                                                     const std::string& out_dir);
+ReconstructRunOptions ResolveBenchmarkReconstruction(const BenchmarkReconstructOptions& options,
+                                                     const std::string& input, const std::string& out_dir);
 
 struct SequenceReconstruction {
-  std::string name;          // sequence name (its folder under the predictions folder)
-  std::string out_dir;       // <predictions>/<name>
-  int64_t frames = 0;        // frames pushed
+  std::string name;     // sequence name (its folder under the predictions folder)
+  std::string out_dir;  // <predictions>/<name>
+  int64_t frames = 0;   // frames pushed
   int64_t written = 0, rejected = 0;
   double seconds = 0.0, load_seconds = 0.0;
   double frames_per_second = 0.0;
   double peak_resident_mb = 0.0;
-  bool peak_reset = false;   // the peak was reset before the run (per-run peak)
+  bool peak_reset = false;  // the peak was reset before the run (per-run peak)
 };
 
 // Reconstructs every sequence `dataset` (reader registry name) lists at `root` with `params`

@@ -30,7 +30,8 @@ bool BenchmarkContext::Prepare(const std::string& dataset, const std::vector<std
                                const std::string& plan_dir, const std::string& pred_dir) {
   if (request_.plan_only) {
     printed_ << "frames of " << request_.benchmark << " (lists in " << plan_dir << "):\n\n"
-             << WriteFramePlan(PlanBenchmarkFrames(dataset, request_.root, params, sequences, select), plan_dir) << "\n";
+             << WriteFramePlan(PlanBenchmarkFrames(dataset, request_.root, params, sequences, select), plan_dir)
+             << "\n";
     return false;
   }
   if (from_checkpoint()) {
@@ -108,9 +109,10 @@ std::string RunPointmap(const std::string& benchmark, BenchmarkContext& context)
   const BenchmarkRunRequest& request = context.request();
   PointmapBenchmarkOptions options = PointmapBenchmarkPreset(benchmark);
   context.LoadOptions(options);
-  if (!context.Prepare(options.dataset, options.dataset_params, options.sequences,
-                       [options](const SequencePtr& s) { return PointmapBenchmarkFrames(s, options); },
-                       request.out + "/plan", context.predictions())) {
+  if (!context.Prepare(
+          options.dataset, options.dataset_params, options.sequences,
+          [options](const SequencePtr& s) { return PointmapBenchmarkFrames(s, options); }, request.out + "/plan",
+          context.predictions())) {
     return context.printed().str();
   }
   const PointmapBenchmarkResult result = RunPointmapBenchmark(benchmark, options, request.root, context.predictions());
@@ -185,7 +187,8 @@ std::string RunRobustness(const std::string& benchmark, BenchmarkContext& contex
   if (context.predictions().empty()) {
     throw InputError("argument", "--predictions", "missing", "a decisions folder or --checkpoint");
   }
-  const RobustnessBenchmarkResult result = RunRobustnessBenchmark(benchmark, options, request.root, context.predictions());
+  const RobustnessBenchmarkResult result =
+      RunRobustnessBenchmark(benchmark, options, request.root, context.predictions());
   WriteRobustnessBenchmarkResult(result, request.out);
   return RobustnessBenchmarkMarkdown(result);
 }

@@ -54,8 +54,8 @@ class BenchmarkContext {
 };
 
 struct BenchmarkFamily {
-  std::string name;                                        // "pose", "video depth", ...
-  std::function<std::vector<std::string>()> benchmarks;    // the names it runs, in --help order
+  std::string name;                                      // "pose", "video depth", ...
+  std::function<std::vector<std::string>()> benchmarks;  // the names it runs, in --help order
   std::function<std::string(const std::string& benchmark, BenchmarkContext& context)> run;
   // The headline metrics of one of its results.json files (BenchmarkSummary).
   std::function<std::vector<SummaryValue>(const std::string& benchmark, const std::string& results_json)> summary;

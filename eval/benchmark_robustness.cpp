@@ -26,7 +26,8 @@ void RobustnessBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("sequences", sequences, "scenes (empty = all the reader lists)");
   v.Field("num_clean", num_clean, "N_c: clean frames per stream");
   v.Field("num_distractors", num_distractors, "N_n of each setting");
-  v.Field("calibration_prefix", calibration_prefix, "first stream frames that are always clean: frame 0 + the gate's N_cal calibration frames");
+  v.Field("calibration_prefix", calibration_prefix,
+          "first stream frames that are always clean: frame 0 + the gate's N_cal calibration frames");
   v.Field("trials", trials, "trials per setting; trial t uses seed base_seed + t");
   v.Field("base_seed", base_seed, "seed of trial 0");
 }
@@ -107,8 +108,8 @@ std::vector<PlannedStream> PlanRobustnessStreams(const RobustnessBenchmarkOption
         ps.num_distractors = n;
         ps.trial = t;
         ps.seed = so.seed;
-        for (const StreamFrame& f : SampleDistractorStream(static_cast<int>(clean[s].size()),
-                                                           static_cast<int>(pool.size()), so)) {
+        for (const StreamFrame& f :
+             SampleDistractorStream(static_cast<int>(clean[s].size()), static_cast<int>(pool.size()), so)) {
           PlannedFrame p = f.is_distractor ? pool[f.index] : clean[s][f.index];
           p.is_distractor = f.is_distractor;
           ps.frames.push_back(p);
@@ -125,7 +126,8 @@ void WriteRobustnessStreams(const std::vector<PlannedStream>& streams, const std
   for (const PlannedStream& s : streams) {
     std::string text = "# scene " + s.scene + ", N_n " + std::to_string(s.num_distractors) + ", trial " +
                        std::to_string(s.trial) + ", seed " + std::to_string(s.seed) + "\n";
-    for (const PlannedFrame& f : s.frames) text += std::string(f.is_distractor ? "distractor" : "clean") + "\t" + f.image + "\n";
+    for (const PlannedFrame& f : s.frames)
+      text += std::string(f.is_distractor ? "distractor" : "clean") + "\t" + f.image + "\n";
     const std::string path = out_dir + "/streams/" + s.RelativeDir() + ".txt";
     CreateDirectories(out_dir + "/streams/" + s.scene + "/n" + std::to_string(s.num_distractors));
     WriteFileAtomic(path, text);
@@ -174,7 +176,8 @@ std::vector<bool> ReadKeyframesDecisions(const std::string& path, std::size_t nu
   }
   std::vector<int> decided(num_frames, 0);  // 0 none, 1 accepted, 2 rejected
   for (const nlohmann::json& e : events) {
-    if (!e.is_object()) throw InputError(path, "events", "an event is not an object", "{\"frame\": ..., \"type\": ...}");
+    if (!e.is_object())
+      throw InputError(path, "events", "an event is not an object", "{\"frame\": ..., \"type\": ...}");
     const std::string type = e.value("type", "");
     if (type != "frame" && type != "rejection") continue;
     if (!e.contains("frame") || !e["frame"].is_number_integer()) {
@@ -186,14 +189,17 @@ std::vector<bool> ReadKeyframesDecisions(const std::string& path, std::size_t nu
                        std::to_string(source_of_id.size()) + " readable frames of " + std::to_string(num_frames));
     }
     const std::size_t source = source_of_id[static_cast<std::size_t>(id)];
-    if (type == "frame" && e.contains("source_index") && e["source_index"].get<int64_t>() != static_cast<int64_t>(source)) {
-      throw InputError(path, "events", "frame " + std::to_string(id) + " has source_index " +
-                                           std::to_string(e["source_index"].get<int64_t>()),
-                       "source index " + std::to_string(source) + " (a run on this stream, without --frame-stride)");
+    if (type == "frame" && e.contains("source_index") &&
+        e["source_index"].get<int64_t>() != static_cast<int64_t>(source)) {
+      throw InputError(
+          path, "events",
+          "frame " + std::to_string(id) + " has source_index " + std::to_string(e["source_index"].get<int64_t>()),
+          "source index " + std::to_string(source) + " (a run on this stream, without --frame-stride)");
     }
     const int d = type == "frame" ? 1 : 2;
     if (decided[source] != 0 && decided[source] != d) {
-      throw InputError(path, "events", "frame " + std::to_string(id) + " is both accepted and rejected", "one decision");
+      throw InputError(path, "events", "frame " + std::to_string(id) + " is both accepted and rejected",
+                       "one decision");
     }
     decided[source] = d;
   }
@@ -234,13 +240,15 @@ std::vector<std::pair<std::size_t, Rigid3>> ReadTrialPoses(const std::string& tr
       if (!e.is_object() || e.value("type", "") != "frame") continue;
       const int64_t source = e.value("source_index", int64_t{-1});
       if (source < 0 || source >= static_cast<int64_t>(num_frames)) {
-        throw InputError(keyframes, "events", "output " + std::to_string(output) + " has source_index " + std::to_string(source),
+        throw InputError(keyframes, "events",
+                         "output " + std::to_string(output) + " has source_index " + std::to_string(source),
                          "a source index below " + std::to_string(num_frames));
       }
       const int64_t written = e.value("output", static_cast<int64_t>(output));
       if (written != static_cast<int64_t>(output)) {
-        throw InputError(keyframes, "events", "output " + std::to_string(written) + " where " + std::to_string(output) +
-                                                  " was next", "outputs numbered 0, 1, 2, ... in stream order");
+        throw InputError(keyframes, "events",
+                         "output " + std::to_string(written) + " where " + std::to_string(output) + " was next",
+                         "outputs numbered 0, 1, 2, ... in stream order");
       }
       poses.emplace_back(static_cast<std::size_t>(source), ReadPredictedCameraPose(camera_file(output)));
       ++output;
@@ -285,8 +293,8 @@ TrialPoseError EvaluateTrialPoses(const std::vector<PlannedFrame>& frames, const
 }
 
 RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
-                                                 const RobustnessBenchmarkOptions& options,
-                                                 const std::string& root, const std::string& predictions_dir) {
+                                                 const RobustnessBenchmarkOptions& options, const std::string& root,
+                                                 const std::string& predictions_dir) {
   const std::vector<PlannedStream> streams = PlanRobustnessStreams(options, root);
   RobustnessBenchmarkResult result;
   result.benchmark = benchmark;
@@ -343,10 +351,11 @@ RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
 std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& r) {
   auto ate_cell = [](double ate) { return std::isnan(ate) ? std::string("n/a") : FormatFixed(ate, 4); };
   std::ostringstream md;
-  md << "## " << r.benchmark << " (" << r.options.dataset << ", N_c " << r.options.num_clean << ", "
-     << r.options.trials << " trials)\n\n| scene |";
+  md << "## " << r.benchmark << " (" << r.options.dataset << ", N_c " << r.options.num_clean << ", " << r.options.trials
+     << " trials)\n\n| scene |";
   for (const auto& s : r.settings) {
-    md << " SR N_n=" << s.num_distractors << " | BFS N_n=" << s.num_distractors << " | ATE N_n=" << s.num_distractors << " |";
+    md << " SR N_n=" << s.num_distractors << " | BFS N_n=" << s.num_distractors << " | ATE N_n=" << s.num_distractors
+       << " |";
   }
   md << "\n|---|";
   for (std::size_t i = 0; i < r.settings.size(); ++i) md << "---:|---:|---:|";
@@ -378,9 +387,13 @@ void WriteRobustnessBenchmarkResult(const RobustnessBenchmarkResult& r, const st
   j["base_seed"] = r.options.base_seed;
   j["settings"] = nlohmann::json::array();
   auto score = [](const FilteringScore& f) {
-    return nlohmann::json{{"success_rate", f.success_rate}, {"clean_accept", f.clean_accept}, {"bfs", f.bfs},
-                          {"distractors_rejected", f.distractors_rejected}, {"num_distractors", f.num_distractors},
-                          {"clean_accepted", f.clean_accepted}, {"num_clean", f.num_clean}};
+    return nlohmann::json{{"success_rate", f.success_rate},
+                          {"clean_accept", f.clean_accept},
+                          {"bfs", f.bfs},
+                          {"distractors_rejected", f.distractors_rejected},
+                          {"num_distractors", f.num_distractors},
+                          {"clean_accepted", f.clean_accepted},
+                          {"num_clean", f.num_clean}};
   };
   for (const auto& s : r.settings) {
     auto ate_json = [](double ate) { return std::isnan(ate) ? nlohmann::json(nullptr) : nlohmann::json(ate); };

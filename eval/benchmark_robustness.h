@@ -12,10 +12,10 @@
 // "1" / "accept" or "0" / "reject" ('#' comments); where that file is absent, the
 // keyframes.json that `rrr reconstruct` wrote into that folder (docs/outputs.md) for a run on the
 // stream's images in stream order: a "frame" event accepts the frame, a "rejection" event rejects
-// it, a source frame listed as "skipped" (unreadable) counts as not accepted. Scores: ScoreFiltering per trial (SR, clean
-// accept, BFS), averaged over trials, then the mean over scenes per setting. Pose accuracy (the
-// paper's table has an ATE column): where a trial folder holds camera poses (ReadTrialPoses), the
-// Sim(3)-aligned ATE over its accepted clean frames (EvaluateTrialPoses), averaged the same way.
+// it, a source frame listed as "skipped" (unreadable) counts as not accepted. Scores: ScoreFiltering per trial (SR,
+// clean accept, BFS), averaged over trials, then the mean over scenes per setting. Pose accuracy (the paper's table has
+// an ATE column): where a trial folder holds camera poses (ReadTrialPoses), the Sim(3)-aligned ATE over its accepted
+// clean frames (EvaluateTrialPoses), averaged the same way.
 #pragma once
 
 #include <string>
@@ -29,10 +29,10 @@
 namespace rrr {
 
 struct RobustnessBenchmarkOptions {
-  std::string dataset;                      // eth3d | robustnerf
+  std::string dataset;  // eth3d | robustnerf
   std::vector<std::string> dataset_params;
-  std::vector<std::string> sequences;       // scenes (empty = all)
-  int num_clean = 14;                       // N_c
+  std::vector<std::string> sequences;              // scenes (empty = all)
+  int num_clean = 14;                              // N_c
   std::vector<int> num_distractors = {5, 14, 30};  // settings Small / Medium / Large
   // Clean stream frames before the first possible distractor: frame 0 and the outlier gate's N_cal = 3
   // calibration frames (GateCalibrationStreamFrames), so no distractor enters the baseline. The paper
@@ -117,8 +117,8 @@ struct RobustnessBenchmarkResult {
 };
 
 RobustnessBenchmarkResult RunRobustnessBenchmark(const std::string& benchmark,
-                                                 const RobustnessBenchmarkOptions& options,
-                                                 const std::string& root, const std::string& predictions_dir);
+                                                 const RobustnessBenchmarkOptions& options, const std::string& root,
+                                                 const std::string& predictions_dir);
 // <out>/results.json and results.md (SR and BFS per scene and setting), atomically.
 void WriteRobustnessBenchmarkResult(const RobustnessBenchmarkResult& result, const std::string& out_dir);
 std::string RobustnessBenchmarkMarkdown(const RobustnessBenchmarkResult& result);

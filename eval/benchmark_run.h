@@ -12,14 +12,14 @@
 namespace rrr {
 
 struct BenchmarkRunRequest {
-  std::string benchmark;                // a name of BenchmarkNames()
-  std::string root;                     // the dataset in its native layout
-  std::string predictions;              // per-frame outputs of a method (or reconstruct.checkpoint)
-  std::string out;                      // results.json, results.md, per-sequence files
-  std::string config;                   // YAML over the built-in options (empty = none)
-  std::vector<std::string> overrides;   // benchmark options, name=value; "reconstruct.<name>=value"
-                                        // entries go to the --checkpoint runs' reconstruct options
-  bool plan_only = false;               // only the frame lists / robustness streams
+  std::string benchmark;                    // a name of BenchmarkNames()
+  std::string root;                         // the dataset in its native layout
+  std::string predictions;                  // per-frame outputs of a method (or reconstruct.checkpoint)
+  std::string out;                          // results.json, results.md, per-sequence files
+  std::string config;                       // YAML over the built-in options (empty = none)
+  std::vector<std::string> overrides;       // benchmark options, name=value; "reconstruct.<name>=value"
+                                            // entries go to the --checkpoint runs' reconstruct options
+  bool plan_only = false;                   // only the frame lists / robustness streams
   BenchmarkReconstructOptions reconstruct;  // checkpoint set: reconstruct every sequence first
 };
 

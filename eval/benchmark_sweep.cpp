@@ -37,13 +37,15 @@ std::vector<SummaryValue> BenchmarkSummary(const std::string& benchmark, const s
 SweepSpec ParseSweep(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InputError("argument", "--sweep", "'" + text + "' is not option=v1,v2,...", "e.g. reconstruct.stream.aggregation.top_k=1,5,10,0");
+    throw InputError("argument", "--sweep", "'" + text + "' is not option=v1,v2,...",
+                     "e.g. reconstruct.stream.aggregation.top_k=1,5,10,0");
   }
   SweepSpec s;
   s.option = text.substr(0, eq);
   std::stringstream in(text.substr(eq + 1));
   for (std::string v; std::getline(in, v, ',');) {
-    if (v.empty()) throw InputError("argument", "--sweep", "an empty value in '" + text + "'", "comma-separated values");
+    if (v.empty())
+      throw InputError("argument", "--sweep", "an empty value in '" + text + "'", "comma-separated values");
     if (v.find('[') != std::string::npos) {
       throw InputError("argument", "--sweep", "list values cannot be swept ('" + v + "')", "scalar values");
     }
@@ -72,7 +74,8 @@ std::vector<SweepRow> RunBenchmarkSweep(const BenchmarkRunRequest& request, cons
   j["rows"] = nlohmann::json::array();
   for (const SweepRow& row : rows) {
     nlohmann::json values = nlohmann::json::object();
-    for (const SummaryValue& v : row.summary) values[v.header] = v.present ? nlohmann::json(v.value) : nlohmann::json(nullptr);
+    for (const SummaryValue& v : row.summary)
+      values[v.header] = v.present ? nlohmann::json(v.value) : nlohmann::json(nullptr);
     j["rows"].push_back({{"value", row.value}, {"out", row.out_dir}, {"metrics", values}});
   }
   WriteFileAtomic(request.out + "/sweep.json", j.dump(2) + "\n");
@@ -90,7 +93,8 @@ std::string SweepMarkdown(const std::string& benchmark, const SweepSpec& sweep, 
   md << "\n";
   for (const SweepRow& row : rows) {
     md << "| " << row.value << " |";
-    for (const SummaryValue& v : row.summary) md << " " << (v.present ? FormatFixed(v.value, v.decimals) : "n/a") << " |";
+    for (const SummaryValue& v : row.summary)
+      md << " " << (v.present ? FormatFixed(v.value, v.decimals) : "n/a") << " |";
     md << "\n";
   }
   return md.str();

@@ -13,8 +13,8 @@
 
 namespace rrr {
 
-std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs, const std::string& component,
-                                                 int bins) {
+std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs,
+                                                 const std::string& component, int bins) {
   if (bins < 1) throw InputError("option", "--bins", "must be >= 1", "a number of bins");
   if (component != "rotation" && component != "translation") {
     throw InputError("option", "component", "unknown '" + component + "'", "rotation or translation");
@@ -53,24 +53,27 @@ std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorReco
   return out;
 }
 
-std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation) {
+std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation,
+                              const std::vector<ConfidenceBin>& translation) {
   std::ostringstream csv;
   csv << "component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg\n";
   char line[256];
   const std::pair<const char*, const std::vector<ConfidenceBin>*> components[] = {{"rotation", &rotation},
-                                                                                 {"translation", &translation}};
+                                                                                  {"translation", &translation}};
   for (const auto& [name, bins] : components) {
     for (std::size_t b = 0; b < bins->size(); ++b) {
       const ConfidenceBin& x = (*bins)[b];
-      std::snprintf(line, sizeof(line), "%s,%zu,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", name, b, static_cast<long long>(x.count),
-                    x.conf_min, x.conf_max, x.conf_mean, x.err_mean_deg, x.err_median_deg);
+      std::snprintf(line, sizeof(line), "%s,%zu,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", name, b,
+                    static_cast<long long>(x.count), x.conf_min, x.conf_max, x.conf_mean, x.err_mean_deg,
+                    x.err_median_deg);
       csv << line;
     }
   }
   return csv.str();
 }
 
-std::string ConfidenceBinsSvg(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation) {
+std::string ConfidenceBinsSvg(const std::vector<ConfidenceBin>& rotation,
+                              const std::vector<ConfidenceBin>& translation) {
   std::vector<SvgPanel> panels;
   const std::pair<const char*, const std::vector<ConfidenceBin>*> kinds[] = {
       {"rotation error by rotation confidence", &rotation},
@@ -96,13 +99,14 @@ std::string ConfidenceBinsSvg(const std::vector<ConfidenceBin>& rotation, const 
   return SvgLinePlot(panels);
 }
 
-std::string ConfidenceBinsMarkdown(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation) {
+std::string ConfidenceBinsMarkdown(const std::vector<ConfidenceBin>& rotation,
+                                   const std::vector<ConfidenceBin>& translation) {
   std::ostringstream md;
   md << "| component | bin | pairs | confidence (min .. max) | mean error (deg) | median error (deg) |\n"
      << "|---|---:|---:|---|---:|---:|\n";
   char line[256];
   const std::pair<const char*, const std::vector<ConfidenceBin>*> components[] = {{"rotation", &rotation},
-                                                                                 {"translation", &translation}};
+                                                                                  {"translation", &translation}};
   for (const auto& [name, bins] : components) {
     for (std::size_t b = 0; b < bins->size(); ++b) {
       const ConfidenceBin& x = (*bins)[b];

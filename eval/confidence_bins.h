@@ -25,15 +25,18 @@ struct ConfidenceBin {
 // pairs in ascending confidence (ties in input order); with n pairs, bin b holds n / bins pairs, the
 // first n % bins bins one more. Fewer pairs than bins give n bins of one. InputError for bins < 1
 // or an unknown component; no pairs give no bins.
-std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs, const std::string& component,
-                                                 int bins);
+std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs,
+                                                 const std::string& component, int bins);
 
 // "component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg" rows, both components.
-std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation);
+std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation,
+                              const std::vector<ConfidenceBin>& translation);
 // A self-contained SVG document: one panel per component, error (degrees) against the bin.
-std::string ConfidenceBinsSvg(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation);
+std::string ConfidenceBinsSvg(const std::vector<ConfidenceBin>& rotation,
+                              const std::vector<ConfidenceBin>& translation);
 // A markdown table of both components, as `rrr eval-pairs --bins` prints it.
-std::string ConfidenceBinsMarkdown(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation);
+std::string ConfidenceBinsMarkdown(const std::vector<ConfidenceBin>& rotation,
+                                   const std::vector<ConfidenceBin>& translation);
 // <out_dir>/confidence_bins.csv and confidence_bins.svg, atomically.
 void WriteConfidenceBins(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation,
                          const std::string& out_dir);

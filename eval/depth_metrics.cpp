@@ -64,8 +64,10 @@ struct ValidPixels {
 ValidPixels CollectValid(const std::vector<DepthMap>& pred, const std::vector<DepthMap>& gt,
                          const DepthEvalOptions& options, const std::string& source) {
   if (pred.size() != gt.size()) {
-    throw InputError(source, "", std::to_string(pred.size()) + " predicted frames for " + std::to_string(gt.size()) +
-                                     " ground-truth frames", "one prediction per ground-truth frame");
+    throw InputError(
+        source, "",
+        std::to_string(pred.size()) + " predicted frames for " + std::to_string(gt.size()) + " ground-truth frames",
+        "one prediction per ground-truth frame");
   }
   ValidPixels valid;
   for (size_t f = 0; f < gt.size(); ++f) {
@@ -75,8 +77,8 @@ ValidPixels CollectValid(const std::vector<DepthMap>& pred, const std::vector<De
     RRR_CHECK(g.values.size() == static_cast<size_t>(g.height) * g.width) << "depth map size mismatch";
     if (p.height != g.height || p.width != g.width) {
       throw InputError(source, "frame " + std::to_string(f),
-                       "prediction is " + std::to_string(p.height) + "x" + std::to_string(p.width) +
-                           ", ground truth " + std::to_string(g.height) + "x" + std::to_string(g.width),
+                       "prediction is " + std::to_string(p.height) + "x" + std::to_string(p.width) + ", ground truth " +
+                           std::to_string(g.height) + "x" + std::to_string(g.width),
                        "equal sizes (resize the prediction first)");
     }
     for (size_t i = 0; i < g.values.size(); ++i) {
@@ -93,9 +95,8 @@ ValidPixels CollectValid(const std::vector<DepthMap>& pred, const std::vector<De
     }
   }
   if (valid.gt.empty()) {
-    throw InputError(source, "", "no valid ground-truth pixel", options.max_depth > 0.0
-                                                                   ? "pixels with 0 < gt < max_depth"
-                                                                   : "pixels with gt > 0");
+    throw InputError(source, "", "no valid ground-truth pixel",
+                     options.max_depth > 0.0 ? "pixels with 0 < gt < max_depth" : "pixels with gt > 0");
   }
   return valid;
 }
@@ -189,7 +190,8 @@ std::vector<T> RowMajor(const std::vector<T>& values, const LoadedDepth& d) {
   if (!d.array.fortran_order) return values;
   std::vector<T> out(values.size());
   for (int r = 0; r < d.height; ++r) {
-    for (int c = 0; c < d.width; ++c) out[static_cast<size_t>(r) * d.width + c] = values[static_cast<size_t>(c) * d.height + r];
+    for (int c = 0; c < d.width; ++c)
+      out[static_cast<size_t>(r) * d.width + c] = values[static_cast<size_t>(c) * d.height + r];
   }
   return out;
 }
@@ -226,7 +228,8 @@ DepthMap ResizeCubic(const LoadedDepth& d, int height, int width) {
 std::vector<std::string> ListNpy(const fs::path& dir) {
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".npy") names.push_back(entry.path().filename().string());
+    if (entry.is_regular_file() && entry.path().extension() == ".npy")
+      names.push_back(entry.path().filename().string());
   }
   std::sort(names.begin(), names.end());
   return names;
@@ -289,8 +292,10 @@ void DepthEvalOptions::Visit(OptionVisitor& v) {
 
 void DepthEvalOptions::Check() const {
   RequireOneOf(align, {"none", "median", "scale", "scale-shift"}, "align");
-  RequireOption(std::isfinite(max_depth) && max_depth >= 0.0, "max_depth", "must be finite and >= 0", "0 (off) or a cap");
-  RequireOption(std::isfinite(clip_pred) && clip_pred >= 0.0, "clip_pred", "must be finite and >= 0", "0 (off) or a cap");
+  RequireOption(std::isfinite(max_depth) && max_depth >= 0.0, "max_depth", "must be finite and >= 0",
+                "0 (off) or a cap");
+  RequireOption(std::isfinite(clip_pred) && clip_pred >= 0.0, "clip_pred", "must be finite and >= 0",
+                "0 (off) or a cap");
   RequireOption(adam_lr > 0.0 && std::isfinite(adam_lr), "adam_lr", "must be positive", "e.g. 1e-4");
   RequireOption(adam_max_iterations >= 1, "adam_max_iterations", "must be at least 1", "e.g. 1000");
   RequireOption(adam_tolerance >= 0.0, "adam_tolerance", "must be >= 0", "e.g. 1e-6");
@@ -440,15 +445,15 @@ std::string DepthEvaluationTable(const DepthEvaluation& evaluation) {
                                            : "")
       << "\n";
   out << std::left << std::setw(24) << "sequence" << std::right << std::setw(10) << "abs_rel" << std::setw(10)
-      << "sq_rel" << std::setw(10) << "rmse" << std::setw(10) << "log_rmse" << std::setw(9) << "d<1.25"
-      << std::setw(9) << "d<1.25^2" << std::setw(9) << "d<1.25^3" << std::setw(12) << "scale" << std::setw(10)
-      << "valid\n";
+      << "sq_rel" << std::setw(10) << "rmse" << std::setw(10) << "log_rmse" << std::setw(9) << "d<1.25" << std::setw(9)
+      << "d<1.25^2" << std::setw(9) << "d<1.25^3" << std::setw(12) << "scale" << std::setw(10) << "valid\n";
   auto row = [&](const std::string& name, const DepthMetrics& m, bool with_scale) {
     out << std::left << std::setw(24) << name << std::right << std::fixed << std::setprecision(5) << std::setw(10)
         << m.abs_rel << std::setw(10) << m.sq_rel << std::setw(10) << m.rmse << std::setw(10) << m.log_rmse
         << std::setprecision(4) << std::setw(9) << m.delta_1_25 << std::setw(9) << m.delta_1_25_2 << std::setw(9)
         << m.delta_1_25_3 << std::setprecision(5) << std::setw(12);
-    if (with_scale) out << m.scale; else out << "-";
+    if (with_scale) out << m.scale;
+    else out << "-";
     out << std::setw(10) << m.num_valid << "\n";
   };
   for (const DepthMetrics& m : evaluation.sequences) row(m.name.empty() ? "(sequence)" : m.name, m, true);

@@ -28,12 +28,12 @@
 namespace rrr {
 
 struct DepthEvalOptions {
-  std::string align = "median";   // none | median | scale | scale-shift
-  double max_depth = 0.0;         // valid = 0 < gt < max_depth; 0 = no cap (valid = gt > 0)
-  double clip_pred = 0.0;         // clamp the aligned prediction to at most this; 0 = off
-  double adam_lr = 1e-4;          // scale-shift: Adam learning rate (CUT3R's default)
-  int adam_max_iterations = 1000; // scale-shift: step limit
-  double adam_tolerance = 1e-6;   // scale-shift: stop when |loss change| < this
+  std::string align = "median";    // none | median | scale | scale-shift
+  double max_depth = 0.0;          // valid = 0 < gt < max_depth; 0 = no cap (valid = gt > 0)
+  double clip_pred = 0.0;          // clamp the aligned prediction to at most this; 0 = off
+  double adam_lr = 1e-4;           // scale-shift: Adam learning rate (CUT3R's default)
+  int adam_max_iterations = 1000;  // scale-shift: step limit
+  double adam_tolerance = 1e-6;    // scale-shift: stop when |loss change| < this
 
   void Visit(OptionVisitor& v);
   void Check() const;
@@ -47,18 +47,18 @@ struct DepthMap {
 };
 
 struct DepthMetrics {
-  std::string name;               // sequence name ("" for a single sequence)
+  std::string name;  // sequence name ("" for a single sequence)
   double abs_rel = 0.0;
   double sq_rel = 0.0;
   double rmse = 0.0;
   double log_rmse = 0.0;
-  double delta_1_25 = 0.0;        // fraction with max ratio < 1.25
-  double delta_1_25_2 = 0.0;      // < 1.25^2
-  double delta_1_25_3 = 0.0;      // < 1.25^3
-  double scale = 1.0;             // alignment applied: p' = scale * p + shift
+  double delta_1_25 = 0.0;    // fraction with max ratio < 1.25
+  double delta_1_25_2 = 0.0;  // < 1.25^2
+  double delta_1_25_3 = 0.0;  // < 1.25^3
+  double scale = 1.0;         // alignment applied: p' = scale * p + shift
   double shift = 0.0;
-  int adam_iterations = 0;        // scale-shift only: steps taken
-  int64_t num_valid = 0;          // valid pixels over the sequence
+  int adam_iterations = 0;  // scale-shift only: steps taken
+  int64_t num_valid = 0;    // valid pixels over the sequence
   int num_frames = 0;
 };
 
@@ -78,7 +78,7 @@ DepthMetrics AverageDepthMetrics(const std::vector<DepthMetrics>& sequences);
 struct DepthEvaluation {
   DepthEvalOptions options;
   std::vector<DepthMetrics> sequences;
-  DepthMetrics average;           // over sequences, weighted by num_valid
+  DepthMetrics average;  // over sequences, weighted by num_valid
 };
 
 // Evaluates NNNNNN.npy depth maps (any numeric dtype, H x W or 1 x H x W or H x W x 1).

@@ -15,7 +15,7 @@
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/stream/pair_edge.h"  // Softplus, as the back-end ranks confidences
-#include "rrr/stream/reconstructor.h"
+#include "rrr/reconstruct/reconstructor.h"
 #include "train/clip_batch.h"
 #include "train/pose_targets.h"
 
@@ -40,8 +40,8 @@ void PairEvaluationOptions::Check() const {
   RequireOption(views >= 2, "views", "a clip needs two frames to make a pair", ">= 2");
   RequireOption(stride >= 1, "stride", "must be at least 1", ">= 1");
   RequireOption((image_width == 0) == (image_height == 0), "image_size", "give both sides or neither", "WxH");
-  RequireOption(image_width % 14 == 0 && image_height % 14 == 0 && image_width >= 0 && image_height >= 0,
-                "image_size", "sides must be multiples of 14", "e.g. 518x392");
+  RequireOption(image_width % 14 == 0 && image_height % 14 == 0 && image_width >= 0 && image_height >= 0, "image_size",
+                "sides must be multiples of 14", "e.g. 518x392");
 }
 
 PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
@@ -61,14 +61,16 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
   if (options.synthetic_seed >= 0) {
     dataset_options = DatasetOptions();
     dataset_options.name = "synthetic";
-    dataset_options.params = {"scenes=" + std::to_string(options.sequences), "seed=" + std::to_string(options.synthetic_seed),
-                              "width=" + std::to_string(width), "height=" + std::to_string(height),
+    dataset_options.params = {"scenes=" + std::to_string(options.sequences),
+                              "seed=" + std::to_string(options.synthetic_seed), "width=" + std::to_string(width),
+                              "height=" + std::to_string(height),
                               "frames=" + std::to_string(std::max(24, options.views * options.stride + 1))};
   }
   const DatasetPtr dataset = OpenDataset(dataset_options);
   std::vector<std::string> names = dataset->ListSequences();
   if (options.sequences > 0 && static_cast<int>(names.size()) > options.sequences) names.resize(options.sequences);
-  if (names.empty()) throw InputError(dataset_options.name, "sequences", "the dataset has no sequences", "at least one");
+  if (names.empty())
+    throw InputError(dataset_options.name, "sequences", "the dataset has no sequences", "at least one");
 
   // The reconstructor's loader: resolves the config, refuses absolute decoders, sets eval mode.
   const Da3Network network(LoadReconstructionNetwork(options.checkpoint, options.model_config, options.device));
@@ -88,7 +90,8 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
       // Evenly spaced clip starts over the sequence, the first at frame 0.
       const int first = options.clips_per_sequence == 1 ? 0 : c * (frames - span) / (options.clips_per_sequence - 1);
       ClipRef ref;
-      for (int v = 0; v < options.views; ++v) ref.frames.push_back(static_cast<std::size_t>(first + v * options.stride));
+      for (int v = 0; v < options.views; ++v)
+        ref.frames.push_back(static_cast<std::size_t>(first + v * options.stride));
       if (options.reverse) std::reverse(ref.frames.begin(), ref.frames.end());  // as the training sampler does
       const ClipTensors clip = LoadClipTensors({sequence}, {ref}, options.views, width, height);
       NetworkForwardOptions forward;
@@ -126,8 +129,8 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
     }
   }
   if (result.pairs.empty()) {
-    throw InputError(dataset_options.name, "sequences", "no sequence is long enough for a clip of " +
-                                                            std::to_string(span) + " frames",
+    throw InputError(dataset_options.name, "sequences",
+                     "no sequence is long enough for a clip of " + std::to_string(span) + " frames",
                      "fewer --views or a smaller --stride");
   }
   result.accuracy = SummarisePairErrors(result.pairs);

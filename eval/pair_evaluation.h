@@ -31,15 +31,15 @@ struct PairEvaluationOptions {
   std::string model_config;  // empty: the config stored in the checkpoint, else R^3-Large
   DatasetOptions dataset;    // used when synthetic_seed < 0
   int64_t synthetic_seed = -1;
-  int sequences = 8;           // sequences evaluated (the first N; 0 = all of the dataset)
+  int sequences = 8;  // sequences evaluated (the first N; 0 = all of the dataset)
   int clips_per_sequence = 2;
-  int views = 8;               // frames per clip
-  int stride = 2;              // frame step inside a clip
-  bool reverse = false;        // play each clip backwards (last frame first)
-  int image_width = 0;         // network input; 0 = the checkpoint's training size, else 518x392
+  int views = 8;         // frames per clip
+  int stride = 2;        // frame step inside a clip
+  bool reverse = false;  // play each clip backwards (last frame first)
+  int image_width = 0;   // network input; 0 = the checkpoint's training size, else 518x392
   int image_height = 0;
   std::string device = "cpu";
-  void Check() const;          // InputError naming the option
+  void Check() const;  // InputError naming the option
 };
 
 struct PairEvaluationResult {

@@ -24,10 +24,10 @@ namespace rrr {
 
 struct PairErrorRecord {
   double rot_err_deg = 0.0;
-  double trans_dir_err_deg = 0.0;      // NaN when undefined (see above)
-  double identity_rot_err_deg = 0.0;   // the rotation angle of the ground-truth edge
-  double rot_conf = 0.0;               // predicted rotation confidence (any monotone scale)
-  double trans_conf = 0.0;             // predicted translation confidence
+  double trans_dir_err_deg = 0.0;     // NaN when undefined (see above)
+  double identity_rot_err_deg = 0.0;  // the rotation angle of the ground-truth edge
+  double rot_conf = 0.0;              // predicted rotation confidence (any monotone scale)
+  double trans_conf = 0.0;            // predicted translation confidence
 };
 
 struct PairAccuracy {

@@ -31,29 +31,37 @@ void AddColumns(PaperTable& t, const std::string& benchmark, const std::string& 
 PaperTable MakeTable(const std::string& name) {
   PaperTable t;
   t.name = name;
-  const std::vector<std::pair<std::string, std::string>> pose = {{"ATE", "ate"}, {"RPE-T", "rpe_trans"}, {"RPE-R", "rpe_rot_deg"}};
-  const std::vector<std::pair<std::string, std::string>> pointmap = {
-      {"Acc mean", "acc"}, {"Acc med.", "acc_med"}, {"Comp mean", "comp"}, {"Comp med.", "comp_med"},
-      {"NC mean", "nc"},   {"NC med.", "nc_med"}};
+  const std::vector<std::pair<std::string, std::string>> pose = {
+      {"ATE", "ate"}, {"RPE-T", "rpe_trans"}, {"RPE-R", "rpe_rot_deg"}};
+  const std::vector<std::pair<std::string, std::string>> pointmap = {{"Acc mean", "acc"},   {"Acc med.", "acc_med"},
+                                                                     {"Comp mean", "comp"}, {"Comp med.", "comp_med"},
+                                                                     {"NC mean", "nc"},     {"NC med.", "nc_med"}};
   if (name == "pose") {
     t.title = "Camera pose estimation";
     t.label = "tab:pose_online";
     AddColumns(t, "sintel_pose", "Sintel", pose, 3);
     AddColumns(t, "tum_dynamics_pose", "TUM-dynamics", pose, 3);
     AddColumns(t, "scannet_pose", "ScanNet", pose, 3);
-    t.rows.push_back({"R^3", {}, "", {0.115, 0.068, 0.548, 0.018, 0.010, 0.320, 0.038, 0.016, 0.480},
+    t.rows.push_back({"R^3",
+                      {},
+                      "",
+                      {0.115, 0.068, 0.548, 0.018, 0.010, 0.320, 0.038, 0.016, 0.480},
                       {0.130, 0.047, 0.523, 0.012, 0.009, 0.318, 0.037, 0.015, 0.472}});
   } else if (name == "pointmap") {
     t.title = "Sparse-view point-map reconstruction";
     t.label = "tab:pointmap_sparse";
     AddColumns(t, "sevenscenes_pointmap", "7-Scenes", pointmap, 3);
     AddColumns(t, "nrgbd_pointmap", "NRGBD", pointmap, 3);
-    t.rows.push_back({"R^3", {}, "", {0.092, 0.038, 0.093, 0.040, 0.755, 0.868, 0.047, 0.022, 0.050, 0.020, 0.883, 0.991},
+    t.rows.push_back({"R^3",
+                      {},
+                      "",
+                      {0.092, 0.038, 0.093, 0.040, 0.755, 0.868, 0.047, 0.022, 0.050, 0.020, 0.883, 0.991},
                       {0.081, 0.043, 0.070, 0.027, 0.770, 0.881, 0.038, 0.020, 0.044, 0.019, 0.887, 0.990}});
   } else if (name == "video-depth") {
     t.title = "Video depth estimation";
     t.label = "tab:video_depth";
-    const std::vector<std::pair<std::string, std::string>> depth = {{"Abs Rel", "abs_rel"}, {"delta<1.25", "delta_1_25"}};
+    const std::vector<std::pair<std::string, std::string>> depth = {{"Abs Rel", "abs_rel"},
+                                                                    {"delta<1.25", "delta_1_25"}};
     AddColumns(t, "sintel_depth", "Sintel", depth, 3);
     AddColumns(t, "bonn_depth", "Bonn", depth, 3);
     AddColumns(t, "kitti_depth", "KITTI", depth, 3);
@@ -62,9 +70,13 @@ PaperTable MakeTable(const std::string& name) {
     t.title = "Long-sequence reconstruction on 7-Scenes";
     t.label = "tab:scalability";
     t.benchmark_sets = {"sevenscenes_pointmap_long:lengths=[200,500,1000]"};
-    for (const auto& [index, length] : std::vector<std::pair<std::string, std::string>>{{"0", "200"}, {"1", "500"}, {"2", "1000"}}) {
+    for (const auto& [index, length] :
+         std::vector<std::pair<std::string, std::string>>{{"0", "200"}, {"1", "500"}, {"2", "1000"}}) {
       AddColumns(t, "sevenscenes_pointmap_long", "Length " + length,
-                 {{"Acc", "lengths/" + index + "/acc"}, {"Comp", "lengths/" + index + "/comp"}, {"NC", "lengths/" + index + "/nc"}}, 3);
+                 {{"Acc", "lengths/" + index + "/acc"},
+                  {"Comp", "lengths/" + index + "/comp"},
+                  {"NC", "lengths/" + index + "/nc"}},
+                 3);
     }
     t.rows.push_back({"R^3", {}, "", {0.021, 0.018, 0.600, 0.022, 0.017, 0.562, 0.022, 0.017, 0.538}, {}});
   } else if (name == "dl3dv") {
@@ -78,7 +90,8 @@ PaperTable MakeTable(const std::string& name) {
     t.title = "Robustness with distractors (mean over the Small / Medium / Large settings)";
     t.label = "tab:robustness";
     AddColumns(t, "eth3d_robustness", "ETH3D", {{"ATE", "settings/*/ate"}, {"SR", "settings/*/success_rate"}}, 3);
-    AddColumns(t, "robustnerf_robustness", "RobustNeRF", {{"ATE", "settings/*/ate"}, {"SR", "settings/*/success_rate"}}, 3);
+    AddColumns(t, "robustnerf_robustness", "RobustNeRF", {{"ATE", "settings/*/ate"}, {"SR", "settings/*/success_rate"}},
+               3);
     t.rows.push_back({"R^3 + reject", {}, "", {0.244, 1.000, 0.152, 0.986}, {}});
   } else if (name == "aggregation-ablation") {
     t.title = "Aggregation strategy";
@@ -108,8 +121,10 @@ PaperTable MakeTable(const std::string& name) {
       t.columns.push_back({"scannet_pose_long", "ScanNet", lengths[k], "lengths/" + std::to_string(k) + "/ate", 3});
     }
     const std::vector<std::pair<std::string, std::vector<double>>> taus = {
-        {"0.96", {0.066, 0.200, 0.270, 0.334, 0.357}}, {"0.97", {0.061, 0.180, 0.250, 0.306, 0.332}},
-        {"0.98", {0.061, 0.171, 0.245, 0.295, 0.318}}, {"0.99", {0.068, 0.172, 0.246, 0.300, 0.329}}};
+        {"0.96", {0.066, 0.200, 0.270, 0.334, 0.357}},
+        {"0.97", {0.061, 0.180, 0.250, 0.306, 0.332}},
+        {"0.98", {0.061, 0.171, 0.245, 0.295, 0.318}},
+        {"0.99", {0.068, 0.172, 0.246, 0.300, 0.329}}};
     for (const auto& [tau, paper] : taus) {
       t.rows.push_back({"tau " + tau, {"stream.keyframes.novelty_threshold=" + tau}, "stream", paper, {}});
     }
@@ -135,13 +150,16 @@ std::string Slug(const std::string& name) {
   return s.empty() ? "row" : s;
 }
 
-std::string RowFolder(const PaperTable& t, const PaperTableRow& row) { return t.rows.size() == 1 ? "run" : Slug(row.name); }
+std::string RowFolder(const PaperTable& t, const PaperTableRow& row) {
+  return t.rows.size() == 1 ? "run" : Slug(row.name);
+}
 
 // The distinct benchmarks of the table's columns, in column order.
 std::vector<std::string> TableBenchmarks(const PaperTable& t) {
   std::vector<std::string> names;
   for (const auto& c : t.columns) {
-    if (!c.benchmark.empty() && std::find(names.begin(), names.end(), c.benchmark) == names.end()) names.push_back(c.benchmark);
+    if (!c.benchmark.empty() && std::find(names.begin(), names.end(), c.benchmark) == names.end())
+      names.push_back(c.benchmark);
   }
   return names;
 }
@@ -161,23 +179,30 @@ std::string Cell(const PaperTableCell& c, int decimals) { return c.present ? For
 }  // namespace
 
 std::vector<std::string> PaperTableNames() {
-  return {"pose", "pointmap", "video-depth", "long-sequence", "dl3dv", "robustness", "aggregation-ablation",
-          "threshold-ablation"};
+  return {"pose",  "pointmap",   "video-depth",          "long-sequence",
+          "dl3dv", "robustness", "aggregation-ablation", "threshold-ablation"};
 }
 
 PaperTable PaperTableByName(const std::string& name) { return MakeTable(name); }
 
 std::string PaperTableDatasetFolder(const std::string& benchmark) {
-  static const std::map<std::string, std::string> folders = {
-      {"sintel_pose", "sintel"},         {"sintel_depth", "sintel"},
-      {"tum_dynamics_pose", "tum"},      {"tum_dynamics_pose_long", "tum"},
-      {"scannet_pose", "scannet"},       {"scannet_pose_long", "scannet"},
-      {"bonn_depth", "bonn"},            {"kitti_depth", "kitti"},
-      {"sevenscenes_pointmap", "7scenes"}, {"sevenscenes_pointmap_long", "7scenes"},
-      {"nrgbd_pointmap", "nrgbd"},       {"dl3dv_pose", "dl3dv"},
-      {"eth3d_robustness", "eth3d"},     {"robustnerf_robustness", "robustnerf"}};
+  static const std::map<std::string, std::string> folders = {{"sintel_pose", "sintel"},
+                                                             {"sintel_depth", "sintel"},
+                                                             {"tum_dynamics_pose", "tum"},
+                                                             {"tum_dynamics_pose_long", "tum"},
+                                                             {"scannet_pose", "scannet"},
+                                                             {"scannet_pose_long", "scannet"},
+                                                             {"bonn_depth", "bonn"},
+                                                             {"kitti_depth", "kitti"},
+                                                             {"sevenscenes_pointmap", "7scenes"},
+                                                             {"sevenscenes_pointmap_long", "7scenes"},
+                                                             {"nrgbd_pointmap", "nrgbd"},
+                                                             {"dl3dv_pose", "dl3dv"},
+                                                             {"eth3d_robustness", "eth3d"},
+                                                             {"robustnerf_robustness", "robustnerf"}};
   const auto it = folders.find(benchmark);
-  if (it == folders.end()) throw InputError("option", "benchmark", "no dataset folder for '" + benchmark + "'", "a benchmark name");
+  if (it == folders.end())
+    throw InputError("option", "benchmark", "no dataset folder for '" + benchmark + "'", "a benchmark name");
   return it->second;
 }
 
@@ -188,7 +213,8 @@ PaperTableCell ResultsValue(const std::string& results_json_text, const std::str
   std::stringstream in(path);
   for (std::string k; std::getline(in, k, '/');) keys.push_back(k);
   // Walks keys[i..] from `node`; '*' averages the rest of the path over an array's elements.
-  std::function<PaperTableCell(const nlohmann::json&, std::size_t)> walk = [&](const nlohmann::json& node, std::size_t i) {
+  std::function<PaperTableCell(const nlohmann::json&, std::size_t)> walk = [&](const nlohmann::json& node,
+                                                                               std::size_t i) {
     if (i == keys.size()) return node.is_number() ? PaperTableCell{true, node.get<double>()} : PaperTableCell{};
     const std::string& k = keys[i];
     if (k == "*") {
@@ -222,9 +248,10 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
   if (all_rows_fixed && !run.table.rows.empty()) run.mode = run.table.rows[0].mode;
   const bool from_checkpoint = !request.reconstruct.checkpoint.empty();
   if (from_checkpoint == !request.predictions.empty()) {
-    throw InputError("argument", "--table", from_checkpoint ? "--predictions given together with --checkpoint"
-                                                           : "neither --checkpoint nor --predictions",
-                     "one of the two");
+    throw InputError(
+        "argument", "--table",
+        from_checkpoint ? "--predictions given together with --checkpoint" : "neither --checkpoint nor --predictions",
+        "one of the two");
   }
   const PaperTable& t = run.table;
   const std::vector<std::string> benchmarks = TableBenchmarks(t);
@@ -251,7 +278,8 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
       for (const std::string& o : row.overrides) r.reconstruct.overrides.push_back(o);
       if (!row.mode.empty()) r.reconstruct.mode = row.mode;
       if (!from_checkpoint) r.predictions = request.predictions + "/" + row_dir + "/" + b;
-      RRR_LOG(kInfo) << "table " << t.name << ": " << b << (t.rows.size() > 1 ? " (" + row.name + ")" : "") << " into " << r.out;
+      RRR_LOG(kInfo) << "table " << t.name << ": " << b << (t.rows.size() > 1 ? " (" + row.name + ")" : "") << " into "
+                     << r.out;
       RunBenchmarkRequest(r);
       results[b] = ReadFileToString(r.out + "/results.json");
     }
@@ -292,10 +320,14 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
   j["rows"] = nlohmann::json::array();
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     nlohmann::json values = nlohmann::json::array();
-    for (const PaperTableCell& c : run.values[r]) values.push_back(c.present ? nlohmann::json(c.value) : nlohmann::json(nullptr));
+    for (const PaperTableCell& c : run.values[r])
+      values.push_back(c.present ? nlohmann::json(c.value) : nlohmann::json(nullptr));
     const bool full = run.mode == "full" && !t.rows[r].paper_full.empty();
-    j["rows"].push_back({{"name", t.rows[r].name}, {"folder", RowFolder(t, t.rows[r])}, {"overrides", t.rows[r].overrides},
-                         {"values", values}, {"paper", numbers(full ? t.rows[r].paper_full : t.rows[r].paper)}});
+    j["rows"].push_back({{"name", t.rows[r].name},
+                         {"folder", RowFolder(t, t.rows[r])},
+                         {"overrides", t.rows[r].overrides},
+                         {"values", values},
+                         {"paper", numbers(full ? t.rows[r].paper_full : t.rows[r].paper)}});
   }
   j["skipped"] = run.skipped;
   WriteFileAtomic(request.out + "/table.json", j.dump(2) + "\n");
@@ -317,13 +349,15 @@ std::string PaperTableMarkdown(const PaperTableRun& run) {
     const PaperTableRow& row = t.rows[r];
     md << "| this run" << (t.rows.size() > 1 ? ": " + row.name : "") << " |";
     for (std::size_t k = 0; k < t.columns.size(); ++k) {
-      md << " " << (skipped.count(t.columns[k].benchmark) ? "skipped" : Cell(run.values[r][k], t.columns[k].decimals)) << " |";
+      md << " " << (skipped.count(t.columns[k].benchmark) ? "skipped" : Cell(run.values[r][k], t.columns[k].decimals))
+         << " |";
     }
     const bool full = run.mode == "full" && !row.paper_full.empty();
     const std::vector<double>& paper = full ? row.paper_full : row.paper;
     md << "\n| paper: " << row.name << (t.rows.size() == 1 ? (full ? " (full context)" : " (streaming)") : "") << " |";
     for (std::size_t k = 0; k < t.columns.size(); ++k) {
-      md << " " << (k < paper.size() && !std::isnan(paper[k]) ? FormatFixed(paper[k], t.columns[k].decimals) : "--") << " |";
+      md << " " << (k < paper.size() && !std::isnan(paper[k]) ? FormatFixed(paper[k], t.columns[k].decimals) : "--")
+         << " |";
     }
     md << "\n";
   }

@@ -32,19 +32,19 @@ struct PaperTableColumn {
 };
 
 struct PaperTableRow {
-  std::string name;                     // "R^3", "Top-1", "tau 0.96"
-  std::vector<std::string> overrides;   // reconstruct options of this variant ("stream.aggregation.top_k=1")
-  std::string mode;                     // "" = the run's --mode, else stream / full
-  std::vector<double> paper;            // published values per column (NaN: not reported)
-  std::vector<double> paper_full;       // the full-context row where the paper has one (else empty)
+  std::string name;                              // "R^3", "Top-1", "tau 0.96"
+  std::vector<std::string> overrides;            // reconstruct options of this variant ("stream.aggregation.top_k=1")
+  std::string mode;                              // "" = the run's --mode, else stream / full
+  std::vector<double> paper;                     // published values per column (NaN: not reported)
+  std::vector<double> paper_full;                // the full-context row where the paper has one (else empty)
   std::vector<std::string> benchmark_sets = {};  // "benchmark:option=value" options of this row's runs only
 };
 
 struct PaperTable {
-  std::string name;                          // pose, pointmap, ...
-  std::string title;                         // the paper's caption, shortened
-  std::string label;                         // tab:pose_online
-  std::vector<std::string> benchmark_sets;   // "benchmark:option=value" options of this table's runs
+  std::string name;                         // pose, pointmap, ...
+  std::string title;                        // the paper's caption, shortened
+  std::string label;                        // tab:pose_online
+  std::vector<std::string> benchmark_sets;  // "benchmark:option=value" options of this table's runs
   std::vector<PaperTableColumn> columns;
   std::vector<PaperTableRow> rows;
 };

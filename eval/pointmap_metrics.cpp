@@ -99,10 +99,11 @@ PointmapMetrics EvaluatePointmap(const std::vector<Eigen::Vector3d>& pred, const
   metrics.num_gt = gt.size();
   if (options.icp) {
     namespace reg = open3d::pipelines::registration;
-    const reg::RegistrationResult result = reg::RegistrationICP(
-        pred_cloud, gt_cloud, options.icp_threshold, Eigen::Matrix4d::Identity(),
-        reg::TransformationEstimationPointToPoint(false),
-        reg::ICPConvergenceCriteria(options.icp_relative_fitness, options.icp_relative_rmse, options.icp_max_iterations));
+    const reg::RegistrationResult result =
+        reg::RegistrationICP(pred_cloud, gt_cloud, options.icp_threshold, Eigen::Matrix4d::Identity(),
+                             reg::TransformationEstimationPointToPoint(false),
+                             reg::ICPConvergenceCriteria(options.icp_relative_fitness, options.icp_relative_rmse,
+                                                         options.icp_max_iterations));
     metrics.icp_transform = result.transformation_;
     metrics.icp_fitness = result.fitness_;
     metrics.icp_inlier_rmse = result.inlier_rmse_;

@@ -26,23 +26,23 @@
 namespace rrr {
 
 struct PointmapEvalOptions {
-  bool icp = true;                 // rigid ICP of the prediction onto the GT first
-  double icp_threshold = 0.1;      // max correspondence distance (CUT3R / Spann3R; DTU would use 100)
-  int icp_max_iterations = 30;     // Open3D's default criteria
+  bool icp = true;              // rigid ICP of the prediction onto the GT first
+  double icp_threshold = 0.1;   // max correspondence distance (CUT3R / Spann3R; DTU would use 100)
+  int icp_max_iterations = 30;  // Open3D's default criteria
   double icp_relative_fitness = 1e-6;
   double icp_relative_rmse = 1e-6;
-  int normal_knn = 30;             // Open3D's default KDTreeSearchParamKNN
+  int normal_knn = 30;  // Open3D's default KDTreeSearchParamKNN
 
   void Visit(OptionVisitor& v);
   void Check() const;
 };
 
 struct PointmapMetrics {
-  double acc = 0.0, acc_med = 0.0;       // prediction -> GT nearest distances
-  double comp = 0.0, comp_med = 0.0;     // GT -> prediction nearest distances
-  double nc = 0.0, nc_med = 0.0;         // (NC1 + NC2) / 2, with means / medians
-  double nc1 = 0.0, nc1_med = 0.0;       // over predicted points
-  double nc2 = 0.0, nc2_med = 0.0;       // over GT points
+  double acc = 0.0, acc_med = 0.0;                              // prediction -> GT nearest distances
+  double comp = 0.0, comp_med = 0.0;                            // GT -> prediction nearest distances
+  double nc = 0.0, nc_med = 0.0;                                // (NC1 + NC2) / 2, with means / medians
+  double nc1 = 0.0, nc1_med = 0.0;                              // over predicted points
+  double nc2 = 0.0, nc2_med = 0.0;                              // over GT points
   Eigen::Matrix4d icp_transform = Eigen::Matrix4d::Identity();  // applied to the prediction
   double icp_fitness = 0.0, icp_inlier_rmse = 0.0;
   size_t num_pred = 0, num_gt = 0;

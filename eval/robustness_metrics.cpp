@@ -52,7 +52,8 @@ void DistractorSamplerOptions::Check() const {
   if (num_clean < 1) throw InputError("option", "num_clean", "must be at least 1", "N_c >= 1");
   if (num_distractors < 0) throw InputError("option", "num_distractors", "must be >= 0", "N_n >= 0");
   if (calibration_prefix < 0 || calibration_prefix > num_clean) {
-    throw InputError("option", "calibration_prefix", "must be in [0, num_clean]", "e.g. 4 (frame 0 + the gate's 3 calibration frames)");
+    throw InputError("option", "calibration_prefix", "must be in [0, num_clean]",
+                     "e.g. 4 (frame 0 + the gate's 3 calibration frames)");
   }
 }
 
@@ -93,9 +94,10 @@ std::vector<StreamFrame> SampleDistractorStream(int clean_pool_size, int distrac
 
 FilteringScore ScoreFiltering(const std::vector<bool>& is_distractor, const std::vector<bool>& accepted) {
   if (is_distractor.size() != accepted.size()) {
-    throw InputError("filtering decisions", "", std::to_string(accepted.size()) + " decisions for " +
-                                                    std::to_string(is_distractor.size()) + " frames",
-                     "one accept/reject decision per stream frame");
+    throw InputError(
+        "filtering decisions", "",
+        std::to_string(accepted.size()) + " decisions for " + std::to_string(is_distractor.size()) + " frames",
+        "one accept/reject decision per stream frame");
   }
   FilteringScore score;
   for (size_t i = 0; i < is_distractor.size(); ++i) {

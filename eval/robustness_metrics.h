@@ -23,16 +23,16 @@
 namespace rrr {
 
 struct DistractorSamplerOptions {
-  int num_clean = 30;            // N_c (RobustNeRF 30, ETH3D 14)
-  int num_distractors = 10;      // N_n (RobustNeRF 10/30/50, ETH3D 5/14/30)
-  int calibration_prefix = 4;    // first frames always clean (frame 0 + the outlier gate's N_cal 3)
+  int num_clean = 30;          // N_c (RobustNeRF 30, ETH3D 14)
+  int num_distractors = 10;    // N_n (RobustNeRF 10/30/50, ETH3D 5/14/30)
+  int calibration_prefix = 4;  // first frames always clean (frame 0 + the outlier gate's N_cal 3)
   uint64_t seed = 0;
-  void Check() const;            // InputError naming the field
+  void Check() const;  // InputError naming the field
 };
 
 struct StreamFrame {
   bool is_distractor = false;
-  int index = 0;                 // into the clean pool or the distractor pool
+  int index = 0;  // into the clean pool or the distractor pool
 };
 
 // The interleaved stream of one trial. InputError when a pool is smaller than the number of
@@ -43,9 +43,9 @@ std::vector<StreamFrame> SampleDistractorStream(int clean_pool_size, int distrac
 struct FilteringScore {
   int num_clean = 0, num_distractors = 0;
   int clean_accepted = 0, distractors_rejected = 0;
-  double success_rate = 0.0;     // SR = distractors rejected / distractors
-  double clean_accept = 0.0;     // clean accepted / clean
-  double bfs = 0.0;              // 0.5 SR + 0.5 clean_accept
+  double success_rate = 0.0;  // SR = distractors rejected / distractors
+  double clean_accept = 0.0;  // clean accepted / clean
+  double bfs = 0.0;           // 0.5 SR + 0.5 clean_accept
 };
 
 // Scores one run: is_distractor[i] and accepted[i] per stream frame (all frames, the

@@ -1,5 +1,5 @@
 // eval/sequence_frame_source: a dataset sequence (data_loaders/sequence.h) as a FrameSource
-// (rrr/stream/frame_source.h), so a benchmark runner streams a dataset's evaluation subset through
+// (rrr/reconstruct/frame_source.h), so a benchmark runner streams a dataset's evaluation subset through
 // RunReconstruction directly -- no temporary image files, and exactly the frames the ground truth
 // of the runner holds, in the same order.
 //
@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "data_loaders/sequence.h"
-#include "rrr/stream/frame_source.h"
+#include "rrr/reconstruct/frame_source.h"
 
 namespace rrr {
 

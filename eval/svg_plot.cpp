@@ -67,8 +67,8 @@ std::string SvgLinePlot(const std::vector<SvgPanel>& panels, int panel_width, in
         << "<text x=\"" << x0 - 4 << "\" y=\"" << y0 + h << "\" text-anchor=\"end\">0</text>\n"
         << "<text x=\"" << x0 - 40 << "\" y=\"" << y0 + h / 2 << "\" transform=\"rotate(-90 " << x0 - 40 << " "
         << y0 + h / 2 << ")\" text-anchor=\"middle\">" << Escape(panel.y_label) << "</text>\n"
-        << "<text x=\"" << x0 + w / 2 << "\" y=\"" << y0 + h + 32 << "\" text-anchor=\"middle\">" << Escape(panel.x_label)
-        << "</text>\n";
+        << "<text x=\"" << x0 + w / 2 << "\" y=\"" << y0 + h + 32 << "\" text-anchor=\"middle\">"
+        << Escape(panel.x_label) << "</text>\n";
     if (!panel.series.empty()) {
       const SvgSeries& s = panel.series[0];
       for (std::size_t i = 0; i < s.x.size(); ++i) {
@@ -92,8 +92,8 @@ std::string SvgLinePlot(const std::vector<SvgPanel>& panels, int panel_width, in
         svg << "<circle " << pt << " r=\"3\" fill=\"" << s.colour << "\"/>\n";
       }
       if (!s.name.empty()) {
-        svg << "<text x=\"" << x0 + w - 6 << "\" y=\"" << legend_y << "\" text-anchor=\"end\" fill=\"" << s.colour << "\">"
-            << Escape(s.name) << "</text>\n";
+        svg << "<text x=\"" << x0 + w - 6 << "\" y=\"" << legend_y << "\" text-anchor=\"end\" fill=\"" << s.colour
+            << "\">" << Escape(s.name) << "</text>\n";
         legend_y += 14;
       }
     }

@@ -9,8 +9,8 @@
 namespace rrr {
 
 struct SvgSeries {
-  std::string name;     // legend text
-  std::string colour;   // CSS colour
+  std::string name;          // legend text
+  std::string colour;        // CSS colour
   std::vector<double> x, y;  // equal lengths; NaN y values are left out
 };
 

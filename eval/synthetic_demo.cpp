@@ -15,8 +15,8 @@
 #include "rrr/io/trajectory_io.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
-#include "rrr/stream/reconstruct_run.h"
-#include "rrr/stream/reconstructor.h"
+#include "rrr/reconstruct/reconstruct_run.h"
+#include "rrr/reconstruct/reconstructor.h"
 #include "train/clip_batch.h"
 
 namespace rrr {
@@ -52,8 +52,8 @@ Trajectory ChainConsecutiveEdges(const std::string& checkpoint, const std::strin
     const NetworkOutput out = network->forward(clip.images, forward);
     const torch::Tensor t = out.relative.rel_t[0][0][1].to(torch::kDouble);
     const torch::Tensor q = out.relative.rel_q[0][0][1].to(torch::kDouble);
-    Eigen::Quaterniond rotation = QuaternionFromXyzw(q[0].item<double>(), q[1].item<double>(), q[2].item<double>(),
-                                                     q[3].item<double>());
+    Eigen::Quaterniond rotation =
+        QuaternionFromXyzw(q[0].item<double>(), q[1].item<double>(), q[2].item<double>(), q[3].item<double>());
     rotation.normalize();
     const Rigid3 edge(rotation, Eigen::Vector3d(t[0].item<double>(), t[1].item<double>(), t[2].item<double>()));
     world_from_cam = world_from_cam * edge.Inverse();  // c2w_i = c2w_{i-1} (w2c_i c2w_{i-1})^-1
@@ -101,8 +101,8 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
 
   result.sequence_dir = (fs::path(options.out_dir) / "sequence").string();
   result.reconstruction_dir = (fs::path(options.out_dir) / "reconstruction").string();
-  RRR_LOG(kInfo) << "rendering " << options.frames << " frames of synthetic scene " << options.seed << " at "
-                 << width << "x" << height << " into " << result.sequence_dir;
+  RRR_LOG(kInfo) << "rendering " << options.frames << " frames of synthetic scene " << options.seed << " at " << width
+                 << "x" << height << " into " << result.sequence_dir;
   WriteSyntheticSequence(scene_options, result.sequence_dir);
   const SyntheticScene scene(scene_options);
   const Trajectory ground_truth = IndexedTrajectory(scene);

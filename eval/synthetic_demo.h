@@ -2,7 +2,7 @@
 //
 // Renders a seeded procedural sequence (data_loaders/synthetic_scene.h) in the frame-folder layout,
 // reconstructs it with a checkpoint through the same code path as `rrr reconstruct`
-// (rrr/stream/reconstruct_run.h), and scores the trajectory against the ground truth (ATE after a
+// (rrr/reconstruct/reconstruct_run.h), and scores the trajectory against the ground truth (ATE after a
 // Sim(3) Umeyama fit, RPE; eval/trajectory_metrics.h) next to two baselines:
 //  * identity: every camera at one pose. A constant trajectory's best Sim(3) fit collapses it to the
 //    ground truth's centroid, so its ATE is the RMS distance of the ground-truth centres from their
@@ -21,10 +21,10 @@
 namespace rrr {
 
 struct SyntheticDemoOptions {
-  std::string checkpoint;      // R^3 safetensors (default in the command: the bundled one)
-  std::string model_config;    // empty: the checkpoint's stored config
-  std::string out_dir;         // sequence/ (the rendered input) and reconstruction/ (the outputs)
-  int64_t seed = 1000;         // scene seed; training used 0 .. scenes-1
+  std::string checkpoint;    // R^3 safetensors (default in the command: the bundled one)
+  std::string model_config;  // empty: the checkpoint's stored config
+  std::string out_dir;       // sequence/ (the rendered input) and reconstruction/ (the outputs)
+  int64_t seed = 1000;       // scene seed; training used 0 .. scenes-1
   int frames = 60;
   std::string mode = "stream";  // stream | full
   std::string preset = "paper";
@@ -45,7 +45,7 @@ struct SyntheticDemoResult {
   int image_width = 0, image_height = 0;
   double reconstruct_seconds = 0.0;
   std::string sequence_dir, reconstruction_dir;
-  std::string trajectory_picture;    // reconstruction_dir/trajectory.png with the ground truth, or empty
+  std::string trajectory_picture;  // reconstruction_dir/trajectory.png with the ground truth, or empty
 };
 
 SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options);

@@ -79,9 +79,9 @@ AssociatedPair AssociateByTimestamp(const Trajectory& ground_truth, const Trajec
 
 AssociatedPair AssociateByIndex(const Trajectory& ground_truth, const Trajectory& estimate) {
   if (ground_truth.size() != estimate.size()) {
-    throw InputError("trajectory pairing", "", "index pairing needs equal lengths, got " +
-                                                   std::to_string(ground_truth.size()) + " ground-truth and " +
-                                                   std::to_string(estimate.size()) + " estimated poses",
+    throw InputError("trajectory pairing", "",
+                     "index pairing needs equal lengths, got " + std::to_string(ground_truth.size()) +
+                         " ground-truth and " + std::to_string(estimate.size()) + " estimated poses",
                      "the same number of poses in both files");
   }
   return AssociatedPair{ground_truth, estimate};
@@ -96,8 +96,8 @@ TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Traje
   for (const Trajectory* t : {&ground_truth, &estimate}) {
     for (std::size_t i = 0; i < t->size(); ++i) {
       if (!t->world_from_cam[i].AllFinite() || !std::isfinite(t->timestamps[i])) {
-        throw InputError(t == &ground_truth ? gt_name : est_name, "pose " + std::to_string(i),
-                         "not finite", "finite poses");
+        throw InputError(t == &ground_truth ? gt_name : est_name, "pose " + std::to_string(i), "not finite",
+                         "finite poses");
       }
     }
   }
@@ -106,9 +106,10 @@ TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Traje
                             : AssociateByIndex(ground_truth, estimate);
   const std::size_t n = pair.estimate.size();
   if (n == 0) {
-    throw InputError(est_name, "", "no timestamp within " + FormatDouble(options.max_time_difference) +
-                                       " s of a timestamp of " + gt_name,
-                     "overlapping timestamps (or pair by index)");
+    throw InputError(
+        est_name, "",
+        "no timestamp within " + FormatDouble(options.max_time_difference) + " s of a timestamp of " + gt_name,
+        "overlapping timestamps (or pair by index)");
   }
   if (n < 2) {
     throw InputError(est_name, "", "only 1 associated pose", "at least 2 for alignment and RPE");
@@ -119,8 +120,8 @@ TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Traje
   m.align = options.align;
   const AlignmentMode mode = ParseAlignmentMode(options.align);
   if (mode != AlignmentMode::kNone) {
-    m.alignment = UmeyamaAlignment(pair.estimate.Positions(), pair.ground_truth.Positions(),
-                                   mode == AlignmentMode::kSim3);
+    m.alignment =
+        UmeyamaAlignment(pair.estimate.Positions(), pair.ground_truth.Positions(), mode == AlignmentMode::kSim3);
   }
   std::vector<Rigid3> aligned(n);
   for (std::size_t i = 0; i < n; ++i) aligned[i] = m.alignment.TransformPose(pair.estimate.world_from_cam[i]);
@@ -186,8 +187,8 @@ std::string TrajectoryMetricsToJson(const TrajectoryMetrics& m, int indent) {
 std::string TrajectoryMetricsTable(const TrajectoryMetrics& m) {
   char line[256];
   std::string out;
-  std::snprintf(line, sizeof(line), "associated poses %zu, RPE pairs %zu, alignment %s, scale %.12g\n",
-                m.num_poses, m.num_rpe_pairs, m.align.c_str(), m.alignment.scale());
+  std::snprintf(line, sizeof(line), "associated poses %zu, RPE pairs %zu, alignment %s, scale %.12g\n", m.num_poses,
+                m.num_rpe_pairs, m.align.c_str(), m.alignment.scale());
   out += line;
   std::snprintf(line, sizeof(line), "%-14s %14s %14s %14s %14s %14s\n", "metric", "rmse", "mean", "median", "std",
                 "max");

@@ -25,9 +25,9 @@
 namespace rrr {
 
 struct TrajectoryMetricsOptions {
-  std::string align = "sim3";            // sim3 | se3 | none
-  bool associate_by_timestamp = true;    // false: pair poses by index (KITTI)
-  double max_time_difference = 0.01;     // seconds, inclusive (evo's default)
+  std::string align = "sim3";          // sim3 | se3 | none
+  bool associate_by_timestamp = true;  // false: pair poses by index (KITTI)
+  double max_time_difference = 0.01;   // seconds, inclusive (evo's default)
 
   void Visit(OptionVisitor& v);
   void Check() const;
@@ -42,7 +42,7 @@ struct ErrorStatistics {
 ErrorStatistics ComputeStatistics(const std::vector<double>& errors);
 
 struct AssociatedPair {
-  Trajectory ground_truth;   // matched subsets, same length, in the shorter input's order
+  Trajectory ground_truth;  // matched subsets, same length, in the shorter input's order
   Trajectory estimate;
 };
 AssociatedPair AssociateByTimestamp(const Trajectory& ground_truth, const Trajectory& estimate,
@@ -50,7 +50,7 @@ AssociatedPair AssociateByTimestamp(const Trajectory& ground_truth, const Trajec
 AssociatedPair AssociateByIndex(const Trajectory& ground_truth, const Trajectory& estimate);
 
 struct TrajectoryMetrics {
-  std::size_t num_poses = 0;       // associated poses
+  std::size_t num_poses = 0;  // associated poses
   std::size_t num_rpe_pairs = 0;
   std::string align;
   Sim3 alignment;                  // applied to the estimate

@@ -75,9 +75,10 @@ void ReadModelTensors(torch::serialize::InputArchive& archive, torch::nn::Module
   for (const c10::IValue& name : value.toListRef()) names.push_back(name.toStringRef());
   const auto tensors = ModelTensors(model);
   if (names.size() != tensors.size()) {
-    throw InputError(path, "model", "holds " + std::to_string(names.size()) + " tensors, the model has " +
-                                        std::to_string(tensors.size()),
-                     "a checkpoint of the same model configuration");
+    throw InputError(
+        path, "model",
+        "holds " + std::to_string(names.size()) + " tensors, the model has " + std::to_string(tensors.size()),
+        "a checkpoint of the same model configuration");
   }
   torch::NoGradGuard no_grad;
   for (size_t k = 0; k < tensors.size(); ++k) {
@@ -87,9 +88,8 @@ void ReadModelTensors(torch::serialize::InputArchive& archive, torch::nn::Module
     if (names[k] != tensors[k].first || stored.sizes() != target.sizes() ||
         stored.scalar_type() != target.scalar_type()) {
       std::ostringstream problem;
-      problem << "tensor " << k << " is '" << names[k] << "' " << stored.sizes() << " "
-              << stored.scalar_type() << ", the model has '" << tensors[k].first << "' " << target.sizes() << " "
-              << target.scalar_type();
+      problem << "tensor " << k << " is '" << names[k] << "' " << stored.sizes() << " " << stored.scalar_type()
+              << ", the model has '" << tensors[k].first << "' " << target.sizes() << " " << target.scalar_type();
       throw InputError(path, "model", problem.str(), "a checkpoint of the same model configuration");
     }
     target.copy_(stored);  // in place: the optimiser keeps referring to the same tensors
@@ -147,8 +147,9 @@ void ReadAdamWState(torch::serialize::InputArchive& archive, torch::optim::AdamW
     for (auto& p : group.params()) params.push_back(p);
   }
   if (value.toInt() != static_cast<int64_t>(params.size())) {
-    throw InputError(path, "optimizer", "holds the state of " + std::to_string(value.toInt()) + " parameters, the run trains " +
-                                            std::to_string(params.size()),
+    throw InputError(path, "optimizer",
+                     "holds the state of " + std::to_string(value.toInt()) + " parameters, the run trains " +
+                         std::to_string(params.size()),
                      "a checkpoint of the same model and trainable set");
   }
   optimizer.state().clear();
@@ -268,7 +269,8 @@ TrainingState LoadCheckpoint(const std::string& path, torch::nn::Module& model, 
     std::lock_guard<std::mutex> lock(generator.mutex());
     generator.set_state(rng);
   } catch (const c10::Error& e) {
-    throw InputError(path, "", std::string("checkpoint does not fit this model or optimiser: ") + e.what_without_backtrace(),
+    throw InputError(path, "",
+                     std::string("checkpoint does not fit this model or optimiser: ") + e.what_without_backtrace(),
                      "a checkpoint of the same model configuration");
   }
   return state;

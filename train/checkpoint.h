@@ -3,8 +3,8 @@
 // A checkpoint holds everything the next step depends on: the model's parameters and buffers, the
 // optimiser state (AdamW moments and step counts, by position in its parameter list), the number
 // of optimiser steps done (from which the learning-rate schedule and the view-count curriculum
-// follow), LibTorch's CPU random-number generator, the clip sampler's state (an opaque string the data layer writes and reads) and the
-// run's resolved options. Files are `ckpt_<step, 8 digits>.pt` (LibTorch's archive format) written
+// follow), LibTorch's CPU random-number generator, the clip sampler's state (an opaque string the data layer writes and
+// reads) and the run's resolved options. Files are `ckpt_<step, 8 digits>.pt` (LibTorch's archive format) written
 // through AtomicFileWriter (temporary file, fsync, rename); only after that rename is the `latest`
 // pointer file replaced, also atomically, so a process killed mid-write leaves the last good
 // checkpoint in place. The newest keep_last checkpoints are kept.

@@ -10,20 +10,20 @@
 namespace rrr {
 
 const NetworkView& ViewCache::Get(const Sequence& sequence, std::size_t sequence_index, std::size_t frame,
-                                   const ViewPreprocessOptions& preprocess) {
+                                  const ViewPreprocessOptions& preprocess) {
   const auto key = std::make_tuple(sequence_index, frame, preprocess.target_width, preprocess.target_height);
   auto it = views_.find(key);
   if (it == views_.end()) it = views_.emplace(key, PreprocessView(sequence.LoadFrame(frame), preprocess)).first;
   return it->second;
 }
 
-ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
-                            int views, int width, int height, ViewCache* cache) {
+ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips, int views,
+                            int width, int height, ViewCache* cache) {
   return LoadClipTensors(sequences, clips, views, ViewShape{width, height}, ClipResize::kOfficialRule, cache);
 }
 
-ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
-                            int views, const ViewShape& shape, ClipResize resize, ViewCache* cache) {
+ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips, int views,
+                            const ViewShape& shape, ClipResize resize, ViewCache* cache) {
   RRR_CHECK(!clips.empty() && views >= 1) << clips.size() << " clips of " << views << " views";
   const int width = shape.width, height = shape.height;
   ViewPreprocessOptions preprocess;

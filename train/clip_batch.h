@@ -48,10 +48,10 @@ enum class ClipResize {
 // them to `shape` by `resize`. InputError naming the frame when a frame preprocesses to another size
 // (kOfficialRule), or when a clip's first frame has no pose (every target is relative to it).
 // With a cache, views are preprocessed once and reused.
-ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
-                            int views, const ViewShape& shape, ClipResize resize, ViewCache* cache = nullptr);
+ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips, int views,
+                            const ViewShape& shape, ClipResize resize, ViewCache* cache = nullptr);
 // The official rule to width x height.
-ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips,
-                            int views, int width, int height, ViewCache* cache = nullptr);
+ClipTensors LoadClipTensors(const std::vector<SequencePtr>& sequences, const std::vector<ClipRef>& clips, int views,
+                            int width, int height, ViewCache* cache = nullptr);
 
 }  // namespace rrr

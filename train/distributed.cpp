@@ -80,7 +80,8 @@ CollectiveBackend ResolveCollectiveBackend(BackendChoice choice, const torch::De
                      "gloo or auto, or rrr built against a CUDA LibTorch with NCCL");
   }
   if (!device.is_cuda()) {
-    throw InputError("option", "distributed.backend", "nccl requested for device " + device.str() + " (NCCL reduces CUDA tensors only)",
+    throw InputError("option", "distributed.backend",
+                     "nccl requested for device " + device.str() + " (NCCL reduces CUDA tensors only)",
                      "device: cuda, or backend gloo / auto");
   }
   return CollectiveBackend::kNccl;
@@ -90,20 +91,23 @@ torch::Device RankDevice(const std::string& device, int local_rank, int64_t cuda
   if (device == "cpu") return torch::Device(torch::kCPU);
   if (device != "cuda") throw InputError("option", "device", "unknown device '" + device + "'", "cpu or cuda");
   if (cuda_devices <= 0) {
-    throw InputError("option", "device", "cuda requested but no CUDA device is available" +
-                                             std::string(CudaCompiledIn() ? "" : " (rrr was built against a CPU LibTorch)"),
+    throw InputError("option", "device",
+                     "cuda requested but no CUDA device is available" +
+                         std::string(CudaCompiledIn() ? "" : " (rrr was built against a CPU LibTorch)"),
                      "cpu, or a machine with an NVIDIA GPU and a CUDA build of rrr");
   }
   if (local_rank >= cuda_devices) {
-    throw InputError("option", "device", "LOCAL_RANK " + std::to_string(local_rank) + " has no GPU: " +
-                                             std::to_string(cuda_devices) + " visible",
-                     "one process per visible GPU (LOCAL_RANK < the device count)");
+    throw InputError(
+        "option", "device",
+        "LOCAL_RANK " + std::to_string(local_rank) + " has no GPU: " + std::to_string(cuda_devices) + " visible",
+        "one process per visible GPU (LOCAL_RANK < the device count)");
   }
   return torch::Device(torch::kCUDA, static_cast<c10::DeviceIndex>(local_rank));
 }
 
 torch::Device SelectRankDevice(const std::string& device, int local_rank) {
-  const int64_t visible = device == "cuda" && torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
+  const int64_t visible =
+      device == "cuda" && torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
   const torch::Device selected = RankDevice(device, local_rank, visible);
 #if defined(RRR_WITH_CUDA)
   if (selected.is_cuda()) c10::cuda::set_device(selected.index());
@@ -121,8 +125,8 @@ DistributedEnvironment DistributedEnvironment::FromEnvironment() {
   const std::string addr = FirstEnv({"MASTER_ADDR"}, &which);
   if (!addr.empty()) env.master_addr = addr;
   if (env.rank >= env.world_size) {
-    throw InputError("environment", "RANK", "rank " + std::to_string(env.rank) + " is not below WORLD_SIZE " +
-                                                std::to_string(env.world_size),
+    throw InputError("environment", "RANK",
+                     "rank " + std::to_string(env.rank) + " is not below WORLD_SIZE " + std::to_string(env.world_size),
                      "0 <= RANK < WORLD_SIZE");
   }
   if (env.master_port > 65535) throw InputError("environment", "MASTER_PORT", "out of range", "1..65535");
@@ -144,7 +148,10 @@ struct DataParallel::Impl {
 DataParallel::DataParallel(const DistributedEnvironment& environment, double bucket_mb,
                            std::chrono::milliseconds timeout, CollectiveBackend backend, const torch::Device& device,
                            bool join_when_alone)
-    : environment_(environment), bucket_mb_(bucket_mb), backend_(backend), device_(device),
+    : environment_(environment),
+      bucket_mb_(bucket_mb),
+      backend_(backend),
+      device_(device),
       impl_(std::make_unique<Impl>()) {
   RRR_CHECK(bucket_mb_ > 0) << "bucket_mb must be positive";
   RRR_CHECK(backend_ != CollectiveBackend::kNccl || device_.is_cuda()) << "NCCL needs a CUDA device";
@@ -173,7 +180,7 @@ DataParallel::DataParallel(const DistributedEnvironment& environment, double buc
       options->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
       options->threads = 2;
       impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, environment_.rank,
-                                                                environment_.world_size, options);
+                                                                 environment_.world_size, options);
     }
   } catch (const std::exception& e) {
     throw InputError("distributed", environment_.master_addr + ":" + std::to_string(environment_.master_port),

@@ -23,8 +23,8 @@ torch::Tensor SignInvariantL1(const torch::Tensor& a, const torch::Tensor& b) {
 
 void CheckShape(const torch::Tensor& t, std::vector<int64_t> shape, const char* name) {
   RRR_CHECK(t.defined()) << name << " is undefined";
-  RRR_CHECK(t.sizes() == c10::IntArrayRef(shape)) << name << " has shape " << t.sizes() << ", expected "
-                                                  << c10::IntArrayRef(shape);
+  RRR_CHECK(t.sizes() == c10::IntArrayRef(shape))
+      << name << " has shape " << t.sizes() << ", expected " << c10::IntArrayRef(shape);
 }
 
 }  // namespace
@@ -38,8 +38,7 @@ torch::Tensor PairSetMask(int64_t num_frames, SupervisedPairs pairs, const torch
 
 RelativePoseLoss ComputeRelativePoseLoss(const torch::Tensor& pred_t, const torch::Tensor& pred_q,
                                          const torch::Tensor& conf_r_logit, const torch::Tensor& conf_t_logit,
-                                         const RelativePoseTargets& targets, SupervisedPairs pairs,
-                                         double alpha) {
+                                         const RelativePoseTargets& targets, SupervisedPairs pairs, double alpha) {
   RRR_CHECK(pred_t.dim() == 4) << "pred_t must be (B,S,S,3), got " << pred_t.sizes();
   const int64_t batch = pred_t.size(0), frames = pred_t.size(1);
   CheckShape(pred_t, {batch, frames, frames, 3}, "pred_t");
@@ -95,15 +94,15 @@ torch::Tensor MaskedMedian(const torch::Tensor& values, const torch::Tensor& mas
   medians.reserve(n);
   for (int64_t i = 0; i < n; ++i) {
     const torch::Tensor selected = flat_values[i].masked_select(flat_mask[i]);
-    medians.push_back(selected.numel() > 0 ? selected.median()
-                                           : torch::full({}, std::numeric_limits<double>::quiet_NaN(),
-                                                         values.options()));
+    medians.push_back(selected.numel() > 0
+                          ? selected.median()
+                          : torch::full({}, std::numeric_limits<double>::quiet_NaN(), values.options()));
   }
   return torch::stack(medians);
 }
 
-DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor& pred_conf,
-                           const torch::Tensor& target, const torch::Tensor& mask, double alpha) {
+DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor& pred_conf, const torch::Tensor& target,
+                           const torch::Tensor& mask, double alpha) {
   RRR_CHECK(pred_depth.dim() == 4) << "pred_depth must be (B,S,H,W), got " << pred_depth.sizes();
   CheckShape(pred_conf, pred_depth.sizes().vec(), "pred_conf");
   CheckShape(target, pred_depth.sizes().vec(), "target");
@@ -122,8 +121,7 @@ DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor&
     const torch::Tensor t_f = t[f].masked_select(m[f]);
     const torch::Tensor c_f = c[f].masked_select(m[f]);
     // Medians are clamped away from 0 so a degenerate frame cannot divide by zero.
-    const torch::Tensor residual =
-        (d_f / d_f.median().clamp_min(1e-8) - t_f / t_f.median().clamp_min(1e-8)).abs();
+    const torch::Tensor residual = (d_f / d_f.median().clamp_min(1e-8) - t_f / t_f.median().clamp_min(1e-8)).abs();
     weighted.push_back((c_f * residual - alpha * torch::log(c_f)).sum());
     plain.push_back(residual.sum());
     num_pixels += d_f.numel();
@@ -148,9 +146,9 @@ AbsolutePoseLoss ComputeAbsolutePoseLoss(const torch::Tensor& pred_pose_enc, con
   const torch::Tensor target = target_pose_enc.to(pred_pose_enc.options()).index({selected});
   AbsolutePoseLoss loss;
   loss.trans = (pred.index({Slice(), Slice(0, 3)}) - target.index({Slice(), Slice(0, 3)})).abs().sum(-1).mean();
-  loss.rot = SignInvariantL1(NormalizeQuaternion(pred.index({Slice(), Slice(3, 7)})),
-                             target.index({Slice(), Slice(3, 7)}))
-                 .mean();
+  loss.rot =
+      SignInvariantL1(NormalizeQuaternion(pred.index({Slice(), Slice(3, 7)})), target.index({Slice(), Slice(3, 7)}))
+          .mean();
   loss.fov = (pred.index({Slice(), Slice(7, 9)}) - target.index({Slice(), Slice(7, 9)})).abs().mean();
   loss.total = loss.trans + loss.rot + loss.fov;
   return loss;

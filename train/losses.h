@@ -21,7 +21,6 @@ namespace rrr {
 // The -alpha log c regulariser weight of the paper (alpha = 0.2).
 constexpr double kConfidenceAlpha = 0.2;
 
-
 // (S, S) bool mask of the pairs in `pairs` for a clip of S frames (index [i, j] = edge i -> j).
 torch::Tensor PairSetMask(int64_t num_frames, SupervisedPairs pairs,
                           const torch::TensorOptions& options = torch::TensorOptions());
@@ -69,9 +68,8 @@ struct DepthLoss {
 // by their own median over the frame's valid pixels (the lower median for an even count, as
 // torch::median). pred_depth, pred_conf (> 0, DualDPT's exp + 1), target (B,S,H,W); mask (B,S,H,W)
 // bool. Frames without valid pixels contribute nothing; throws rrr::Error when no pixel is valid.
-DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor& pred_conf,
-                           const torch::Tensor& target, const torch::Tensor& mask,
-                           double alpha = kConfidenceAlpha);
+DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor& pred_conf, const torch::Tensor& target,
+                           const torch::Tensor& mask, double alpha = kConfidenceAlpha);
 
 struct AbsolutePoseLoss {
   torch::Tensor total;  // scalar: trans + rot + fov

@@ -8,7 +8,8 @@ namespace rrr {
 
 void LrScheduleOptions::Check() const {
   RequireOption(base_lr > 0 && std::isfinite(base_lr), "base_lr", "must be a positive number", "> 0");
-  RequireOption(final_lr >= 0 && final_lr <= base_lr, "final_lr", "must lie in [0, base_lr]", "0 <= final_lr <= base_lr");
+  RequireOption(final_lr >= 0 && final_lr <= base_lr, "final_lr", "must lie in [0, base_lr]",
+                "0 <= final_lr <= base_lr");
   RequireOption(warmup_steps >= 0, "warmup_steps", "must not be negative", ">= 0");
   RequireOption(total_steps > warmup_steps, "total_steps", "must exceed warmup_steps", "> warmup_steps");
 }

@@ -16,10 +16,10 @@ enum class LrScheduleKind { kConstant, kCosine };  // constant, cosine
 
 struct LrScheduleOptions {
   LrScheduleKind kind = LrScheduleKind::kConstant;  // constant, or cosine decay to final_lr
-  double base_lr = 1e-4;          // peak learning rate (after warmup)
-  double final_lr = 1e-5;         // cosine: learning rate at total_steps
-  int64_t warmup_steps = 0;       // linear ramp from base_lr / warmup_steps to base_lr
-  int64_t total_steps = 1000;     // cosine: steps over which to decay (the run length)
+  double base_lr = 1e-4;                            // peak learning rate (after warmup)
+  double final_lr = 1e-5;                           // cosine: learning rate at total_steps
+  int64_t warmup_steps = 0;                         // linear ramp from base_lr / warmup_steps to base_lr
+  int64_t total_steps = 1000;                       // cosine: steps over which to decay (the run length)
 
   void Visit(OptionVisitor& v) {
     v.EnumField("kind", kind, {"constant", "cosine"}, "constant or cosine");

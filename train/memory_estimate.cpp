@@ -116,9 +116,9 @@ double MeasureTraining(Da3Network& network, const TrainOptions& options, int64_t
       out = network->forward(images, forward);
     }
     torch::Tensor loss = torch::zeros({}, torch::kFloat32);
-    for (const torch::Tensor* t : {&out.depth, &out.depth_conf, &out.pose_enc, &out.relative.abs_pose_enc,
-                                   &out.relative.rel_t, &out.relative.rel_q, &out.relative.rel_conf_r,
-                                   &out.relative.rel_conf_t, &out.relative.fov_hw}) {
+    for (const torch::Tensor* t :
+         {&out.depth, &out.depth_conf, &out.pose_enc, &out.relative.abs_pose_enc, &out.relative.rel_t,
+          &out.relative.rel_q, &out.relative.rel_conf_r, &out.relative.rel_conf_t, &out.relative.fov_hw}) {
       if (t->defined() && t->requires_grad()) loss = loss + t->to(torch::kFloat32).sum();
     }
     if (loss.requires_grad()) loss.backward();
@@ -240,10 +240,8 @@ ViewShape LargestShape(const TrainDataOptions& data) {
       }
       return best;
     }
-    case ClipShapeMode::kNative:
-      return AspectShape(1.0, shapes.long_side, shapes.patch);
-    default:
-      return {data.image_width, data.image_height};
+    case ClipShapeMode::kNative: return AspectShape(1.0, shapes.long_side, shapes.patch);
+    default: return {data.image_width, data.image_height};
   }
 }
 
@@ -298,20 +296,21 @@ TrainingMemoryEstimate EstimateTrainingMemory(const TrainOptions& options_in) {
   // pass against three passes of one) and count for min(V, chunk) views.
   const int chunk = config.head.frame_chunk;
   network->head()->set_frame_chunk(1);
-  const MemoryModel model = Fit(
-      [&](int64_t b, int64_t s, const ViewShape& shape) { return MeasureTraining(network, options, b, s, shape); },
-      e.shape, probability_bytes, /*fit_score_bytes=*/!checkpointing, scores);
+  const MemoryModel model =
+      Fit([&](int64_t b, int64_t s, const ViewShape& shape) { return MeasureTraining(network, options, b, s, shape); },
+          e.shape, probability_bytes, /*fit_score_bytes=*/!checkpointing, scores);
   network->head()->set_frame_chunk(chunk);
   const int wide = std::min(3, chunk);
   const double per_pass_view =
-      wide > 1 ? std::max(0.0, (MeasureTraining(network, options, 1, wide, e.shape) - model.Linear(1, wide)) / (wide - 1)) : 0.0;
+      wide > 1
+          ? std::max(0.0, (MeasureTraining(network, options, 1, wide, e.shape) - model.Linear(1, wide)) / (wide - 1))
+          : 0.0;
   auto activations = [&](int64_t clips, int64_t views) {
     return model(clips, views) + per_pass_view * (std::min<int64_t>(clips * views, chunk) - 1);
   };
   for (int v = options.data.views_min; v <= max_views; ++v) {
-    const int64_t clips = options.data.views_per_batch > 0
-                              ? std::max(1, options.data.views_per_batch / v)
-                              : (options.data.clips_per_batch + world - 1) / world;
+    const int64_t clips = options.data.views_per_batch > 0 ? std::max(1, options.data.views_per_batch / v)
+                                                           : (options.data.clips_per_batch + world - 1) / world;
     const double a = activations(clips, v);
     if (a > e.activations) {
       e.activations = a;
@@ -330,17 +329,19 @@ TrainingMemoryEstimate EstimateTrainingMemory(const TrainOptions& options_in) {
     const int64_t teacher_tokens = TokensPerFrame(teacher_config, e.shape);
     const int teacher_chunk = teacher_config.head.frame_chunk;
     teacher->head()->set_frame_chunk(1);
-    const MemoryModel teacher_model = Fit(
-        [&](int64_t b, int64_t s, const ViewShape& shape) { return MeasureTeacher(teacher, bf16, b, s, shape); },
-        e.shape, probability_bytes, /*fit_score_bytes=*/true, [&teacher_config, teacher_tokens, math](int64_t s) {
-          return math ? FullScoreElements(teacher_config, s, teacher_tokens) : 0.0;
-        });
+    const MemoryModel teacher_model =
+        Fit([&](int64_t b, int64_t s, const ViewShape& shape) { return MeasureTeacher(teacher, bf16, b, s, shape); },
+            e.shape, probability_bytes, /*fit_score_bytes=*/true,
+            [&teacher_config, teacher_tokens, math](int64_t s) {
+              return math ? FullScoreElements(teacher_config, s, teacher_tokens) : 0.0;
+            });
     teacher->head()->set_frame_chunk(teacher_chunk);
     const int teacher_wide = std::min(3, teacher_chunk);
-    const double teacher_per_pass_view =
-        teacher_wide > 1 ? std::max(0.0, (MeasureTeacher(teacher, bf16, 1, teacher_wide, e.shape) -
-                                          teacher_model.Linear(1, teacher_wide)) / (teacher_wide - 1))
-                         : 0.0;
+    const double teacher_per_pass_view = teacher_wide > 1
+                                             ? std::max(0.0, (MeasureTeacher(teacher, bf16, 1, teacher_wide, e.shape) -
+                                                              teacher_model.Linear(1, teacher_wide)) /
+                                                                 (teacher_wide - 1))
+                                             : 0.0;
     e.teacher_activations = teacher_model(e.clips, e.views) +
                             teacher_per_pass_view * (std::min<int64_t>(e.clips * e.views, teacher_chunk) - 1);
   }
@@ -356,9 +357,9 @@ double MeasureTrainingActivations(const TrainOptions& options, int64_t clips, in
 
 std::string FormatMemoryEstimate(const TrainingMemoryEstimate& e, const TrainOptions& options) {
   std::ostringstream out;
-  out << "memory per rank (device " << options.device << ", precision " << TrainPrecisionNames().at(static_cast<std::size_t>(options.precision))
-      << ", gradient checkpointing " << (options.gradient_checkpointing ? "on" : "off") << ", " << e.attention_kernel
-      << " attention)\n";
+  out << "memory per rank (device " << options.device << ", precision "
+      << TrainPrecisionNames().at(static_cast<std::size_t>(options.precision)) << ", gradient checkpointing "
+      << (options.gradient_checkpointing ? "on" : "off") << ", " << e.attention_kernel << " attention)\n";
   out << "  parameters        " << Megabytes(e.parameters) << "  (" << e.total_parameters << " fp32)\n";
   out << "  gradients         " << Megabytes(e.gradients) << "  (" << e.trainable_parameters << " trainable)\n";
   out << "  AdamW state       " << Megabytes(e.optimizer) << "\n";

@@ -19,11 +19,11 @@ struct MetricsRecord {
   int64_t step = 0;
   double learning_rate = 0.0;
   double views_per_second = 0.0;
-  double rss_mb = 0.0;        // peak resident memory of the process
+  double rss_mb = 0.0;  // peak resident memory of the process
   double elapsed_seconds = 0.0;
   double grad_norm = 0.0;
-  int64_t views = 0;          // views trained on in the step, all ranks and micro-batches (0 = not recorded)
-  std::vector<std::string> shapes;  // input shapes of the step's micro-batches ("WxH"), in order
+  int64_t views = 0;                     // views trained on in the step, all ranks and micro-batches (0 = not recorded)
+  std::vector<std::string> shapes;       // input shapes of the step's micro-batches ("WxH"), in order
   std::map<std::string, double> losses;  // by term: total, rot, trans, focal, depth, ...
 };
 

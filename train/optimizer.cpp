@@ -15,8 +15,7 @@ void OptimizerOptions::Check() const {
   RequireOption(beta1 >= 0 && beta1 < 1, "beta1", "out of range", "0 <= beta1 < 1");
   RequireOption(beta2 >= 0 && beta2 < 1, "beta2", "out of range", "0 <= beta2 < 1");
   RequireOption(epsilon > 0, "epsilon", "must be positive", "> 0");
-  RequireOption(grad_clip_norm >= 0 && std::isfinite(grad_clip_norm), "grad_clip_norm", "must not be negative",
-                ">= 0");
+  RequireOption(grad_clip_norm >= 0 && std::isfinite(grad_clip_norm), "grad_clip_norm", "must not be negative", ">= 0");
   RequireOption(accumulation_steps >= 1, "accumulation_steps", "must be at least 1", ">= 1");
   try {
     schedule.Check();
@@ -25,8 +24,8 @@ void OptimizerOptions::Check() const {
   }
 }
 
-std::vector<std::pair<std::string, torch::Tensor>> SelectTrainableParameters(
-    torch::nn::Module& model, const std::vector<std::string>& patterns) {
+std::vector<std::pair<std::string, torch::Tensor>> SelectTrainableParameters(torch::nn::Module& model,
+                                                                             const std::vector<std::string>& patterns) {
   std::vector<std::regex> regexes;
   for (const std::string& p : patterns) {
     try {
@@ -52,8 +51,7 @@ std::vector<std::pair<std::string, torch::Tensor>> SelectTrainableParameters(
     if (!used[k]) {
       throw InputError("option", "trainable", "pattern '" + patterns[k] + "' matches no parameter of the model",
                        "a regex matching parameter names such as '" +
-                           (model.named_parameters().size() > 0 ? model.named_parameters().begin()->key() : "") +
-                           "'");
+                           (model.named_parameters().size() > 0 ? model.named_parameters().begin()->key() : "") + "'");
     }
   }
   return trainable;

@@ -21,12 +21,12 @@
 namespace rrr {
 
 struct OptimizerOptions {
-  double weight_decay = 0.05;      // AdamW decoupled weight decay
-  double beta1 = 0.9;              // AdamW first-moment decay
-  double beta2 = 0.999;            // AdamW second-moment decay
-  double epsilon = 1e-8;           // AdamW denominator epsilon
-  double grad_clip_norm = 1.0;     // clip the global gradient L2 norm to this (0: no clipping)
-  int accumulation_steps = 1;      // micro-batches whose gradients are summed per optimiser step
+  double weight_decay = 0.05;   // AdamW decoupled weight decay
+  double beta1 = 0.9;           // AdamW first-moment decay
+  double beta2 = 0.999;         // AdamW second-moment decay
+  double epsilon = 1e-8;        // AdamW denominator epsilon
+  double grad_clip_norm = 1.0;  // clip the global gradient L2 norm to this (0: no clipping)
+  int accumulation_steps = 1;   // micro-batches whose gradients are summed per optimiser step
   LrScheduleOptions schedule;
 
   void Visit(OptionVisitor& v) {
@@ -45,8 +45,8 @@ struct OptimizerOptions {
 // regular expressions, searched anywhere in the name) and returns the named trainable ones in
 // module order. Throws InputError naming the pattern when one matches nothing (a typo would
 // otherwise silently freeze a head).
-std::vector<std::pair<std::string, torch::Tensor>> SelectTrainableParameters(
-    torch::nn::Module& model, const std::vector<std::string>& patterns);
+std::vector<std::pair<std::string, torch::Tensor>> SelectTrainableParameters(torch::nn::Module& model,
+                                                                             const std::vector<std::string>& patterns);
 
 int64_t CountElements(const std::vector<torch::Tensor>& tensors);
 
@@ -61,8 +61,7 @@ class OptimizerStepper {
   // Called with the trainable gradients between accumulation and clipping (the all-reduce).
   using GradientSync = std::function<void(const std::vector<torch::Tensor>& grads)>;
 
-  OptimizerStepper(std::vector<torch::Tensor> parameters, const OptimizerOptions& options,
-                   GradientSync sync = nullptr);
+  OptimizerStepper(std::vector<torch::Tensor> parameters, const OptimizerOptions& options, GradientSync sync = nullptr);
 
   // Adds the gradient of loss / accumulation_steps.
   void Backward(const torch::Tensor& loss);

@@ -68,11 +68,11 @@ void DrawPanel(cv::Mat& canvas, const cv::Rect& area, const Series& series, doub
     const double x = x0 + (x1 - x0) * k / 4.0;
     const int px = to_pixel(x, y0).x;
     cv::line(canvas, {px, plot.y + 1}, {px, plot.y + plot.height - 2}, grey, 1);
-    cv::putText(canvas, FormatTick(std::round(x)), {px - 12, plot.y + plot.height + 16}, cv::FONT_HERSHEY_SIMPLEX,
-                0.38, black, 1, cv::LINE_AA);
+    cv::putText(canvas, FormatTick(std::round(x)), {px - 12, plot.y + plot.height + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                black, 1, cv::LINE_AA);
   }
-  cv::putText(canvas, "step", {plot.x + plot.width / 2 - 14, plot.y + plot.height + 32}, cv::FONT_HERSHEY_SIMPLEX,
-              0.4, black, 1, cv::LINE_AA);
+  cv::putText(canvas, "step", {plot.x + plot.width / 2 - 14, plot.y + plot.height + 32}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              black, 1, cv::LINE_AA);
   std::vector<cv::Point> points;
   for (size_t k = 0; k < xs.size(); ++k) points.push_back(to_pixel(xs[k], ys[k]));
   const bool smooth = series.smooth && smoothing > 0 && xs.size() > 2;

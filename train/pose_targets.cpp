@@ -106,8 +106,7 @@ torch::Tensor MakeFovTargets(const std::vector<ClipCameras>& clips, torch::Dtype
   auto acc = fov.accessor<double, 3>();
   for (size_t b = 0; b < clips.size(); ++b) {
     const ClipCameras& clip = clips[b];
-    RRR_CHECK(static_cast<int64_t>(clip.intrinsics.size()) == frames && clip.image_height > 0 &&
-              clip.image_width > 0)
+    RRR_CHECK(static_cast<int64_t>(clip.intrinsics.size()) == frames && clip.image_height > 0 && clip.image_width > 0)
         << "fov targets need intrinsics for every frame and the image size";
     for (int64_t f = 0; f < frames; ++f) {
       acc[b][f][0] = 2.0 * std::atan(0.5 * clip.image_height / clip.intrinsics[f].fy);

@@ -21,8 +21,8 @@ namespace rrr {
 
 // Ground-truth cameras of one clip (S frames).
 struct ClipCameras {
-  std::vector<Rigid3> world_from_cam;    // c2w, OpenCV axes
-  std::vector<bool> has_pose;            // false: the frame has no pose ground truth
+  std::vector<Rigid3> world_from_cam;  // c2w, OpenCV axes
+  std::vector<bool> has_pose;          // false: the frame has no pose ground truth
   std::vector<PinholeIntrinsics> intrinsics;
   int image_height = 0, image_width = 0;  // pixels of the images the intrinsics refer to
 };

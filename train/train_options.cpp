@@ -76,7 +76,8 @@ void TrainDataOptions::Check() const {
   RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range",
                 "in [0, 1]");
   RequireOption(!strides.empty(), "strides", "empty", "at least one stride >= 1");
-  for (const int stride : strides) RequireOption(stride >= 1, "strides", "holds " + std::to_string(stride), "strides >= 1");
+  for (const int stride : strides)
+    RequireOption(stride >= 1, "strides", "holds " + std::to_string(stride), "strides >= 1");
   RequireOption(image_width >= 14 && image_width % 14 == 0, "image_width", "must be a positive multiple of 14",
                 "14, 28, ...");
   RequireOption(image_height >= 14 && image_height % 14 == 0, "image_height", "must be a positive multiple of 14",
@@ -91,7 +92,8 @@ void TrainDataOptions::Check() const {
                   "must be a multiple of 14 in 14..4096", "14, 28, ..., e.g. 518");
   }
   if (mode == ClipShapeMode::kBuckets) {
-    RequireOption(!aspect_ratios.empty(), "aspect_ratios", "empty with shape: buckets", "at least one width / height ratio");
+    RequireOption(!aspect_ratios.empty(), "aspect_ratios", "empty with shape: buckets",
+                  "at least one width / height ratio");
   }
   for (const double ratio : aspect_ratios) {
     RequireOption(ratio >= 0.1 && ratio <= 10.0, "aspect_ratios", "holds " + std::to_string(ratio),
@@ -148,9 +150,7 @@ void TrainModelOptions::Check() const {
 
 void TrainLogOptions::Check() const { RequireOption(every >= 1, "every", "must be at least 1", ">= 1"); }
 
-void TrainDistributedOptions::Check() const {
-  RequireOption(bucket_mb > 0, "bucket_mb", "must be positive", "> 0");
-}
+void TrainDistributedOptions::Check() const { RequireOption(bucket_mb > 0, "bucket_mb", "must be positive", "> 0"); }
 
 void TrainOptions::Check() const {
   RequireOption(stage == 1 || stage == 2, "stage", "must be 1 or 2", "1 or 2");

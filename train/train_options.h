@@ -23,27 +23,28 @@ namespace rrr {
 // its share of the clips and where its depth supervision comes from.
 struct TrainDatasetEntry {
   DatasetOptions dataset;
-  double weight = 1.0;                     // share of the training clips (relative to the other entries)
+  double weight = 1.0;                                   // share of the training clips (relative to the other entries)
   DepthTarget depth_target = DepthTarget::kGroundTruth;  // ground_truth, or teacher (loss.depth_teacher's depth)
-  int64_t max_sequences = 0;               // read only the first N sequences (0 = all)
+  int64_t max_sequences = 0;                             // read only the first N sequences (0 = all)
 
   TrainDatasetEntry() { dataset.split = "train"; }
   void Visit(OptionVisitor& v) {
     dataset.Visit(v);
     v.Field("max_sequences", max_sequences, "read only the first N sequences of the dataset (0 = all)");
     v.Field("weight", weight, "share of the training clips, relative to the other entries");
-    v.EnumField("depth_target", depth_target, {"ground_truth", "teacher"}, "depth supervision: ground_truth or teacher");
+    v.EnumField("depth_target", depth_target, {"ground_truth", "teacher"},
+                "depth supervision: ground_truth or teacher");
   }
   void Check() const;
 };
 
 struct TrainDataOptions {
   // Either one dataset (`dataset`, `depth_target`) or a mixture (`mixture`, one entry per dataset).
-  DatasetOptions dataset;        // which dataset (registry name, root, split = train, reader params)
+  DatasetOptions dataset;  // which dataset (registry name, root, split = train, reader params)
   DepthTarget depth_target = DepthTarget::kGroundTruth;  // depth supervision of `dataset`: ground_truth or teacher
-  std::vector<TrainDatasetEntry> mixture;     // datasets sampled by weight (instead of `dataset`)
-  std::string data_root;         // relative dataset roots are resolved against this folder
-  int clips_per_batch = 1;       // clips in one micro-batch (global, split across ranks); see views_per_batch
+  std::vector<TrainDatasetEntry> mixture;                // datasets sampled by weight (instead of `dataset`)
+  std::string data_root;                                 // relative dataset roots are resolved against this folder
+  int clips_per_batch = 1;  // clips in one micro-batch (global, split across ranks); see views_per_batch
   // Per-rank view budget of a micro-batch (the paper's dynamic batch): a micro-batch holds clips of
   // one shape and one sampled view count v, floor(views_per_batch / v) of them per rank. 0 = off
   // (clips_per_batch clips per micro-batch).
@@ -53,15 +54,15 @@ struct TrainDataOptions {
   std::string shape = "fixed";
   int long_side = 518;                // buckets / native: long side in pixels (multiple of 14)
   std::vector<double> aspect_ratios;  // buckets: width / height of each bucket, e.g. [1.333, 1.778, 0.75]
-  int views_min = 4;             // views per clip are drawn uniformly in [views_min, views_max]
+  int views_min = 4;                  // views per clip are drawn uniformly in [views_min, views_max]
   int views_max = 16;
-  int views_max_late = 16;       // views_max after curriculum_switch (stage 2 of the paper: 32)
-  double curriculum_switch = 0.5;  // fraction of the run after which views_max_late applies
+  int views_max_late = 16;               // views_max after curriculum_switch (stage 2 of the paper: 32)
+  double curriculum_switch = 0.5;        // fraction of the run after which views_max_late applies
   std::vector<int> strides = {1, 2, 3};  // temporal strides inside a clip, one drawn per clip
   double reverse_probability = 0.0;      // chance that a clip is played backwards (rrr option; 0 = never)
-  int image_width = 518;         // network input size (multiples of 14)
+  int image_width = 518;                 // network input size (multiples of 14)
   int image_height = 392;
-  bool cache_views = false;      // keep every preprocessed view in memory (small / synthetic datasets)
+  bool cache_views = false;  // keep every preprocessed view in memory (small / synthetic datasets)
 
   TrainDataOptions() { dataset.split = "train"; }
   void Visit(OptionVisitor& v) {
@@ -99,23 +100,24 @@ struct TrainDataOptions {
 // The frozen DA3 depth teacher of real-world data (the paper's §3.4): its depth is the target and
 // its confidence decides the supervised pixels (train/depth_teacher.h).
 struct TrainDepthTeacherOptions {
-  std::string checkpoint;    // DA3 weights (safetensors), e.g. DA3-Large
-  std::string model_config;  // its configs/model/*.yaml (family da3)
+  std::string checkpoint;      // DA3 weights (safetensors), e.g. DA3-Large
+  std::string model_config;    // its configs/model/*.yaml (family da3)
   double mask_quantile = 0.3;  // per frame, pixels below this quantile of the teacher's confidence are left out
 
   void Visit(OptionVisitor& v) {
     v.Field("checkpoint", checkpoint, "teacher weights (DA3 safetensors)");
     v.Field("model_config", model_config, "teacher model configuration (configs/model/da3_*.yaml)");
-    v.Field("mask_quantile", mask_quantile, "per-frame confidence quantile below which teacher pixels are not supervised");
+    v.Field("mask_quantile", mask_quantile,
+            "per-frame confidence quantile below which teacher pixels are not supervised");
   }
   void Check() const;
 };
 
 struct TrainLossOptions {
   SupervisedPairs pairs = SupervisedPairs::kCausal;  // supervised ordered pairs: causal (i < j) or all (i != j)
-  double alpha = 0.2;            // -alpha log c regulariser
-  double focal_weight = 1.0;     // weight of the L1 focal (fov) term
-  double depth_weight = 1.0;     // weight of the depth loss (0: no depth supervision)
+  double alpha = 0.2;                                // -alpha log c regulariser
+  double focal_weight = 1.0;                         // weight of the L1 focal (fov) term
+  double depth_weight = 1.0;                         // weight of the depth loss (0: no depth supervision)
   // Stage 2 only: weight of the stage-1 absolute-pose loss on the relative decoder's absolute branch
   // (fc_t / fc_qvec, whose token the pair head reads), trained alongside the pairs; 0 = off.
   double absolute_pose_weight = 0.0;
@@ -134,7 +136,7 @@ struct TrainLossOptions {
 
 struct TrainModelOptions {
   std::string config = "configs/model/r3_large.yaml";  // model configuration file (configs/model/)
-  std::string init_checkpoint;      // weights to start from (DA3 for stage 1, the stage-1 export for stage 2)
+  std::string init_checkpoint;  // weights to start from (DA3 for stage 1, the stage-1 export for stage 2)
   // Parameters that are trained (regexes on state-dict names); everything else is frozen.
   std::vector<std::string> trainable = {"^backbone\\.pretrained\\.blocks\\.(9|11|13|15|17|19|21|23)\\.",
                                         "^cam_dec\\.(rel_backbone|fc_rel_|fc_fov\\.)"};
@@ -148,8 +150,8 @@ struct TrainModelOptions {
 };
 
 struct TrainLogOptions {
-  int64_t every = 10;     // optimiser steps between metrics-log records
-  bool progress = true;   // print a progress line on the terminal
+  int64_t every = 10;    // optimiser steps between metrics-log records
+  bool progress = true;  // print a progress line on the terminal
 
   void Visit(OptionVisitor& v) {
     v.Field("every", every, "steps between log records");
@@ -159,8 +161,9 @@ struct TrainLogOptions {
 };
 
 struct TrainDistributedOptions {
-  BackendChoice backend = BackendChoice::kAuto;  // c10d back-end: auto (NCCL for CUDA ranks when built in, else Gloo), nccl, gloo
-  double bucket_mb = 25.0;       // gradient all-reduce bucket size
+  BackendChoice backend =
+      BackendChoice::kAuto;  // c10d back-end: auto (NCCL for CUDA ranks when built in, else Gloo), nccl, gloo
+  double bucket_mb = 25.0;   // gradient all-reduce bucket size
 
   void Visit(OptionVisitor& v) {
     v.EnumField("backend", backend, {"auto", "nccl", "gloo"},
@@ -171,13 +174,13 @@ struct TrainDistributedOptions {
 };
 
 struct TrainOptions {
-  int stage = 2;          // 1: absolute-pose adaptation, 2: relative-pose head
-  int64_t steps = 25000;  // optimiser steps
-  int64_t seed = 0;       // seeds the model init, the sampler and LibTorch's generator
-  std::string device = "cpu";  // cpu, or cuda (each rank on cuda:LOCAL_RANK)
+  int stage = 2;                                     // 1: absolute-pose adaptation, 2: relative-pose head
+  int64_t steps = 25000;                             // optimiser steps
+  int64_t seed = 0;                                  // seeds the model init, the sampler and LibTorch's generator
+  std::string device = "cpu";                        // cpu, or cuda (each rank on cuda:LOCAL_RANK)
   TrainPrecision precision = TrainPrecision::kFp32;  // network forward in fp32, or bf16 autocast (mixed precision)
-  bool gradient_checkpointing = false;  // recompute each backbone block in the backward pass
-  int threads = 0;        // intra-op CPU threads for the run; 0 = as the command line set them
+  bool gradient_checkpointing = false;               // recompute each backbone block in the backward pass
+  int threads = 0;  // intra-op CPU threads for the run; 0 = as the command line set them
   TrainModelOptions model;
   TrainDataOptions data;
   TrainLossOptions loss;

@@ -81,7 +81,8 @@ void WriteInitReport(const InitializationReport& init, const std::string& path) 
   j["initialized"] = init.initialized;
   j["unused"] = init.unused;
   j["aliased"] = init.aliased;
-  j["counts"] = {{"loaded", init.loaded.size()}, {"initialized", init.initialized.size()}, {"unused", init.unused.size()}};
+  j["counts"] = {
+      {"loaded", init.loaded.size()}, {"initialized", init.initialized.size()}, {"unused", init.unused.size()}};
   WriteFileAtomic(path, j.dump(2) + "\n");
 }
 
@@ -89,7 +90,7 @@ void WriteInitReport(const InitializationReport& init, const std::string& path) 
 struct MicroBatch {
   ClipTensors tensors;
   std::vector<bool> teacher_depth;
-  int64_t global_views = 0;  // views of the whole micro-batch over all ranks
+  int64_t global_views = 0;             // views of the whole micro-batch over all ranks
   std::vector<std::size_t> components;  // per clip of this rank: the mixture entry it came from
 };
 
@@ -171,10 +172,10 @@ class ClipSource {
     }
     RRR_CHECK(!refs.empty()) << "micro-batch " << index << " has no clips for rank " << rank_;
     MicroBatch batch;
-    batch.tensors = LoadClipTensors(
-        sampler_->sequences(), refs, planned.views, planned.shape,
-        shapes_.mode == ClipShapeMode::kFixed ? ClipResize::kOfficialRule : ClipResize::kCoverCrop,
-        options_.data.cache_views ? &cache_ : nullptr);
+    batch.tensors =
+        LoadClipTensors(sampler_->sequences(), refs, planned.views, planned.shape,
+                        shapes_.mode == ClipShapeMode::kFixed ? ClipResize::kOfficialRule : ClipResize::kCoverCrop,
+                        options_.data.cache_views ? &cache_ : nullptr);
     for (const ClipRef& r : refs) {
       batch.components.push_back(sampler_->ComponentOf(r.sequence));
       batch.teacher_depth.push_back(teacher_[batch.components.back()]);
@@ -225,7 +226,8 @@ class ClipSource {
     const int lo = options_.data.views_min;
     const int longest = std::max(options_.data.views_max, options_.data.views_max_late);
     if (length <= lo) return length;
-    const int64_t shifted = static_cast<int64_t>(std::min(length, longest) - lo) * (views_max - lo + 1) / (longest - lo + 1);
+    const int64_t shifted =
+        static_cast<int64_t>(std::min(length, longest) - lo) * (views_max - lo + 1) / (longest - lo + 1);
     return lo + static_cast<int>(shifted);
   }
 
@@ -284,8 +286,8 @@ class ClipSource {
       if (!batch.clips.empty()) emit(batch);
     }
     if (plan_.empty()) {
-      throw InputError("option", "data", "an epoch has fewer clips of each shape than the " +
-                                             std::to_string(world_size_) + " ranks",
+      throw InputError("option", "data",
+                       "an epoch has fewer clips of each shape than the " + std::to_string(world_size_) + " ranks",
                        "more clips per epoch, or fewer ranks");
     }
   }
@@ -309,8 +311,8 @@ class ClipSource {
     }
     const ViewShape shape = ClipShapeFor(width, height, shapes_);
     if (shapes_seen_.insert(shape).second) {
-      RRR_LOG(kInfo) << "data: input shape " << shape.ToString() << " (first clip: " << sequence.name() << ", "
-                     << width << "x" << height << ")";
+      RRR_LOG(kInfo) << "data: input shape " << shape.ToString() << " (first clip: " << sequence.name() << ", " << width
+                     << "x" << height << ")";
     }
     return shape;
   }
@@ -348,8 +350,9 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
     out = network->forward(batch.images.to(device), forward);
   }
   // The losses run in fp32 whatever the forward's precision.
-  for (torch::Tensor* t : {&out.depth, &out.depth_conf, &out.pose_enc, &out.relative.abs_pose_enc, &out.relative.rel_t,
-                           &out.relative.rel_q, &out.relative.rel_conf_r, &out.relative.rel_conf_t, &out.relative.fov_hw}) {
+  for (torch::Tensor* t :
+       {&out.depth, &out.depth_conf, &out.pose_enc, &out.relative.abs_pose_enc, &out.relative.rel_t,
+        &out.relative.rel_q, &out.relative.rel_conf_r, &out.relative.rel_conf_t, &out.relative.fov_hw}) {
     if (t->defined() && t->scalar_type() != torch::kFloat32) *t = t->to(torch::kFloat32);
   }
 
@@ -376,9 +379,9 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
     targets.rel_t = targets.rel_t.to(device);
     targets.rel_q = targets.rel_q.to(device);
     targets.valid = targets.valid.to(device);
-    const RelativePoseLoss rel = ComputeRelativePoseLoss(out.relative.rel_t, out.relative.rel_q,
-                                                         out.relative.rel_conf_r, out.relative.rel_conf_t,
-                                                         targets, pairs, options.loss.alpha);
+    const RelativePoseLoss rel =
+        ComputeRelativePoseLoss(out.relative.rel_t, out.relative.rel_q, out.relative.rel_conf_r,
+                                out.relative.rel_conf_t, targets, pairs, options.loss.alpha);
     const torch::Tensor focal = ComputeFocalLoss(out.relative.fov_hw, MakeFovTargets(batch.cameras).to(device), valid);
     terms["rot"] = rel.rot;
     terms["trans"] = rel.trans;
@@ -401,8 +404,8 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
       depth_target = targets.depth;
       depth_mask = targets.mask;
     }
-    const DepthLoss depth = ComputeDepthLoss(out.depth, out.depth_conf, depth_target.to(device),
-                                             depth_mask.to(device), options.loss.alpha);
+    const DepthLoss depth =
+        ComputeDepthLoss(out.depth, out.depth_conf, depth_target.to(device), depth_mask.to(device), options.loss.alpha);
     terms["depth"] = depth.total;
     terms["depth_l1"] = depth.l1;
     total = total + options.loss.depth_weight * depth.total;
@@ -493,16 +496,16 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   result.first_step = step;
 
   std::unique_ptr<MetricsLog> log;
-  if (is_main) log = std::make_unique<MetricsLog>((fs::path(controls.out_dir) / "metrics.jsonl").string(),
-                                                  step > 0 ? step : -1);
+  if (is_main)
+    log = std::make_unique<MetricsLog>((fs::path(controls.out_dir) / "metrics.jsonl").string(), step > 0 ? step : -1);
   ClipSource source(options, environment.rank, environment.world_size);
   if (is_main) {
     for (const std::string& line : source.descriptions()) RRR_LOG(kInfo) << "data: " << line;
   }
   std::unique_ptr<DepthTeacher> teacher;
   if (options.loss.depth_weight > 0 && options.data.UsesDepthTeacher()) {
-    teacher = std::make_unique<DepthTeacher>(options.loss.depth_teacher, device,
-                                             options.precision == TrainPrecision::kBf16);
+    teacher =
+        std::make_unique<DepthTeacher>(options.loss.depth_teacher, device, options.precision == TrainPrecision::kBf16);
     if (is_main) RRR_LOG(kInfo) << "depth teacher: " << options.loss.depth_teacher.checkpoint;
   }
   const int accumulation = options.optimizer.accumulation_steps;
@@ -527,9 +530,10 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
       views_seen += batch.tensors.images.size(0) * batch.tensors.images.size(1);
       step_views += batch.global_views;
       global_views_seen += batch.global_views;
-      step_shapes.push_back(std::to_string(batch.tensors.images.size(4)) + "x" + std::to_string(batch.tensors.images.size(3)));
-      result.micro_batches.push_back({step_shapes.back(), batch.tensors.images.size(0), batch.tensors.images.size(1),
-                                      batch.components});
+      step_shapes.push_back(std::to_string(batch.tensors.images.size(4)) + "x" +
+                            std::to_string(batch.tensors.images.size(3)));
+      result.micro_batches.push_back(
+          {step_shapes.back(), batch.tensors.images.size(0), batch.tensors.images.size(1), batch.components});
       const std::map<std::string, torch::Tensor> terms = ComputeLosses(options, network, batch, teacher.get(), device);
       const double total = terms.at("total").item<double>();
       if (!std::isfinite(total)) throw Error("training loss is not finite at step " + std::to_string(step));
@@ -543,8 +547,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
     }
     result.step_losses.push_back(sums["total"]);
     result.step_views.push_back(step_views);
-    result.step_seconds.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
+    result.step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
     ++step;
 
     if (is_main && (step % options.log.every == 0 || step == options.steps)) {
@@ -564,7 +567,8 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
         RRR_LOG(kInfo) << ProgressLine(record, options.steps);
       }
     }
-    const bool saved = step % options.checkpoint.every == 0 || step == options.steps || step == controls.stop_after_step;
+    const bool saved =
+        step % options.checkpoint.every == 0 || step == options.steps || step == controls.stop_after_step;
     if (saved) save(step);
     // SIGINT / SIGTERM under StopSignals (rrr/core/stop_signal.h): stop after this step with a
     // checkpoint. Ranks agree first, so that none goes on into a collective the others left.
@@ -584,8 +588,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   result.views_seen = views_seen;
   if (step == options.steps && is_main) {
     result.final_weights = (fs::path(controls.out_dir) / "final.safetensors").string();
-    ExportWeights(*network, config, result.final_weights, "f32", options.data.image_width,
-                  options.data.image_height);
+    ExportWeights(*network, config, result.final_weights, "f32", options.data.image_width, options.data.image_height);
   }
   return result;
 }

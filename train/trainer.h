@@ -25,7 +25,7 @@
 namespace rrr {
 
 struct TrainerControls {
-  std::string out_dir;          // run folder: checkpoints/, metrics.jsonl, final.safetensors
+  std::string out_dir;           // run folder: checkpoints/, metrics.jsonl, final.safetensors
   int64_t stop_after_step = -1;  // >= 0: stop (with a checkpoint) after this many steps (tests, preemption)
   bool fixed_batch = false;      // every micro-batch is the first one (overfitting check)
 };
@@ -39,17 +39,17 @@ struct MicroBatchRecord {
 };
 
 struct TrainerResult {
-  int64_t first_step = 0;            // step the run started from (> 0 after a resume)
-  int64_t steps_done = 0;            // optimiser steps completed in total
-  std::vector<double> step_losses;   // mean total loss of each step run by this call, in order
-  std::vector<double> step_seconds;  // wall time of each of those steps (data, forward, backward, update)
-  std::vector<int64_t> step_views;   // views of each of those steps, all ranks and micro-batches
+  int64_t first_step = 0;                       // step the run started from (> 0 after a resume)
+  int64_t steps_done = 0;                       // optimiser steps completed in total
+  std::vector<double> step_losses;              // mean total loss of each step run by this call, in order
+  std::vector<double> step_seconds;             // wall time of each of those steps (data, forward, backward, update)
+  std::vector<int64_t> step_views;              // views of each of those steps, all ranks and micro-batches
   std::vector<MicroBatchRecord> micro_batches;  // this rank's micro-batches, in order
-  int64_t views_seen = 0;            // views (frames) this process trained on in this call
-  int64_t trainable_parameters = 0;  // elements of the trainable tensors
+  int64_t views_seen = 0;                       // views (frames) this process trained on in this call
+  int64_t trainable_parameters = 0;             // elements of the trainable tensors
   int64_t total_parameters = 0;
-  std::string final_weights;         // path of the export ("" when stopped early)
-  int stop_signal = 0;               // the SIGINT / SIGTERM that stopped the run (with a checkpoint)
+  std::string final_weights;  // path of the export ("" when stopped early)
+  int stop_signal = 0;        // the SIGINT / SIGTERM that stopped the run (with a checkpoint)
 };
 
 // Runs (or resumes) the training described by `options`. InputError for bad data / config.

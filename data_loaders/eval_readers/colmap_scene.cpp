@@ -21,12 +21,12 @@ SequencePtr OpenColmapScene(const ColmapSceneLayout& layout) {
   for (const ColmapImage* image : images) {
     const auto cam = model.cameras.find(image->camera_id);
     if (cam == model.cameras.end()) {
-      throw InputError(layout.model_dir + "/images", image->name, "refers to camera " + std::to_string(image->camera_id),
-                       "a camera listed in cameras");
+      throw InputError(layout.model_dir + "/images", image->name,
+                       "refers to camera " + std::to_string(image->camera_id), "a camera listed in cameras");
     }
     ColmapCamera scaled = cam->second;
-    const bool single_focal = scaled.model.rfind("SIMPLE_", 0) == 0 || scaled.model == "RADIAL" ||
-                              scaled.model == "RADIAL_FISHEYE";
+    const bool single_focal =
+        scaled.model.rfind("SIMPLE_", 0) == 0 || scaled.model == "RADIAL" || scaled.model == "RADIAL_FISHEYE";
     for (int i = 0; i < (single_focal ? 3 : 4) && i < static_cast<int>(scaled.params.size()); ++i) {
       scaled.params[i] /= layout.downscale;
     }
@@ -51,7 +51,8 @@ SequencePtr OpenColmapScene(const ColmapSceneLayout& layout) {
     records.push_back(std::move(rec));
   }
   if (records.empty()) throw InputError(layout.model_dir, "images", "no registered images", "at least one image");
-  SequenceInfo info{layout.dataset, layout.name, layout.metric, layout.dynamic, static_cast<bool>(layout.depth_path), true};
+  SequenceInfo info{
+      layout.dataset, layout.name, layout.metric, layout.dynamic, static_cast<bool>(layout.depth_path), true};
   auto read_depth = layout.read_depth;
   return std::make_shared<Sequence>(info, std::move(records), [read_depth](const FrameRecord& rec) {
     Frame f;

@@ -18,7 +18,8 @@ SequencePtr OpenDl3dvScene(const std::string& root, const std::string& name, int
   PinholeIntrinsics k{JsonNumber(j, "fl_x", path) / n, JsonNumber(j, "fl_y", path) / n,
                       JsonNumber(j, "cx", path) / n - 0.5, JsonNumber(j, "cy", path) / n - 0.5};
   k.Check(path);
-  if (!j.contains("frames") || !j["frames"].is_array()) throw InputError(path, "frames", "missing", "an array of frames");
+  if (!j.contains("frames") || !j["frames"].is_array())
+    throw InputError(path, "frames", "missing", "an array of frames");
   struct Item {
     std::string file;
     Eigen::Matrix4d c2w_gl;
@@ -30,7 +31,8 @@ SequencePtr OpenDl3dvScene(const std::string& root, const std::string& name, int
     std::string file = JsonString(f, "file_path", path + ":" + where);
     if (downscale > 1) {
       const auto slash = file.find('/');
-      if (slash == std::string::npos) throw InputError(path, where + ".file_path", "'" + file + "' has no folder", "images/<file>");
+      if (slash == std::string::npos)
+        throw InputError(path, where + ".file_path", "'" + file + "' has no folder", "images/<file>");
       file = "images_" + std::to_string(downscale) + file.substr(slash);
     }
     if (!f.contains("transform_matrix") || !f["transform_matrix"].is_array() || f["transform_matrix"].size() != 4) {
@@ -39,7 +41,8 @@ SequencePtr OpenDl3dvScene(const std::string& root, const std::string& name, int
     Item item{file, Eigen::Matrix4d::Zero()};
     for (int r = 0; r < 4; ++r) {
       const nlohmann::json& row = f["transform_matrix"][r];
-      if (!row.is_array() || row.size() != 4) throw InputError(path, where + ".transform_matrix", "row is not 4 numbers", "a 4x4 array");
+      if (!row.is_array() || row.size() != 4)
+        throw InputError(path, where + ".transform_matrix", "row is not 4 numbers", "a 4x4 array");
       for (int c = 0; c < 4; ++c) {
         if (!row[c].is_number()) throw InputError(path, where + ".transform_matrix", "not a number", "numbers");
         item.c2w_gl(r, c) = row[c].get<double>();
@@ -83,9 +86,9 @@ void RegisterDl3dvBenchmark(DatasetRegistry& registry) {
                         if (IsFile(JoinPath(o.root, scene + "/transforms.json"))) names.push_back(scene);
                       DatasetInfo info{"dl3dv_benchmark", "DL3DV-Benchmark", false, false, false, true};
                       const std::string root = o.root;
-                      return std::make_unique<ListedDataset>(info, o, names, [root, downscale](const std::string& name) {
-                        return OpenDl3dvScene(root, name, downscale);
-                      });
+                      return std::make_unique<ListedDataset>(
+                          info, o, names,
+                          [root, downscale](const std::string& name) { return OpenDl3dvScene(root, name, downscale); });
                     });
 }
 

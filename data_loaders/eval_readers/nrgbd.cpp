@@ -34,7 +34,8 @@ std::vector<Eigen::Matrix4d> ReadPoseBlocks(const std::string& path) {
       values.push_back(v);
       ++count;
     }
-    if (count != 0 && count != 4) throw InputError(path, LineLocation(number), "row has " + std::to_string(count) + " numbers", "4");
+    if (count != 0 && count != 4)
+      throw InputError(path, LineLocation(number), "row has " + std::to_string(count) + " numbers", "4");
   }
   if (values.size() % 16 != 0) throw InputError(path, "", "number count is not a multiple of 16", "4x4 blocks");
   std::vector<Eigen::Matrix4d> blocks(values.size() / 16);
@@ -52,9 +53,10 @@ SequencePtr OpenNrgbdSequence(const DatasetOptions& o, const std::string& name) 
   const std::string poses_path = JoinPath(dir, "poses.txt");
   const std::vector<Eigen::Matrix4d> poses = ReadPoseBlocks(poses_path);
   if (poses.size() != images.size()) {
-    throw InputError(poses_path, "", "has " + std::to_string(poses.size()) + " poses but images/ has " +
-                                         std::to_string(images.size()) + " images",
-                     "one 4x4 block per image");
+    throw InputError(
+        poses_path, "",
+        "has " + std::to_string(poses.size()) + " poses but images/ has " + std::to_string(images.size()) + " images",
+        "one 4x4 block per image");
   }
   const PinholeIntrinsics k{554.2562584220408, 554.2562584220408, 320, 240};
   std::vector<FrameRecord> records;
@@ -87,16 +89,17 @@ SequencePtr OpenNrgbdSequence(const DatasetOptions& o, const std::string& name) 
 }  // namespace
 
 void RegisterNrgbd(DatasetRegistry& registry) {
-  registry.Register("nrgbd", "Neural RGB-D scenes (OpenGL c2w poses.txt, mm depth)", [](const DatasetOptions& o) -> DatasetPtr {
-    o.RequireKnownParams({"first", "stride", "max_frames"});
-    RequireDirectory(o.root, "NRGBD root");
-    std::vector<std::string> names;
-    for (const std::string& scene : ListSubdirectories(o.root))
-      if (IsFile(JoinPath(o.root, scene + "/poses.txt"))) names.push_back(scene);
-    DatasetInfo info{"nrgbd", "Neural RGB-D", true, false, true, true};
-    return std::make_unique<ListedDataset>(info, o, names,
-                                           [o](const std::string& name) { return OpenNrgbdSequence(o, name); });
-  });
+  registry.Register("nrgbd", "Neural RGB-D scenes (OpenGL c2w poses.txt, mm depth)",
+                    [](const DatasetOptions& o) -> DatasetPtr {
+                      o.RequireKnownParams({"first", "stride", "max_frames"});
+                      RequireDirectory(o.root, "NRGBD root");
+                      std::vector<std::string> names;
+                      for (const std::string& scene : ListSubdirectories(o.root))
+                        if (IsFile(JoinPath(o.root, scene + "/poses.txt"))) names.push_back(scene);
+                      DatasetInfo info{"nrgbd", "Neural RGB-D", true, false, true, true};
+                      return std::make_unique<ListedDataset>(
+                          info, o, names, [o](const std::string& name) { return OpenNrgbdSequence(o, name); });
+                    });
 }
 
 }  // namespace rrr

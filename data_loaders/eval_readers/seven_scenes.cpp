@@ -24,7 +24,8 @@ std::vector<std::string> ReadSplit(const std::string& path) {
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     if (line.empty()) continue;
     const long long n = TrailingNumber(line);
-    if (line.rfind("sequence", 0) != 0 || n < 0) throw InputError(path, LineLocation(number), "malformed split line", "sequenceN");
+    if (line.rfind("sequence", 0) != 0 || n < 0)
+      throw InputError(path, LineLocation(number), "malformed split line", "sequenceN");
     seqs.push_back("seq-" + ZeroPad(n, 2));
   }
   return seqs;
@@ -84,7 +85,8 @@ void RegisterSevenScenes(DatasetRegistry& registry) {
                           for (const std::string& s : ListSubdirectories(scene_dir))
                             if (s.rfind("seq-", 0) == 0) seqs.push_back(s);
                         } else {
-                          const std::string split_file = JoinPath(scene_dir, o.split == "test" ? "TestSplit.txt" : "TrainSplit.txt");
+                          const std::string split_file =
+                              JoinPath(scene_dir, o.split == "test" ? "TestSplit.txt" : "TrainSplit.txt");
                           if (!IsFile(split_file)) continue;
                           seqs = ReadSplit(split_file);
                         }

@@ -10,8 +10,8 @@
 namespace rrr {
 namespace {
 
-const std::vector<std::string> kEvalSequences = {"alley_2",  "ambush_4", "ambush_5",   "ambush_6",   "cave_2",
-                                                 "cave_4",   "market_2", "market_5",   "market_6",   "shaman_3",
+const std::vector<std::string> kEvalSequences = {"alley_2",    "ambush_4",   "ambush_5", "ambush_6", "cave_2",
+                                                 "cave_4",     "market_2",   "market_5", "market_6", "shaman_3",
                                                  "sleeping_1", "sleeping_2", "temple_2", "temple_3"};
 
 SequencePtr OpenSintelSequence(const DatasetOptions& o, const std::string& name) {
@@ -50,26 +50,27 @@ SequencePtr OpenSintelSequence(const DatasetOptions& o, const std::string& name)
 }  // namespace
 
 void RegisterSintel(DatasetRegistry& registry) {
-  registry.Register("sintel", "MPI Sintel training (.dpt depth, .cam cameras; 14 eval sequences by default)",
-                    [](const DatasetOptions& o) -> DatasetPtr {
-                      o.RequireKnownParams({"pass", "set", "first", "stride", "max_frames"});
-                      const std::string pass = o.Param("pass", "final"), set = o.Param("set", "eval");
-                      if (pass != "final" && pass != "clean") {
-                        throw InputError("option", "params.pass", "unknown pass '" + pass + "'", "final or clean");
-                      }
-                      if (set != "eval" && set != "all") {
-                        throw InputError("option", "params.set", "unknown set '" + set + "'", "eval or all");
-                      }
-                      RequireDirectory(JoinPath(o.root, "depth"), "Sintel depth folder");
-                      std::vector<std::string> names;
-                      for (const std::string& seq : ListSubdirectories(JoinPath(o.root, "depth"))) {
-                        if (set == "all" || std::find(kEvalSequences.begin(), kEvalSequences.end(), seq) != kEvalSequences.end())
-                          names.push_back(seq);
-                      }
-                      DatasetInfo info{"sintel", "MPI Sintel", false, true, true, true};
-                      return std::make_unique<ListedDataset>(
-                          info, o, names, [o](const std::string& name) { return OpenSintelSequence(o, name); });
-                    });
+  registry.Register(
+      "sintel", "MPI Sintel training (.dpt depth, .cam cameras; 14 eval sequences by default)",
+      [](const DatasetOptions& o) -> DatasetPtr {
+        o.RequireKnownParams({"pass", "set", "first", "stride", "max_frames"});
+        const std::string pass = o.Param("pass", "final"), set = o.Param("set", "eval");
+        if (pass != "final" && pass != "clean") {
+          throw InputError("option", "params.pass", "unknown pass '" + pass + "'", "final or clean");
+        }
+        if (set != "eval" && set != "all") {
+          throw InputError("option", "params.set", "unknown set '" + set + "'", "eval or all");
+        }
+        RequireDirectory(JoinPath(o.root, "depth"), "Sintel depth folder");
+        std::vector<std::string> names;
+        for (const std::string& seq : ListSubdirectories(JoinPath(o.root, "depth"))) {
+          if (set == "all" || std::find(kEvalSequences.begin(), kEvalSequences.end(), seq) != kEvalSequences.end())
+            names.push_back(seq);
+        }
+        DatasetInfo info{"sintel", "MPI Sintel", false, true, true, true};
+        return std::make_unique<ListedDataset>(info, o, names,
+                                               [o](const std::string& name) { return OpenSintelSequence(o, name); });
+      });
 }
 
 }  // namespace rrr

@@ -79,7 +79,8 @@ SequencePtr OpenTumSequence(const TumFormatConfig& config, const DatasetOptions&
   for (const auto& d : depth) depth_stamps.push_back(d.timestamp);
   std::vector<std::size_t> gt_order(gt.size());
   for (std::size_t i = 0; i < gt_order.size(); ++i) gt_order[i] = i;
-  std::stable_sort(gt_order.begin(), gt_order.end(), [&](std::size_t a, std::size_t b) { return gt.timestamps[a] < gt.timestamps[b]; });
+  std::stable_sort(gt_order.begin(), gt_order.end(),
+                   [&](std::size_t a, std::size_t b) { return gt.timestamps[a] < gt.timestamps[b]; });
   std::vector<double> gt_sorted;
   for (std::size_t i : gt_order) gt_sorted.push_back(gt.timestamps[i]);
 
@@ -125,8 +126,8 @@ void RegisterTumFormat(DatasetRegistry& registry, const TumFormatConfig& config)
       if (IsFile(JoinPath(o.root, sub + "/rgb.txt"))) names.push_back(sub);
     }
     DatasetInfo info{config.dataset, config.description, true, true, true, true};
-    return std::make_unique<ListedDataset>(info, o, names,
-                                           [config, o](const std::string& name) { return OpenTumSequence(config, o, name); });
+    return std::make_unique<ListedDataset>(
+        info, o, names, [config, o](const std::string& name) { return OpenTumSequence(config, o, name); });
   });
 }
 
@@ -148,8 +149,8 @@ PinholeIntrinsics TumIntrinsics(const std::string& sequence, const DatasetOption
 }  // namespace
 
 void RegisterTumRgbd(DatasetRegistry& registry) {
-  RegisterTumFormat(registry, {"tum_rgbd", "TUM RGB-D (eval subset: every 3rd associated frame, first 90)", 0, 3, 90,
-                               TumIntrinsics});
+  RegisterTumFormat(
+      registry, {"tum_rgbd", "TUM RGB-D (eval subset: every 3rd associated frame, first 90)", 0, 3, 90, TumIntrinsics});
 }
 
 void RegisterBonn(DatasetRegistry& registry) {

@@ -146,7 +146,8 @@ DatasetPtr OpenArkitScenes(const DatasetOptions& options) {
 }  // namespace
 
 void RegisterArkitScenes(DatasetRegistry& registry) {
-  registry.Register(kName, "ARKitScenes raw low-res: mm depth, .pincam intrinsics, w2c axis-angle .traj", OpenArkitScenes);
+  registry.Register(kName, "ARKitScenes raw low-res: mm depth, .pincam intrinsics, w2c axis-angle .traj",
+                    OpenArkitScenes);
 }
 
 }  // namespace rrr

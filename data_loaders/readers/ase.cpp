@@ -85,8 +85,8 @@ SequencePtr OpenAseSequence(const std::string& root, const std::string& name,
     double v[8];
     for (int c = 0; c < 8; ++c) {
       const std::size_t col = named ? table.Column(cols[c]) : positions[c];
-      v[c] = ParseDouble(table.rows[i][col], csv_path, LineLocation(table.line_numbers[i]) + ", column " +
-                                                           std::to_string(col + 1));
+      v[c] = ParseDouble(table.rows[i][col], csv_path,
+                         LineLocation(table.line_numbers[i]) + ", column " + std::to_string(col + 1));
     }
     const Rigid3 world_from_device(RotationFromStoredQuaternion(QuaternionFromXyzw(v[4], v[5], v[6], v[7]), csv_path,
                                                                 LineLocation(table.line_numbers[i])),

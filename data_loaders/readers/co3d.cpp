@@ -21,7 +21,8 @@ constexpr char kCo3d[] = "co3dv2";
 std::set<std::string> SequencesInSetList(const std::string& path, const std::string& split) {
   const nlohmann::json j = ReadJsonFile(path);
   if (!j.is_object() || !j.contains(split) || !j[split].is_array()) {
-    throw InputError(path, split, "split missing from the set list", "a list \"" + split + "\": [[seq, frame, path], ...]");
+    throw InputError(path, split, "split missing from the set list",
+                     "a list \"" + split + "\": [[seq, frame, path], ...]");
   }
   std::set<std::string> names;
   for (const auto& entry : j[split]) {
@@ -49,8 +50,8 @@ DatasetPtr OpenCo3d(const DatasetOptions& options) {
     const std::string ann = JoinPath(options.root, category + "/frame_annotations.jgz");
     if (!IsFile(ann)) continue;
     std::set<std::string> keep;
-    if (options.split != "all") keep = SequencesInSetList(JoinPath(options.root, category + "/set_lists/" + set_list),
-                                                         options.split);
+    if (options.split != "all")
+      keep = SequencesInSetList(JoinPath(options.root, category + "/set_lists/" + set_list), options.split);
     for (PyTorch3DFrameAnnotation& a : ReadPyTorch3DFrameAnnotations(ann)) {
       if (options.split != "all" && !keep.count(a.sequence_name)) continue;
       (*by_sequence)[category + "/" + a.sequence_name].push_back(std::move(a));

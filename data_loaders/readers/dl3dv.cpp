@@ -46,8 +46,8 @@ SequencePtr OpenDl3dvSequence(const std::string& root, const std::string& name, 
     const std::string where = path + " [frame " + std::to_string(i) + "]";
     std::string file = JsonString(f, "file_path", where);
     if (!images.empty() && file.find('/') != std::string::npos) file = images + file.substr(file.find('/'));
-    items.push_back({file, Matrix4FromRowMajor(JsonNumbers(f, "transform_matrix", where, 16), 0, where,
-                                               "transform_matrix")});
+    items.push_back(
+        {file, Matrix4FromRowMajor(JsonNumbers(f, "transform_matrix", where, 16), 0, where, "transform_matrix")});
   }
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.file < b.file; });
   int width = w, height = h;

@@ -77,8 +77,7 @@ Frame LoadHyperSimFrame(const FrameRecord& record) {
     const Hdf5Array color = ReadHdf5Dataset(hdr->second, "dataset");
     if (color.shape.size() != 3 || color.shape[2] != 3 || color.shape[0] != record.height ||
         color.shape[1] != record.width) {
-      throw InputError(hdr->second, "dataset", "colour array has the wrong shape",
-                       "(H, W, 3) of the depth map's size");
+      throw InputError(hdr->second, "dataset", "colour array has the wrong shape", "(H, W, 3) of the depth map's size");
     }
     cv::Mat linear(record.height, record.width, CV_32FC3);
     for (int64_t i = 0; i < color.size(); ++i) linear.ptr<float>()[i] = static_cast<float>(color.values[i]);
@@ -162,8 +161,7 @@ class HyperSimDataset : public Dataset {
     std::vector<FrameRecord> records;
     for (const auto& [id, file] : depth_files) {
       if (id >= num_poses) {
-        throw InputError(JoinPath(geometry, file), "frame id",
-                         "frame " + std::to_string(id) + " has no camera pose",
+        throw InputError(JoinPath(geometry, file), "frame id", "frame " + std::to_string(id) + " has no camera pose",
                          "a frame id below " + std::to_string(num_poses));
       }
       FrameRecord rec;
@@ -203,8 +201,7 @@ class HyperSimDataset : public Dataset {
   std::vector<std::string> ScenesOfSplit(const std::vector<std::string>& scenes) const {
     const std::string path = JoinPath(options_.root, "metadata_images_split_scene_v1.csv");
     if (options_.split != "train" && options_.split != "val" && options_.split != "test") {
-      throw InputError("option", "split", "unknown HyperSim split '" + options_.split + "'",
-                       "all, train, val or test");
+      throw InputError("option", "split", "unknown HyperSim split '" + options_.split + "'", "all, train, val or test");
     }
     RequireFile(path, "HyperSim split file (needed for split " + options_.split + ")");
     const CsvTable table = ReadCsvFile(path);

@@ -76,15 +76,16 @@ DatasetPtr OpenMvsSynth(const DatasetOptions& options) {
   for (const std::string& s : ListSubdirectories(base)) {
     if (IsDirectory(JoinPath(base, s + "/poses"))) names.push_back(s);
   }
-  return std::make_unique<ListedDataset>(DatasetInfo{kName, "MVS-Synth GTAV_" + res, true, true, true, true},
-                                         options, names,
+  return std::make_unique<ListedDataset>(DatasetInfo{kName, "MVS-Synth GTAV_" + res, true, true, true, true}, options,
+                                         names,
                                          [base](const std::string& name) { return OpenMvsSynthSequence(base, name); });
 }
 
 }  // namespace
 
 void RegisterMvsSynth(DatasetRegistry& registry) {
-  registry.Register(kName, "MVS-Synth: EXR depth (inf = sky), JSON w2c extrinsics of a left-handed world", OpenMvsSynth);
+  registry.Register(kName, "MVS-Synth: EXR depth (inf = sky), JSON w2c extrinsics of a left-handed world",
+                    OpenMvsSynth);
 }
 
 }  // namespace rrr

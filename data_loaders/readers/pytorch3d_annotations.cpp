@@ -119,8 +119,7 @@ Frame LoadPyTorch3DFrame(const FrameRecord& record, double depth_scale) {
 SequencePtr MakePyTorch3DSequence(const std::string& dataset, const std::string& name, const std::string& base,
                                   std::vector<PyTorch3DFrameAnnotation> frames, bool metric, bool dynamic,
                                   const std::string& source) {
-  std::sort(frames.begin(), frames.end(),
-            [](const auto& a, const auto& b) { return a.frame_number < b.frame_number; });
+  std::sort(frames.begin(), frames.end(), [](const auto& a, const auto& b) { return a.frame_number < b.frame_number; });
   std::vector<FrameRecord> records;
   // Keyed by image path, which identifies the frame even in a re-indexed subset sequence.
   auto scales = std::make_shared<std::map<std::string, double>>();
@@ -147,10 +146,9 @@ SequencePtr MakePyTorch3DSequence(const std::string& dataset, const std::string&
     }
     records.push_back(std::move(rec));
   }
-  return std::make_shared<Sequence>(SequenceInfo{dataset, name, metric, dynamic, true, true}, std::move(records),
-                                    [scales](const FrameRecord& r) {
-                                      return LoadPyTorch3DFrame(r, scales->at(r.files.at("image")));
-                                    });
+  return std::make_shared<Sequence>(
+      SequenceInfo{dataset, name, metric, dynamic, true, true}, std::move(records),
+      [scales](const FrameRecord& r) { return LoadPyTorch3DFrame(r, scales->at(r.files.at("image"))); });
 }
 
 }  // namespace rrr

@@ -95,11 +95,12 @@ std::vector<std::vector<double>> ReadNumberTable(const std::string& path, int sk
   return rows;
 }
 
-Eigen::Matrix4d Matrix4FromRowMajor(const std::vector<double>& values, std::size_t first,
-                                    const std::string& source, const std::string& location) {
+Eigen::Matrix4d Matrix4FromRowMajor(const std::vector<double>& values, std::size_t first, const std::string& source,
+                                    const std::string& location) {
   if (values.size() < first + 16) {
-    throw InputError(source, location, "has " + std::to_string(values.size() - std::min(values.size(), first)) +
-                                           " matrix values", "16 numbers of a row-major 4x4 matrix");
+    throw InputError(source, location,
+                     "has " + std::to_string(values.size() - std::min(values.size(), first)) + " matrix values",
+                     "16 numbers of a row-major 4x4 matrix");
   }
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r) {
@@ -404,7 +405,9 @@ void WriteSingleChannelImage(const std::string& path, const cv::Mat& image) {
 
 ListedDataset::ListedDataset(DatasetInfo info, const DatasetOptions& options, std::vector<std::string> sequences,
                              Opener opener)
-    : info_(std::move(info)), root_(options.root), sequences_(FilterSequences(sequences, options)),
+    : info_(std::move(info)),
+      root_(options.root),
+      sequences_(FilterSequences(sequences, options)),
       opener_(std::move(opener)) {}
 
 SequencePtr ListedDataset::OpenSequence(const std::string& name) const {

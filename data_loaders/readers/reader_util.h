@@ -42,8 +42,8 @@ std::vector<std::vector<double>> ReadNumberTable(const std::string& path, int sk
 // A 4x4 matrix stored as 16 numbers in a text file (4 lines of 4, ScanNet pose/intrinsic files).
 Eigen::Matrix4d ReadMatrix4Text(const std::string& path);
 // The 4x4 matrix of 16 row-major numbers; InputError(source, location) unless exactly 16 given.
-Eigen::Matrix4d Matrix4FromRowMajor(const std::vector<double>& values, std::size_t first,
-                                    const std::string& source, const std::string& location);
+Eigen::Matrix4d Matrix4FromRowMajor(const std::vector<double>& values, std::size_t first, const std::string& source,
+                                    const std::string& location);
 
 // A CSV file with a header line. Fields may be double-quoted (with "" for a quote inside), as
 // HyperSim's metadata files are. Every row must have as many fields as the header.
@@ -72,8 +72,7 @@ std::vector<std::string> SplitCsvLine(const std::string& line);
 void RequireFinitePose(const Rigid3& world_from_cam, const std::string& source, const std::string& location);
 Eigen::Matrix3d RotationFromStoredQuaternion(const Eigen::Quaterniond& q, const std::string& source,
                                              const std::string& location);
-long long StoredInteger(double value, const std::string& source, const std::string& location,
-                        long long min_value = 0);
+long long StoredInteger(double value, const std::string& source, const std::string& location, long long min_value = 0);
 int StoredImageSize(double value, const std::string& source, const std::string& location);
 
 // JSON file / gzip-compressed JSON file (CO3D .jgz); InputError naming the file on a parse error.
@@ -109,8 +108,7 @@ void WriteSingleChannelImage(const std::string& path, const cv::Mat& image);
 class ListedDataset : public Dataset {
  public:
   using Opener = std::function<SequencePtr(const std::string& name)>;
-  ListedDataset(DatasetInfo info, const DatasetOptions& options, std::vector<std::string> sequences,
-                Opener opener);
+  ListedDataset(DatasetInfo info, const DatasetOptions& options, std::vector<std::string> sequences, Opener opener);
   DatasetInfo Info() const override { return info_; }
   std::vector<std::string> ListSequences() const override { return sequences_; }
   SequencePtr OpenSequence(const std::string& name) const override;

@@ -78,16 +78,16 @@ DatasetPtr OpenScanNetPP(const DatasetOptions& options) {
   for (const std::string& s : ListSubdirectories(data_dir)) {
     if (IsFile(JoinPath(data_dir, s + "/iphone/pose_intrinsic_imu.json"))) names.push_back(s);
   }
-  return std::make_unique<ListedDataset>(DatasetInfo{kName, "ScanNet++ iPhone stream", true, false, true, true},
-                                         options, names, [data_dir](const std::string& name) {
-                                           return OpenScanNetPPSequence(data_dir, name);
-                                         });
+  return std::make_unique<ListedDataset>(
+      DatasetInfo{kName, "ScanNet++ iPhone stream", true, false, true, true}, options, names,
+      [data_dir](const std::string& name) { return OpenScanNetPPSequence(data_dir, name); });
 }
 
 }  // namespace
 
 void RegisterScanNetPP(DatasetRegistry& registry) {
-  registry.Register(kName, "ScanNet++ iPhone: mm depth, aligned_pose c2w (OpenCV), RGB resized to depth", OpenScanNetPP);
+  registry.Register(kName, "ScanNet++ iPhone: mm depth, aligned_pose c2w (OpenCV), RGB resized to depth",
+                    OpenScanNetPP);
 }
 
 }  // namespace rrr

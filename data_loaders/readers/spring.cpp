@@ -19,10 +19,9 @@ Frame LoadSpringFrame(const FrameRecord& record, double baseline) {
   const std::string& disp_path = record.files.at("disparity");
   const cv::Mat full = Hdf5ArrayToMat(ReadHdf5Dataset(disp_path, "disparity"), disp_path);
   if (full.cols != 2 * frame.image.cols || full.rows != 2 * frame.image.rows) {
-    throw InputError(disp_path, "disparity",
-                     "disparity is " + std::to_string(full.cols) + "x" + std::to_string(full.rows),
-                     "twice the image size, " + std::to_string(2 * frame.image.cols) + "x" +
-                         std::to_string(2 * frame.image.rows));
+    throw InputError(
+        disp_path, "disparity", "disparity is " + std::to_string(full.cols) + "x" + std::to_string(full.rows),
+        "twice the image size, " + std::to_string(2 * frame.image.cols) + "x" + std::to_string(2 * frame.image.rows));
   }
   cv::Mat disparity(frame.image.size(), CV_32FC1);
   for (int r = 0; r < disparity.rows; ++r) {
@@ -42,8 +41,9 @@ SequencePtr OpenSpringSequence(const std::string& split_dir, const std::string& 
   const auto e_rows = ReadNumberTable(e_path, 0, &e_lines);
   const std::vector<std::string> images = ListFiles(JoinPath(dir, "frame_left"), ".png");
   if (k_rows.size() != images.size() || e_rows.size() != images.size()) {
-    throw InputError(dir, "cam_data", std::to_string(images.size()) + " images, " + std::to_string(k_rows.size()) +
-                                          " intrinsics and " + std::to_string(e_rows.size()) + " extrinsics lines",
+    throw InputError(dir, "cam_data",
+                     std::to_string(images.size()) + " images, " + std::to_string(k_rows.size()) + " intrinsics and " +
+                         std::to_string(e_rows.size()) + " extrinsics lines",
                      "one intrinsics and one extrinsics line per frame");
   }
   std::vector<FrameRecord> records;

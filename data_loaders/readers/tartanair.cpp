@@ -51,9 +51,10 @@ SequencePtr OpenTartanAirSequence(const std::string& root, const std::string& na
   const std::string depth_dir = JoinPath(dir, "depth_" + camera);
   const std::vector<std::string> images = ListFiles(image_dir, "_" + camera + ".png");
   if (images.size() != rows.size()) {
-    throw InputError(pose_path, "", std::to_string(rows.size()) + " poses but " + std::to_string(images.size()) +
-                                        " images in " + image_dir,
-                     "one pose line per image");
+    throw InputError(
+        pose_path, "",
+        std::to_string(rows.size()) + " poses but " + std::to_string(images.size()) + " images in " + image_dir,
+        "one pose line per image");
   }
   std::vector<FrameRecord> records;
   for (std::size_t i = 0; i < rows.size(); ++i) {

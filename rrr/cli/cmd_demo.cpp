@@ -34,7 +34,8 @@ void RegisterDemo(CLI::App& app) {
   cmd->add_option("--seed", options->seed, "scene seed (the bundled model was trained on seeds 0..63)")
       ->capture_default_str();
   cmd->add_option("--frames", options->frames, "frames to render")->capture_default_str();
-  cmd->add_option("--mode", options->mode, "stream or full")->check(CLI::IsMember({"stream", "full"}))
+  cmd->add_option("--mode", options->mode, "stream or full")
+      ->check(CLI::IsMember({"stream", "full"}))
       ->capture_default_str();
   cmd->add_option("--preset", options->preset, "stream preset (rrr reconstruct --help)")->capture_default_str();
   cmd->add_option("--set", options->overrides, "override a reconstruction option, name=value (repeatable)");
@@ -47,13 +48,13 @@ void RegisterDemo(CLI::App& app) {
     const SyntheticDemoResult r = RunSyntheticDemo(*options);
     if (*json) {
       nlohmann::json j = {{"frames", r.frames},
-                                {"accepted", r.accepted},
-                                {"ate_rmse", r.reconstruction.ate.rmse},
-                                {"chaining_ate_rmse", r.chaining.ate.rmse},
-                                {"identity_ate_rmse", r.identity_ate_rmse},
-                                {"rpe_rot_rmse_deg", r.reconstruction.rpe_rot_deg.rmse},
-                                {"chaining_rpe_rot_rmse_deg", r.chaining.rpe_rot_deg.rmse},
-                                {"reconstruct_seconds", r.reconstruct_seconds}};
+                          {"accepted", r.accepted},
+                          {"ate_rmse", r.reconstruction.ate.rmse},
+                          {"chaining_ate_rmse", r.chaining.ate.rmse},
+                          {"identity_ate_rmse", r.identity_ate_rmse},
+                          {"rpe_rot_rmse_deg", r.reconstruction.rpe_rot_deg.rmse},
+                          {"chaining_rpe_rot_rmse_deg", r.chaining.rpe_rot_deg.rmse},
+                          {"reconstruct_seconds", r.reconstruct_seconds}};
       if (options->metric_depth) {
         j["units"] = r.units;
         j["sim3_scale"] = r.reconstruction.alignment.scale();
@@ -63,8 +64,8 @@ void RegisterDemo(CLI::App& app) {
       return;
     }
     std::printf("synthetic scene %lld: %lld frames at %dx%d, %lld accepted, reconstructed in %.1f s\n",
-                static_cast<long long>(options->seed), static_cast<long long>(r.frames), r.image_width,
-                r.image_height, static_cast<long long>(r.accepted), r.reconstruct_seconds);
+                static_cast<long long>(options->seed), static_cast<long long>(r.frames), r.image_width, r.image_height,
+                static_cast<long long>(r.accepted), r.reconstruct_seconds);
     std::printf("  input   %s\n  outputs %s\n", r.sequence_dir.c_str(), r.reconstruction_dir.c_str());
     if (!r.trajectory_picture.empty()) {
       std::printf("  pictures %s (against the ground truth), %s/depth_vis/, %s/conf_vis/\n",
@@ -76,9 +77,10 @@ void RegisterDemo(CLI::App& app) {
     std::printf("%-28s %12.4f %16.3f\n", "chaining baseline", r.chaining.ate.rmse, r.chaining.rpe_rot_deg.rmse);
     std::printf("%-28s %12.4f %16s\n", "identity baseline", r.identity_ate_rmse, "-");
     if (options->metric_depth) {
-      std::printf("metric scale (%s): Sim(3) scale against the ground truth %.4f (1 = metres); ATE RMSE without "
-                  "scale alignment (SE(3)) %.4f m\n",
-                  r.units.c_str(), r.reconstruction.alignment.scale(), r.metric.ate.rmse);
+      std::printf(
+          "metric scale (%s): Sim(3) scale against the ground truth %.4f (1 = metres); ATE RMSE without "
+          "scale alignment (SE(3)) %.4f m\n",
+          r.units.c_str(), r.reconstruction.alignment.scale(), r.metric.ate.rmse);
     }
   });
 }

@@ -41,7 +41,8 @@ void RegisterEval(CLI::App& app) {
                   "folder with one per-frame output folder per sequence, named like the dataset's sequences "
                   "(--table: PRED/<row>/<benchmark>/, row 'run' for the main tables)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--out", args->run.out, "output folder: results.json, results.md, <sequence>/metrics.json, gt.tum, est.tum")
+  cmd->add_option("--out", args->run.out,
+                  "output folder: results.json, results.md, <sequence>/metrics.json, gt.tum, est.tum")
       ->required();
   cmd->add_option("--config", args->run.config,
                   "YAML over the benchmark's built-in options (configs/eval/<benchmark>.yaml holds them; "
@@ -65,10 +66,11 @@ void RegisterEval(CLI::App& app) {
                   "--checkpoint: stream preset name or YAML file; default the paper's protocol for the benchmark: "
                   "paper-single-pass (no outlier gate, no resets) for dl3dv_pose and the *_long benchmarks, paper "
                   "for the others");
-  cmd->add_option("--sweep", args->sweep,
-                  "with --benchmark: run it once per value of one option, option=v1,v2,... (a benchmark option or "
-                  "reconstruct.<name>, e.g. reconstruct.stream.aggregation.top_k=1,5,10,0), into OUT/<option>=<value>/, "
-                  "and write OUT/sweep.md / sweep.json: one row per value");
+  cmd->add_option(
+      "--sweep", args->sweep,
+      "with --benchmark: run it once per value of one option, option=v1,v2,... (a benchmark option or "
+      "reconstruct.<name>, e.g. reconstruct.stream.aggregation.top_k=1,5,10,0), into OUT/<option>=<value>/, "
+      "and write OUT/sweep.md / sweep.json: one row per value");
   cmd->add_flag("--plan-only", args->run.plan_only,
                 "only write which frames the benchmark evaluates, in output order: <out>/plan/<sequence>.txt "
                 "(long-sequence benchmarks: <out>/plan/n<N>/<sequence>.txt); robustness benchmarks: the seeded "
@@ -98,7 +100,8 @@ void RegisterEval(CLI::App& app) {
     const std::string prefix = "reconstruct.";
     for (const std::string& o : args->run.overrides) {
       if (o.compare(0, prefix.size(), prefix) != 0) {
-        throw InputError("argument", "--set " + o, "a benchmark option with --table (its runs use the paper's protocol)",
+        throw InputError("argument", "--set " + o,
+                         "a benchmark option with --table (its runs use the paper's protocol)",
                          "reconstruct.<name>=value, or --benchmark for one benchmark with other options");
       }
       request.reconstruct.overrides.push_back(o.substr(prefix.size()));

@@ -43,7 +43,7 @@ void RegisterEvalPairs(CLI::App& app) {
   cmd->add_option("--views", o.views, "frames per clip")->capture_default_str();
   cmd->add_option("--stride", o.stride, "frame step inside a clip")->capture_default_str();
   cmd->add_flag("--reverse", o.reverse,
-               "play every clip backwards (last frame first): tells image motion from a learnt direction of travel");
+                "play every clip backwards (last frame first): tells image motion from a learnt direction of travel");
   cmd->add_option("--size", args->size,
                   "network input WxH (multiples of 14); default: the checkpoint's training size, else 518x392");
   cmd->add_option("--device", o.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
@@ -65,7 +65,8 @@ void RegisterEvalPairs(CLI::App& app) {
         throw InputError("command line", "--size", "'" + args->size + "' is not WxH", "e.g. 112x84");
       }
     }
-    if (!args->out.empty() && args->bins == 0) throw InputError("command line", "--out", "given without --bins", "--bins N");
+    if (!args->out.empty() && args->bins == 0)
+      throw InputError("command line", "--out", "given without --bins", "--bins N");
     const PairEvaluationResult r = EvaluatePairs(o);
     if (args->bins > 0) {
       const auto rotation = BinErrorsByConfidence(r.pairs, "rotation", args->bins);
@@ -78,16 +79,15 @@ void RegisterEvalPairs(CLI::App& app) {
       return;
     }
     const PairAccuracy& a = r.accuracy;
-    std::printf("pairs %lld (%lld sequences, %lld clips%s, input %dx%d, %.1f s)\n",
-                static_cast<long long>(a.num_pairs), static_cast<long long>(r.sequences),
-                static_cast<long long>(r.clips), r.reversed ? " played backwards" : "", r.image_width,
-                r.image_height, r.seconds);
+    std::printf("pairs %lld (%lld sequences, %lld clips%s, input %dx%d, %.1f s)\n", static_cast<long long>(a.num_pairs),
+                static_cast<long long>(r.sequences), static_cast<long long>(r.clips),
+                r.reversed ? " played backwards" : "", r.image_width, r.image_height, r.seconds);
     std::printf("rotation     median %.3f deg  mean %.3f  RRA@5/15/30 %.3f %.3f %.3f\n", a.median_rot_err_deg,
                 a.mean_rot_err_deg, a.rra_5, a.rra_15, a.rra_30);
     std::printf("translation  median %.3f deg  mean %.3f  RTA@5/15/30 %.3f %.3f %.3f\n", a.median_trans_dir_err_deg,
                 a.mean_trans_dir_err_deg, a.rta_5, a.rta_15, a.rta_30);
-    std::printf("AUC@30 %.4f   Spearman(conf, err) rotation %.3f translation %.3f\n", a.auc30,
-                a.spearman_rot_conf_err, a.spearman_trans_conf_err);
+    std::printf("AUC@30 %.4f   Spearman(conf, err) rotation %.3f translation %.3f\n", a.auc30, a.spearman_rot_conf_err,
+                a.spearman_trans_conf_err);
     std::printf("identity rotation baseline: median %.3f deg  RRA@5/15/30 %.3f %.3f %.3f\n",
                 a.median_identity_rot_err_deg, a.identity_rra_5, a.identity_rra_15, a.identity_rra_30);
   });

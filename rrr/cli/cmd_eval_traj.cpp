@@ -20,8 +20,12 @@ void RegisterEvalTraj(CLI::App& app) {
       "eval-traj",
       "Trajectory error of an estimate against ground truth: ATE after Umeyama alignment, RPE-T and RPE-R over "
       "consecutive associated poses (evo's definitions, as CUT3R / MonST3R use them)");
-  cmd->add_option("--gt", args->gt, "ground-truth trajectory file (camera-to-world)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--est", args->est, "estimated trajectory file (camera-to-world)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--gt", args->gt, "ground-truth trajectory file (camera-to-world)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--est", args->est, "estimated trajectory file (camera-to-world)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--format", args->format,
                   "tum: 'timestamp tx ty tz qx qy qz qw', poses associated by timestamp; "
                   "kitti: 12 numbers (3x4 row-major) per line, poses paired by index")

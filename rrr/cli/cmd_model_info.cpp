@@ -31,15 +31,13 @@ void RegisterModelInfo(CLI::App& app) {
   cmd->callback([args] {
     const ModelConfig config = LoadModelConfig(args->model_config);
     const torch::TensorOptions meta = torch::TensorOptions().device(torch::kMeta);
-    const ParameterSummary summary = config.mono()
-                                         ? SummarizeParameters(*MonoDepthNetwork(config, meta), args->depth)
-                                         : SummarizeParameters(*Da3Network(config, meta), args->depth);
+    const ParameterSummary summary = config.mono() ? SummarizeParameters(*MonoDepthNetwork(config, meta), args->depth)
+                                                   : SummarizeParameters(*Da3Network(config, meta), args->depth);
     if (args->json) {
       std::cout << ParameterSummaryJson(summary, {{"model_config", args->model_config}, {"family", config.family}})
                 << std::endl;
     } else {
-      std::cout << args->model_config << " (family " << config.family << ", decoder " << config.camera.decoder
-                << ")\n"
+      std::cout << args->model_config << " (family " << config.family << ", decoder " << config.camera.decoder << ")\n"
                 << ParameterSummaryTable(summary);
     }
   });

@@ -33,8 +33,8 @@ void RegisterPlotLog(CLI::App& app) {
     options.columns = args->columns;
     options.smoothing = args->smoothing;
     PlotMetricsLog(records, args->out, options);
-    std::cout << "wrote " << args->out << " (" << records.size() << " records, steps " << records.front().step
-              << ".." << records.back().step << ")" << std::endl;
+    std::cout << "wrote " << args->out << " (" << records.size() << " records, steps " << records.front().step << ".."
+              << records.back().step << ")" << std::endl;
   });
 }
 

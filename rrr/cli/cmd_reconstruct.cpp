@@ -11,7 +11,7 @@
 #include "rrr/core/stop_signal.h"
 #include "rrr/core/log.h"
 #include "rrr/io/known_intrinsics.h"
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 
 namespace rrr::cli {
 void RegisterReconstruct(CLI::App& app) {
@@ -30,11 +30,12 @@ void RegisterReconstruct(CLI::App& app) {
       "(layout in docs/outputs.md). Stream mode runs the network one frame at a time against a KV cache of "
       "the active context only, so memory is bounded by the context, not by the video. Ctrl-C / SIGTERM in "
       "stream mode stops after the current frame with complete outputs for the frames done (exit 130 / 143).");
-  cmd->add_option("--input", r.input,
-                  "an image folder (.jpg/.jpeg/.png, sorted by name), a video file (every frame), a .safetensors "
-                  "file with an image tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is; or live: a "
-                  "camera device (/dev/video0), a stream URL (rtsp://...), or - for PPM frames on standard input "
-                  "(ffmpeg ... -f image2pipe -c:v ppm -), each processed as it arrives, trajectory.tum flushed per frame")
+  cmd->add_option(
+         "--input", r.input,
+         "an image folder (.jpg/.jpeg/.png, sorted by name), a video file (every frame), a .safetensors "
+         "file with an image tensor (1, S, 3, H, W) or (S, 3, H, W), RGB in [0, 1], used as is; or live: a "
+         "camera device (/dev/video0), a stream URL (rtsp://...), or - for PPM frames on standard input "
+         "(ffmpeg ... -f image2pipe -c:v ppm -), each processed as it arrives, trajectory.tum flushed per frame")
       ->required();
   cmd->add_option("--input-key", r.input_options.input_key, "safetensors input: name of the image tensor")
       ->capture_default_str();
@@ -54,7 +55,8 @@ void RegisterReconstruct(CLI::App& app) {
       ->check(CLI::IsMember({"stream", "full"}))
       ->capture_default_str();
   cmd->add_option("--preset", r.preset,
-                  "stream preset: paper, paper-single-pass, official-test, official-local, official-long, official-strided, or a YAML "
+                  "stream preset: paper, paper-single-pass, official-test, official-local, official-long, "
+                  "official-strided, or a YAML "
                   "file of stream options (docs/streaming.md)")
       ->capture_default_str();
   cmd->add_option("--frame-stride", r.input_options.frame_stride, "use every N-th frame")->capture_default_str();
@@ -69,12 +71,13 @@ void RegisterReconstruct(CLI::App& app) {
                   "known pinhole intrinsics of the input images (before resize/crop): fx,fy,cx,cy in pixels, a file "
                   "with a 3x3 matrix (text or .npy), or a COLMAP cameras.txt / cameras.bin with one undistorted "
                   "camera; they replace the predicted focal for unprojection and export");
-  CLI::Option* metric_depth = cmd->add_option("--metric-depth", r.reconstructor.metric_depth,
-                  "a folder of per-frame metric depth maps (RGB-D, LiDAR, stereo): <image stem>.npy (metres) or "
-                  ".png (16-bit, times --metric-depth-png-scale), else NNNNNN.npy/.png by source index; 0 = hole. "
-                  "Each segment's poses and depths are scaled to metres by the median metric / predicted depth "
-                  "ratio of its first frame (stream.metric.pool bridge: of its bridge frames) (docs/streaming.md)")
-      ->check(CLI::ExistingDirectory);
+  CLI::Option* metric_depth =
+      cmd->add_option("--metric-depth", r.reconstructor.metric_depth,
+                      "a folder of per-frame metric depth maps (RGB-D, LiDAR, stereo): <image stem>.npy (metres) or "
+                      ".png (16-bit, times --metric-depth-png-scale), else NNNNNN.npy/.png by source index; 0 = hole. "
+                      "Each segment's poses and depths are scaled to metres by the median metric / predicted depth "
+                      "ratio of its first frame (stream.metric.pool bridge: of its bridge frames) (docs/streaming.md)")
+          ->check(CLI::ExistingDirectory);
   cmd->add_option("--metric-depth-png-scale", r.reconstructor.metric_depth_png_scale,
                   "metres per unit of a 16-bit depth PNG (0.001 = millimetres, ScanNet; TUM RGB-D: 0.0002)")
       ->capture_default_str();
@@ -109,9 +112,9 @@ void RegisterReconstruct(CLI::App& app) {
       run.reconstructor.intrinsics = {k.fx, k.fy, k.cx, k.cy};
       RRR_LOG(kInfo) << "known intrinsics (" << known.form << "): fx " << k.fx << ", fy " << k.fy << ", cx " << k.cx
                      << ", cy " << k.cy
-                     << (known.width > 0 ? " for " + std::to_string(known.width) + " x " + std::to_string(known.height) +
-                                               " images"
-                                         : std::string());
+                     << (known.width > 0
+                             ? " for " + std::to_string(known.width) + " x " + std::to_string(known.height) + " images"
+                             : std::string());
     }
     ResolveReconstructOptions(run, args->sets);
     // Stream mode stops cleanly between frames on SIGINT / SIGTERM; the full-context forward is one
@@ -119,22 +122,22 @@ void RegisterReconstruct(CLI::App& app) {
     std::optional<StopSignals> stop;
     if (run.mode == "stream") stop.emplace();
     const ReconstructRunReport report = RunReconstruction(run);
-    std::printf("%lld frames (%lld written, %lld rejected, %lld unreadable and skipped), %lld keyframe admissions, "
-                "%lld segment resets, %lld points; %.2f s (%.2f frames/s) on %s -> %s\n",
-                static_cast<long long>(report.frames), static_cast<long long>(report.written),
-                static_cast<long long>(report.rejected), static_cast<long long>(report.skipped),
-                static_cast<long long>(report.keyframes), static_cast<long long>(report.resets),
-                static_cast<long long>(report.points), report.seconds,
-                // frames/s of this process: a resumed run did not compute the frames before its resume
-                report.seconds > 0 ? (report.frames - std::max<int64_t>(report.resumed_from, 0)) / report.seconds : 0.0,
-                report.device.c_str(),
-                run.out_dir.c_str());
+    std::printf(
+        "%lld frames (%lld written, %lld rejected, %lld unreadable and skipped), %lld keyframe admissions, "
+        "%lld segment resets, %lld points; %.2f s (%.2f frames/s) on %s -> %s\n",
+        static_cast<long long>(report.frames), static_cast<long long>(report.written),
+        static_cast<long long>(report.rejected), static_cast<long long>(report.skipped),
+        static_cast<long long>(report.keyframes), static_cast<long long>(report.resets),
+        static_cast<long long>(report.points), report.seconds,
+        // frames/s of this process: a resumed run did not compute the frames before its resume
+        report.seconds > 0 ? (report.frames - std::max<int64_t>(report.resumed_from, 0)) / report.seconds : 0.0,
+        report.device.c_str(), run.out_dir.c_str());
     if (!run.reconstructor.metric_depth.empty() || !run.reconstructor.metric_checkpoint.empty()) {
       std::printf("scale: %s%s\n", report.units.c_str(),
-                  report.units == "metres" ? (run.reconstructor.metric_depth.empty()
-                                                  ? " (every segment anchored to --metric-checkpoint)"
-                                                  : " (every segment anchored to --metric-depth)")
-                                           : " (see the metric_anchor events in keyframes.json)");
+                  report.units == "metres"
+                      ? (run.reconstructor.metric_depth.empty() ? " (every segment anchored to --metric-checkpoint)"
+                                                                : " (every segment anchored to --metric-depth)")
+                      : " (see the metric_anchor events in keyframes.json)");
     }
     if (report.resumed_from >= 0) {
       std::printf("resumed after frame %lld of the interrupted run\n", static_cast<long long>(report.resumed_from));

@@ -28,16 +28,20 @@ void RegisterSimulateStream(CLI::App& app) {
       "back-end; report ATE of the aggregated trajectory and of naive chaining (Sim(3)-aligned, as eval-traj), "
       "peak context, keyframes and distractor / clean acceptance. The noise model is in docs/streaming.md.");
   cmd->add_option("--gt", args->gt, "ground-truth trajectory (camera-to-world)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--format", args->format, "tum or kitti")->check(CLI::IsMember({"tum", "kitti"}))->capture_default_str();
+  cmd->add_option("--format", args->format, "tum or kitti")
+      ->check(CLI::IsMember({"tum", "kitti"}))
+      ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed (same as --set sim.seed=S)")->capture_default_str();
-  cmd->add_option("--preset", args->preset,
-                  "stream preset: paper, official-test, official-local, official-long, official-strided, or a YAML file")
+  cmd->add_option(
+         "--preset", args->preset,
+         "stream preset: paper, official-test, official-local, official-long, official-strided, or a YAML file")
       ->capture_default_str();
   cmd->add_option("--set", args->sets,
                   "override an option by its dotted name, e.g. keyframes.novelty_threshold=0.97 or "
                   "sim.corrupt_fraction=0.2 (sim.* are the noise model's)");
   cmd->add_option("--max-frames", args->max_frames, "use only the first N poses (after --stride); 0 = all")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--stride", args->stride, "use every k-th pose")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--out", args->out,
                   "folder for options.yaml (resolved stream + sim options), estimate.tum and chain.tum (created)");
@@ -102,8 +106,8 @@ void RegisterSimulateStream(CLI::App& app) {
     } else {
       std::cout << "frames " << r.real_frames << " real + " << r.distractors << " distractors\n"
                 << "ATE aggregated " << est.ate.rmse << "  chaining " << chain.ate.rmse << "\n"
-                << "peak context " << r.peak_context << "  keyframes " << r.keyframe_admissions << "  resets " << r.resets
-                << "\n"
+                << "peak context " << r.peak_context << "  keyframes " << r.keyframe_admissions << "  resets "
+                << r.resets << "\n"
                 << "distractor reject rate " << j["distractor_reject_rate"].get<double>() << "  clean accept rate "
                 << j["clean_accept_rate"].get<double>() << std::endl;
     }

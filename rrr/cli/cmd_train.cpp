@@ -29,7 +29,8 @@ void RegisterTrain(CLI::App& app) {
   cmd->add_option("--config", args->config, "training config YAML (train/train_options.h)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", args->out, "run folder: checkpoints/, metrics.jsonl, final.safetensors (required unless --dry-run)");
+  cmd->add_option("--out", args->out,
+                  "run folder: checkpoints/, metrics.jsonl, final.safetensors (required unless --dry-run)");
   cmd->add_option("--set", args->overrides,
                   "override a config field, name=value (repeatable; a mixture entry is data.mixture[i].key)");
   cmd->add_option("--stop-after", args->stop_after,

@@ -2,8 +2,8 @@
 
 namespace rrr {
 namespace {
-std::string FormatInputError(const std::string& source, const std::string& location,
-                             const std::string& problem, const std::string& expected) {
+std::string FormatInputError(const std::string& source, const std::string& location, const std::string& problem,
+                             const std::string& expected) {
   std::string message;
   if (!source.empty()) message += source + ":";
   if (!location.empty()) message += location + ":";
@@ -14,8 +14,7 @@ std::string FormatInputError(const std::string& source, const std::string& locat
 }
 }  // namespace
 
-InputError::InputError(std::string source, std::string location, std::string problem,
-                       std::string expected)
+InputError::InputError(std::string source, std::string location, std::string problem, std::string expected)
     : Error(FormatInputError(source, location, problem, expected)),
       source_(std::move(source)),
       location_(std::move(location)),
@@ -25,10 +24,8 @@ InputError::InputError(std::string source, std::string location, std::string pro
 std::string LineLocation(long line) { return "line " + std::to_string(line); }
 
 namespace detail {
-void ThrowCheckFailure(const char* condition, const char* file, int line,
-                       const std::string& message) {
-  std::string text = std::string("internal check failed: ") + condition + " at " + file + ":" +
-                     std::to_string(line);
+void ThrowCheckFailure(const char* condition, const char* file, int line, const std::string& message) {
+  std::string text = std::string("internal check failed: ") + condition + " at " + file + ":" + std::to_string(line);
   if (!message.empty()) text += ": " + message;
   throw Error(text);
 }

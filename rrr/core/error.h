@@ -24,8 +24,7 @@ class Error : public std::runtime_error {
 // field or key name; empty parts are left out.
 class InputError : public Error {
  public:
-  InputError(std::string source, std::string location, std::string problem,
-             std::string expected = "");
+  InputError(std::string source, std::string location, std::string problem, std::string expected = "");
 
   const std::string& source() const { return source_; }
   const std::string& location() const { return location_; }
@@ -40,24 +39,21 @@ class InputError : public Error {
 std::string LineLocation(long line);
 
 namespace detail {
-[[noreturn]] void ThrowCheckFailure(const char* condition, const char* file, int line,
-                                    const std::string& message);
+[[noreturn]] void ThrowCheckFailure(const char* condition, const char* file, int line, const std::string& message);
 }  // namespace detail
 
 }  // namespace rrr
 
 // Programmer-error check, always on: RRR_CHECK(n > 0) << "n = " << n;
-#define RRR_CHECK(condition)                                                       \
-  if (condition) {                                                                 \
-  } else                                                                           \
-    ::rrr::detail::CheckMessage(#condition, __FILE__, __LINE__)
+#define RRR_CHECK(condition) \
+  if (condition) {           \
+  } else ::rrr::detail::CheckMessage(#condition, __FILE__, __LINE__)
 
 namespace rrr::detail {
 // Collects the streamed message and throws from its destructor (noexcept(false)).
 class CheckMessage {
  public:
-  CheckMessage(const char* condition, const char* file, int line)
-      : condition_(condition), file_(file), line_(line) {}
+  CheckMessage(const char* condition, const char* file, int line) : condition_(condition), file_(file), line_(line) {}
   CheckMessage(const CheckMessage&) = delete;
   CheckMessage& operator=(const CheckMessage&) = delete;
   ~CheckMessage() noexcept(false) { ThrowCheckFailure(condition_, file_, line_, stream_.str()); }

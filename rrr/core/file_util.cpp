@@ -49,15 +49,16 @@ AtomicFileWriter::AtomicFileWriter(std::string path, std::string working_path, i
   }
   file_ = std::fopen(temporary_path_.c_str(), "r+b");
   if (file_ == nullptr) {
-    throw InputError(temporary_path_, "", std::string("cannot open the working file to resume: ") + std::strerror(errno));
+    throw InputError(temporary_path_, "",
+                     std::string("cannot open the working file to resume: ") + std::strerror(errno));
   }
   struct stat info {};
   if (::fstat(::fileno(file_), &info) != 0 || info.st_size < resume_at) {
     const std::string size = ::fstat(::fileno(file_), &info) == 0 ? std::to_string(info.st_size) : "unknown";
     std::fclose(file_);
     file_ = nullptr;
-    throw InputError(temporary_path_, "size", size + " bytes", "at least the " + std::to_string(resume_at) +
-                                                                   " bytes of the resume state");
+    throw InputError(temporary_path_, "size", size + " bytes",
+                     "at least the " + std::to_string(resume_at) + " bytes of the resume state");
   }
   if (::ftruncate(::fileno(file_), static_cast<off_t>(resume_at)) != 0 || std::fseek(file_, 0, SEEK_END) != 0) {
     std::fclose(file_);
@@ -137,7 +138,7 @@ bool ProcessRuns(pid_t pid) {
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
   std::string text;
   if (!std::getline(stat, text)) return true;  // no /proc: trust kill()
-  const auto close = text.rfind(')');           // "pid (comm) state ...": comm may hold spaces
+  const auto close = text.rfind(')');          // "pid (comm) state ...": comm may hold spaces
   return close == std::string::npos || close + 2 >= text.size() || text[close + 2] != 'Z';
 }
 
@@ -157,7 +158,9 @@ int RemoveStaleTemporaries(const std::string& dir) {
     const auto middle = name.rfind('.', last - 1);
     if (middle == std::string::npos || middle < 4 || name.compare(middle - 4, 4, ".tmp") != 0) continue;
     const std::string pid_text = name.substr(middle + 1, last - middle - 1), n_text = name.substr(last + 1);
-    auto digits = [](const std::string& s) { return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos; };
+    auto digits = [](const std::string& s) {
+      return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
+    };
     if (!digits(pid_text) || !digits(n_text)) continue;
     const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
     const bool alive = pid == ::getpid() || ProcessRuns(pid);

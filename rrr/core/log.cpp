@@ -46,8 +46,7 @@ LogLevel ParseLogLevel(const std::string& name) {
   if (name == "warning") return LogLevel::kWarning;
   if (name == "error") return LogLevel::kError;
   if (name == "silent") return LogLevel::kSilent;
-  throw InputError("log level", "", "unknown level '" + name + "'",
-                   "debug, info, warning, error or silent");
+  throw InputError("log level", "", "unknown level '" + name + "'", "debug, info, warning, error or silent");
 }
 
 namespace detail {

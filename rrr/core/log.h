@@ -40,7 +40,6 @@ class LogLine {
 }  // namespace detail
 }  // namespace rrr
 
-#define RRR_LOG(level)                                     \
-  if (!::rrr::LogEnabled(::rrr::LogLevel::level)) {        \
-  } else                                                   \
-    ::rrr::detail::LogLine(::rrr::LogLevel::level)
+#define RRR_LOG(level)                              \
+  if (!::rrr::LogEnabled(::rrr::LogLevel::level)) { \
+  } else ::rrr::detail::LogLine(::rrr::LogLevel::level)

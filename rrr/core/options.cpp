@@ -35,8 +35,7 @@ std::string Describe(const YAML::Node& node) {
 
 // Converts one YAML node to a field value, or throws an InputError naming the key.
 template <typename T>
-T Convert(const YAML::Node& node, const std::string& source, const std::string& key,
-          const char* expected) {
+T Convert(const YAML::Node& node, const std::string& source, const std::string& key, const char* expected) {
   if (!node.IsScalar()) {
     throw InputError(source, key, "wrong type: got " + Describe(node), expected);
   }
@@ -48,8 +47,8 @@ T Convert(const YAML::Node& node, const std::string& source, const std::string& 
 }
 
 template <typename T>
-std::vector<T> ConvertList(const YAML::Node& node, const std::string& source,
-                           const std::string& key, const char* expected) {
+std::vector<T> ConvertList(const YAML::Node& node, const std::string& source, const std::string& key,
+                           const char* expected) {
   if (!node.IsSequence()) {
     throw InputError(source, key, "wrong type: got " + Describe(node), expected);
   }
@@ -60,8 +59,8 @@ std::vector<T> ConvertList(const YAML::Node& node, const std::string& source,
   return values;
 }
 
-int64_t ConvertInt(const YAML::Node& node, const std::string& source, const std::string& key,
-                   int64_t lo, int64_t hi, const char* expected) {
+int64_t ConvertInt(const YAML::Node& node, const std::string& source, const std::string& key, int64_t lo, int64_t hi,
+                   const char* expected) {
   const auto value = Convert<long long>(node, source, key, expected);
   if (value < lo || value > hi) {
     throw InputError(source, key, "value " + node.Scalar() + " out of range", expected);
@@ -96,7 +95,8 @@ class YamlApplier : public OptionVisitor {
     }
   }
   void Field(const char* name, int64_t& value, const char* doc) override {
-    if (auto n = Lookup(name); n.IsDefined()) value = ConvertInt(n, source_, Key(name), INT64_MIN, INT64_MAX, "an integer");
+    if (auto n = Lookup(name); n.IsDefined())
+      value = ConvertInt(n, source_, Key(name), INT64_MIN, INT64_MAX, "an integer");
   }
   void Field(const char* name, double& value, const char* doc) override {
     if (auto n = Lookup(name); n.IsDefined()) value = Convert<double>(n, source_, Key(name), "a number");
@@ -111,7 +111,8 @@ class YamlApplier : public OptionVisitor {
     if (auto n = Lookup(name); n.IsDefined()) value = ConvertList<double>(n, source_, Key(name), "a list of numbers");
   }
   void Field(const char* name, std::vector<std::string>& value, const char* doc) override {
-    if (auto n = Lookup(name); n.IsDefined()) value = ConvertList<std::string>(n, source_, Key(name), "a list of strings");
+    if (auto n = Lookup(name); n.IsDefined())
+      value = ConvertList<std::string>(n, source_, Key(name), "a list of strings");
   }
   void Choice(const char* name, std::string& value, const std::vector<std::string>& allowed, const char* doc) override {
     if (auto n = Lookup(name); n.IsDefined()) {
@@ -180,7 +181,8 @@ class YamlApplier : public OptionVisitor {
       // A YAML key may itself be a mapping or a list ("? {a: 1}\n: 2"); option names are plain words
       // (found by tests/fuzz/options_fuzzer: as<std::string>() threw yaml-cpp's exception).
       if (!entry.first.IsScalar()) {
-        throw InputError(source_, JoinPath(path_, "?"), "a key that is " + Describe(entry.first), "option names as plain keys");
+        throw InputError(source_, JoinPath(path_, "?"), "a key that is " + Describe(entry.first),
+                         "option names as plain keys");
       }
       const std::string key = entry.first.as<std::string>();
       if (frame.known.count(key) == 0) {
@@ -269,9 +271,7 @@ class Lister : public OptionVisitor {
   void Field(const char* n, std::string& v, const char* d) override { Add(n, "string", Emit(v), d); }
   void Field(const char* n, std::vector<int>& v, const char* d) override { Add(n, "[int]", Emit(v), d); }
   void Field(const char* n, std::vector<double>& v, const char* d) override { Add(n, "[double]", Emit(v), d); }
-  void Field(const char* n, std::vector<std::string>& v, const char* d) override {
-    Add(n, "[string]", Emit(v), d);
-  }
+  void Field(const char* n, std::vector<std::string>& v, const char* d) override { Add(n, "[string]", Emit(v), d); }
 
  protected:
   void BeginSection(const char* name, const char* doc) override { path_.push_back(name); }
@@ -340,8 +340,7 @@ class YamlWriter : public OptionVisitor {
   YAML::Emitter out_;
 };
 
-YAML::Node SelectSection(const YAML::Node& root, const std::string& section,
-                         const std::string& source) {
+YAML::Node SelectSection(const YAML::Node& root, const std::string& section, const std::string& source) {
   if (section.empty()) return root;
   const YAML::Node& const_root = root;
   if (!const_root.IsMap() || !const_root[section].IsDefined()) {
@@ -352,8 +351,8 @@ YAML::Node SelectSection(const YAML::Node& root, const std::string& section,
 
 }  // namespace
 
-void ApplyYamlText(const OptionsVisit& visit, const std::string& yaml_text,
-                   const std::string& source, const std::string& section) {
+void ApplyYamlText(const OptionsVisit& visit, const std::string& yaml_text, const std::string& source,
+                   const std::string& section) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -398,8 +397,7 @@ void SetOption(const OptionsVisit& visit, const std::string& dotted_name, const 
   }
 }
 
-void ApplyOverrides(const OptionsVisit& visit, const std::vector<std::string>& assignments,
-                    const std::string& source) {
+void ApplyOverrides(const OptionsVisit& visit, const std::vector<std::string>& assignments, const std::string& source) {
   for (const auto& assignment : assignments) {
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -421,8 +419,7 @@ std::vector<OptionInfo> ListOptions(const OptionsVisit& visit) {
   return lister.options;
 }
 
-void RequireOption(bool condition, const std::string& name, const std::string& problem,
-                   const std::string& expected) {
+void RequireOption(bool condition, const std::string& name, const std::string& problem, const std::string& expected) {
   if (!condition) throw InputError("option", name, problem, expected);
 }
 
@@ -431,8 +428,7 @@ int OptionVisitor::IndexOfChoice(const char* name, const std::string& text, cons
   return static_cast<int>(std::find(names.begin(), names.end(), text) - names.begin());
 }
 
-void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed,
-                  const std::string& name) {
+void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed, const std::string& name) {
   RequireChoice("option", name, value, allowed);
 }
 

@@ -96,19 +96,18 @@ using OptionsVisit = std::function<void(OptionVisitor&)>;
 
 // One option as listed by ListOptions (for --help texts and docs).
 struct OptionInfo {
-  std::string name;           // dotted name
-  std::string type;           // bool, int, int64, double, string, [int], [double], [string]
-  std::string value;          // current value, YAML-formatted
+  std::string name;   // dotted name
+  std::string type;   // bool, int, int64, double, string, [int], [double], [string]
+  std::string value;  // current value, YAML-formatted
   std::string doc;
 };
 
 // Non-template core; the templates below adapt any struct with Visit().
-void ApplyYamlText(const OptionsVisit& visit, const std::string& yaml_text,
-                   const std::string& source, const std::string& section = "");
-void ApplyYamlFile(const OptionsVisit& visit, const std::string& path,
+void ApplyYamlText(const OptionsVisit& visit, const std::string& yaml_text, const std::string& source,
                    const std::string& section = "");
-void SetOption(const OptionsVisit& visit, const std::string& dotted_name,
-               const std::string& value, const std::string& source = "--set");
+void ApplyYamlFile(const OptionsVisit& visit, const std::string& path, const std::string& section = "");
+void SetOption(const OptionsVisit& visit, const std::string& dotted_name, const std::string& value,
+               const std::string& source = "--set");
 // Applies "name=value" overrides in order.
 void ApplyOverrides(const OptionsVisit& visit, const std::vector<std::string>& assignments,
                     const std::string& source = "--set");
@@ -131,10 +130,8 @@ std::string ToYaml(T& options) {
 }
 
 // Helpers for Check() implementations: each throws InputError("option", name, ...).
-void RequireOption(bool condition, const std::string& name, const std::string& problem,
-                   const std::string& expected);
-void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed,
-                  const std::string& name);
+void RequireOption(bool condition, const std::string& name, const std::string& problem, const std::string& expected);
+void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed, const std::string& name);
 // "a, b, c".
 std::string JoinChoices(const std::vector<std::string>& choices);
 

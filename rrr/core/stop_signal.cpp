@@ -7,7 +7,8 @@ namespace rrr {
 namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
-struct sigaction g_previous_int {}, g_previous_term {};
+struct sigaction g_previous_int {
+}, g_previous_term{};
 
 extern "C" void RecordStop(int signal) {
   if (g_signal != 0) {  // the second one: the default action (terminate) now
@@ -41,12 +42,9 @@ int ExitStatusForSignal(int signal) { return 128 + signal; }
 
 const char* StopSignalName(int signal) {
   switch (signal) {
-    case SIGINT:
-      return "SIGINT";
-    case SIGTERM:
-      return "SIGTERM";
-    default:
-      return "a signal";
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    default: return "a signal";
   }
 }
 

@@ -67,7 +67,10 @@ namespace {
 
 // `target` relative to the folder `base` (both made absolute), with forward slashes.
 std::string RelativePath(const std::string& target, const fs::path& base) {
-  return fs::absolute(target).lexically_normal().lexically_relative(fs::absolute(base).lexically_normal()).generic_string();
+  return fs::absolute(target)
+      .lexically_normal()
+      .lexically_relative(fs::absolute(base).lexically_normal())
+      .generic_string();
 }
 
 }  // namespace
@@ -81,7 +84,8 @@ int64_t ExportNerfstudio(const OutputFolder& folder, const std::string& path) {
   const bool depth = folder.has_depth();
   nlohmann::json frames = nlohmann::json::array();
   for (int64_t i = 0; i < folder.size(); ++i) {
-    if (!fs::exists(folder.ColorPath(i))) throw InputError(folder.ColorPath(i), "", "missing", "an image for every camera file");
+    if (!fs::exists(folder.ColorPath(i)))
+      throw InputError(folder.ColorPath(i), "", "missing", "an image for every camera file");
     const OutputFrame f = folder.Read(i, false, false);
     const auto [width, height] = folder.ImageSize(i);  // from the PNG header: no image is decoded
     const Eigen::Matrix4d gl = OpenGlFromOpenCvCameraToWorld(f.world_from_cam.Matrix());
@@ -118,9 +122,10 @@ int64_t ExportPointCloud(const OutputFolder& folder, const std::string& path, do
   for (int64_t i = 0; i < folder.size(); ++i) {
     const OutputFrame f = folder.Read(i, true, true);
     if (f.depth.empty()) throw InputError(folder.DepthPath(i), "", "missing", "a depth map for every camera file");
-    ForEachConfidentPoint(f.depth.data(), f.confidence.data(), f.color.pixels.empty() ? nullptr : f.color.pixels.data(),
-                          f.width, f.height, f.intrinsics, f.world_from_cam, confidence_quantile, stride,
-                          [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { ply.Add(x, rgb, c); });
+    ForEachConfidentPoint(
+        f.depth.data(), f.confidence.data(), f.color.pixels.empty() ? nullptr : f.color.pixels.data(), f.width,
+        f.height, f.intrinsics, f.world_from_cam, confidence_quantile, stride,
+        [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { ply.Add(x, rgb, c); });
   }
   const int64_t count = ply.count();
   ply.Finish();
@@ -154,7 +159,8 @@ ConvertResult ConvertOutputFolder(const std::string& in_dir, ConvertOptions opti
   const fs::path in(in_dir);
   if (options.to == "colmap") {
     r.path = options.out.empty() ? (in / "colmap").string() : options.out;
-    r.tracks = ExportColmap(folder, r.path, options.colmap_tracks, ParseColmapFormat(options.colmap_format, "colmap_format"));
+    r.tracks =
+        ExportColmap(folder, r.path, options.colmap_tracks, ParseColmapFormat(options.colmap_format, "colmap_format"));
     r.points = r.tracks.points;
   } else if (options.to == "nerfstudio") {
     r.path = options.out.empty() ? (in / "transforms.json").string() : options.out;

@@ -39,21 +39,21 @@ int64_t ExportPointCloud(const OutputFolder& folder, const std::string& path, do
 
 // `rrr convert`: one exporter run on a finished (or stopped) output folder.
 struct ConvertOptions {
-  std::string to;                   // colmap | nerfstudio | ply | glb
-  std::string out;                  // default: IN/colmap, IN/transforms.json, IN/points.ply, IN/scene.glb
+  std::string to;   // colmap | nerfstudio | ply | glb
+  std::string out;  // default: IN/colmap, IN/transforms.json, IN/points.ply, IN/scene.glb
   std::string colmap_format = "text";
   TrackFusionOptions colmap_tracks;
   double point_confidence_quantile = 0.5;
   int point_stride = 2;
-  GltfSceneOptions glb_scene;      // as output.glb_scene of rrr reconstruct
-  void Visit(OptionVisitor& v);     // the tunables (colmap_format, colmap_tracks.*, point_*, glb_scene.*)
+  GltfSceneOptions glb_scene;    // as output.glb_scene of rrr reconstruct
+  void Visit(OptionVisitor& v);  // the tunables (colmap_format, colmap_tracks.*, point_*, glb_scene.*)
   void Check() const;
 };
 
 struct ConvertResult {
-  std::string path;                 // what was written
+  std::string path;  // what was written
   int64_t frames = 0, points = 0, bytes = 0;
-  TrackFusionSummary tracks;        // colmap
+  TrackFusionSummary tracks;  // colmap
 };
 
 ConvertResult ConvertOutputFolder(const std::string& in_dir, ConvertOptions options);

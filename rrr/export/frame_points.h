@@ -41,9 +41,9 @@ void ForEachConfidentPoint(const float* depth, const float* confidence, const ui
       const int64_t p = static_cast<int64_t>(v) * width + u;
       const float d = depth[p], c = confidence[p];
       if (!UsablePixel(d, c, threshold)) continue;
-      const std::array<uint8_t, 3> colour =
-          rgb != nullptr ? std::array<uint8_t, 3>{rgb[p * 3], rgb[p * 3 + 1], rgb[p * 3 + 2]}
-                         : std::array<uint8_t, 3>{128, 128, 128};
+      const std::array<uint8_t, 3> colour = rgb != nullptr
+                                                ? std::array<uint8_t, 3>{rgb[p * 3], rgb[p * 3 + 1], rgb[p * 3 + 2]}
+                                                : std::array<uint8_t, 3>{128, 128, 128};
       emit(world_from_cam * (static_cast<double>(d) * intrinsics.Ray(u, v)), colour, c);
     }
   }

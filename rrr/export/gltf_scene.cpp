@@ -27,7 +27,8 @@ struct Vertices {
   std::vector<float> positions;
   std::vector<uint8_t> colors;
   void Add(const Eigen::Vector3d& p, const std::array<uint8_t, 3>& c) {
-    positions.insert(positions.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+    positions.insert(positions.end(),
+                     {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
     colors.insert(colors.end(), {c[0], c[1], c[2], 255});
   }
   size_t size() const { return positions.size() / 3; }
@@ -35,8 +36,7 @@ struct Vertices {
 
 struct GlbBuilder {
   std::string bin;
-  nlohmann::json views = nlohmann::json::array(), accessors = nlohmann::json::array(),
-                 meshes = nlohmann::json::array();
+  nlohmann::json views = nlohmann::json::array(), accessors = nlohmann::json::array(), meshes = nlohmann::json::array();
 
   int View(const void* data, size_t bytes) {
     while (bin.size() % 4 != 0) bin.push_back('\0');
@@ -61,11 +61,16 @@ struct GlbBuilder {
                          {"min", {lo[0], lo[1], lo[2]}},
                          {"max", {hi[0], hi[1], hi[2]}}});
     const int colors = View(v.colors.data(), v.colors.size());
-    accessors.push_back(
-        {{"bufferView", colors}, {"componentType", kUnsignedByte}, {"normalized", true}, {"count", v.size()}, {"type", "VEC4"}});
+    accessors.push_back({{"bufferView", colors},
+                         {"componentType", kUnsignedByte},
+                         {"normalized", true},
+                         {"count", v.size()},
+                         {"type", "VEC4"}});
     const int n = static_cast<int>(accessors.size());
-    meshes.push_back({{"name", name},
-                      {"primitives", {{{"attributes", {{"POSITION", n - 2}, {"COLOR_0", n - 1}}}, {"mode", mode}, {"material", 0}}}}});
+    meshes.push_back(
+        {{"name", name},
+         {"primitives",
+          {{{"attributes", {{"POSITION", n - 2}, {"COLOR_0", n - 1}}}, {"mode", mode}, {"material", 0}}}}});
     return static_cast<int>(meshes.size()) - 1;
   }
 };
@@ -142,11 +147,13 @@ GltfSceneSummary ExportGltfScene(const OutputFolder& folder, const std::string& 
   }
   if (!frames.empty() && options.max_frustums > 0) {
     Vertices lines;
-    const size_t every = (frames.size() + static_cast<size_t>(options.max_frustums) - 1) / static_cast<size_t>(options.max_frustums);
+    const size_t every =
+        (frames.size() + static_cast<size_t>(options.max_frustums) - 1) / static_cast<size_t>(options.max_frustums);
     for (size_t i = 0; i < frames.size(); i += every) {
       const OutputFrame& f = frames[i];
-      const std::array<uint8_t, 3> colour =
-          keyframes.count(static_cast<int64_t>(i)) ? std::array<uint8_t, 3>{40, 170, 40} : std::array<uint8_t, 3>{30, 90, 200};
+      const std::array<uint8_t, 3> colour = keyframes.count(static_cast<int64_t>(i))
+                                                ? std::array<uint8_t, 3>{40, 170, 40}
+                                                : std::array<uint8_t, 3>{30, 90, 200};
       const Eigen::Vector3d apex = f.world_from_cam.translation();
       Eigen::Vector3d corner[4];
       const double us[4] = {0, static_cast<double>(f.width), static_cast<double>(f.width), 0};
@@ -182,7 +189,8 @@ GltfSceneSummary ExportGltfScene(const OutputFolder& folder, const std::string& 
       {"meshes", glb.meshes},
       {"materials",
        {{{"name", "vertex colours, unlit"},
-         {"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}},
+         {"pbrMetallicRoughness",
+          {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}},
          {"extensions", {{"KHR_materials_unlit", nlohmann::json::object()}}}}}},
       {"accessors", glb.accessors},
       {"bufferViews", glb.views},

@@ -33,6 +33,7 @@ struct GltfSceneSummary {
 
 // Writes `path` atomically. The folder needs camera/ (and trajectory.tum for exact poses); points.ply
 // is optional (a scene of cameras only), keyframes.json colours the keyframes.
-GltfSceneSummary ExportGltfScene(const OutputFolder& folder, const std::string& path, const GltfSceneOptions& options = {});
+GltfSceneSummary ExportGltfScene(const OutputFolder& folder, const std::string& path,
+                                 const GltfSceneOptions& options = {});
 
 }  // namespace rrr

@@ -56,7 +56,8 @@ OutputFolder::OutputFolder(const std::string& dir, int64_t frames) : dir_(dir) {
     const std::string file = entry.path().filename().string();
     if (std::regex_match(file, name)) found.push_back(std::stoll(file.substr(0, 6)));
   }
-  if (found.empty()) throw InputError(cameras.string(), "", "holds no NNNNNN.npz file", "the cameras of a reconstruction");
+  if (found.empty())
+    throw InputError(cameras.string(), "", "holds no NNNNNN.npz file", "the cameras of a reconstruction");
   std::sort(found.begin(), found.end());
   const int64_t expected = frames >= 0 ? frames : static_cast<int64_t>(found.size());
   RRR_CHECK(expected >= 1) << "an output folder of no frames";
@@ -78,10 +79,18 @@ OutputFolder::OutputFolder(const std::string& dir, int64_t frames) : dir_(dir) {
   }
 }
 
-std::string OutputFolder::CameraPath(int64_t i) const { return (fs::path(dir_) / "camera" / (Stem(i) + ".npz")).string(); }
-std::string OutputFolder::DepthPath(int64_t i) const { return (fs::path(dir_) / "depth" / (Stem(i) + ".npy")).string(); }
-std::string OutputFolder::ConfidencePath(int64_t i) const { return (fs::path(dir_) / "conf" / (Stem(i) + ".npy")).string(); }
-std::string OutputFolder::ColorPath(int64_t i) const { return (fs::path(dir_) / "color" / (Stem(i) + ".png")).string(); }
+std::string OutputFolder::CameraPath(int64_t i) const {
+  return (fs::path(dir_) / "camera" / (Stem(i) + ".npz")).string();
+}
+std::string OutputFolder::DepthPath(int64_t i) const {
+  return (fs::path(dir_) / "depth" / (Stem(i) + ".npy")).string();
+}
+std::string OutputFolder::ConfidencePath(int64_t i) const {
+  return (fs::path(dir_) / "conf" / (Stem(i) + ".npy")).string();
+}
+std::string OutputFolder::ColorPath(int64_t i) const {
+  return (fs::path(dir_) / "color" / (Stem(i) + ".png")).string();
+}
 
 bool OutputFolder::has_depth() const { return fs::exists(DepthPath(0)) && fs::exists(ConfidencePath(0)); }
 bool OutputFolder::has_color() const { return fs::exists(ColorPath(0)); }
@@ -136,7 +145,8 @@ std::pair<int, int> OutputFolder::ImageSize(int64_t index) const {
       throw InputError(color, "header", "not a PNG file", "the color/NNNNNN.png rrr reconstruct writes");
     }
     auto be32 = [&](int at) {
-      return (uint32_t{header[at]} << 24) | (uint32_t{header[at + 1]} << 16) | (uint32_t{header[at + 2]} << 8) | header[at + 3];
+      return (uint32_t{header[at]} << 24) | (uint32_t{header[at + 1]} << 16) | (uint32_t{header[at + 2]} << 8) |
+             header[at + 3];
     };
     const uint32_t width = be32(16), height = be32(20);
     if (width < 1 || height < 1 || width > (1u << 16) || height > (1u << 16)) {
@@ -181,8 +191,9 @@ OutputFrame OutputFolder::Read(int64_t index, bool depth, bool color) const {
     const double scale = 1.0 + exact.translation().norm();
     if ((exact.rotation() - f.world_from_cam.rotation()).cwiseAbs().maxCoeff() > 1e-4 ||
         (exact.translation() - f.world_from_cam.translation()).norm() > 1e-4 * scale) {
-      throw InputError(camera, "pose", "differs from line " + std::to_string(index + 1) + " of the poses in " +
-                                           (fs::path(dir_) / "trajectory.tum").string(),
+      throw InputError(camera, "pose",
+                       "differs from line " + std::to_string(index + 1) + " of the poses in " +
+                           (fs::path(dir_) / "trajectory.tum").string(),
                        "the camera files and trajectory.tum of one run");
     }
     f.world_from_cam = exact;
@@ -215,9 +226,10 @@ OutputFrame OutputFolder::Read(int64_t index, bool depth, bool color) const {
       f.width = f.color.width;
       f.height = f.color.height;
     } else if (f.color.width != f.width || f.color.height != f.height) {
-      throw InputError(color_path, "size",
-                       std::to_string(f.color.width) + " x " + std::to_string(f.color.height) + " differs from the depth map",
-                       std::to_string(f.width) + " x " + std::to_string(f.height));
+      throw InputError(
+          color_path, "size",
+          std::to_string(f.color.width) + " x " + std::to_string(f.color.height) + " differs from the depth map",
+          std::to_string(f.width) + " x " + std::to_string(f.height));
     }
   }
   return f;

@@ -20,14 +20,14 @@
 namespace rrr {
 
 struct OutputFrame {
-  int64_t index = 0;            // the output index (NNNNNN)
-  std::string stem;             // "NNNNNN"
+  int64_t index = 0;  // the output index (NNNNNN)
+  std::string stem;   // "NNNNNN"
   Rigid3 world_from_cam;
   PinholeIntrinsics intrinsics;
-  int width = 0, height = 0;    // of the network image (from depth/, else color/)
-  std::vector<float> depth;     // (height, width) z-depth; empty when not read or absent
+  int width = 0, height = 0;  // of the network image (from depth/, else color/)
+  std::vector<float> depth;   // (height, width) z-depth; empty when not read or absent
   std::vector<float> confidence;
-  Image8 color;                 // RGB; empty (0 x 0) when not read or absent
+  Image8 color;  // RGB; empty (0 x 0) when not read or absent
 };
 
 // Writes a camera/NNNNNN.npz as `rrr reconstruct` does (atomic): `pose` float32 (4, 4) world_from_cam,
@@ -52,8 +52,8 @@ class OutputFolder {
 
   const std::string& dir() const { return dir_; }
   int64_t size() const { return count_; }
-  bool has_depth() const;   // depth/ and conf/ hold a file for frame 0
-  bool has_color() const;   // color/ holds a file for frame 0
+  bool has_depth() const;  // depth/ and conf/ hold a file for frame 0
+  bool has_color() const;  // color/ holds a file for frame 0
 
   // Frame `index`'s camera, and its depth + confidence and colour when asked for and present. A frame
   // whose depth is asked for and present for frame 0 but missing for it is an InputError.

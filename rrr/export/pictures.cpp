@@ -88,8 +88,9 @@ Image8 TrajectoryPicture(const TrajectoryPictureInput& in) {
     const char* name;
     std::function<Eigen::Vector2d(const Eigen::Vector3d&)> project;
   };
-  const View views[2] = {{"top: x right, z up", [](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), p.z()); }},
-                         {"side: z right, -y up", [](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.z(), -p.y()); }}};
+  const View views[2] = {
+      {"top: x right, z up", [](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), p.z()); }},
+      {"side: z right, -y up", [](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.z(), -p.y()); }}};
   for (int k = 0; k < 2; ++k) {
     const View& view = views[k];
     const int left = k * panel;
@@ -115,9 +116,10 @@ Image8 TrajectoryPicture(const TrajectoryPictureInput& in) {
     char bar[64];
     std::snprintf(bar, sizeof(bar), "%.3g units", 0.25 * extent);
     const int bar_pixels = static_cast<int>(std::lround(0.25 * extent * scale));
-    cv::line(canvas, {left + 16, title_height + panel - 24}, {left + 16 + bar_pixels, title_height + panel - 24}, ink, 2);
-    cv::putText(canvas, bar, {left + 24 + bar_pixels, title_height + panel - 19}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1,
-                cv::LINE_AA);
+    cv::line(canvas, {left + 16, title_height + panel - 24}, {left + 16 + bar_pixels, title_height + panel - 24}, ink,
+             2);
+    cv::putText(canvas, bar, {left + 24 + bar_pixels, title_height + panel - 19}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink,
+                1, cv::LINE_AA);
     for (size_t i = 1; i < in.ground_truth.size(); ++i) {
       cv::line(canvas, pixel(in.ground_truth[i - 1]), pixel(in.ground_truth[i]), truth, 2, cv::LINE_AA);
     }
@@ -167,7 +169,8 @@ void ExportTrajectoryPicture(const std::string& out_dir, const std::string& path
   for (int64_t output : events.keyframes) {
     if (output < static_cast<int64_t>(est.size())) in.keyframes.push_back(static_cast<size_t>(output));
   }
-  for (int64_t output : events.rejected_after) in.rejected_after.push_back(static_cast<size_t>(std::max<int64_t>(output, 0)));
+  for (int64_t output : events.rejected_after)
+    in.rejected_after.push_back(static_cast<size_t>(std::max<int64_t>(output, 0)));
   const int64_t rejections = static_cast<int64_t>(events.rejected_after.size());
   std::string aligned;
   if (ground_truth != nullptr && !ground_truth->world_from_cam.empty() && est.size() >= 3) {

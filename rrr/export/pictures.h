@@ -24,10 +24,10 @@ Image8 DepthPicture(const float* depth, int width, int height);
 Image8 ConfidencePicture(const float* confidence, int width, int height);
 
 struct TrajectoryPictureInput {
-  std::vector<Eigen::Vector3d> centres;         // accepted frames' camera centres, in order
-  std::vector<size_t> keyframes;                // indices into centres
-  std::vector<size_t> rejected_after;           // per rejected frame: index of the last accepted centre
-  std::vector<Eigen::Vector3d> ground_truth;    // aligned into the estimate's frame; may be empty
+  std::vector<Eigen::Vector3d> centres;       // accepted frames' camera centres, in order
+  std::vector<size_t> keyframes;              // indices into centres
+  std::vector<size_t> rejected_after;         // per rejected frame: index of the last accepted centre
+  std::vector<Eigen::Vector3d> ground_truth;  // aligned into the estimate's frame; may be empty
   std::string title;
 };
 Image8 TrajectoryPicture(const TrajectoryPictureInput& input);

@@ -16,7 +16,8 @@ void TrackFusionOptions::Visit(OptionVisitor& v) {
   v.Field("window", window, "frames after a track was last seen in which it can be continued");
   v.Field("depth_tolerance", depth_tolerance, "relative depth difference within which a track is continued");
   v.Field("confidence_quantile", confidence_quantile, "per frame, pixels below this confidence quantile are not used");
-  v.Field("max_reprojection_error", max_reprojection_error, "pixels; observations farther from their point are dropped");
+  v.Field("max_reprojection_error", max_reprojection_error,
+          "pixels; observations farther from their point are dropped");
   v.Field("min_track_length", min_track_length, "observations a kept point needs");
   v.Field("max_points", max_points, "point budget: the longest tracks are kept");
 }
@@ -24,10 +25,10 @@ void TrackFusionOptions::Visit(OptionVisitor& v) {
 void TrackFusionOptions::Check(const std::string& prefix) const {
   RequireOption(stride >= 1, prefix + "stride", "must be at least 1", "an integer >= 1");
   RequireOption(window >= 1, prefix + "window", "must be at least 1", "an integer >= 1");
-  RequireOption(depth_tolerance > 0.0 && std::isfinite(depth_tolerance), prefix + "depth_tolerance",
-                "must be positive", "a relative tolerance > 0, e.g. 0.02");
-  RequireOption(confidence_quantile >= 0.0 && confidence_quantile < 1.0, prefix + "confidence_quantile",
-                "out of range", "a value in [0, 1)");
+  RequireOption(depth_tolerance > 0.0 && std::isfinite(depth_tolerance), prefix + "depth_tolerance", "must be positive",
+                "a relative tolerance > 0, e.g. 0.02");
+  RequireOption(confidence_quantile >= 0.0 && confidence_quantile < 1.0, prefix + "confidence_quantile", "out of range",
+                "a value in [0, 1)");
   RequireOption(max_reprojection_error > 0.0 && std::isfinite(max_reprojection_error),
                 prefix + "max_reprojection_error", "must be positive", "pixels > 0");
   RequireOption(min_track_length >= 1, prefix + "min_track_length", "must be at least 1", "an integer >= 1");
@@ -38,8 +39,8 @@ namespace {
 
 struct Observation {
   int32_t frame;
-  int32_t u, v;           // the integer pixel (rrr's convention)
-  float x, y, z;          // its unprojection, world coordinates
+  int32_t u, v;   // the integer pixel (rrr's convention)
+  float x, y, z;  // its unprojection, world coordinates
   uint8_t rgb[3];
 };
 
@@ -67,8 +68,8 @@ struct FrameCamera {
 struct TrackFusion::Impl {
   TrackFusionOptions options;
   std::vector<FrameCamera> cameras;
-  std::vector<Track> active;   // can still be continued
-  std::vector<Track> kept;     // retired with enough observations, in retirement order
+  std::vector<Track> active;  // can still be continued
+  std::vector<Track> kept;    // retired with enough observations, in retirement order
   int64_t dropped_short = 0;
 
   void Retire(Track&& t) {
@@ -106,8 +107,8 @@ void TrackFusion::AddFrame(const TrackFusionFrame& f) {
     const int64_t p = static_cast<int64_t>(v) * f.width + u;
     const Eigen::Vector3d x = f.world_from_cam * (static_cast<double>(f.depth[p]) * f.intrinsics.Ray(u, v));
     t.sum += x;
-    Observation obs{frame, u, v, static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()),
-                    {128, 128, 128}};
+    Observation obs{
+        frame, u, v, static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()), {128, 128, 128}};
     if (f.rgb != nullptr) std::copy(f.rgb + p * 3, f.rgb + p * 3 + 3, obs.rgb);
     t.observations.push_back(obs);
     t.last_frame = frame;
@@ -205,9 +206,8 @@ ColmapModel TrackFusion::Finish(const std::vector<std::string>& names, TrackFusi
   std::iota(order.begin(), order.end(), size_t{0});
   int64_t dropped_budget = 0;
   if (static_cast<int64_t>(order.size()) > o.max_points) {
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      return tracks[a].observations.size() > tracks[b].observations.size();
-    });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return tracks[a].observations.size() > tracks[b].observations.size(); });
     dropped_budget = static_cast<int64_t>(order.size()) - o.max_points;
     order.resize(static_cast<size_t>(o.max_points));
   }

@@ -23,12 +23,13 @@ const char* AlignmentModeName(AlignmentMode mode) {
   }
 }
 
-Sim3 UmeyamaAlignment(const std::vector<Eigen::Vector3d>& source,
-                      const std::vector<Eigen::Vector3d>& target, bool with_scale) {
+Sim3 UmeyamaAlignment(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
+                      bool with_scale) {
   if (source.size() != target.size()) {
-    throw InputError("alignment", "", "point sets differ in size (" + std::to_string(source.size()) +
-                                          " vs " + std::to_string(target.size()) + ")",
-                     "two sets of equal size");
+    throw InputError(
+        "alignment", "",
+        "point sets differ in size (" + std::to_string(source.size()) + " vs " + std::to_string(target.size()) + ")",
+        "two sets of equal size");
   }
   const std::size_t n = source.size();
   if (n < 2) {

@@ -24,7 +24,7 @@ const char* AlignmentModeName(AlignmentMode mode);
 // target ~= result * source. Throws GeometryError-style InputError("alignment", ...) when
 // there are fewer than 2 points (3 for kSE3/kSim3 to be well posed is not required by evo:
 // it checks the covariance rank) or the covariance is degenerate.
-Sim3 UmeyamaAlignment(const std::vector<Eigen::Vector3d>& source,
-                      const std::vector<Eigen::Vector3d>& target, bool with_scale);
+Sim3 UmeyamaAlignment(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
+                      bool with_scale);
 
 }  // namespace rrr

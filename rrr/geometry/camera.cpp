@@ -49,14 +49,12 @@ void PinholeIntrinsics::Check(const std::string& source) const {
   }
 }
 
-double ZDepthFromRayDistance(double distance, const PinholeIntrinsics& k, double u, double v,
-                             double pixel_offset) {
+double ZDepthFromRayDistance(double distance, const PinholeIntrinsics& k, double u, double v, double pixel_offset) {
   return distance / k.Ray(u + pixel_offset, v + pixel_offset).norm();
 }
 
-std::vector<Eigen::Vector3d> UnprojectDepth(const float* depth, int height, int width,
-                                            const PinholeIntrinsics& k, DepthKind kind,
-                                            const Rigid3* world_from_cam, double pixel_offset,
+std::vector<Eigen::Vector3d> UnprojectDepth(const float* depth, int height, int width, const PinholeIntrinsics& k,
+                                            DepthKind kind, const Rigid3* world_from_cam, double pixel_offset,
                                             std::vector<int>* pixel_indices) {
   RRR_CHECK(depth != nullptr && height >= 0 && width >= 0);
   std::vector<Eigen::Vector3d> points;

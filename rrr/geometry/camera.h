@@ -44,8 +44,7 @@ double ZDepthFromRayDistance(double distance, const PinholeIntrinsics& intrinsic
 // given.
 std::vector<Eigen::Vector3d> UnprojectDepth(const float* depth, int height, int width,
                                             const PinholeIntrinsics& intrinsics, DepthKind kind,
-                                            const Rigid3* world_from_cam = nullptr,
-                                            double pixel_offset = 0.0,
+                                            const Rigid3* world_from_cam = nullptr, double pixel_offset = 0.0,
                                             std::vector<int>* pixel_indices = nullptr);
 
 }  // namespace rrr

@@ -11,8 +11,7 @@ namespace {
 void CheckInputs(const std::vector<Eigen::Quaterniond>& quaternions, const std::vector<double>& weights) {
   if (quaternions.empty()) throw InputError("quaternion average", "", "no quaternions", "at least one");
   if (quaternions.size() != weights.size()) {
-    throw InputError("quaternion average", "", "weights and quaternions differ in count",
-                     "one weight per quaternion");
+    throw InputError("quaternion average", "", "weights and quaternions differ in count", "one weight per quaternion");
   }
   double total = 0.0;
   for (std::size_t i = 0; i < weights.size(); ++i) {

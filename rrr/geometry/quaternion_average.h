@@ -15,8 +15,7 @@ namespace rrr {
 // Weights must be non-negative with a positive sum. Accurate when the rotations are close
 // (the chordal L2 mean); see AverageQuaternionsMarkley for widely spread inputs.
 Eigen::Quaterniond AverageQuaternions(const std::vector<Eigen::Quaterniond>& quaternions,
-                                      const std::vector<double>& weights,
-                                      std::size_t reference_index = 0);
+                                      const std::vector<double>& weights, std::size_t reference_index = 0);
 
 // Markley et al. (2007): the eigenvector of sum_i w_i q_i q_i^T with the largest eigenvalue.
 // Sign-invariant by construction; the result's sign is chosen to agree with quaternions[0].

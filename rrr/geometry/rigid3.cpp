@@ -10,9 +10,7 @@ Rigid3::Rigid3(const Eigen::Quaterniond& rotation, const Eigen::Vector3d& transl
 Rigid3 Rigid3::FromMatrix(const Eigen::Matrix4d& m) {
   return Rigid3(m.topLeftCorner<3, 3>(), m.topRightCorner<3, 1>());
 }
-Rigid3 Rigid3::FromMatrix(const Eigen::Matrix<double, 3, 4>& m) {
-  return Rigid3(m.leftCols<3>(), m.col(3));
-}
+Rigid3 Rigid3::FromMatrix(const Eigen::Matrix<double, 3, 4>& m) { return Rigid3(m.leftCols<3>(), m.col(3)); }
 
 Eigen::Quaterniond Rigid3::quaternion() const { return QuaternionFromMatrix(rotation_); }
 

@@ -34,9 +34,7 @@ class Rigid3 {
   Eigen::Matrix<double, 3, 4> Matrix3x4() const;
 
   Rigid3 Inverse() const;
-  Eigen::Vector3d operator*(const Eigen::Vector3d& point) const {
-    return rotation_ * point + translation_;
-  }
+  Eigen::Vector3d operator*(const Eigen::Vector3d& point) const { return rotation_ * point + translation_; }
   // Composition: (a_from_b * b_from_c) = a_from_c.
   Rigid3 operator*(const Rigid3& other) const {
     return Rigid3(rotation_ * other.rotation_, rotation_ * other.translation_ + translation_);
@@ -65,9 +63,7 @@ class Sim3 {
   Eigen::Matrix4d Matrix() const;
 
   Sim3 Inverse() const;
-  Eigen::Vector3d operator*(const Eigen::Vector3d& point) const {
-    return scale_ * (rotation_ * point) + translation_;
-  }
+  Eigen::Vector3d operator*(const Eigen::Vector3d& point) const { return scale_ * (rotation_ * point) + translation_; }
   Sim3 operator*(const Sim3& other) const;
   // Applies the similarity to a pose, as evo's align does: the pose's translation is scaled
   // first, then the pose is left-multiplied by [R | t]. The result is again rigid.

@@ -39,18 +39,10 @@ Eigen::Matrix3d MatrixFromQuaternion(const Eigen::Quaterniond& quaternion) {
   return Eigen::Quaterniond(quaternion.coeffs() / norm).toRotationMatrix();
 }
 
-Eigen::Quaterniond QuaternionFromXyzw(double x, double y, double z, double w) {
-  return Eigen::Quaterniond(w, x, y, z);
-}
-Eigen::Quaterniond QuaternionFromWxyz(double w, double x, double y, double z) {
-  return Eigen::Quaterniond(w, x, y, z);
-}
-Eigen::Vector4d QuaternionToXyzw(const Eigen::Quaterniond& q) {
-  return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-}
-Eigen::Vector4d QuaternionToWxyz(const Eigen::Quaterniond& q) {
-  return Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-}
+Eigen::Quaterniond QuaternionFromXyzw(double x, double y, double z, double w) { return Eigen::Quaterniond(w, x, y, z); }
+Eigen::Quaterniond QuaternionFromWxyz(double w, double x, double y, double z) { return Eigen::Quaterniond(w, x, y, z); }
+Eigen::Vector4d QuaternionToXyzw(const Eigen::Quaterniond& q) { return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()); }
+Eigen::Vector4d QuaternionToWxyz(const Eigen::Quaterniond& q) { return Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()); }
 
 Eigen::Matrix3d MatrixFromAxisAngle(const Eigen::Vector3d& v) {
   const double angle = v.norm();
@@ -68,13 +60,9 @@ Eigen::Vector3d AxisAngleFromMatrix(const Eigen::Matrix3d& rotation) {
   return v * (angle / sin_half);
 }
 
-double RotationAngle(const Eigen::Quaterniond& q) {
-  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
-}
+double RotationAngle(const Eigen::Quaterniond& q) { return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())); }
 
-double RotationAngle(const Eigen::Matrix3d& rotation) {
-  return RotationAngle(QuaternionFromMatrix(rotation));
-}
+double RotationAngle(const Eigen::Matrix3d& rotation) { return RotationAngle(QuaternionFromMatrix(rotation)); }
 
 double RotationDistance(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return RotationAngle(Eigen::Matrix3d(a.transpose() * b));

@@ -8,8 +8,8 @@
 namespace rrr {
 
 struct Trajectory {
-  std::vector<double> timestamps;       // seconds (TUM) or frame indices; same length as poses
-  std::vector<Rigid3> world_from_cam;   // camera-to-world poses, OpenCV camera axes
+  std::vector<double> timestamps;      // seconds (TUM) or frame indices; same length as poses
+  std::vector<Rigid3> world_from_cam;  // camera-to-world poses, OpenCV camera axes
 
   std::size_t size() const { return world_from_cam.size(); }
   bool empty() const { return world_from_cam.empty(); }

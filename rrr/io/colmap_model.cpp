@@ -23,11 +23,17 @@ struct ModelInfo {
   int num_params;
 };
 // COLMAP's camera models (src/colmap/sensor/models.h), by model id.
-constexpr ModelInfo kModels[] = {
-    {0, "SIMPLE_PINHOLE", 3}, {1, "PINHOLE", 4},         {2, "SIMPLE_RADIAL", 4},
-    {3, "RADIAL", 5},         {4, "OPENCV", 8},          {5, "OPENCV_FISHEYE", 8},
-    {6, "FULL_OPENCV", 12},   {7, "FOV", 5},             {8, "SIMPLE_RADIAL_FISHEYE", 4},
-    {9, "RADIAL_FISHEYE", 5}, {10, "THIN_PRISM_FISHEYE", 12}};
+constexpr ModelInfo kModels[] = {{0, "SIMPLE_PINHOLE", 3},
+                                 {1, "PINHOLE", 4},
+                                 {2, "SIMPLE_RADIAL", 4},
+                                 {3, "RADIAL", 5},
+                                 {4, "OPENCV", 8},
+                                 {5, "OPENCV_FISHEYE", 8},
+                                 {6, "FULL_OPENCV", 12},
+                                 {7, "FOV", 5},
+                                 {8, "SIMPLE_RADIAL_FISHEYE", 4},
+                                 {9, "RADIAL_FISHEYE", 5},
+                                 {10, "THIN_PRISM_FISHEYE", 12}};
 
 std::vector<std::string> Words(const std::string& line) {
   std::istringstream stream(line);
@@ -95,8 +101,8 @@ class BinaryReader {
   }
   void ExpectEnd() const {
     if (pos_ != bytes_.size()) {
-      throw InputError(source_, "offset " + std::to_string(pos_), std::to_string(bytes_.size() - pos_) +
-                                                                       " trailing bytes", "the end of the file");
+      throw InputError(source_, "offset " + std::to_string(pos_),
+                       std::to_string(bytes_.size() - pos_) + " trailing bytes", "the end of the file");
     }
   }
   size_t position() const { return pos_; }
@@ -119,10 +125,10 @@ void AppendBytes(std::string* out, const T& value) {
 
 void CheckCamera(const ColmapCamera& camera, const std::string& source, const std::string& location) {
   const int expected = ColmapModelNumParams(camera.model);
-  if (expected < 0) throw InputError(source, location, "unknown camera model '" + camera.model + "'", "a COLMAP camera model");
+  if (expected < 0)
+    throw InputError(source, location, "unknown camera model '" + camera.model + "'", "a COLMAP camera model");
   if (static_cast<int>(camera.params.size()) != expected) {
-    throw InputError(source, location,
-                     camera.model + " with " + std::to_string(camera.params.size()) + " parameters",
+    throw InputError(source, location, camera.model + " with " + std::to_string(camera.params.size()) + " parameters",
                      std::to_string(expected) + " parameters");
   }
   if (camera.width <= 0 || camera.height <= 0) {
@@ -205,14 +211,16 @@ std::map<int, ColmapImage> ParseColmapImagesText(const std::string& text, const 
     std::istringstream fields(line);
     std::vector<std::string> w(9);
     for (auto& f : w) {
-      if (!(fields >> f)) throw InputError(source, loc, "too few fields", "IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
+      if (!(fields >> f))
+        throw InputError(source, loc, "too few fields", "IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
     }
     std::string name;
     std::getline(fields, name);
     const size_t first = name.find_first_not_of(" \t");
     name = first == std::string::npos ? "" : name.substr(first);
     while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
-    if (name.empty()) throw InputError(source, loc, "image without a name", "IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
+    if (name.empty())
+      throw InputError(source, loc, "image without a name", "IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
     ColmapImage image;
     image.image_id = ParseInt32(w[0], source, loc);
     for (int k = 0; k < 4; ++k) image.qvec[k] = ParseDouble(w[1 + k], source, loc);
@@ -355,7 +363,7 @@ std::map<int64_t, ColmapPoint3D> ParseColmapPoints3DBinary(const std::string& by
     const uint64_t track_length = reader.ReadCount(loc + " track length", 8);
     point.track.resize(static_cast<size_t>(track_length));
     for (auto& element : point.track) {
-      element.first = reader.Read<int32_t>(loc);   // uint32 in COLMAP: above 2^31 reads negative
+      element.first = reader.Read<int32_t>(loc);  // uint32 in COLMAP: above 2^31 reads negative
       element.second = reader.Read<int32_t>(loc);
       RequireTrackElement(element, source, loc);
     }
@@ -395,8 +403,7 @@ ColmapModel ReadColmapModelText(const std::string& dir) {
 }
 
 ColmapModel ReadColmapModelBinary(const std::string& dir) {
-  return ReadColmapModelFiles(dir, "bin", ParseColmapCamerasBinary, ParseColmapImagesBinary,
-                              ParseColmapPoints3DBinary);
+  return ReadColmapModelFiles(dir, "bin", ParseColmapCamerasBinary, ParseColmapImagesBinary, ParseColmapPoints3DBinary);
 }
 
 ColmapModel ReadColmapModel(const std::string& dir) {

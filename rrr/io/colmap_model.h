@@ -29,14 +29,14 @@ namespace rrr {
 
 struct ColmapCamera {
   int camera_id = 0;
-  std::string model;             // SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, ...
+  std::string model;  // SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, ...
   int64_t width = 0, height = 0;
-  std::vector<double> params;    // model-dependent (PINHOLE: fx fy cx cy)
+  std::vector<double> params;  // model-dependent (PINHOLE: fx fy cx cy)
 };
 
 struct ColmapPoint2D {
-  double x = 0.0, y = 0.0;       // pixels, COLMAP convention (pixel centres at +0.5)
-  int64_t point3D_id = -1;       // -1 = not triangulated
+  double x = 0.0, y = 0.0;  // pixels, COLMAP convention (pixel centres at +0.5)
+  int64_t point3D_id = -1;  // -1 = not triangulated
 };
 
 struct ColmapImage {
@@ -47,16 +47,16 @@ struct ColmapImage {
   std::string name;
   std::vector<ColmapPoint2D> points2D;
 
-  Rigid3 CamFromWorld() const;   // normalises the quaternion
+  Rigid3 CamFromWorld() const;  // normalises the quaternion
   void SetCamFromWorld(const Rigid3& cam_from_world);
 };
 
 struct ColmapPoint3D {
   int64_t point3D_id = 0;
-  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();      // point3D_in_world
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();  // point3D_in_world
   std::array<uint8_t, 3> rgb = {0, 0, 0};
-  double error = -1.0;           // mean reprojection error (COLMAP writes -1 when unknown)
-  std::vector<std::pair<int, int>> track;             // (image_id, point2D_idx)
+  double error = -1.0;                     // mean reprojection error (COLMAP writes -1 when unknown)
+  std::vector<std::pair<int, int>> track;  // (image_id, point2D_idx)
 };
 
 struct ColmapModel {

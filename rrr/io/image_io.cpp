@@ -73,8 +73,7 @@ Image8 ReadImageRgb8(const std::string& path) {
     case 1: cv::cvtColor(image, rgb, cv::COLOR_GRAY2RGB); break;
     case 3: cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB); break;
     case 4: cv::cvtColor(image, rgb, cv::COLOR_BGRA2RGB); break;
-    default:
-      throw InputError(path, "", std::to_string(image.channels()) + " channels", "1, 3 or 4 channels");
+    default: throw InputError(path, "", std::to_string(image.channels()) + " channels", "1, 3 or 4 channels");
   }
   return ToImage8(rgb);
 }
@@ -82,8 +81,9 @@ Image8 ReadImageRgb8(const std::string& path) {
 Image8 ReadImageGray8(const std::string& path) {
   const cv::Mat image = Decode(path);
   if (image.depth() != CV_8U || image.channels() != 1) {
-    throw InputError(path, "", DepthName(image.depth()) + " image with " + std::to_string(image.channels()) +
-                                   " channels", "an 8-bit single-channel image");
+    throw InputError(path, "",
+                     DepthName(image.depth()) + " image with " + std::to_string(image.channels()) + " channels",
+                     "an 8-bit single-channel image");
   }
   return ToImage8(image);
 }
@@ -91,8 +91,9 @@ Image8 ReadImageGray8(const std::string& path) {
 Image16 ReadImage16(const std::string& path) {
   const cv::Mat image = Decode(path);
   if (image.depth() != CV_16U || image.channels() != 1) {
-    throw InputError(path, "", DepthName(image.depth()) + " image with " + std::to_string(image.channels()) +
-                                   " channels", "a 16-bit single-channel PNG");
+    throw InputError(path, "",
+                     DepthName(image.depth()) + " image with " + std::to_string(image.channels()) + " channels",
+                     "a 16-bit single-channel PNG");
   }
   Image16 out;
   out.width = image.cols;

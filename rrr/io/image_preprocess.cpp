@@ -48,8 +48,8 @@ PreprocessedImage PreprocessLikeR3(const Image8& rgb, int size, int patch) {
   }
   out.crop_left = static_cast<int>(left);
   out.crop_top = static_cast<int>(top);
-  out.rgb = PilCrop(resized, out.crop_left, out.crop_top, static_cast<int>(right - left),
-                    static_cast<int>(bottom - top));
+  out.rgb =
+      PilCrop(resized, out.crop_left, out.crop_top, static_cast<int>(right - left), static_cast<int>(bottom - top));
   return out;
 }
 

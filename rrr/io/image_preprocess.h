@@ -17,7 +17,7 @@
 namespace rrr {
 
 struct PreprocessedImage {
-  Image8 rgb;                     // resized and cropped, RGB
+  Image8 rgb;  // resized and cropped, RGB
   int original_width = 0, original_height = 0;
   int resized_width = 0, resized_height = 0;
   int crop_left = 0, crop_top = 0;  // crop offset in the resized image

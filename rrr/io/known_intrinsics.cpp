@@ -59,8 +59,7 @@ KnownIntrinsics FromColmap(const std::map<int, ColmapCamera>& cameras, const std
   }
   for (size_t k = distortion_from; k < p.size(); ++k) {
     if (p[k] != 0.0) {
-      throw InputError(source, "camera " + std::to_string(first.camera_id),
-                       first.model + " with non-zero distortion",
+      throw InputError(source, "camera " + std::to_string(first.camera_id), first.model + " with non-zero distortion",
                        "undistorted images and a pinhole camera (COLMAP's image_undistorter makes them)");
     }
   }

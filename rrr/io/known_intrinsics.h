@@ -17,9 +17,9 @@
 namespace rrr {
 
 struct KnownIntrinsics {
-  PinholeIntrinsics intrinsics;     // rrr's convention, pixels of the original images
-  int64_t width = 0, height = 0;    // the image size the file states (COLMAP), else 0
-  std::string form;                 // "values", "matrix" or "colmap" (for the log)
+  PinholeIntrinsics intrinsics;   // rrr's convention, pixels of the original images
+  int64_t width = 0, height = 0;  // the image size the file states (COLMAP), else 0
+  std::string form;               // "values", "matrix" or "colmap" (for the log)
 };
 
 // An existing file is read as a matrix or COLMAP cameras file (by name: cameras.txt / cameras.bin are

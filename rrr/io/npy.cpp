@@ -13,7 +13,7 @@ namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
 constexpr size_t kMagicSize = 6;
-constexpr size_t kArrayAlign = 64;          // numpy.lib.format.ARRAY_ALIGN
+constexpr size_t kArrayAlign = 64;           // numpy.lib.format.ARRAY_ALIGN
 constexpr size_t kGrowthAxisMaxDigits = 21;  // numpy.lib.format.GROWTH_AXIS_MAX_DIGITS
 
 enum class Kind { kFloat, kSigned, kUnsigned, kBool };
@@ -49,12 +49,23 @@ DtypeInfo ParseDtype(const std::string& descr, const std::string& source) {
   Kind kind;
   bool size_ok = false;
   switch (kind_char) {
-    case 'f': kind = Kind::kFloat; size_ok = size == 2 || size == 4 || size == 8; break;
-    case 'i': kind = Kind::kSigned; size_ok = size == 1 || size == 2 || size == 4 || size == 8; break;
-    case 'u': kind = Kind::kUnsigned; size_ok = size == 1 || size == 2 || size == 4 || size == 8; break;
-    case 'b': kind = Kind::kBool; size_ok = size == 1; break;
-    default:
-      throw InputError(source, "header 'descr'", "unsupported dtype '" + descr + "'", expected);
+    case 'f':
+      kind = Kind::kFloat;
+      size_ok = size == 2 || size == 4 || size == 8;
+      break;
+    case 'i':
+      kind = Kind::kSigned;
+      size_ok = size == 1 || size == 2 || size == 4 || size == 8;
+      break;
+    case 'u':
+      kind = Kind::kUnsigned;
+      size_ok = size == 1 || size == 2 || size == 4 || size == 8;
+      break;
+    case 'b':
+      kind = Kind::kBool;
+      size_ok = size == 1;
+      break;
+    default: throw InputError(source, "header 'descr'", "unsupported dtype '" + descr + "'", expected);
   }
   if (!size_ok) throw InputError(source, "header 'descr'", "unsupported dtype '" + descr + "'", expected);
   return {kind, size};
@@ -118,9 +129,7 @@ std::vector<Out> ConvertElements(const NpyArray& array) {
         else if (info.item_size == 4) v = static_cast<double>(LoadLittleEndian<uint32_t>(p));
         else v = static_cast<double>(LoadLittleEndian<uint64_t>(p));
         break;
-      case Kind::kBool:
-        v = *p != 0 ? 1.0 : 0.0;
-        break;
+      case Kind::kBool: v = *p != 0 ? 1.0 : 0.0; break;
     }
     out[i] = static_cast<Out>(v);
   }
@@ -194,8 +203,8 @@ class HeaderParser {
     while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\n')) ++pos_;
   }
   void Expect(char c) {
-    if (Peek() != c) Fail(std::string("malformed header dictionary at offset ") + std::to_string(pos_),
-                          std::string("'") + c + "'");
+    if (Peek() != c)
+      Fail(std::string("malformed header dictionary at offset ") + std::to_string(pos_), std::string("'") + c + "'");
     ++pos_;
   }
   std::string ParseString() {
@@ -225,7 +234,8 @@ class HeaderParser {
     while (true) {
       SkipSpace();
       if (Peek() == ')') break;
-      if (!std::isdigit(static_cast<unsigned char>(Peek()))) Fail("'shape' holds a non-integer", "a tuple of non-negative integers");
+      if (!std::isdigit(static_cast<unsigned char>(Peek())))
+        Fail("'shape' holds a non-integer", "a tuple of non-negative integers");
       int64_t value = 0;
       while (std::isdigit(static_cast<unsigned char>(Peek()))) {
         if (!CheckedMultiply(value, 10, &value) || value > std::numeric_limits<int64_t>::max() - 9) {
@@ -313,7 +323,8 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& source) {
   }
   const size_t length_size = major == 1 ? 2 : 4;
   const size_t prefix = kMagicSize + 2 + length_size;
-  if (bytes.size() < prefix) throw InputError(source, "header length", "file ends inside the header length", "a complete header");
+  if (bytes.size() < prefix)
+    throw InputError(source, "header length", "file ends inside the header length", "a complete header");
   uint64_t header_length = 0;
   for (size_t i = 0; i < length_size; ++i) {
     header_length |= static_cast<uint64_t>(static_cast<uint8_t>(bytes[8 + i])) << (8 * i);
@@ -336,7 +347,8 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& source) {
   const DtypeInfo info = ParseDtype(array.dtype, source);
   int64_t count = 1;
   for (int64_t d : array.shape) {
-    if (!CheckedMultiply(count, d, &count)) throw InputError(source, "header 'shape'", "element count overflows", "a shape that fits in memory");
+    if (!CheckedMultiply(count, d, &count))
+      throw InputError(source, "header 'shape'", "element count overflows", "a shape that fits in memory");
   }
   int64_t payload_size = 0;
   if (!CheckedMultiply(count, info.item_size, &payload_size)) {
@@ -345,8 +357,9 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& source) {
   const uint64_t available = bytes.size() - prefix - header_length;
   if (static_cast<uint64_t>(payload_size) != available) {
     throw InputError(source, "payload",
-                     "shape " + ShapeRepr(array.shape) + " of " + array.dtype + " needs " + std::to_string(payload_size) +
-                         " bytes but the file holds " + std::to_string(available) + " after the header",
+                     "shape " + ShapeRepr(array.shape) + " of " + array.dtype + " needs " +
+                         std::to_string(payload_size) + " bytes but the file holds " + std::to_string(available) +
+                         " after the header",
                      "shape x itemsize == payload size");
   }
   array.data.assign(bytes.begin() + static_cast<std::ptrdiff_t>(prefix + header_length), bytes.end());
@@ -356,11 +369,11 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& source) {
 std::string SerializeNpy(const NpyArray& array) {
   const DtypeInfo info = ParseDtype(array.dtype, "npy array");
   RRR_CHECK(static_cast<int64_t>(array.data.size()) == array.NumElements() * info.item_size)
-      << "npy data holds " << array.data.size() << " bytes, shape " << ShapeRepr(array.shape) << " of "
-      << array.dtype << " needs " << array.NumElements() * info.item_size;
+      << "npy data holds " << array.data.size() << " bytes, shape " << ShapeRepr(array.shape) << " of " << array.dtype
+      << " needs " << array.NumElements() * info.item_size;
   // numpy.lib.format._write_array_header: keys sorted, "key: repr(value), " each.
-  std::string header = "{'descr': '" + array.dtype + "', 'fortran_order': " +
-                       (array.fortran_order ? "True" : "False") + ", 'shape': " + ShapeRepr(array.shape) + ", }";
+  std::string header = "{'descr': '" + array.dtype + "', 'fortran_order': " + (array.fortran_order ? "True" : "False") +
+                       ", 'shape': " + ShapeRepr(array.shape) + ", }";
   // Room for the growth axis to be rewritten in place (numpy >= 1.23 adds this padding).
   if (!array.shape.empty()) {
     const int64_t growth = array.fortran_order ? array.shape.back() : array.shape.front();

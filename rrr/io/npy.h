@@ -16,10 +16,10 @@ namespace rrr {
 
 // A NumPy array held as raw bytes. C (row-major) order unless fortran_order.
 struct NpyArray {
-  std::string dtype;            // numpy descr: "<f4", "<f8", "|u1", "<u2", "<i4", "<i8", "|b1", ...
-  std::vector<int64_t> shape;   // empty for a 0-d array (one element)
+  std::string dtype;           // numpy descr: "<f4", "<f8", "|u1", "<u2", "<i4", "<i8", "|b1", ...
+  std::vector<int64_t> shape;  // empty for a 0-d array (one element)
   bool fortran_order = false;
-  std::vector<uint8_t> data;    // raw little-endian bytes, size = NumElements() * itemsize
+  std::vector<uint8_t> data;  // raw little-endian bytes, size = NumElements() * itemsize
 
   // Product of the shape (1 for a 0-d array).
   int64_t NumElements() const;

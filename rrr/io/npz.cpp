@@ -51,10 +51,10 @@ std::string ReadMember(zip_t* archive, zip_uint64_t index, const std::string& pa
     if (contents.size() > stat.size) break;
   }
   if (contents.size() != stat.size) {
-    throw InputError(path, "member '" + name + "'",
-                     "member holds " + std::to_string(contents.size()) + " bytes, directory says " +
-                         std::to_string(stat.size),
-                     "an intact archive");
+    throw InputError(
+        path, "member '" + name + "'",
+        "member holds " + std::to_string(contents.size()) + " bytes, directory says " + std::to_string(stat.size),
+        "an intact archive");
   }
   return contents;
 }
@@ -128,7 +128,7 @@ void WriteNpz(const std::string& path, const std::map<std::string, NpyArray>& ar
     zip_source_free(buffer);
     RRR_CHECK(false) << "zip_open_from_source: " << ZipErrorText(&error);
   }
-  zip_source_keep(buffer);  // keep the buffer alive after zip_close so we can read it back
+  zip_source_keep(buffer);           // keep the buffer alive after zip_close so we can read it back
   std::vector<std::string> members;  // must outlive zip_close, which reads them
   members.reserve(arrays.size());
   auto fail = [&](const std::string& what) {

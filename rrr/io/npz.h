@@ -19,7 +19,6 @@ std::map<std::string, NpyArray> ReadNpz(const std::string& path);
 std::map<std::string, NpyArray> ParseNpz(const std::string& bytes, const std::string& source);
 
 // Writes an archive with one "<key>.npy" member per array, stored or deflated; atomic.
-void WriteNpz(const std::string& path, const std::map<std::string, NpyArray>& arrays,
-              bool compressed = false);
+void WriteNpz(const std::string& path, const std::map<std::string, NpyArray>& arrays, bool compressed = false);
 
 }  // namespace rrr

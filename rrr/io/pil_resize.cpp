@@ -78,9 +78,8 @@ Coefficients Precompute(int in_size, double in0, double in1, int out_size, const
     }
     for (int x = 0; x < c.ksize; ++x) {
       double w = x < xmax ? (ww != 0.0 ? k[x] / ww : k[x]) : 0.0;
-      c.weights[static_cast<size_t>(xx) * c.ksize + x] =
-          w < 0 ? static_cast<int32_t>(-0.5 + w * (1 << kPrecisionBits))
-                : static_cast<int32_t>(0.5 + w * (1 << kPrecisionBits));
+      c.weights[static_cast<size_t>(xx) * c.ksize + x] = w < 0 ? static_cast<int32_t>(-0.5 + w * (1 << kPrecisionBits))
+                                                               : static_cast<int32_t>(0.5 + w * (1 << kPrecisionBits));
     }
     c.first[xx] = xmin;
     c.count[xx] = xmax;

@@ -23,14 +23,13 @@ bool ParseScalarType(const std::string& name, ScalarType* type, int* size) {
     const char* name;
     ScalarType type;
     int size;
-  } kTypes[] = {{"char", ScalarType::kInt8, 1},     {"int8", ScalarType::kInt8, 1},
-                {"uchar", ScalarType::kUint8, 1},   {"uint8", ScalarType::kUint8, 1},
-                {"short", ScalarType::kInt16, 2},   {"int16", ScalarType::kInt16, 2},
-                {"ushort", ScalarType::kUint16, 2}, {"uint16", ScalarType::kUint16, 2},
-                {"int", ScalarType::kInt32, 4},     {"int32", ScalarType::kInt32, 4},
-                {"uint", ScalarType::kUint32, 4},   {"uint32", ScalarType::kUint32, 4},
-                {"float", ScalarType::kFloat32, 4}, {"float32", ScalarType::kFloat32, 4},
-                {"double", ScalarType::kFloat64, 8}, {"float64", ScalarType::kFloat64, 8}};
+  } kTypes[] = {
+      {"char", ScalarType::kInt8, 1},      {"int8", ScalarType::kInt8, 1},       {"uchar", ScalarType::kUint8, 1},
+      {"uint8", ScalarType::kUint8, 1},    {"short", ScalarType::kInt16, 2},     {"int16", ScalarType::kInt16, 2},
+      {"ushort", ScalarType::kUint16, 2},  {"uint16", ScalarType::kUint16, 2},   {"int", ScalarType::kInt32, 4},
+      {"int32", ScalarType::kInt32, 4},    {"uint", ScalarType::kUint32, 4},     {"uint32", ScalarType::kUint32, 4},
+      {"float", ScalarType::kFloat32, 4},  {"float32", ScalarType::kFloat32, 4}, {"double", ScalarType::kFloat64, 8},
+      {"float64", ScalarType::kFloat64, 8}};
   for (const auto& t : kTypes) {
     if (name == t.name) {
       *type = t.type;
@@ -41,16 +40,24 @@ bool ParseScalarType(const std::string& name, ScalarType* type, int* size) {
   return false;
 }
 
+// One little-endian value of type T at p (PLY records are unaligned).
+template <typename T>
+double LoadAs(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return static_cast<double>(v);
+}
+
 double LoadScalar(const char* p, ScalarType type) {
   switch (type) {
-    case ScalarType::kInt8: { int8_t v; std::memcpy(&v, p, 1); return v; }
-    case ScalarType::kUint8: { uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case ScalarType::kInt16: { int16_t v; std::memcpy(&v, p, 2); return v; }
-    case ScalarType::kUint16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case ScalarType::kInt32: { int32_t v; std::memcpy(&v, p, 4); return v; }
-    case ScalarType::kUint32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case ScalarType::kFloat32: { float v; std::memcpy(&v, p, 4); return v; }
-    case ScalarType::kFloat64: { double v; std::memcpy(&v, p, 8); return v; }
+    case ScalarType::kInt8: return LoadAs<int8_t>(p);
+    case ScalarType::kUint8: return LoadAs<uint8_t>(p);
+    case ScalarType::kInt16: return LoadAs<int16_t>(p);
+    case ScalarType::kUint16: return LoadAs<uint16_t>(p);
+    case ScalarType::kInt32: return LoadAs<int32_t>(p);
+    case ScalarType::kUint32: return LoadAs<uint32_t>(p);
+    case ScalarType::kFloat32: return LoadAs<float>(p);
+    case ScalarType::kFloat64: return LoadAs<double>(p);
   }
   return 0.0;
 }
@@ -222,7 +229,8 @@ PointCloud ParsePly(const std::string& bytes, const std::string& source) {
     if (keyword == "comment" || keyword == "obj_info") continue;
     if (keyword == "format") {
       if (words.size() != 3 || words[2] != "1.0") {
-        throw InputError(source, LineLocation(line_number), "malformed format line", "'format binary_little_endian 1.0'");
+        throw InputError(source, LineLocation(line_number), "malformed format line",
+                         "'format binary_little_endian 1.0'");
       }
       if (words[1] != "binary_little_endian") {
         throw InputError(source, LineLocation(line_number), "PLY format '" + words[1] + "' is not supported",
@@ -230,18 +238,21 @@ PointCloud ParsePly(const std::string& bytes, const std::string& source) {
       }
       have_format = true;
     } else if (keyword == "element") {
-      if (words.size() != 3) throw InputError(source, LineLocation(line_number), "malformed element line", "'element NAME COUNT'");
+      if (words.size() != 3)
+        throw InputError(source, LineLocation(line_number), "malformed element line", "'element NAME COUNT'");
       Element element;
       element.name = words[1];
       char* tail = nullptr;
       const long long count = std::strtoll(words[2].c_str(), &tail, 10);
       if (*tail != '\0' || count < 0 || words[2][0] == '-') {
-        throw InputError(source, LineLocation(line_number), "bad element count '" + words[2] + "'", "a non-negative integer");
+        throw InputError(source, LineLocation(line_number), "bad element count '" + words[2] + "'",
+                         "a non-negative integer");
       }
       element.count = count;
       elements.push_back(element);
     } else if (keyword == "property") {
-      if (elements.empty()) throw InputError(source, LineLocation(line_number), "property before any element", "'element' first");
+      if (elements.empty())
+        throw InputError(source, LineLocation(line_number), "property before any element", "'element' first");
       Property property;
       if (words.size() == 5 && words[1] == "list") {
         ScalarType t;
@@ -265,7 +276,8 @@ PointCloud ParsePly(const std::string& bytes, const std::string& source) {
       }
       for (const Property& other : elements.back().properties) {
         if (other.name == property.name) {
-          throw InputError(source, LineLocation(line_number), "duplicate property '" + property.name + "'", "unique names");
+          throw InputError(source, LineLocation(line_number), "duplicate property '" + property.name + "'",
+                           "unique names");
         }
       }
       elements.back().properties.push_back(property);
@@ -300,7 +312,8 @@ PointCloud ParsePly(const std::string& bytes, const std::string& source) {
     offset += size;
   }
   if (vertex == nullptr) throw InputError(source, "header", "no vertex element", "'element vertex N'");
-  if (vertex->has_list) throw InputError(source, "element 'vertex'", "list property on the vertex element", "scalar properties");
+  if (vertex->has_list)
+    throw InputError(source, "element 'vertex'", "list property on the vertex element", "scalar properties");
   const Property *x = nullptr, *y = nullptr, *z = nullptr, *red = nullptr, *green = nullptr, *blue = nullptr,
                  *confidence = nullptr;
   for (const Property& p : vertex->properties) {
@@ -313,9 +326,11 @@ PointCloud ParsePly(const std::string& bytes, const std::string& source) {
     else if (p.name == "confidence" || p.name == "conf") confidence = &p;
   }
   for (const Property* p : {x, y, z}) {
-    if (p == nullptr) throw InputError(source, "element 'vertex'", "missing x, y or z property", "float or double x, y, z");
+    if (p == nullptr)
+      throw InputError(source, "element 'vertex'", "missing x, y or z property", "float or double x, y, z");
     if (p->type != ScalarType::kFloat32 && p->type != ScalarType::kFloat64) {
-      throw InputError(source, "property '" + p->name + "'", "coordinate is not float or double", "float or double x, y, z");
+      throw InputError(source, "property '" + p->name + "'", "coordinate is not float or double",
+                       "float or double x, y, z");
     }
   }
   const bool has_colors = red != nullptr && green != nullptr && blue != nullptr;
@@ -325,7 +340,8 @@ PointCloud ParsePly(const std::string& bytes, const std::string& source) {
   if (has_colors) {
     for (const Property* p : {red, green, blue}) {
       if (p->type != ScalarType::kUint8 && p->type != ScalarType::kFloat32 && p->type != ScalarType::kFloat64) {
-        throw InputError(source, "property '" + p->name + "'", "unsupported colour type", "uchar (0-255) or float (0-1)");
+        throw InputError(source, "property '" + p->name + "'", "unsupported colour type",
+                         "uchar (0-255) or float (0-1)");
       }
     }
   }

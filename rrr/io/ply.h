@@ -21,9 +21,9 @@
 namespace rrr {
 
 struct PointCloud {
-  std::vector<Eigen::Vector3d> points;               // world coordinates (file units)
-  std::vector<std::array<uint8_t, 3>> colors;        // RGB, empty or one per point
-  std::vector<float> confidence;                     // empty or one per point
+  std::vector<Eigen::Vector3d> points;         // world coordinates (file units)
+  std::vector<std::array<uint8_t, 3>> colors;  // RGB, empty or one per point
+  std::vector<float> confidence;               // empty or one per point
 
   size_t size() const { return points.size(); }
 };
@@ -40,8 +40,7 @@ void WritePly(const std::string& path, const PointCloud& cloud, const PlyWriteOp
 // if the writer is destroyed unfinished).
 class PlyStreamWriter {
  public:
-  PlyStreamWriter(const std::string& path, bool with_colors, bool with_confidence,
-                  const PlyWriteOptions& options = {});
+  PlyStreamWriter(const std::string& path, bool with_colors, bool with_confidence, const PlyWriteOptions& options = {});
   ~PlyStreamWriter();
   PlyStreamWriter(const PlyStreamWriter&) = delete;
   PlyStreamWriter& operator=(const PlyStreamWriter&) = delete;
@@ -51,8 +50,7 @@ class PlyStreamWriter {
   PlyStreamWriter(const std::string& path, const std::string& working_path, int64_t resume_at, int64_t count,
                   bool with_colors, bool with_confidence, const PlyWriteOptions& options = {});
 
-  void Add(const Eigen::Vector3d& point, const std::array<uint8_t, 3>& color = {0, 0, 0},
-           float confidence = 0.0f);
+  void Add(const Eigen::Vector3d& point, const std::array<uint8_t, 3>& color = {0, 0, 0}, float confidence = 0.0f);
   int64_t count() const { return count_; }
   // Resumable: writes the buffered points and flushes; returns the bytes written (a resume point).
   int64_t Flush();

@@ -38,9 +38,8 @@ std::string Quote(const std::string& s) { return "'" + s + "'"; }
 }  // namespace
 
 size_t SafetensorsDtypeSize(const std::string& dtype) {
-  static const std::map<std::string, size_t> kSizes = {
-      {"F64", 8}, {"F32", 4}, {"F16", 2}, {"BF16", 2}, {"I64", 8},
-      {"I32", 4}, {"I16", 2}, {"I8", 1},  {"U8", 1},   {"BOOL", 1}};
+  static const std::map<std::string, size_t> kSizes = {{"F64", 8}, {"F32", 4}, {"F16", 2}, {"BF16", 2}, {"I64", 8},
+                                                       {"I32", 4}, {"I16", 2}, {"I8", 1},  {"U8", 1},   {"BOOL", 1}};
   const auto it = kSizes.find(dtype);
   return it == kSizes.end() ? 0 : it->second;
 }
@@ -132,18 +131,19 @@ void SafetensorsReader::Parse() {
   }
   const uint64_t header_size = ReadLittleEndianU64(bytes);
   if (header_size > kMaxHeaderBytes) {
-    throw InputError(path_, "header length", "header length " + std::to_string(header_size) +
-                     " exceeds the " + std::to_string(kMaxHeaderBytes) + "-byte cap",
+    throw InputError(path_, "header length",
+                     "header length " + std::to_string(header_size) + " exceeds the " +
+                         std::to_string(kMaxHeaderBytes) + "-byte cap",
                      "a safetensors file");
   }
   if (header_size > file_size - 8) {
-    throw InputError(path_, "header length", "header length " + std::to_string(header_size) +
-                     " runs past the end of the " + std::to_string(file_size) + "-byte file",
+    throw InputError(path_, "header length",
+                     "header length " + std::to_string(header_size) + " runs past the end of the " +
+                         std::to_string(file_size) + "-byte file",
                      "a complete file (truncated?)");
   }
   if (header_size < 2) {
-    throw InputError(path_, "header", "header of " + std::to_string(header_size) + " bytes",
-                     "a JSON object");
+    throw InputError(path_, "header", "header of " + std::to_string(header_size) + " bytes", "a JSON object");
   }
   data_area_ = bytes + 8 + header_size;
   data_size_ = file_size - 8 - header_size;
@@ -154,9 +154,7 @@ void SafetensorsReader::Parse() {
   std::string duplicate;
   const auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
     switch (event) {
-      case Json::parse_event_t::object_start:
-        open_objects.emplace_back();
-        break;
+      case Json::parse_event_t::object_start: open_objects.emplace_back(); break;
       case Json::parse_event_t::object_end:
         if (!open_objects.empty()) open_objects.pop_back();
         break;
@@ -166,8 +164,7 @@ void SafetensorsReader::Parse() {
           duplicate = parsed.get<std::string>();
         }
         break;
-      default:
-        break;
+      default: break;
     }
     return true;
   };
@@ -191,8 +188,7 @@ void SafetensorsReader::Parse() {
       }
       for (auto m = entry.begin(); m != entry.end(); ++m) {
         if (!m.value().is_string()) {
-          throw InputError(path_, std::string(kMetadataKey) + "." + m.key(), "value is not a string",
-                           "a string");
+          throw InputError(path_, std::string(kMetadataKey) + "." + m.key(), "value is not a string", "a string");
         }
         metadata_[m.key()] = m.value().get<std::string>();
       }
@@ -202,8 +198,7 @@ void SafetensorsReader::Parse() {
     if (!entry.is_object()) throw InputError(path_, where, "entry is not an object");
     for (auto f = entry.begin(); f != entry.end(); ++f) {
       if (f.key() != "dtype" && f.key() != "shape" && f.key() != "data_offsets") {
-        throw InputError(path_, where, "unknown field " + Quote(f.key()),
-                         "dtype, shape, data_offsets");
+        throw InputError(path_, where, "unknown field " + Quote(f.key()), "dtype, shape, data_offsets");
       }
     }
     SafetensorsTensorInfo info;
@@ -238,21 +233,20 @@ void SafetensorsReader::Parse() {
     const auto offsets_it = entry.find("data_offsets");
     if (offsets_it == entry.end() || !offsets_it->is_array() || offsets_it->size() != 2 ||
         !(*offsets_it)[0].is_number_unsigned() || !(*offsets_it)[1].is_number_unsigned()) {
-      throw InputError(path_, where + " data_offsets", "missing or malformed",
-                       "[begin, end] non-negative integers");
+      throw InputError(path_, where + " data_offsets", "missing or malformed", "[begin, end] non-negative integers");
     }
     info.begin = (*offsets_it)[0].get<uint64_t>();
     info.end = (*offsets_it)[1].get<uint64_t>();
     if (info.begin > info.end || info.end > data_size_) {
       throw InputError(path_, where + " data_offsets",
-                       "[" + std::to_string(info.begin) + ", " + std::to_string(info.end) +
-                           ") is outside the " + std::to_string(data_size_) + "-byte data area",
+                       "[" + std::to_string(info.begin) + ", " + std::to_string(info.end) + ") is outside the " +
+                           std::to_string(data_size_) + "-byte data area",
                        "begin <= end <= data size");
     }
     if (overflow || elements > std::numeric_limits<uint64_t>::max() / element_size ||
         elements * element_size != info.end - info.begin) {
-      throw InputError(path_, where, "shape x dtype size does not match the byte range " +
-                       std::to_string(info.end - info.begin),
+      throw InputError(path_, where,
+                       "shape x dtype size does not match the byte range " + std::to_string(info.end - info.begin),
                        "product(shape) * sizeof(dtype) bytes");
     }
     index_[name] = tensors_.size();
@@ -264,8 +258,7 @@ void SafetensorsReader::Parse() {
   for (const auto& t : tensors_) {
     if (t.end > t.begin) by_offset.push_back(&t);
   }
-  std::sort(by_offset.begin(), by_offset.end(),
-            [](const auto* a, const auto* b) { return a->begin < b->begin; });
+  std::sort(by_offset.begin(), by_offset.end(), [](const auto* a, const auto* b) { return a->begin < b->begin; });
   for (size_t i = 1; i < by_offset.size(); ++i) {
     if (by_offset[i]->begin < by_offset[i - 1]->end) {
       throw InputError(path_, "tensor " + Quote(by_offset[i]->name) + " data_offsets",
@@ -312,8 +305,8 @@ std::vector<float> SafetensorsReader::ReadFloat32(const std::string& name) const
   return out;
 }
 
-void SafetensorsWriter::Add(const std::string& name, const std::string& dtype,
-                            const std::vector<int64_t>& shape, const void* data, size_t bytes) {
+void SafetensorsWriter::Add(const std::string& name, const std::string& dtype, const std::vector<int64_t>& shape,
+                            const void* data, size_t bytes) {
   if (name.empty() || name == kMetadataKey) {
     throw InputError("safetensors writer", Quote(name), "reserved or empty tensor name");
   }
@@ -327,8 +320,7 @@ void SafetensorsWriter::Add(const std::string& name, const std::string& dtype,
   }
   if (elements * element_size != bytes) {
     throw InputError("safetensors writer", Quote(name),
-                     "shape needs " + std::to_string(elements * element_size) + " bytes, got " +
-                         std::to_string(bytes));
+                     "shape needs " + std::to_string(elements * element_size) + " bytes, got " + std::to_string(bytes));
   }
   Entry entry{name, dtype, shape, {}};
   if (bytes > 0) {
@@ -339,16 +331,13 @@ void SafetensorsWriter::Add(const std::string& name, const std::string& dtype,
   entries_.push_back(std::move(entry));
 }
 
-void SafetensorsWriter::AddFloat32(const std::string& name, const std::vector<int64_t>& shape,
-                                   const float* data) {
+void SafetensorsWriter::AddFloat32(const std::string& name, const std::vector<int64_t>& shape, const float* data) {
   size_t elements = 1;
   for (int64_t d : shape) elements *= static_cast<size_t>(std::max<int64_t>(d, 0));
   Add(name, "F32", shape, data, elements * sizeof(float));
 }
 
-void SafetensorsWriter::SetMetadata(const std::string& key, const std::string& value) {
-  metadata_[key] = value;
-}
+void SafetensorsWriter::SetMetadata(const std::string& key, const std::string& value) { metadata_[key] = value; }
 
 void SafetensorsWriter::Write(const std::string& path) const {
   Json header = Json::object();
@@ -370,8 +359,7 @@ void SafetensorsWriter::Write(const std::string& path) const {
   try {
     text = header.dump();
   } catch (const nlohmann::json::exception& ex) {
-    throw InputError(path, "header", std::string("cannot encode header: ") + ex.what(),
-                     "UTF-8 names and metadata");
+    throw InputError(path, "header", std::string("cannot encode header: ") + ex.what(), "UTF-8 names and metadata");
   }
   text.append((8 - text.size() % 8) % 8, ' ');
   uint8_t length[8];

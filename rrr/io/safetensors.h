@@ -47,7 +47,7 @@ class SafetensorsReader {
 
   const std::string& path() const { return path_; }
   const std::vector<SafetensorsTensorInfo>& tensors() const { return tensors_; }  // header order
-  const SafetensorsTensorInfo* Find(const std::string& name) const;  // nullptr if absent
+  const SafetensorsTensorInfo* Find(const std::string& name) const;               // nullptr if absent
   const std::map<std::string, std::string>& metadata() const { return metadata_; }
   // Raw little-endian bytes of a tensor of this reader (info.end - info.begin of them).
   const uint8_t* Data(const SafetensorsTensorInfo& info) const;
@@ -73,8 +73,8 @@ class SafetensorsReader {
 // the order they were added.
 class SafetensorsWriter {
  public:
-  void Add(const std::string& name, const std::string& dtype, const std::vector<int64_t>& shape,
-           const void* data, size_t bytes);
+  void Add(const std::string& name, const std::string& dtype, const std::vector<int64_t>& shape, const void* data,
+           size_t bytes);
   void AddFloat32(const std::string& name, const std::vector<int64_t>& shape, const float* data);
   void SetMetadata(const std::string& key, const std::string& value);
   void Write(const std::string& path) const;

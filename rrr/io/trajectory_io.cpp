@@ -28,9 +28,7 @@ TrajectoryFormat ParseTrajectoryFormat(const std::string& name) {
   throw InputError("--format", "", "unknown trajectory format '" + name + "'", "tum or kitti");
 }
 
-const char* TrajectoryFormatName(TrajectoryFormat format) {
-  return format == TrajectoryFormat::kTum ? "tum" : "kitti";
-}
+const char* TrajectoryFormatName(TrajectoryFormat format) { return format == TrajectoryFormat::kTum ? "tum" : "kitti"; }
 
 Trajectory ParseTumTrajectory(const std::string& text, const std::string& source) {
   Trajectory trajectory;
@@ -84,9 +82,7 @@ Trajectory ParseKittiTrajectory(const std::string& text, const std::string& sour
 }
 
 Trajectory ReadTumTrajectory(const std::string& path) { return ParseTumTrajectory(ReadFileToString(path), path); }
-Trajectory ReadKittiTrajectory(const std::string& path) {
-  return ParseKittiTrajectory(ReadFileToString(path), path);
-}
+Trajectory ReadKittiTrajectory(const std::string& path) { return ParseKittiTrajectory(ReadFileToString(path), path); }
 Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format) {
   return format == TrajectoryFormat::kTum ? ReadTumTrajectory(path) : ReadKittiTrajectory(path);
 }

@@ -60,14 +60,10 @@ AttentionKernel ParseAttentionKernel(const std::string& name, const std::string&
 
 const char* AttentionKernelName(AttentionKernel kernel) {
   switch (kernel) {
-    case AttentionKernel::kMath:
-      return "math";
-    case AttentionKernel::kFused:
-      return "fused";
-    case AttentionKernel::kTiled:
-      return "tiled";
-    default:
-      return "auto";
+    case AttentionKernel::kMath: return "math";
+    case AttentionKernel::kFused: return "fused";
+    case AttentionKernel::kTiled: return "tiled";
+    default: return "auto";
   }
 }
 
@@ -106,12 +102,9 @@ ScopedAttentionKernel::~ScopedAttentionKernel() { g_kernel.store(previous_); }
 
 torch::Tensor DotProductAttention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
   switch (AttentionKernelFor(q, k, v)) {
-    case AttentionKernel::kFused:
-      return FusedAttention(q, k, v);
-    case AttentionKernel::kTiled:
-      return CpuTiledAttention(q, k, v);
-    default:
-      return MathAttention(q, k, v);
+    case AttentionKernel::kFused: return FusedAttention(q, k, v);
+    case AttentionKernel::kTiled: return CpuTiledAttention(q, k, v);
+    default: return MathAttention(q, k, v);
   }
 }
 
@@ -127,8 +120,7 @@ AttentionImpl::AttentionImpl(int64_t dim, int64_t num_heads, bool qk_norm, doubl
   proj = register_module("proj", LinearLayer(dim, dim, options));
 }
 
-torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const RopeTable* rope,
-                                     const FrameLayout* frames) const {
+torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const RopeTable* rope, const FrameLayout* frames) const {
   const int64_t b = x.size(0), l = x.size(1), c = x.size(2);
   const int64_t h = num_heads_, d = c / h;
   // (B, L, 3, H, d) -> (3, B, H, L, d)
@@ -173,8 +165,8 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const RopeTable* ro
       for (int64_t f = 0; f < s; ++f) {
         const int64_t visible = context + (f + 1) * n;
         out.narrow(1, f * n, n)
-            .copy_(DotProductAttention(q.narrow(1, f * n, n), keys.narrow(1, 0, visible),
-                                       values.narrow(1, 0, visible)));
+            .copy_(
+                DotProductAttention(q.narrow(1, f * n, n), keys.narrow(1, 0, visible), values.narrow(1, 0, visible)));
       }
     }
   }

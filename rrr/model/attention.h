@@ -85,8 +85,7 @@ torch::Tensor DotProductAttention(const torch::Tensor& q, const torch::Tensor& k
 
 class AttentionImpl : public torch::nn::Module {
  public:
-  AttentionImpl(int64_t dim, int64_t num_heads, bool qk_norm, double qk_norm_eps,
-                const torch::TensorOptions& options);
+  AttentionImpl(int64_t dim, int64_t num_heads, bool qk_norm, double qk_norm_eps, const torch::TensorOptions& options);
 
   // x: (B, L, C). rope: table of N tokens or null (no RoPE). frames: null for per-sequence full
   // attention (local blocks, the camera encoder), or the frame layout of a global block (L = S N).

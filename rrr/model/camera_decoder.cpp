@@ -7,9 +7,7 @@
 
 namespace rrr {
 
-void CameraDecoderOptions::Visit(OptionVisitor& v) {
-  v.Field("dim_in", dim_in, "camera-token width (2 * embed_dim)");
-}
+void CameraDecoderOptions::Visit(OptionVisitor& v) { v.Field("dim_in", dim_in, "camera-token width (2 * embed_dim)"); }
 
 void CameraDecoderOptions::Check() const {
   RequireOption(dim_in > 0, "camera.dim_in", "must be positive", "2 * embed_dim");

@@ -41,8 +41,7 @@ RelativeEdges CameraDecoderRelativeImpl::PairHead(const torch::Tensor& z_src, co
   return e;
 }
 
-RelativeCameraOutput CameraDecoderRelativeImpl::forward(const torch::Tensor& cam_token,
-                                                        RelativePairSet pairs) const {
+RelativeCameraOutput CameraDecoderRelativeImpl::forward(const torch::Tensor& cam_token, RelativePairSet pairs) const {
   RelativeCameraOutput out;
   out.projected = Project(cam_token);
   out.abs_pose_enc = PoseEncodingFromProjected(out.projected);
@@ -50,9 +49,8 @@ RelativeCameraOutput CameraDecoderRelativeImpl::forward(const torch::Tensor& cam
   const int64_t B = cam_token.size(0), S = cam_token.size(1);
   const auto opt = out.projected.options();
 
-  torch::Tensor mask = pairs == RelativePairSet::kCausal
-                           ? torch::triu(torch::ones({S, S}, opt.dtype(torch::kBool)), 1)
-                           : torch::logical_not(torch::eye(S, opt.dtype(torch::kBool)));
+  torch::Tensor mask = pairs == RelativePairSet::kCausal ? torch::triu(torch::ones({S, S}, opt.dtype(torch::kBool)), 1)
+                                                         : torch::logical_not(torch::eye(S, opt.dtype(torch::kBool)));
   const torch::Tensor idx = mask.nonzero();  // (P, 2), row-major order like torch.nonzero
   const torch::Tensor i_idx = idx.select(1, 0), j_idx = idx.select(1, 1);
 
@@ -85,8 +83,7 @@ StreamingCameraOutput CameraDecoderRelativeImpl::ForwardAgainstMemory(const torc
   out.abs_pose_enc = PoseEncodingFromProjected(out.projected);
   out.fov_hw = out.abs_pose_enc.slice(-1, 7, 9);
   const int64_t B = cam_token.size(0), N = cam_token.size(1);
-  RRR_CHECK(memory_projected.dim() == 3 && memory_projected.size(0) == B &&
-            memory_projected.size(2) == options_.dim_in)
+  RRR_CHECK(memory_projected.dim() == 3 && memory_projected.size(0) == B && memory_projected.size(2) == options_.dim_in)
       << "memory tokens of shape " << memory_projected.sizes();
   const int64_t M = memory_projected.size(1);
   // Pairs in (m, n) order: m-major, as the official memory path lays them out.

@@ -12,8 +12,7 @@ constexpr double kEncoderNormEps = 1e-5;  // nn.LayerNorm default, used througho
 constexpr int64_t kEncoderMlpRatio = 4;   // CameraEnc's mlp_ratio
 }  // namespace
 
-CameraEncoderImpl::CameraEncoderImpl(const CameraEncoderOptions& o, int64_t embed_dim,
-                                     const torch::TensorOptions& to) {
+CameraEncoderImpl::CameraEncoderImpl(const CameraEncoderOptions& o, int64_t embed_dim, const torch::TensorOptions& to) {
   pose_branch = register_module("pose_branch", Mlp(9, o.hidden, embed_dim, to));
   token_norm = register_module("token_norm", LayerNormLayer(embed_dim, kEncoderNormEps, to));
   auto list = register_module("trunk", torch::nn::ModuleList());

@@ -144,9 +144,8 @@ CheckpointLoadReport LoadCheckpointInto(torch::nn::Module& network, const std::s
   if (!report.ignored.empty()) {
     std::ostringstream names;
     for (size_t i = 0; i < report.ignored.size() && i < 5; ++i) names << (i ? ", " : "") << report.ignored[i];
-    RRR_LOG(kWarning) << path << ": ignoring " << report.ignored.size()
-                      << " tensor(s) the network does not use (" << names.str()
-                      << (report.ignored.size() > 5 ? ", ..." : "") << ")";
+    RRR_LOG(kWarning) << path << ": ignoring " << report.ignored.size() << " tensor(s) the network does not use ("
+                      << names.str() << (report.ignored.size() > 5 ? ", ..." : "") << ")";
   }
   RRR_LOG(kDebug) << path << ": loaded " << report.loaded << " parameters, prefix '" << report.prefix << "'";
   return report;
@@ -173,7 +172,8 @@ ModelConfig ResolveCheckpointModelConfig(const std::string& checkpoint, const st
   if (!model_config.empty()) return LoadModelConfig(model_config);
   const SafetensorsReader file(checkpoint);
   const auto stored = file.metadata().find("rrr_model_config");
-  if (stored != file.metadata().end()) return ParseModelConfig(stored->second, checkpoint + " (metadata rrr_model_config)");
+  if (stored != file.metadata().end())
+    return ParseModelConfig(stored->second, checkpoint + " (metadata rrr_model_config)");
   return ParseModelConfig(fallback_yaml, fallback_name);
 }
 

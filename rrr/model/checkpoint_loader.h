@@ -25,10 +25,10 @@
 namespace rrr {
 
 struct CheckpointLoadReport {
-  std::string prefix;                    // the detected key prefix ("" for bare names)
-  int64_t loaded = 0;                    // parameters filled
-  std::vector<std::string> aliased;      // network names filled from a tied / legacy key
-  std::vector<std::string> ignored;      // file keys the network does not use
+  std::string prefix;                // the detected key prefix ("" for bare names)
+  int64_t loaded = 0;                // parameters filled
+  std::vector<std::string> aliased;  // network names filled from a tied / legacy key
+  std::vector<std::string> ignored;  // file keys the network does not use
 };
 
 CheckpointLoadReport LoadCheckpoint(Da3Network& network, const std::string& path);

@@ -12,8 +12,8 @@
 namespace rrr {
 
 struct ComputeThreads {
-  int intra_op = 1;     // LibTorch intra-op threads used
-  int blas = -1;        // OpenBLAS threads set; -1 when the BLAS in use is not OpenBLAS
+  int intra_op = 1;  // LibTorch intra-op threads used
+  int blas = -1;     // OpenBLAS threads set; -1 when the BLAS in use is not OpenBLAS
 };
 
 // intra_op <= 0 means one per online core. blas_threads <= 0 means 1. When the process's BLAS is

@@ -68,12 +68,9 @@ CpuLinearKernel CurrentCpuLinearKernel() { return g_linear.load(); }
 
 const char* CpuLinearKernelName(CpuLinearKernel kernel) {
   switch (kernel) {
-    case CpuLinearKernel::kOneDnn:
-      return "onednn";
-    case CpuLinearKernel::kSplit:
-      return "split";
-    default:
-      return "plain";
+    case CpuLinearKernel::kOneDnn: return "onednn";
+    case CpuLinearKernel::kSplit: return "split";
+    default: return "plain";
   }
 }
 
@@ -106,7 +103,7 @@ bool CpuLinearApplies(const torch::Tensor& x, const torch::Tensor& weight) {
 torch::Tensor CpuLinear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias) {
   const int64_t rows = x.numel() / std::max<int64_t>(1, x.size(-1));
   return EffectiveCpuLinearKernel(rows) == CpuLinearKernel::kOneDnn ? OneDnnLinear(x, weight, bias)
-                                                                     : CpuSplitLinear(x, weight, bias);
+                                                                    : CpuSplitLinear(x, weight, bias);
 }
 
 torch::Tensor OneDnnLinear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias) {
@@ -172,8 +169,8 @@ torch::Tensor CpuTiledAttention(const torch::Tensor& q, const torch::Tensor& k, 
     const int64_t n = causal.tokens_per_frame;
     RRR_CHECK(lq % n == 0) << lq << " queries are not whole frames of " << n << " tokens";
     for (int64_t f = 0; f < lq / n; ++f) segments.push_back({f * n, n, causal.context_tokens + (f + 1) * n});
-    RRR_CHECK(segments.back().keys <= lk) << "frame-causal attention needs " << segments.back().keys
-                                          << " keys, got " << lk;
+    RRR_CHECK(segments.back().keys <= lk)
+        << "frame-causal attention needs " << segments.back().keys << " keys, got " << lk;
   } else {
     segments.push_back({0, lq, lk});
   }
@@ -182,7 +179,8 @@ torch::Tensor CpuTiledAttention(const torch::Tensor& q, const torch::Tensor& k, 
   const int64_t tile_rows = std::clamp(kTileScoreElements / max_keys, kMinTileRows, kMaxTileRows);
   std::vector<Segment> tiles;  // (start, rows, keys) of every query tile of one head
   for (const Segment& s : segments) {
-    for (int64_t r = 0; r < s.rows; r += tile_rows) tiles.push_back({s.start + r, std::min(tile_rows, s.rows - r), s.keys});
+    for (int64_t r = 0; r < s.rows; r += tile_rows)
+      tiles.push_back({s.start + r, std::min(tile_rows, s.rows - r), s.keys});
   }
 
   // The math path's rounding: q is scaled before the product, as (q * scale) k^T.

@@ -52,11 +52,11 @@ struct NetworkOutput {
   torch::Tensor ray, ray_conf;      // (B, S, 8h, 8w, 6), (B, S, 8h, 8w); undefined if skipped
   // Backbone
   BackboneOutput backbone;
-  torch::Tensor cam_enc_tokens;     // (B, S, C) when conditioned
+  torch::Tensor cam_enc_tokens;  // (B, S, C) when conditioned
   // DA3 absolute decoder
-  torch::Tensor pose_enc;           // (B, S, 9) c2w [t, q xyzw, fov_h, fov_w]
-  torch::Tensor extrinsics;         // (B, S, 3, 4) w2c
-  torch::Tensor intrinsics;         // (B, S, 3, 3)
+  torch::Tensor pose_enc;    // (B, S, 9) c2w [t, q xyzw, fov_h, fov_w]
+  torch::Tensor extrinsics;  // (B, S, 3, 4) w2c
+  torch::Tensor intrinsics;  // (B, S, 3, 3)
   // R^3 relative decoder (whole clip)
   RelativeCameraOutput relative;
 };

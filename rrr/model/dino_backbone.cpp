@@ -18,8 +18,8 @@ DinoVisionTransformerImpl::DinoVisionTransformerImpl(const BackboneOptions& o, c
   patch_embed = register_module("patch_embed", PatchEmbed(o.patch_size, 3, c, to));
   cls_token = register_parameter("cls_token", torch::empty({1, 1, c}, to));
   if (o.cross_frame()) camera_token = register_parameter("camera_token", torch::empty({1, 2, c}, to));
-  pos_embed = register_parameter("pos_embed",
-                                 torch::empty({1, 1 + int64_t{o.pos_embed_grid} * o.pos_embed_grid, c}, to));
+  pos_embed =
+      register_parameter("pos_embed", torch::empty({1, 1 + int64_t{o.pos_embed_grid} * o.pos_embed_grid, c}, to));
   auto list = register_module("blocks", torch::nn::ModuleList());
   for (int i = 0; i < o.depth; ++i) {
     BlockOptions bo;
@@ -35,15 +35,16 @@ DinoVisionTransformerImpl::DinoVisionTransformerImpl(const BackboneOptions& o, c
   norm = register_module("norm", LayerNormLayer(c, o.final_norm_eps, to));
 }
 
-BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
-                                                  const BackboneForwardOptions& fo) const {
+BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images, const BackboneForwardOptions& fo) const {
   const BackboneOptions& o = options_;
   RRR_CHECK(images.dim() == 5 && images.size(2) == 3) << "images must be (B, S, 3, H, W), got " << images.sizes();
   const int64_t b = images.size(0), s = images.size(1), img_h = images.size(3), img_w = images.size(4);
   const int64_t p = o.patch_size;
   if (img_h % p != 0 || img_w % p != 0 || img_h == 0 || img_w == 0) {
-    throw InputError("images", "shape", std::to_string(img_h) + "x" + std::to_string(img_w) +
-                     " is not a multiple of the patch size " + std::to_string(p), "H and W multiples of the patch");
+    throw InputError("images", "shape",
+                     std::to_string(img_h) + "x" + std::to_string(img_w) + " is not a multiple of the patch size " +
+                         std::to_string(p),
+                     "H and W multiples of the patch");
   }
   const int64_t gh = img_h / p, gw = img_w / p, n = 1 + gh * gw, c = o.embed_dim;
 
@@ -113,11 +114,15 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
         if (checkpoint) {
           const Block block = blocks[i];
           const RopeTable rope = rope_here ? rope_global : RopeTable();
-          x = CheckpointedCall([block, rope, layout](const torch::Tensor& in) {
-                return block->forward(in, rope.defined() ? &rope : nullptr, &layout);
-              }, x.reshape({b, s * n, c})).view({b, s, n, c});
+          x = CheckpointedCall(
+                  [block, rope, layout](const torch::Tensor& in) {
+                    return block->forward(in, rope.defined() ? &rope : nullptr, &layout);
+                  },
+                  x.reshape({b, s * n, c}))
+                  .view({b, s, n, c});
         } else {
-          x = blocks[i]->forward(x.reshape({b, s * n, c}), rope_here ? &rope_global : nullptr, &layout)
+          x = blocks[i]
+                  ->forward(x.reshape({b, s * n, c}), rope_here ? &rope_global : nullptr, &layout)
                   .view({b, s, n, c});
         }
         ++global_index;
@@ -125,19 +130,22 @@ BackboneOutput DinoVisionTransformerImpl::forward(const torch::Tensor& images,
         if (checkpoint) {
           const Block block = blocks[i];
           const RopeTable rope = rope_here ? rope_local : RopeTable();
-          x = CheckpointedCall([block, rope](const torch::Tensor& in) {
-                return block->forward(in, rope.defined() ? &rope : nullptr, nullptr);
-              }, x.reshape({b * s, n, c})).view({b, s, n, c});
+          x = CheckpointedCall(
+                  [block, rope](const torch::Tensor& in) {
+                    return block->forward(in, rope.defined() ? &rope : nullptr, nullptr);
+                  },
+                  x.reshape({b * s, n, c}))
+                  .view({b, s, n, c});
         } else {
-          x = blocks[i]->forward(x.reshape({b * s, n, c}), rope_here ? &rope_local : nullptr, nullptr)
+          x = blocks[i]
+                  ->forward(x.reshape({b * s, n, c}), rope_here ? &rope_local : nullptr, nullptr)
                   .view({b, s, n, c});
         }
         local_x = x;
       }
       if (std::find(o.out_layers.begin(), o.out_layers.end(), i) != o.out_layers.end()) {
         if (o.cat_token) {
-          out.features.push_back(
-              torch::cat({local_x.narrow(2, 1, n - 1), norm->forward(x.narrow(2, 1, n - 1))}, -1));
+          out.features.push_back(torch::cat({local_x.narrow(2, 1, n - 1), norm->forward(x.narrow(2, 1, n - 1))}, -1));
           if (i == last_out) out.camera_token = torch::cat({local_x.select(2, 0), x.select(2, 0)}, -1);
         } else {
           out.features.push_back(norm->forward(x.narrow(2, 1, n - 1)));

@@ -52,11 +52,11 @@ struct BackboneForwardOptions {
 };
 
 struct BackboneOutput {
-  std::vector<torch::Tensor> features;   // per out layer (B, S, h*w, 2C) [local | norm(global)]
-  torch::Tensor camera_token;            // (B, S, 2C) token 0 of the last out layer, not normalised
-  torch::Tensor frame_tokens_pre_global; // (B, S, h*w, C) norm(output of block alt_start - 1)
-  torch::Tensor frame_tokens_alt_start;  // (B, S, h*w, C) norm(output of block alt_start)
-  torch::Tensor memory_select_feat;      // (B, S, C) mean over patches of block alt_start - 1's input
+  std::vector<torch::Tensor> features;    // per out layer (B, S, h*w, 2C) [local | norm(global)]
+  torch::Tensor camera_token;             // (B, S, 2C) token 0 of the last out layer, not normalised
+  torch::Tensor frame_tokens_pre_global;  // (B, S, h*w, C) norm(output of block alt_start - 1)
+  torch::Tensor frame_tokens_alt_start;   // (B, S, h*w, C) norm(output of block alt_start)
+  torch::Tensor memory_select_feat;       // (B, S, C) mean over patches of block alt_start - 1's input
   int64_t grid_h = 0, grid_w = 0;
 };
 

@@ -31,8 +31,8 @@ FeatureFusionBlockImpl::FeatureFusionBlockImpl(int64_t features, bool has_residu
   out_conv = register_module("out_conv", Conv2dLayer(features, features, 1, 1, 0, true, options));
 }
 
-torch::Tensor FeatureFusionBlockImpl::forward(const torch::Tensor& top, const torch::Tensor& lateral,
-                                              int64_t out_h, int64_t out_w) const {
+torch::Tensor FeatureFusionBlockImpl::forward(const torch::Tensor& top, const torch::Tensor& lateral, int64_t out_h,
+                                              int64_t out_w) const {
   torch::Tensor y = top;
   if (res_conf_unit1 && lateral.defined()) y = y + res_conf_unit1->forward(lateral);
   y = res_conf_unit2->forward(y);

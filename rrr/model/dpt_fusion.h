@@ -34,8 +34,7 @@ class FeatureFusionBlockImpl : public torch::nn::Module {
 
   // top: the coarser path; lateral: the same-scale skip (undefined for refinenet4); out_h/out_w:
   // the target size, or <= 0 to double the input size.
-  torch::Tensor forward(const torch::Tensor& top, const torch::Tensor& lateral, int64_t out_h,
-                        int64_t out_w) const;
+  torch::Tensor forward(const torch::Tensor& top, const torch::Tensor& lateral, int64_t out_h, int64_t out_w) const;
 
   ResidualConvUnit res_conf_unit1{nullptr}, res_conf_unit2{nullptr};
   Conv2dLayer out_conv{nullptr};

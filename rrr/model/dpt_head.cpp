@@ -39,8 +39,7 @@ DptOutput DptHeadImpl::forward(const std::vector<torch::Tensor>& feats, int64_t 
   return out;
 }
 
-DptOutput DptHeadImpl::ForwardFrames(const std::vector<torch::Tensor>& feats, int64_t image_h,
-                                     int64_t image_w) const {
+DptOutput DptHeadImpl::ForwardFrames(const std::vector<torch::Tensor>& feats, int64_t image_h, int64_t image_w) const {
   const int64_t p = options_.patch_size;
   const int64_t ph = image_h / p, pw = image_w / p;
   const int64_t n = feats[0].size(0);

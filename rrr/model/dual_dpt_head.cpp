@@ -18,8 +18,7 @@ void DualDptOptions::Visit(OptionVisitor& v) {
 }
 
 void DualDptOptions::Check() const {
-  RequireOption(features > 0 && features % 8 == 0, "head.features", "must be a positive multiple of 8",
-                "e.g. 256");
+  RequireOption(features > 0 && features % 8 == 0, "head.features", "must be a positive multiple of 8", "e.g. 256");
   RequireOption(out_channels.size() == 4, "head.out_channels", "must list four widths", "[256, 512, 1024, 1024]");
   for (int c : out_channels) {
     RequireOption(c > 0 && c % 4 == 0, "head.out_channels", "every width must be a positive multiple of 4",
@@ -35,8 +34,7 @@ void DualDptOptions::Check() const {
 AuxNeckImpl::AuxNeckImpl(int64_t f, const torch::TensorOptions& options) {
   const int64_t widths[6] = {f, f / 2, f, f / 2, f, f / 2};
   for (int i = 0; i < 5; ++i) {
-    convs.push_back(
-        register_module(std::to_string(i), Conv2dLayer(widths[i], widths[i + 1], 3, 1, 1, true, options)));
+    convs.push_back(register_module(std::to_string(i), Conv2dLayer(widths[i], widths[i + 1], 3, 1, 1, true, options)));
   }
 }
 
@@ -45,8 +43,7 @@ torch::Tensor AuxNeckImpl::forward(torch::Tensor x) const {
   return x;
 }
 
-AuxOutputImpl::AuxOutputImpl(int64_t f, int64_t last, LayerNormLayer shared_norm,
-                             const torch::TensorOptions& options) {
+AuxOutputImpl::AuxOutputImpl(int64_t f, int64_t last, LayerNormLayer shared_norm, const torch::TensorOptions& options) {
   conv0 = register_module("0", Conv2dLayer(f / 2, last, 3, 1, 1, true, options));
   norm = register_module("2", std::move(shared_norm));
   conv5 = register_module("5", Conv2dLayer(last, 7, 1, 1, 0, true, options));
@@ -87,8 +84,7 @@ DptScratchImpl::DptScratchImpl(const DualDptOptions& o, const torch::TensorOptio
   }
 }
 
-DualDptHeadImpl::DualDptHeadImpl(const DualDptOptions& options, const torch::TensorOptions& to)
-    : options_(options) {
+DualDptHeadImpl::DualDptHeadImpl(const DualDptOptions& options, const torch::TensorOptions& to) : options_(options) {
   options_.Check();
   norm_ = register_module("norm", LayerNormLayer(options_.dim_in, options_.norm_eps, to));
   stages_ = DptStageLayers(*this, options_.dim_in, options_.out_channels, to);
@@ -126,8 +122,8 @@ DualDptOutput DualDptHeadImpl::forward(const std::vector<torch::Tensor>& feats, 
   return out;
 }
 
-DualDptOutput DualDptHeadImpl::ForwardFrames(const std::vector<torch::Tensor>& feats, int64_t image_h,
-                                             int64_t image_w, bool compute_ray) const {
+DualDptOutput DualDptHeadImpl::ForwardFrames(const std::vector<torch::Tensor>& feats, int64_t image_h, int64_t image_w,
+                                             bool compute_ray) const {
   const int64_t p = options_.patch_size;
   const int64_t ph = image_h / p, pw = image_w / p;
   const int64_t n = feats[0].size(0);

@@ -31,15 +31,15 @@
 namespace rrr {
 
 struct DualDptOptions {
-  int features = 256;                                // fusion width (DA3-Large 256, DA3-Small 64)
+  int features = 256;                                   // fusion width (DA3-Large 256, DA3-Small 64)
   std::vector<int> out_channels{256, 512, 1024, 1024};  // the four projection widths
-  int last_features = 32;                            // width before the final 1x1 conv (32 everywhere)
-  bool ray_branch = true;                            // the aux (ray) branch exists in the weights
+  int last_features = 32;                               // width before the final 1x1 conv (32 everywhere)
+  bool ray_branch = true;                               // the aux (ray) branch exists in the weights
   // Set by the network from the backbone, not read from the head section of a config:
-  int dim_in = 2048;         // 2 * embed_dim (the [local | global] out-layer features)
-  int patch_size = 14;       // image pixels per patch
-  double norm_eps = 1e-5;    // head.norm LayerNorm eps (nn.LayerNorm default)
-  int frame_chunk = 8;       // frames per pass through the head (bounds peak memory; no numeric effect)
+  int dim_in = 2048;       // 2 * embed_dim (the [local | global] out-layer features)
+  int patch_size = 14;     // image pixels per patch
+  double norm_eps = 1e-5;  // head.norm LayerNorm eps (nn.LayerNorm default)
+  int frame_chunk = 8;     // frames per pass through the head (bounds peak memory; no numeric effect)
 
   // Declares the config keys features, out_channels, last_features, ray_branch.
   void Visit(OptionVisitor& v);
@@ -79,8 +79,7 @@ TORCH_MODULE(AuxOutput);
 // depth + confidence; 1 for the DPT head's depth and sky outputs).
 class MainOutputImpl : public torch::nn::Module {
  public:
-  MainOutputImpl(int64_t features, int64_t last_features, const torch::TensorOptions& options,
-                 int64_t channels = 2);
+  MainOutputImpl(int64_t features, int64_t last_features, const torch::TensorOptions& options, int64_t channels = 2);
   torch::Tensor forward(const torch::Tensor& x) const;
   Conv2dLayer conv0{nullptr}, conv2{nullptr};
 };
@@ -91,8 +90,8 @@ class DptScratchImpl : public torch::nn::Module {
  public:
   DptScratchImpl(const DualDptOptions& options, const torch::TensorOptions& tensor_options);
 
-  std::vector<Conv2dLayer> layer_rn;            // layer1_rn .. layer4_rn
-  std::vector<FeatureFusionBlock> refinenet;    // refinenet1 .. refinenet4
+  std::vector<Conv2dLayer> layer_rn;          // layer1_rn .. layer4_rn
+  std::vector<FeatureFusionBlock> refinenet;  // refinenet1 .. refinenet4
   std::vector<FeatureFusionBlock> refinenet_aux;
   Conv2dLayer output_conv1{nullptr};
   MainOutput output_conv2{nullptr};

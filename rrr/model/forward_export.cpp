@@ -184,9 +184,12 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
   }
   outputs = ToHostFloat(std::move(outputs));
   SaveTensors(options.out, outputs,
-              {{"producer", "rrr forward"}, {"attention", options.attention},
-               {"condition", options.condition ? "true" : "false"}, {"family", config.family},
-               {"device", options.device}, {"precision", options.precision}});
+              {{"producer", "rrr forward"},
+               {"attention", options.attention},
+               {"condition", options.condition ? "true" : "false"},
+               {"family", config.family},
+               {"device", options.device},
+               {"precision", options.precision}});
   std::vector<std::pair<std::string, std::vector<int64_t>>> written;
   for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
   return written;

@@ -39,8 +39,7 @@ torch::Tensor LinearLayerImpl::forward(const torch::Tensor& x) const {
   return torch::linear(x, weight, bias);
 }
 
-LayerNormLayerImpl::LayerNormLayerImpl(int64_t dim, double eps_, const torch::TensorOptions& options)
-    : eps(eps_) {
+LayerNormLayerImpl::LayerNormLayerImpl(int64_t dim, double eps_, const torch::TensorOptions& options) : eps(eps_) {
   weight = register_parameter("weight", torch::empty({dim}, options));
   bias = register_parameter("bias", torch::empty({dim}, options));
 }
@@ -48,7 +47,8 @@ LayerNormLayerImpl::LayerNormLayerImpl(int64_t dim, double eps_, const torch::Te
 torch::Tensor LayerNormLayerImpl::forward(const torch::Tensor& x) const {
   // Under bf16 autocast a bf16 input meets fp32 weights; normalise in the weights' precision, as
   // CUDA autocast does for layer_norm (LibTorch 1.13's CPU kernel rejects mixed dtypes).
-  if (x.scalar_type() != weight.scalar_type()) return torch::layer_norm(x.to(weight.scalar_type()), {weight.size(0)}, weight, bias, eps);
+  if (x.scalar_type() != weight.scalar_type())
+    return torch::layer_norm(x.to(weight.scalar_type()), {weight.size(0)}, weight, bias, eps);
   return torch::layer_norm(x, {weight.size(0)}, weight, bias, eps);
 }
 

@@ -16,8 +16,8 @@ namespace rrr {
 // Conv2d: weight (out, in, k, k), optional bias (out); square kernel, stride and padding.
 class Conv2dLayerImpl : public torch::nn::Module {
  public:
-  Conv2dLayerImpl(int64_t in_channels, int64_t out_channels, int64_t kernel, int64_t stride, int64_t padding,
-                  bool bias, const torch::TensorOptions& options);
+  Conv2dLayerImpl(int64_t in_channels, int64_t out_channels, int64_t kernel, int64_t stride, int64_t padding, bool bias,
+                  const torch::TensorOptions& options);
   torch::Tensor forward(const torch::Tensor& x) const;
 
   torch::Tensor weight, bias;  // bias undefined when built without one

@@ -38,9 +38,7 @@ std::pair<torch::Tensor, torch::Tensor> KVCacheLayer::Stage(const torch::Tensor&
   return {k_.narrow(1, 0, total), v_.narrow(1, 0, total)};
 }
 
-torch::Tensor KVCacheLayer::keys() const {
-  return held_tokens_ > 0 ? k_.narrow(1, 0, held_tokens_) : torch::Tensor();
-}
+torch::Tensor KVCacheLayer::keys() const { return held_tokens_ > 0 ? k_.narrow(1, 0, held_tokens_) : torch::Tensor(); }
 torch::Tensor KVCacheLayer::values() const {
   return held_tokens_ > 0 ? v_.narrow(1, 0, held_tokens_) : torch::Tensor();
 }
@@ -85,8 +83,8 @@ void FrameKVCache::Clear() {
 
 void FrameKVCache::Restore(const std::vector<int64_t>& frame_ids, int64_t tokens_per_frame, int64_t capacity_tokens,
                            const std::vector<torch::Tensor>& keys, const std::vector<torch::Tensor>& values) {
-  RRR_CHECK(keys.size() == values.size()) << "KV cache restore: " << keys.size() << " key and " << values.size()
-                                          << " value tensors";
+  RRR_CHECK(keys.size() == values.size())
+      << "KV cache restore: " << keys.size() << " key and " << values.size() << " value tensors";
   const int64_t held = static_cast<int64_t>(frame_ids.size()) * tokens_per_frame;
   Clear();
   layers_.resize(keys.size());
@@ -115,8 +113,8 @@ void FrameKVCache::BeginStep(const std::vector<int64_t>& frame_ids, int64_t toke
     if (Contains(id)) throw Error("KV cache: frame " + std::to_string(id) + " is already held");
   }
   if (!frame_ids_.empty() && tokens_per_frame != tokens_per_frame_) {
-    throw Error("KV cache holds frames of " + std::to_string(tokens_per_frame_) +
-                " tokens; a frame of " + std::to_string(tokens_per_frame) + " tokens cannot join");
+    throw Error("KV cache holds frames of " + std::to_string(tokens_per_frame_) + " tokens; a frame of " +
+                std::to_string(tokens_per_frame) + " tokens cannot join");
   }
   if (layers_.empty()) layers_.resize(num_layers);
   RRR_CHECK(static_cast<int>(layers_.size()) == num_layers) << "KV cache built for another network";

@@ -27,7 +27,7 @@ class KVCacheLayer {
   // Writes k, v (BH, T_new, d) after the held tokens (growing the buffers if needed) and
   // returns views of held + staged keys / values, (BH, held_tokens + T_new, d).
   std::pair<torch::Tensor, torch::Tensor> Stage(const torch::Tensor& k, const torch::Tensor& v);
-  torch::Tensor keys() const;    // (BH, held_tokens, d) view; undefined when empty
+  torch::Tensor keys() const;  // (BH, held_tokens, d) view; undefined when empty
   torch::Tensor values() const;
   int64_t held_tokens() const { return held_tokens_; }
   int64_t staged_tokens() const { return staged_tokens_; }

@@ -34,8 +34,8 @@ void BackboneOptions::Visit(OptionVisitor& v) {
 
 void BackboneOptions::Check() const {
   RequireOption(embed_dim > 0, "backbone.embed_dim", "must be positive", "> 0");
-  RequireOption(num_heads > 0 && embed_dim % num_heads == 0, "backbone.num_heads",
-                "must divide embed_dim", "a divisor of embed_dim");
+  RequireOption(num_heads > 0 && embed_dim % num_heads == 0, "backbone.num_heads", "must divide embed_dim",
+                "a divisor of embed_dim");
   RequireOption(head_dim() % 4 == 0, "backbone.num_heads", "head dim must be a multiple of 4 (2D RoPE)",
                 "embed_dim / num_heads divisible by 4");
   RequireOption(depth > 0, "backbone.depth", "must be positive", "> 0");
@@ -50,8 +50,8 @@ void BackboneOptions::Check() const {
   for (size_t k = 0; k < out_layers.size(); ++k) {
     RequireOption(out_layers[k] >= 0 && out_layers[k] < depth, "backbone.out_layers",
                   "index " + std::to_string(out_layers[k]) + " out of range", "0 <= index < depth");
-    RequireOption(k == 0 || out_layers[k] > out_layers[k - 1], "backbone.out_layers",
-                  "not strictly ascending", "ascending block indices");
+    RequireOption(k == 0 || out_layers[k] > out_layers[k - 1], "backbone.out_layers", "not strictly ascending",
+                  "ascending block indices");
   }
   RequireOption(block_norm_eps > 0, "backbone.block_norm_eps", "must be positive", "> 0");
   RequireOption(final_norm_eps > 0, "backbone.final_norm_eps", "must be positive", "> 0");
@@ -98,8 +98,7 @@ void ModelConfig::Check() const {
                 "family " + family + " does not fit decoder " + camera.decoder,
                 "da3 with absolute, r3 with relative, da3_mono with none");
   if (mono()) {
-    RequireOption(!backbone.cross_frame(), "backbone.alt_start", "da3_mono networks have no cross-frame blocks",
-                  "-1");
+    RequireOption(!backbone.cross_frame(), "backbone.alt_start", "da3_mono networks have no cross-frame blocks", "-1");
     RequireOption(!head.ray_branch, "head.ray_branch", "the DPT head of da3_mono has no ray branch", "false");
   } else {
     RequireOption(backbone.cross_frame(), "backbone.alt_start",
@@ -109,8 +108,8 @@ void ModelConfig::Check() const {
                 "only da3 networks have a camera encoder", "no encoder section for family " + family);
   RequireOption(camera.encoder.num_heads == 0 || backbone.embed_dim % camera.encoder.num_heads == 0,
                 "camera.encoder.num_heads", "must divide embed_dim", "a divisor of embed_dim");
-  RequireOption(backbone.out_layers.size() == 4, "backbone.out_layers",
-                "the DPT heads take exactly four out layers", "4 block indices");
+  RequireOption(backbone.out_layers.size() == 4, "backbone.out_layers", "the DPT heads take exactly four out layers",
+                "4 block indices");
   DualDptOptions head_check = head;
   head_check.dim_in = backbone.feature_dim();
   head_check.patch_size = backbone.patch_size;

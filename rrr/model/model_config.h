@@ -27,22 +27,22 @@
 namespace rrr {
 
 struct BackboneOptions {
-  int embed_dim = 1024;                   // token width C
-  int depth = 24;                         // number of transformer blocks
-  int num_heads = 16;                     // attention heads (head dim = C / heads)
-  double mlp_ratio = 4.0;                 // MLP hidden width = int(C * mlp_ratio)
-  int patch_size = 14;                    // pixels per patch side
-  int pos_embed_grid = 37;                // pos_embed holds 1 + grid^2 tokens
-  int alt_start = 8;                      // camera token enters here; global = odd blocks >= alt_start;
-                                          // -1: every block per frame, no camera token (DA3-Metric / Mono)
-  int qknorm_start = 8;                   // q/k LayerNorm from this block on (-1: none)
-  int rope_start = 8;                     // 2D RoPE from this block on (-1: none)
-  double rope_freq = 100.0;               // RoPE base frequency (<= 0: no RoPE)
+  int embed_dim = 1024;                         // token width C
+  int depth = 24;                               // number of transformer blocks
+  int num_heads = 16;                           // attention heads (head dim = C / heads)
+  double mlp_ratio = 4.0;                       // MLP hidden width = int(C * mlp_ratio)
+  int patch_size = 14;                          // pixels per patch side
+  int pos_embed_grid = 37;                      // pos_embed holds 1 + grid^2 tokens
+  int alt_start = 8;                            // camera token enters here; global = odd blocks >= alt_start;
+                                                // -1: every block per frame, no camera token (DA3-Metric / Mono)
+  int qknorm_start = 8;                         // q/k LayerNorm from this block on (-1: none)
+  int rope_start = 8;                           // 2D RoPE from this block on (-1: none)
+  double rope_freq = 100.0;                     // RoPE base frequency (<= 0: no RoPE)
   std::vector<int> out_layers{11, 15, 19, 23};  // blocks feeding the head, ascending
-  double block_norm_eps = 1e-6;           // norm1 / norm2 eps
-  double final_norm_eps = 1e-5;           // backbone final norm eps
-  double qk_norm_eps = 1e-5;              // q_norm / k_norm eps
-  bool cat_token = true;                  // out-layer features [local | norm(x)] (2C); false: norm(x) (C)
+  double block_norm_eps = 1e-6;                 // norm1 / norm2 eps
+  double final_norm_eps = 1e-5;                 // backbone final norm eps
+  double qk_norm_eps = 1e-5;                    // q_norm / k_norm eps
+  bool cat_token = true;                        // out-layer features [local | norm(x)] (2C); false: norm(x) (C)
 
   int head_dim() const { return embed_dim / num_heads; }
   int mlp_hidden() const { return static_cast<int>(embed_dim * mlp_ratio); }
@@ -74,9 +74,9 @@ struct CameraOptions {
 };
 
 struct ModelConfig {
-  std::string family = "da3";          // da3 | r3 | da3_mono
+  std::string family = "da3";  // da3 | r3 | da3_mono
   BackboneOptions backbone;
-  DualDptOptions head;                 // features, out_channels, last_features, ray_branch
+  DualDptOptions head;  // features, out_channels, last_features, ray_branch
   CameraOptions camera;
   std::string weights_prefix = "model.";  // key prefix of the checkpoint files
 

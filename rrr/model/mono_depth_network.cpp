@@ -3,15 +3,14 @@
 
 #include <torch/torch.h>
 
-
 #include "rrr/core/error.h"
 
 namespace rrr {
 
 namespace {
-constexpr double kSkyThreshold = 0.3;   // compute_sky_mask: non-sky where sky < 0.3
-constexpr double kSkyQuantile = 0.99;   // sky pixels take this quantile of the non-sky depth
-constexpr int64_t kSkyMinPixels = 10;   // both sets need more than this many pixels
+constexpr double kSkyThreshold = 0.3;  // compute_sky_mask: non-sky where sky < 0.3
+constexpr double kSkyQuantile = 0.99;  // sky pixels take this quantile of the non-sky depth
+constexpr int64_t kSkyMinPixels = 10;  // both sets need more than this many pixels
 }  // namespace
 
 torch::Tensor FillSkyWithFarDepth(const torch::Tensor& depth, const torch::Tensor& sky, torch::Tensor* fill) {

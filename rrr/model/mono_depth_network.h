@@ -29,10 +29,10 @@
 namespace rrr {
 
 struct MonoDepthOutput {
-  torch::Tensor depth;          // (B, S, H, W) after the sky step
-  torch::Tensor depth_head;     // (B, S, H, W) the DPT head's depth before it
-  torch::Tensor sky;            // (B, S, H, W)
-  torch::Tensor sky_depth;      // scalar: the depth given to sky pixels; undefined when not applied
+  torch::Tensor depth;       // (B, S, H, W) after the sky step
+  torch::Tensor depth_head;  // (B, S, H, W) the DPT head's depth before it
+  torch::Tensor sky;         // (B, S, H, W)
+  torch::Tensor sky_depth;   // scalar: the depth given to sky pixels; undefined when not applied
   BackboneOutput backbone;
 };
 

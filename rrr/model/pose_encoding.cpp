@@ -31,20 +31,19 @@ torch::Tensor MatrixToQuaternionXyzw(const torch::Tensor& R) {
   flat_shape.push_back(9);
   const torch::Tensor m = R.reshape(flat_shape);
   auto e = [&](int idx) { return m.select(-1, idx); };
-  const torch::Tensor m00 = e(0), m01 = e(1), m02 = e(2), m10 = e(3), m11 = e(4), m12 = e(5), m20 = e(6),
-                      m21 = e(7), m22 = e(8);
-  const torch::Tensor x = torch::stack(
-      {1.0 + m00 + m11 + m22, 1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22}, -1);
+  const torch::Tensor m00 = e(0), m01 = e(1), m02 = e(2), m10 = e(3), m11 = e(4), m12 = e(5), m20 = e(6), m21 = e(7),
+                      m22 = e(8);
+  const torch::Tensor x =
+      torch::stack({1.0 + m00 + m11 + m22, 1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22}, -1);
   // _sqrt_positive_part (no-grad branch): where(x > 0, sqrt(x), 0).
   const torch::Tensor q_abs = torch::where(x > 0, torch::sqrt(x), torch::zeros_like(x));
   const torch::Tensor qa0 = q_abs.select(-1, 0), qa1 = q_abs.select(-1, 1), qa2 = q_abs.select(-1, 2),
                       qa3 = q_abs.select(-1, 3);
-  const torch::Tensor by_rijk = torch::stack(
-      {torch::stack({qa0.pow(2), m21 - m12, m02 - m20, m10 - m01}, -1),
-       torch::stack({m21 - m12, qa1.pow(2), m10 + m01, m02 + m20}, -1),
-       torch::stack({m02 - m20, m10 + m01, qa2.pow(2), m12 + m21}, -1),
-       torch::stack({m10 - m01, m20 + m02, m21 + m12, qa3.pow(2)}, -1)},
-      -2);
+  const torch::Tensor by_rijk = torch::stack({torch::stack({qa0.pow(2), m21 - m12, m02 - m20, m10 - m01}, -1),
+                                              torch::stack({m21 - m12, qa1.pow(2), m10 + m01, m02 + m20}, -1),
+                                              torch::stack({m02 - m20, m10 + m01, qa2.pow(2), m12 + m21}, -1),
+                                              torch::stack({m10 - m01, m20 + m02, m21 + m12, qa3.pow(2)}, -1)},
+                                             -2);
   const torch::Tensor floor = torch::scalar_tensor(0.1, q_abs.options());
   const torch::Tensor candidates = by_rijk / (2.0 * torch::maximum(q_abs.unsqueeze(-1), floor));
   // Pick the candidate row of the largest q_abs (first one on ties, like argmax + one_hot).

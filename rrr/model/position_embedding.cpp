@@ -23,12 +23,12 @@ torch::Tensor InterpolatePositionEmbedding(const torch::Tensor& pos_embed, int64
   const std::vector<double> scale = {(static_cast<double>(grid_h) + kOffset) / static_cast<double>(m),
                                      (static_cast<double>(grid_w) + kOffset) / static_cast<double>(m)};
   namespace F = torch::nn::functional;
-  torch::Tensor resized = F::interpolate(
-      grid, F::InterpolateFuncOptions()
-                .scale_factor(scale)
-                .mode(torch::kBicubic)
-                .align_corners(false)
-                .recompute_scale_factor(false));  // use the factor itself (PyTorch's default), silently
+  torch::Tensor resized =
+      F::interpolate(grid, F::InterpolateFuncOptions()
+                               .scale_factor(scale)
+                               .mode(torch::kBicubic)
+                               .align_corners(false)
+                               .recompute_scale_factor(false));  // use the factor itself (PyTorch's default), silently
   RRR_CHECK(resized.size(2) == grid_h && resized.size(3) == grid_w)
       << "pos-embed interpolation gave " << resized.sizes() << " for a " << grid_h << "x" << grid_w << " grid";
   resized = resized.permute({0, 2, 3, 1}).reshape({1, grid_h * grid_w, dim});

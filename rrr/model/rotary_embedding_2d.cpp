@@ -20,7 +20,7 @@ RopeTable MakeRopeTable(int64_t grid_h, int64_t grid_w, int64_t head_dim, double
   const int64_t half = head_dim / 2;  // D
   const auto f32 = torch::TensorOptions().dtype(torch::kFloat32);
   torch::Tensor exponents = torch::arange(0, half, 2, f32) / static_cast<double>(half);
-  torch::Tensor inv_freq = 1.0 / torch::pow(base, exponents);         // (D/2)
+  torch::Tensor inv_freq = 1.0 / torch::pow(base, exponents);  // (D/2)
   torch::Tensor angles_y = ipos.select(1, 0).to(torch::kFloat32).unsqueeze(1) * inv_freq.unsqueeze(0);
   torch::Tensor angles_x = ipos.select(1, 1).to(torch::kFloat32).unsqueeze(1) * inv_freq.unsqueeze(0);
   angles_y = torch::cat({angles_y, angles_y}, -1);  // (N, D)

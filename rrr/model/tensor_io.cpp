@@ -67,8 +67,7 @@ void AddTensor(SafetensorsWriter& writer, const std::string& name, const torch::
   writer.Add(name, DtypeName(t, name), t.sizes().vec(), t.data_ptr(), t.numel() * t.element_size());
 }
 
-void SaveTensors(const std::string& path,
-                 const std::vector<std::pair<std::string, torch::Tensor>>& tensors,
+void SaveTensors(const std::string& path, const std::vector<std::pair<std::string, torch::Tensor>>& tensors,
                  const std::map<std::string, std::string>& metadata) {
   SafetensorsWriter writer;
   for (const auto& [name, tensor] : tensors) AddTensor(writer, name, tensor);

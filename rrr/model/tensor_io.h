@@ -28,8 +28,7 @@ void AddTensor(SafetensorsWriter& writer, const std::string& name, const torch::
 
 // Writes the tensors (any of float32/16, bfloat16, float64, int64/32/16/8, uint8, bool; moved to
 // CPU and made contiguous) in the given order, atomically, with string metadata.
-void SaveTensors(const std::string& path,
-                 const std::vector<std::pair<std::string, torch::Tensor>>& tensors,
+void SaveTensors(const std::string& path, const std::vector<std::pair<std::string, torch::Tensor>>& tensors,
                  const std::map<std::string, std::string>& metadata);
 
 }  // namespace rrr

@@ -14,7 +14,9 @@ namespace rrr::torch_compat {
 bool AutocastEnabled(c10::DeviceType device) { return at::autocast::is_autocast_enabled(device); }
 void SetAutocastEnabled(c10::DeviceType device, bool enabled) { at::autocast::set_autocast_enabled(device, enabled); }
 c10::ScalarType AutocastDtype(c10::DeviceType device) { return at::autocast::get_autocast_dtype(device); }
-void SetAutocastDtype(c10::DeviceType device, c10::ScalarType dtype) { at::autocast::set_autocast_dtype(device, dtype); }
+void SetAutocastDtype(c10::DeviceType device, c10::ScalarType dtype) {
+  at::autocast::set_autocast_dtype(device, dtype);
+}
 
 #else  // 1.13 - 2.3: one call per backend; "gpu" / plain names are CUDA's
 
@@ -29,7 +31,8 @@ void SetAutocastEnabled(c10::DeviceType device, bool enabled) {
   }
 }
 c10::ScalarType AutocastDtype(c10::DeviceType device) {
-  return device == c10::DeviceType::CPU ? at::autocast::get_autocast_cpu_dtype() : at::autocast::get_autocast_gpu_dtype();
+  return device == c10::DeviceType::CPU ? at::autocast::get_autocast_cpu_dtype()
+                                        : at::autocast::get_autocast_gpu_dtype();
 }
 void SetAutocastDtype(c10::DeviceType device, c10::ScalarType dtype) {
   if (device == c10::DeviceType::CPU) {

@@ -32,7 +32,7 @@ struct TensorImpl;
 namespace c10d {
 class Backend;
 class ProcessGroup;
-}
+}  // namespace c10d
 
 namespace rrr::torch_compat {
 

@@ -26,8 +26,7 @@ TORCH_MODULE(LayerScale);
 // fc1 -> GELU (erf) -> fc2.
 class MlpImpl : public torch::nn::Module {
  public:
-  MlpImpl(int64_t in_features, int64_t hidden_features, int64_t out_features,
-          const torch::TensorOptions& options);
+  MlpImpl(int64_t in_features, int64_t hidden_features, int64_t out_features, const torch::TensorOptions& options);
   torch::Tensor forward(const torch::Tensor& x) const;
   LinearLayer fc1{nullptr}, fc2{nullptr};
 };

@@ -44,16 +44,15 @@ UvEmbeddingAxes UvPositionEmbeddingAxes(int64_t channels, int64_t ph, int64_t pw
   return axes;
 }
 
-torch::Tensor UvPositionEmbedding(int64_t channels, int64_t ph, int64_t pw, int64_t image_width,
-                                  int64_t image_height, const torch::TensorOptions& options, double ratio) {
+torch::Tensor UvPositionEmbedding(int64_t channels, int64_t ph, int64_t pw, int64_t image_width, int64_t image_height,
+                                  const torch::TensorOptions& options, double ratio) {
   const UvEmbeddingAxes axes = UvPositionEmbeddingAxes(channels, ph, pw, image_width, image_height, options, ratio);
   const int64_t half = channels / 2;
-  return torch::cat({axes.u.view({half, 1, pw}).expand({half, ph, pw}), axes.v.view({half, ph, 1}).expand({half, ph, pw})},
-                    0);
+  return torch::cat(
+      {axes.u.view({half, 1, pw}).expand({half, ph, pw}), axes.v.view({half, ph, 1}).expand({half, ph, pw})}, 0);
 }
 
-torch::Tensor AddUvPositionEmbedding(const torch::Tensor& x, int64_t image_width, int64_t image_height,
-                                     double ratio) {
+torch::Tensor AddUvPositionEmbedding(const torch::Tensor& x, int64_t image_width, int64_t image_height, double ratio) {
   RRR_CHECK(x.dim() == 4) << "expected (N, C, h, w), got " << x.sizes();
   const int64_t c = x.size(1), ph = x.size(2), pw = x.size(3), half = c / 2;
   const UvEmbeddingAxes axes = UvPositionEmbeddingAxes(c, ph, pw, image_width, image_height, x.options(), ratio);

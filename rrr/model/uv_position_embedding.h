@@ -18,14 +18,12 @@ struct UvEmbeddingAxes {
   torch::Tensor u, v;
 };
 UvEmbeddingAxes UvPositionEmbeddingAxes(int64_t channels, int64_t ph, int64_t pw, int64_t image_width,
-                                        int64_t image_height, const torch::TensorOptions& options,
-                                        double ratio = 0.1);
+                                        int64_t image_height, const torch::TensorOptions& options, double ratio = 0.1);
 
 // The (C, ph, pw) embedding (already scaled by `ratio`) for a map of that size in an image of
 // image_width x image_height pixels. C must be a multiple of 4.
-torch::Tensor UvPositionEmbedding(int64_t channels, int64_t ph, int64_t pw, int64_t image_width,
-                                  int64_t image_height, const torch::TensorOptions& options,
-                                  double ratio = 0.1);
+torch::Tensor UvPositionEmbedding(int64_t channels, int64_t ph, int64_t pw, int64_t image_width, int64_t image_height,
+                                  const torch::TensorOptions& options, double ratio = 0.1);
 
 // x + UvPositionEmbedding(...) broadcast over the batch, bit for bit, computed from the two axes
 // without materialising the embedding; x is (N, C, ph, pw).

@@ -42,7 +42,8 @@ void Validate(const PoseGraph& graph) {
     const PoseGraphEdge& e = graph.edges[k];
     const std::string where = "edge " + std::to_string(k);
     if (e.reference < 0 || e.reference >= n || e.target < 0 || e.target >= n || e.reference == e.target) {
-      throw InputError("pose graph", where, "bad node indices", "two different nodes in [0, " + std::to_string(n) + ")");
+      throw InputError("pose graph", where, "bad node indices",
+                       "two different nodes in [0, " + std::to_string(n) + ")");
     }
     if (!(e.rotation_weight >= 0.0) || !(e.translation_weight >= 0.0) || !std::isfinite(e.rotation_weight) ||
         !std::isfinite(e.translation_weight) || !e.target_from_reference.AllFinite()) {
@@ -80,8 +81,8 @@ double PoseGraphCost(const PoseGraph& graph, const PoseGraphOptions& options) {
     const EdgeConstants c = MakeEdgeConstants(e, wi.rotation(), wj.rotation());
     const double xi[6] = {0, 0, 0, wi.translation()[0], wi.translation()[1], wi.translation()[2]};
     const double xj[6] = {0, 0, 0, wj.translation()[0], wj.translation()[1], wj.translation()[2]};
-    cost += EdgeCost(xi, xj, c, e.rotation_weight, e.translation_weight, options.huber_rotation,
-                     options.huber_translation);
+    cost +=
+        EdgeCost(xi, xj, c, e.rotation_weight, e.translation_weight, options.huber_rotation, options.huber_translation);
   }
   return cost;
 }
@@ -108,11 +109,10 @@ PoseGraphReport RefinePoseGraph(PoseGraph& graph, const PoseGraphOptions& option
         new ceres::AutoDiffCostFunction<RotationResidual, 9, 6, 6>(new RotationResidual{c}),
         new ceres::ScaledLoss(new ceres::HuberLoss(options.huber_rotation), e.rotation_weight, ceres::TAKE_OWNERSHIP),
         x[e.reference].data(), x[e.target].data());
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<TranslationResidual, 3, 6, 6>(new TranslationResidual{c}),
-        new ceres::ScaledLoss(new ceres::HuberLoss(options.huber_translation), e.translation_weight,
-                              ceres::TAKE_OWNERSHIP),
-        x[e.reference].data(), x[e.target].data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TranslationResidual, 3, 6, 6>(new TranslationResidual{c}),
+                             new ceres::ScaledLoss(new ceres::HuberLoss(options.huber_translation),
+                                                   e.translation_weight, ceres::TAKE_OWNERSHIP),
+                             x[e.reference].data(), x[e.target].data());
   }
   for (int f : graph.fixed_nodes) {
     if (problem.HasParameterBlock(x[f].data())) problem.SetParameterBlockConstant(x[f].data());

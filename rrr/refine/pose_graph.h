@@ -27,9 +27,9 @@ struct PoseGraphEdge {
 };
 
 struct PoseGraph {
-  std::vector<Rigid3> cam_from_world;   // initial poses in, refined poses out
+  std::vector<Rigid3> cam_from_world;  // initial poses in, refined poses out
   std::vector<PoseGraphEdge> edges;
-  std::vector<int> fixed_nodes = {0};   // T_1 fixed by default
+  std::vector<int> fixed_nodes = {0};  // T_1 fixed by default
 };
 
 struct PoseGraphReport {

@@ -17,9 +17,9 @@
 namespace rrr {
 
 struct EdgeConstants {
-  double r0_i[9];        // initial world_from_cam rotation of node i, row-major
+  double r0_i[9];  // initial world_from_cam rotation of node i, row-major
   double r0_j[9];
-  double r_meas[9];      // measured R_ij, row-major
+  double r_meas[9];  // measured R_ij, row-major
   double t_meas[3];
 };
 

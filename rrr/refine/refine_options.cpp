@@ -5,7 +5,8 @@ namespace rrr {
 void PoseGraphOptions::Visit(OptionVisitor& v) {
   v.Field("huber_rotation", huber_rotation, "Huber threshold on the chordal rotation residual ||R - R_hat||_F");
   v.Field("huber_translation", huber_translation, "Huber threshold on the translation residual (scene units)");
-  v.EnumField("weighting", weighting, {"softplus", "unit"}, "softplus: edge weights softplus(logit); unit: all edges weigh 1");
+  v.EnumField("weighting", weighting, {"softplus", "unit"},
+              "softplus: edge weights softplus(logit); unit: all edges weigh 1");
   v.Field("max_iterations", max_iterations, "Levenberg-Marquardt iterations (Ceres)");
   v.Field("function_tolerance", function_tolerance, "stop when |cost change| / cost is below this");
   v.Field("gradient_tolerance", gradient_tolerance, "stop when the max norm of the projected gradient is below this");

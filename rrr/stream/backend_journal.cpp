@@ -47,7 +47,8 @@ class Cursor {
   }
   uint64_t Count(const char* what, size_t element_bytes) {
     const uint64_t n = Get<uint64_t>(what);
-    if (element_bytes == 0 || n > (end_ - at_) / element_bytes) Fail(std::string("count of ") + what + " exceeds the record");
+    if (element_bytes == 0 || n > (end_ - at_) / element_bytes)
+      Fail(std::string("count of ") + what + " exceeds the record");
     return n;
   }
   PairEdge Edge() {
@@ -108,9 +109,7 @@ std::string EncodeBackendCall(const BackendCall& call) {
       Put<uint8_t>(payload, call.depth_scale.has_value() ? 1 : 0);
       Put<double>(payload, call.depth_scale.value_or(0.0));
       break;
-    case BackendCall::Kind::kAnchorScale:
-      Put<double>(payload, call.anchor_scale);
-      break;
+    case BackendCall::Kind::kAnchorScale: Put<double>(payload, call.anchor_scale); break;
   }
   RRR_CHECK(payload.size() < (1ull << 32)) << "back-end journal record too large";
   std::string record;
@@ -124,9 +123,9 @@ BackendJournalWriter::BackendJournalWriter(std::string path, int64_t resume_at) 
   } else {
     file_ = std::fopen(path_.c_str(), "r+b");
     struct stat info {};
-    if (file_ != nullptr && (::fstat(::fileno(file_), &info) != 0 || info.st_size < resume_at ||
-                             ::ftruncate(::fileno(file_), static_cast<off_t>(resume_at)) != 0 ||
-                             std::fseek(file_, 0, SEEK_END) != 0)) {
+    if (file_ != nullptr &&
+        (::fstat(::fileno(file_), &info) != 0 || info.st_size < resume_at ||
+         ::ftruncate(::fileno(file_), static_cast<off_t>(resume_at)) != 0 || std::fseek(file_, 0, SEEK_END) != 0)) {
       std::fclose(file_);
       throw InputError(path_, "size", "shorter than the resume state records", std::to_string(resume_at) + " bytes");
     }
@@ -165,7 +164,8 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
     const uint8_t kind = c.Get<uint8_t>("the record kind");
     if (kind < 1 || kind > 4) c.Fail("unknown record kind " + std::to_string(kind));
     constexpr uint8_t kLegacyFuseBridgeReplay = 3;  // the same record as kCompleteReset
-    call.kind = kind == kLegacyFuseBridgeReplay ? BackendCall::Kind::kCompleteReset : static_cast<BackendCall::Kind>(kind);
+    call.kind =
+        kind == kLegacyFuseBridgeReplay ? BackendCall::Kind::kCompleteReset : static_cast<BackendCall::Kind>(kind);
     if (call.kind == BackendCall::Kind::kPushFrame) {
       call.frame = c.Get<int64_t>("the frame id");
       const uint64_t tokens = c.Count("the token", 8);
@@ -178,7 +178,8 @@ std::vector<BackendCall> ParseBackendJournal(const std::string& data, const std:
       for (uint64_t k = 0; k < edges; ++k) call.edges.push_back(c.Edge());
     } else if (call.kind == BackendCall::Kind::kAnchorScale) {
       call.anchor_scale = c.Get<double>("the anchor scale");
-      if (!std::isfinite(call.anchor_scale) || !(call.anchor_scale > 0.0)) c.Fail("an anchor scale that is not a positive number");
+      if (!std::isfinite(call.anchor_scale) || !(call.anchor_scale > 0.0))
+        c.Fail("an anchor scale that is not a positive number");
     } else {
       const uint64_t edges = c.Count("the bridge edges", kEdgeBytes + 8);
       for (uint64_t k = 0; k < edges; ++k) {

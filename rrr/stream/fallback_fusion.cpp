@@ -49,8 +49,8 @@ DepthScaleEstimate EstimateDepthScaleRansac(const std::vector<DepthScalePair>& p
   std::vector<float> ratios(n);  // float32, as the official code divides
   for (std::size_t k = 0; k < n; ++k) ratios[k] = old_values[k] / new_values[k];
   const auto [lo, hi] = std::minmax_element(ratios.begin(), ratios.end());
-  out.independent_of_draws = *lo >= kMinScale && *hi <= kMaxScale &&
-                             std::log(static_cast<double>(*hi) / *lo) < options.inlier_log_ratio;
+  out.independent_of_draws =
+      *lo >= kMinScale && *hi <= kMaxScale && std::log(static_cast<double>(*hi) / *lo) < options.inlier_log_ratio;
 
   std::vector<std::size_t> samples;
   if (n <= static_cast<std::size_t>(options.iterations)) {

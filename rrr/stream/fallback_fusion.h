@@ -36,10 +36,10 @@ struct DepthScaleOptions {
 };
 
 struct DepthScaleEstimate {
-  double scale = 1.0;        // 1.0 when there are too few pixels (as the official code returns)
-  std::int64_t pixels = 0;   // pixels that entered the fit
+  double scale = 1.0;             // 1.0 when there are too few pixels (as the official code returns)
+  std::int64_t pixels = 0;        // pixels that entered the fit
   std::int64_t best_inliers = 0;  // inliers of the winning hypothesis
-  int hypotheses = 0;        // hypotheses drawn
+  int hypotheses = 0;             // hypotheses drawn
   // True when every pixel is an inlier of every hypothesis drawn: then the first hypothesis wins
   // and the refit covers all pixels, so the estimate does not depend on which pixels were drawn.
   bool independent_of_draws = false;

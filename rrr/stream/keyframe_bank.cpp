@@ -37,8 +37,7 @@ double KeyframeBank::MaxSimilarity(const std::vector<double>& summary) const {
 }
 
 AdmissionDecision KeyframeBank::Offer(int64_t frame, const std::vector<double>& token,
-                                      const std::vector<std::pair<int64_t, double>>& pair_confidence,
-                                      double score) {
+                                      const std::vector<std::pair<int64_t, double>>& pair_confidence, double score) {
   AdmissionDecision d;
   std::vector<double> summary = NormalizeToken(token);
   ++offers_;

@@ -20,9 +20,9 @@ namespace rrr {
 
 struct AdmissionDecision {
   bool admitted = false;
-  bool forced = false;                 // by max_interval (or as the first entry)
-  double max_similarity = -1.0;        // to the bank before admission (-1 when empty)
-  std::optional<int64_t> culled;       // frame evicted to make room
+  bool forced = false;            // by max_interval (or as the first entry)
+  double max_similarity = -1.0;   // to the bank before admission (-1 when empty)
+  std::optional<int64_t> culled;  // frame evicted to make room
 };
 
 class KeyframeBank {
@@ -38,7 +38,7 @@ class KeyframeBank {
   void Clear();
 
   bool Contains(int64_t frame) const;
-  std::vector<int64_t> Frames() const;   // insertion order
+  std::vector<int64_t> Frames() const;  // insertion order
   std::size_t size() const { return entries_.size(); }
   const std::vector<BankEntry>& entries() const { return entries_; }
   double MaxSimilarity(const std::vector<double>& summary) const;

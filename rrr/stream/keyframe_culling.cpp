@@ -37,18 +37,16 @@ std::vector<double> KeyframeUtilities(const std::vector<BankEntry>& entries) {
 }
 
 int SelectCullVictim(const std::vector<BankEntry>& entries, KeyframeCulling culling, bool protect_anchor) {
-  const std::vector<double> value =
-      culling == KeyframeCulling::kUtility ? KeyframeUtilities(entries) : [&] {
-        std::vector<double> s;
-        for (const BankEntry& e : entries) s.push_back(e.score);
-        return s;
-      }();
+  const std::vector<double> value = culling == KeyframeCulling::kUtility ? KeyframeUtilities(entries) : [&] {
+    std::vector<double> s;
+    for (const BankEntry& e : entries) s.push_back(e.score);
+    return s;
+  }();
   int best = -1;
   for (std::size_t j = 0; j < entries.size(); ++j) {
     if (protect_anchor && entries[j].is_anchor) continue;
     // Strictly lower wins; on ties the older frame (smaller id) wins.
-    if (best < 0 || value[j] < value[best] ||
-        (value[j] == value[best] && entries[j].frame < entries[best].frame)) {
+    if (best < 0 || value[j] < value[best] || (value[j] == value[best] && entries[j].frame < entries[best].frame)) {
       best = static_cast<int>(j);
     }
   }

@@ -18,8 +18,8 @@ namespace rrr {
 
 struct BankEntry {
   int64_t frame = -1;
-  std::vector<double> summary;   // L2-normalised token
-  double score = 0.0;            // official frame score (running max)
+  std::vector<double> summary;  // L2-normalised token
+  double score = 0.0;           // official frame score (running max)
   bool is_anchor = false;
   // Averaged pair confidence to other bank entries, (frame, c_bar); entries of culled frames are pruned.
   std::vector<std::pair<int64_t, double>> pair_confidence;

@@ -32,7 +32,8 @@ MetricScaleFit FitMetricScale(const std::vector<MetricDepthPair>& frames, const 
   }
   fit.pixels = static_cast<long long>(ratios.size());
   if (fit.pixels < options.min_pixels) {
-    fit.reason = std::to_string(fit.pixels) + " pixels with a valid metric depth and a confident prediction (metric.min_pixels " +
+    fit.reason = std::to_string(fit.pixels) +
+                 " pixels with a valid metric depth and a confident prediction (metric.min_pixels " +
                  std::to_string(options.min_pixels) + ")";
     return fit;
   }

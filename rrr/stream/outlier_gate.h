@@ -12,10 +12,10 @@
 namespace rrr {
 
 struct GateVerdict {
-  bool calibrating = false;   // the frame is part of the baseline (always accepted)
+  bool calibrating = false;  // the frame is part of the baseline (always accepted)
   bool rejected = false;
   bool loss_of_track = false;  // this rejection is the N_rej-th in a row
-  double threshold = 0.0;     // tau_out * baseline (0 while calibrating or disabled)
+  double threshold = 0.0;      // tau_out * baseline (0 while calibrating or disabled)
 };
 
 // The stream frames the gate's baseline comes from, counted from the stream's first frame: frame 0

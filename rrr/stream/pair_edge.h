@@ -14,10 +14,10 @@
 namespace rrr {
 
 struct PairEdge {
-  int64_t reference = -1;            // frame id i (a frame of the context)
-  Rigid3 target_from_reference;      // cam_j_from_cam_i, translation in the network's scale
-  double rotation_logit = 0.0;       // l_R (official fc_rel_conf)
-  double translation_logit = 0.0;    // l_T (official fc_rel_conf_t)
+  int64_t reference = -1;          // frame id i (a frame of the context)
+  Rigid3 target_from_reference;    // cam_j_from_cam_i, translation in the network's scale
+  double rotation_logit = 0.0;     // l_R (official fc_rel_conf)
+  double translation_logit = 0.0;  // l_T (official fc_rel_conf_t)
   // Norm of the head's raw (unnormalised) quaternion: the official fallback blends raw quaternions,
   // so a bridge edge's weight there scales with it (rrr/stream/fallback_fusion.h).
   double quaternion_norm = 1.0;

@@ -19,7 +19,8 @@ Rigid3 ComposeCandidate(const PoseCandidate& candidate, double scale_factor) {
 std::vector<std::size_t> SelectTopK(const std::vector<PoseCandidate>& candidates, const AggregationOptions& options) {
   std::vector<double> rank(candidates.size());
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    rank[i] = options.rank_by == ReferenceRanking::kLogit ? AveragedLogit(candidates[i].edge) : AveragedConfidence(candidates[i].edge);
+    rank[i] = options.rank_by == ReferenceRanking::kLogit ? AveragedLogit(candidates[i].edge)
+                                                          : AveragedConfidence(candidates[i].edge);
   }
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);

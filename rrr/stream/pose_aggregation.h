@@ -16,7 +16,7 @@
 namespace rrr {
 
 struct PoseCandidate {
-  PairEdge edge;              // reference -> target
+  PairEdge edge;  // reference -> target
   Rigid3 reference_cam_from_world;
 };
 

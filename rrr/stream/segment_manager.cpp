@@ -26,7 +26,8 @@ ResetReason SegmentManager::AfterFrame(bool accepted, bool scored, double frame_
     while (static_cast<int>(recent_scores_.size()) > options_.drought_length) recent_scores_.pop_front();
     if (cooldown_ > 0) --cooldown_;
     const double warmup = warmup_scores_.empty() ? 0.0
-        : std::accumulate(warmup_scores_.begin(), warmup_scores_.end(), 0.0) / warmup_scores_.size();
+                                                 : std::accumulate(warmup_scores_.begin(), warmup_scores_.end(), 0.0) /
+                                                       warmup_scores_.size();
     const double threshold = std::max(options_.drought_threshold, options_.drought_threshold_pct / 100.0 * warmup);
     const bool window_full = static_cast<int>(recent_scores_.size()) == options_.drought_length;
     const bool all_low = window_full && std::all_of(recent_scores_.begin(), recent_scores_.end(),

@@ -22,13 +22,20 @@ constexpr double kFirstFrameScore = 100.0;
 }  // namespace
 
 StreamBackend::StreamBackend(const StreamOptions& options)
-    : options_(options),
-      state_{KeyframeBank(options.keyframes), OutlierGate(options.gate), SegmentManager(options.segment), {}, {}, {}, {}, {}} {
+    : options_(options), state_{KeyframeBank(options.keyframes),
+                                OutlierGate(options.gate),
+                                SegmentManager(options.segment),
+                                {},
+                                {},
+                                {},
+                                {},
+                                {}} {
   options_.Check();
 }
 
 double StreamBackend::EdgeScore(const PairEdge& edge) const {
-  return options_.gate.score == FrameScore::kSoftplusMeanLogit ? Softplus(AveragedLogit(edge)) : AveragedConfidence(edge);
+  return options_.gate.score == FrameScore::kSoftplusMeanLogit ? Softplus(AveragedLogit(edge))
+                                                               : AveragedConfidence(edge);
 }
 
 FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& token,
@@ -46,7 +53,8 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
                        "edges from frames of Context()");
     }
     if (!seen.insert(e.reference).second) {
-      throw InputError(source, "edge from frame " + std::to_string(e.reference), "duplicate edge", "one edge per reference");
+      throw InputError(source, "edge from frame " + std::to_string(e.reference), "duplicate edge",
+                       "one edge per reference");
     }
   }
   if (!state_.cache.empty() && edges.empty()) {
@@ -122,7 +130,8 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     if (options_.segment.scale == SegmentScale::kDepthRansac) {
       for (const PairEdge& e : edges) {
         const Rigid3& m = e.target_from_reference;
-        state_.edge_log[{e.reference, frame}] = BlendMotion{Rigid3(m.rotation(), scale_factor_ * m.translation()), e.quaternion_norm};
+        state_.edge_log[{e.reference, frame}] =
+            BlendMotion{Rigid3(m.rotation(), scale_factor_ * m.translation()), e.quaternion_norm};
       }
     }
     if (options_.refine_at_end) {
@@ -178,7 +187,8 @@ void StreamBackend::StartSegmentFromBridge(const std::vector<int64_t>& bridge) {
 }
 
 bool StreamBackend::MayReplay(int64_t frame) const {
-  return Contains(state_.cache, frame) || std::find(state_.recent.begin(), state_.recent.end(), frame) != state_.recent.end();
+  return Contains(state_.cache, frame) ||
+         std::find(state_.recent.begin(), state_.recent.end(), frame) != state_.recent.end();
 }
 
 bool StreamBackend::ResetsPossible() const {
@@ -187,7 +197,8 @@ bool StreamBackend::ResetsPossible() const {
 }
 
 void StreamBackend::ForgetUnusedFrames() {
-  for (auto it = state_.frames.begin(); it != state_.frames.end();) it = MayReplay(it->first) ? std::next(it) : state_.frames.erase(it);
+  for (auto it = state_.frames.begin(); it != state_.frames.end();)
+    it = MayReplay(it->first) ? std::next(it) : state_.frames.erase(it);
   for (auto it = state_.edge_log.begin(); it != state_.edge_log.end();) {
     const bool used = state_.frames.count(it->first.first) > 0 && state_.frames.count(it->first.second) > 0;
     it = used ? std::next(it) : state_.edge_log.erase(it);
@@ -232,7 +243,8 @@ double StreamBackend::ScaleFromBridgeTranslations(const std::vector<BridgeEdge>&
     const Rigid3 old = state_.frames.at(j).cam_from_world * state_.frames.at(i).cam_from_world.Inverse();
     const double t_new = b.edge.target_from_reference.translation().norm();
     const double t_old = old.translation().norm();
-    if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0) ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
+    if (t_new > 1e-12 && std::isfinite(t_new) && t_old > 0.0)
+      ratios.emplace_back(t_old / t_new, AveragedConfidence(b.edge));
   }
   if (options_.segment.scale == SegmentScale::kBridge && !ratios.empty()) return WeightedMedian(std::move(ratios));
   return scale_factor_;
@@ -282,7 +294,8 @@ BridgeReplayReport StreamBackend::FuseDepthRansacReplay(const std::vector<Bridge
     state_ = *before_reset_;
     state_.segments.RestartCount();
     if (options_.context.mode == ContextMode::kKeyframes) {
-      state_.anchors.assign(bridge.begin(), bridge.begin() + std::min<std::size_t>(bridge.size(), options_.context.anchor_frames));
+      state_.anchors.assign(bridge.begin(),
+                            bridge.begin() + std::min<std::size_t>(bridge.size(), options_.context.anchor_frames));
       const std::vector<int64_t> recent(state_.recent.begin(), state_.recent.end());
       state_.cache = ApplyContextPolicy(options_.context, state_.cache, state_.anchors, state_.bank.Frames(), recent);
     }
@@ -393,7 +406,8 @@ std::size_t StreamBackend::MemoryBytes() const {
             reset_step_frames_.capacity()) *
            sizeof(int64_t);
   bytes += state_.edge_log.size() * (sizeof(std::pair<int64_t, int64_t>) + sizeof(BlendMotion) + 32);
-  for (const auto& [id, state] : state_.frames) bytes += sizeof(id) + sizeof(state) + state.token.capacity() * sizeof(double) + 32;
+  for (const auto& [id, state] : state_.frames)
+    bytes += sizeof(id) + sizeof(state) + state.token.capacity() * sizeof(double) + 32;
   return bytes;
 }
 

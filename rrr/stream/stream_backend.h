@@ -36,20 +36,20 @@ namespace rrr {
 
 struct FrameResult {
   int64_t frame = -1;
-  bool accepted = false;          // false: rejected by the gate (no pose; evict its KV entries)
-  Rigid3 cam_from_world;          // valid when accepted (world = the stream's first camera)
-  Rigid3 world_from_cam;          // its inverse
-  bool keyframe = false;          // admitted to the bank
-  bool forced_keyframe = false;   // admitted by Delta_max (or as the segment's first entry)
-  std::optional<int64_t> culled;  // keyframe culled from the bank by this admission
-  int segment = 0;                // segment the frame belongs to
-  int num_references = 0;         // |C_t| the frame was paired with
-  double score = 0.0;             // gate score (mean pair confidence; 0 for a first frame)
-  double gate_threshold = 0.0;    // tau_out * baseline in force (0 while calibrating or off)
-  std::vector<int64_t> cache;     // KV cache after this step (cache order) = the next frame's references
-  std::vector<int64_t> evicted;   // frames to drop from the KV cache now (may include `frame`)
+  bool accepted = false;                   // false: rejected by the gate (no pose; evict its KV entries)
+  Rigid3 cam_from_world;                   // valid when accepted (world = the stream's first camera)
+  Rigid3 world_from_cam;                   // its inverse
+  bool keyframe = false;                   // admitted to the bank
+  bool forced_keyframe = false;            // admitted by Delta_max (or as the segment's first entry)
+  std::optional<int64_t> culled;           // keyframe culled from the bank by this admission
+  int segment = 0;                         // segment the frame belongs to
+  int num_references = 0;                  // |C_t| the frame was paired with
+  double score = 0.0;                      // gate score (mean pair confidence; 0 for a first frame)
+  double gate_threshold = 0.0;             // tau_out * baseline in force (0 while calibrating or off)
+  std::vector<int64_t> cache;              // KV cache after this step (cache order) = the next frame's references
+  std::vector<int64_t> evicted;            // frames to drop from the KV cache now (may include `frame`)
   ResetReason reset = ResetReason::kNone;  // a segment reset happened after this frame
-  std::vector<int64_t> bridge;    // on reset: frames to replay on a fresh cache, in order
+  std::vector<int64_t> bridge;             // on reset: frames to replay on a fresh cache, in order
   // The context after this frame before any reset (= cache without one): what the KV cache holds
   // again if the replay is rejected (CompleteReset).
   std::vector<int64_t> cache_before_reset;
@@ -58,7 +58,7 @@ struct FrameResult {
 // An edge of the bridge replay (both frames in the bridge).
 struct BridgeEdge {
   int64_t target = -1;
-  PairEdge edge;   // edge.reference -> target
+  PairEdge edge;  // edge.reference -> target
 };
 
 // What CompleteReset decided.
@@ -69,11 +69,11 @@ struct BridgeReplayReport {
   // had before the reset (the segment goes on, its length count restarts) and the caller must keep
   // its pre-reset KV cache (FrameResult::cache_before_reset), trimmed to `cache`.
   bool accepted = true;
-  double scale = 1.0;                 // the scale factor in use after the call
-  double pose_scale = 1.0;            // depth_ransac: pose-distance weighted median
-  std::optional<double> depth_scale;  // depth_ransac: the caller's depth-RANSAC scale
+  double scale = 1.0;                          // the scale factor in use after the call
+  double pose_scale = 1.0;                     // depth_ransac: pose-distance weighted median
+  std::optional<double> depth_scale;           // depth_ransac: the caller's depth-RANSAC scale
   std::vector<double> old_scores, new_scores;  // depth_ransac: bridge frame scores before / in the replay
-  std::vector<int64_t> cache;         // the context after the call
+  std::vector<int64_t> cache;                  // the context after the call
   // Rejected: the frames of the reset's step (its context and the frame) that are not in the
   // restored context, i.e. what the step evicted in the end (FrameResult::evicted no longer holds).
   std::vector<int64_t> evicted;
@@ -81,11 +81,11 @@ struct BridgeReplayReport {
 
 struct StreamSummary {
   int64_t frames = 0, accepted = 0, rejected = 0, keyframe_admissions = 0, resets = 0;
-  int64_t rejected_replays = 0;      // drought replays rejected (not counted in resets)
-  int peak_context = 0;              // max |C_t| any frame was paired with
+  int64_t rejected_replays = 0;  // drought replays rejected (not counted in resets)
+  int peak_context = 0;          // max |C_t| any frame was paired with
   bool refined = false;
   PoseGraphReport refine_report;
-  std::vector<int64_t> refined_frames;     // with refined_cam_from_world, when refined
+  std::vector<int64_t> refined_frames;  // with refined_cam_from_world, when refined
   std::vector<Rigid3> refined_cam_from_world;
 };
 

@@ -7,7 +7,8 @@
 namespace rrr {
 
 void ContextOptions::Visit(OptionVisitor& v) {
-  v.EnumField("mode", mode, {"keyframes", "all"}, "keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment");
+  v.EnumField("mode", mode, {"keyframes", "all"},
+              "keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment");
   v.Field("recent_frames", recent_frames, "keyframes mode: also keep the last N accepted frames");
   v.Field("anchor_frames", anchor_frames, "first N frames of a segment always kept in the context");
 }
@@ -18,17 +19,19 @@ void ContextOptions::Check() const {
 
 void KeyframeOptions::Visit(OptionVisitor& v) {
   v.Field("enabled", enabled, "keep a keyframe bank at all");
-  v.EnumField("admission", admission, {"novelty", "interval"}, "novelty (max cosine below tau, forced after max_interval) or interval");
+  v.EnumField("admission", admission, {"novelty", "interval"},
+              "novelty (max cosine below tau, forced after max_interval) or interval");
   v.Field("novelty_threshold", novelty_threshold, "tau: admit when the max cosine to the bank is below");
   v.Field("max_interval", max_interval, "Delta_max: force-admit after this many frames without admission");
   v.Field("interval", interval, "interval admission: every N-th frame");
   v.Field("max_keyframes", max_keyframes, "M_max: bank capacity (protected anchor not counted)");
-  v.EnumField("culling", culling, {"utility", "score"}, "utility: lowest d_j*c_j; score: lowest running-max outgoing confidence");
+  v.EnumField("culling", culling, {"utility", "score"},
+              "utility: lowest d_j*c_j; score: lowest running-max outgoing confidence");
   v.Field("protect_anchor", protect_anchor, "the segment's first frame is never culled nor counted");
 }
 void KeyframeOptions::Check() const {
-  RequireOption(novelty_threshold > -1.0 && novelty_threshold <= 1.0, "keyframes.novelty_threshold",
-                "out of range", "a cosine in (-1, 1]");
+  RequireOption(novelty_threshold > -1.0 && novelty_threshold <= 1.0, "keyframes.novelty_threshold", "out of range",
+                "a cosine in (-1, 1]");
   RequireOption(max_interval >= 1, "keyframes.max_interval", "must be >= 1", "an integer >= 1");
   RequireOption(interval >= 1, "keyframes.interval", "must be >= 1", "an integer >= 1");
   RequireOption(max_keyframes >= 1, "keyframes.max_keyframes", "must be >= 1", "an integer >= 1");
@@ -36,9 +39,12 @@ void KeyframeOptions::Check() const {
 
 void AggregationOptions::Visit(OptionVisitor& v) {
   v.Field("top_k", top_k, "references fused, ranked by averaged confidence; 0 = all (paper)");
-  v.EnumField("rank_by", rank_by, {"confidence", "logit"}, "confidence: mean of softplus confidences; logit: mean logit (official)");
-  v.EnumField("weights", weights, {"softmax_confidence", "softmax_logit"}, "softmax_confidence (paper) or softmax_logit (official)");
-  v.EnumField("fuse_translation", fuse_translation, {"camera_center", "cam_from_world"}, "camera_center (paper, c2w) or cam_from_world (official w2c)");
+  v.EnumField("rank_by", rank_by, {"confidence", "logit"},
+              "confidence: mean of softplus confidences; logit: mean logit (official)");
+  v.EnumField("weights", weights, {"softmax_confidence", "softmax_logit"},
+              "softmax_confidence (paper) or softmax_logit (official)");
+  v.EnumField("fuse_translation", fuse_translation, {"camera_center", "cam_from_world"},
+              "camera_center (paper, c2w) or cam_from_world (official w2c)");
 }
 void AggregationOptions::Check() const {
   RequireOption(top_k >= 0, "aggregation.top_k", "must be >= 0", "0 (all references) or the number kept");
@@ -49,22 +55,24 @@ void GateOptions::Visit(OptionVisitor& v) {
   v.Field("calibration_frames", calibration_frames, "N_cal: frames whose mean confidence is the baseline");
   v.Field("threshold_ratio", threshold_ratio, "tau_out: fraction of the baseline");
   v.Field("max_consecutive_rejections", max_consecutive_rejections, "N_rej: rejections in a row = loss of track");
-  v.EnumField("score", score, {"mean_confidence", "softplus_mean_logit"}, "mean_confidence (paper) or softplus_mean_logit (official post_score)");
+  v.EnumField("score", score, {"mean_confidence", "softplus_mean_logit"},
+              "mean_confidence (paper) or softplus_mean_logit (official post_score)");
 }
 void GateOptions::Check() const {
   RequireOption(calibration_frames >= 1, "gate.calibration_frames", "must be >= 1", "an integer >= 1");
   RequireOption(threshold_ratio >= 0.0 && threshold_ratio < 1.0, "gate.threshold_ratio", "out of range",
                 "a number in [0, 1)");
-  RequireOption(max_consecutive_rejections >= 1, "gate.max_consecutive_rejections", "must be >= 1",
-                "an integer >= 1");
+  RequireOption(max_consecutive_rejections >= 1, "gate.max_consecutive_rejections", "must be >= 1", "an integer >= 1");
 }
 
 void SegmentOptions::Visit(OptionVisitor& v) {
   v.Field("reset_on_loss_of_track", reset_on_loss_of_track, "reset the segment after N_rej rejections");
   v.Field("max_segment_frames", max_segment_frames, "L_max: reset when a segment has this many frames (0 off)");
   v.Field("num_bridge_frames", num_bridge_frames, "frames shared by consecutive segments");
-  v.EnumField("bridge_source", bridge_source, {"recent", "cache"}, "recent: last accepted frames; cache: last frames in cache order");
-  v.EnumField("scale", scale, {"bridge", "carry", "depth_ransac"}, "bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official");
+  v.EnumField("bridge_source", bridge_source, {"recent", "cache"},
+              "recent: last accepted frames; cache: last frames in cache order");
+  v.EnumField("scale", scale, {"bridge", "carry", "depth_ransac"},
+              "bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official");
   v.Field("depth_ransac_seed", depth_ransac_seed, "seed of the depth-RANSAC hypotheses (depth_ransac)");
   v.Field("drought_enabled", drought_enabled, "official drought detector");
   v.Field("drought_length", drought_length, "consecutive low scores that make a drought");
@@ -76,9 +84,8 @@ void SegmentOptions::Visit(OptionVisitor& v) {
 void SegmentOptions::Check() const {
   RequireOption(max_segment_frames >= 0, "segment.max_segment_frames", "must be >= 0", "an integer >= 0");
   RequireOption(num_bridge_frames >= 1, "segment.num_bridge_frames", "must be >= 1", "an integer >= 1");
-  RequireOption(max_segment_frames == 0 || max_segment_frames > num_bridge_frames,
-                "segment.max_segment_frames", "not larger than num_bridge_frames",
-                "0 or more than segment.num_bridge_frames");
+  RequireOption(max_segment_frames == 0 || max_segment_frames > num_bridge_frames, "segment.max_segment_frames",
+                "not larger than num_bridge_frames", "0 or more than segment.num_bridge_frames");
   RequireOption(depth_ransac_seed >= 0, "segment.depth_ransac_seed", "must be >= 0", "an integer >= 0");
   RequireOption(drought_length >= 1, "segment.drought_length", "must be >= 1", "an integer >= 1");
   RequireOption(drought_threshold_pct >= 0.0, "segment.drought_threshold_pct", "must be >= 0", "a number >= 0");
@@ -87,7 +94,8 @@ void SegmentOptions::Check() const {
 }
 
 void MetricScaleOptions::Visit(OptionVisitor& v) {
-  v.EnumField("pool", pool, {"first", "bridge"}, "first: the segment's first frame (paper); bridge: every bridge frame after a reset (official)");
+  v.EnumField("pool", pool, {"first", "bridge"},
+              "first: the segment's first frame (paper); bridge: every bridge frame after a reset (official)");
   v.Field("min_confidence", min_confidence, "predicted-depth confidence a pixel must exceed");
   v.Field("min_depth", min_depth, "both depths must exceed this");
   v.Field("trim_low", trim_low, "ratio quantile below which pixels are dropped");

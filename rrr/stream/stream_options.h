@@ -31,22 +31,24 @@ struct ContextOptions {
   // "keyframes": segment anchors + keyframe bank (+ the recent_frames most recent frames);
   // "all": every accepted frame of the segment (official kv_cache_mode all).
   ContextMode mode = ContextMode::kKeyframes;
-  int recent_frames = 0;   // keyframes mode: also keep the last N accepted frames (official dynamic: 1)
-  int anchor_frames = 1;   // first N frames of a segment always kept (frame 1; official bank_initial_frames)
+  int recent_frames = 0;  // keyframes mode: also keep the last N accepted frames (official dynamic: 1)
+  int anchor_frames = 1;  // first N frames of a segment always kept (frame 1; official bank_initial_frames)
   void Visit(OptionVisitor& v);
   void Check() const;
 };
 
 // Admission to and culling from the keyframe bank.
 struct KeyframeOptions {
-  bool enabled = true;               // false: no bank is kept (official test preset keeps none)
-  KeyframeAdmission admission = KeyframeAdmission::kNovelty;  // novelty: max cosine below tau; interval: every `interval` frames
-  double novelty_threshold = 0.98;   // tau: admit when max cosine of the token to the bank is below it
-  int max_interval = 20;             // Delta_max: force-admit when this many frames passed without admission
-  int interval = 10;                 // interval admission: every N-th frame
-  int max_keyframes = 100;           // M_max, bank capacity (the protected anchor is not counted)
-  KeyframeCulling culling = KeyframeCulling::kUtility;  // utility: lowest u_j = d_j * c_j; score: lowest frame score (official)
-  bool protect_anchor = true;        // the segment's first frame is never evicted and not counted in M_max
+  bool enabled = true;  // false: no bank is kept (official test preset keeps none)
+  KeyframeAdmission admission =
+      KeyframeAdmission::kNovelty;  // novelty: max cosine below tau; interval: every `interval` frames
+  double novelty_threshold = 0.98;  // tau: admit when max cosine of the token to the bank is below it
+  int max_interval = 20;            // Delta_max: force-admit when this many frames passed without admission
+  int interval = 10;                // interval admission: every N-th frame
+  int max_keyframes = 100;          // M_max, bank capacity (the protected anchor is not counted)
+  KeyframeCulling culling =
+      KeyframeCulling::kUtility;  // utility: lowest u_j = d_j * c_j; score: lowest frame score (official)
+  bool protect_anchor = true;     // the segment's first frame is never evicted and not counted in M_max
   void Visit(OptionVisitor& v);
   void Check() const;
 };
@@ -56,8 +58,10 @@ struct AggregationOptions {
   // References fused, ranked by averaged confidence; 0 = all of them (the paper fuses every reference
   // "when computation permits" and calls top-K an efficiency cap, R^3 §3.2).
   int top_k = 0;
-  ReferenceRanking rank_by = ReferenceRanking::kConfidence;  // confidence: (sp(l_R)+sp(l_T))/2; logit: (l_R+l_T)/2 (official)
-  FusionWeights weights = FusionWeights::kSoftmaxConfidence;  // softmax over softplus confidences (paper) or "softmax_logit"
+  ReferenceRanking rank_by =
+      ReferenceRanking::kConfidence;  // confidence: (sp(l_R)+sp(l_T))/2; logit: (l_R+l_T)/2 (official)
+  FusionWeights weights =
+      FusionWeights::kSoftmaxConfidence;  // softmax over softplus confidences (paper) or "softmax_logit"
   // Averaged translation: "camera_center" (the paper's c2w t_j) or "cam_from_world" (official w2c pose_enc t).
   FusedTranslation fuse_translation = FusedTranslation::kCameraCenter;
   void Visit(OptionVisitor& v);
@@ -67,8 +71,8 @@ struct AggregationOptions {
 // Post-hoc outlier gate on the mean pair confidence of a frame against its context.
 struct GateOptions {
   bool enabled = true;
-  int calibration_frames = 3;        // N_cal: frames after the anchor whose mean confidence is the baseline
-  double threshold_ratio = 0.15;     // tau_out: reject below this fraction of the baseline
+  int calibration_frames = 3;          // N_cal: frames after the anchor whose mean confidence is the baseline
+  double threshold_ratio = 0.15;       // tau_out: reject below this fraction of the baseline
   int max_consecutive_rejections = 3;  // N_rej: this many rejections in a row = loss of track
   // Frame score: "mean_confidence" = mean_i (sp(l_R)+sp(l_T))/2 (paper);
   // "softplus_mean_logit" = mean_i sp((l_R+l_T)/2) (official post_score).
@@ -90,13 +94,13 @@ struct SegmentOptions {
   // combined with the pose-distance scale, bridge poses blended old/new, drought replays accepted
   // only when the bridge scores do not drop (rrr/stream/fallback_fusion.h).
   SegmentScale scale = SegmentScale::kBridge;
-  int depth_ransac_seed = 0;           // seed of the depth-RANSAC hypotheses (official: unseeded global RNG)
-  bool drought_enabled = false;        // official drought detector (modes long / strided)
-  int drought_length = 3;              // consecutive low scores that make a drought
-  double drought_threshold = 0.0;      // absolute score threshold
-  double drought_threshold_pct = 45.0; // percent of the warmup mean score
-  int drought_warmup_frames = 5;       // segment frames (anchor skipped) whose mean score is the warmup
-  int min_segment_frames = 16;         // no drought reset before the segment has this many frames
+  int depth_ransac_seed = 0;            // seed of the depth-RANSAC hypotheses (official: unseeded global RNG)
+  bool drought_enabled = false;         // official drought detector (modes long / strided)
+  int drought_length = 3;               // consecutive low scores that make a drought
+  double drought_threshold = 0.0;       // absolute score threshold
+  double drought_threshold_pct = 45.0;  // percent of the warmup mean score
+  int drought_warmup_frames = 5;        // segment frames (anchor skipped) whose mean score is the warmup
+  int min_segment_frames = 16;          // no drought reset before the segment has this many frames
   void Visit(OptionVisitor& v);
   void Check() const;
 };
@@ -108,11 +112,11 @@ struct MetricScaleOptions {
   // reset the bridge's first frame); "bridge" = frame 0, and after a reset every bridge frame
   // (official: the metric scale over ref + bridge).
   MetricPool pool = MetricPool::kFirst;
-  double min_confidence = 1.02;   // predicted-depth confidence a pixel must exceed (official metric_min_conf)
-  double min_depth = 1e-4;        // both depths must exceed this (official 1e-4)
-  double trim_low = 0.05;         // ratios below this quantile are dropped before the median
-  double trim_high = 0.95;        // and above this one (official: 5 % / 95 %)
-  int min_pixels = 100;           // fewer valid pixels: the segment is not anchored (a warning)
+  double min_confidence = 1.02;  // predicted-depth confidence a pixel must exceed (official metric_min_conf)
+  double min_depth = 1e-4;       // both depths must exceed this (official 1e-4)
+  double trim_low = 0.05;        // ratios below this quantile are dropped before the median
+  double trim_high = 0.95;       // and above this one (official: 5 % / 95 %)
+  int min_pixels = 100;          // fewer valid pixels: the segment is not anchored (a warning)
   // With a metric-depth network (--metric-checkpoint): "focal" = its canonical depth times f / 300
   // (f: the frame's focal in network pixels; DA3's metric rule); "raw" = its output as metres (the
   // official R^3 code). Ignored for metric depth maps from a folder.
@@ -128,7 +132,7 @@ struct StreamOptions {
   GateOptions gate;
   SegmentOptions segment;
   MetricScaleOptions metric;
-  bool refine_at_end = false;          // pose-graph refinement over the logged bank edges in Finish()
+  bool refine_at_end = false;  // pose-graph refinement over the logged bank edges in Finish()
   PoseGraphOptions refine;
   void Visit(OptionVisitor& v);
   void Check() const;
@@ -143,7 +147,6 @@ StreamOptions StreamPreset(const std::string& name);  // InputError for an unkno
 
 // `preset_or_path`: a built-in preset name or a YAML file (loaded over the paper defaults);
 // then the dotted `overrides` ("gate.enabled=false"); then Check().
-StreamOptions ResolveStreamOptions(const std::string& preset_or_path,
-                                   const std::vector<std::string>& overrides);
+StreamOptions ResolveStreamOptions(const std::string& preset_or_path, const std::vector<std::string>& overrides);
 
 }  // namespace rrr

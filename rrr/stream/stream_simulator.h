@@ -6,8 +6,8 @@
 // v_ij = |c_i - c_j| / (view_scale_steps * s) + angle_ij / view_scale_deg the "view distance".
 //  * Clean edge: the true cam_j_from_cam_i with a rotation error of sigma_R = rotation_noise_deg *
 //    g degrees per axis and a translation error of sigma_T = translation_noise * (|t_ij| + s) * g per axis,
-//    g = 1 + min(v, max_noise_growth). Logits l = logit_near - (logit_near - logit_far) * min(1, v) + N(0, logit_noise),
-//    drawn separately for rotation and translation.
+//    g = 1 + min(v, max_noise_growth). Logits l = logit_near - (logit_near - logit_far) * min(1, v) + N(0,
+//    logit_noise), drawn separately for rotation and translation.
 //  * Corrupted edge (probability corrupt_fraction): its rotation, its translation or both (1/3 each)
 //    are replaced by a wrong value (rotation error 5..corrupt_rotation_deg degrees; translation off by
 //    0.5..2 x (|t_ij| + s)), and the corrupted component's logit is logit_corrupt + N(0, logit_noise).
@@ -59,19 +59,19 @@ struct SimulatorOptions {
 
 struct MemorySample {
   int64_t frame = 0;
-  std::size_t backend_bytes = 0;    // StreamBackend::MemoryBytes()
-  std::size_t resident_bytes = 0;   // the process's resident set (Linux /proc/self/statm; 0 elsewhere)
+  std::size_t backend_bytes = 0;   // StreamBackend::MemoryBytes()
+  std::size_t resident_bytes = 0;  // the process's resident set (Linux /proc/self/statm; 0 elsewhere)
 };
 
 struct SimulationResult {
-  Trajectory ground_truth;     // the replayed poses (timestamps from the input)
-  Trajectory estimate;         // accepted real frames: the back-end's poses
-  Trajectory chain;            // naive chaining of consecutive real-frame edges
+  Trajectory ground_truth;  // the replayed poses (timestamps from the input)
+  Trajectory estimate;      // accepted real frames: the back-end's poses
+  Trajectory chain;         // naive chaining of consecutive real-frame edges
   int64_t real_frames = 0, accepted_real = 0, distractors = 0, rejected_distractors = 0;
   int64_t keyframe_admissions = 0, final_bank_size = 0, resets = 0, stream_frames = 0;
   int peak_context = 0;
-  std::vector<MemorySample> memory;   // every memory_sample_every stream frames
-  double seconds = 0.0;               // wall time of the back-end calls
+  std::vector<MemorySample> memory;  // every memory_sample_every stream frames
+  double seconds = 0.0;              // wall time of the back-end calls
 };
 
 // Replays `ground_truth` (at least 2 poses). memory_sample_every <= 0 records no samples.

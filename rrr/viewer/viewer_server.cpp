@@ -163,8 +163,11 @@ struct ViewerServer::Impl {
       events = JsonLines(ReadIfExists(d / "resume" / "keyframes.json.part"));
     }
     const std::string stats = fs::exists(d / "run_stats.jsonl") ? ReadIfExists(d / "run_stats.jsonl")
-                                                                 : ReadIfExists(d / "resume" / "run_stats.jsonl.part");
-    return {{"count", frames.size()}, {"frames", list}, {"events", events}, {"stats", JsonLines(stats)},
+                                                                : ReadIfExists(d / "resume" / "run_stats.jsonl.part");
+    return {{"count", frames.size()},
+            {"frames", list},
+            {"events", events},
+            {"stats", JsonLines(stats)},
             {"finished", finished}};
   }
 
@@ -178,7 +181,8 @@ struct ViewerServer::Impl {
     const OutputFrame f = OutputFolder(dir, index + 1).Read(index, true, true);
     if (f.depth.empty()) return "";
     const int64_t pixels = static_cast<int64_t>(f.width) * f.height;
-    const int stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(pixels) / std::max<int64_t>(max_points, 1)))));
+    const int stride = std::max(
+        1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(pixels) / std::max<int64_t>(max_points, 1)))));
     std::vector<int64_t> kept;
     for (int v = 0; v < f.height; v += stride) {
       for (int u = 0; u < f.width; u += stride) {
@@ -202,7 +206,8 @@ struct ViewerServer::Impl {
     for (size_t k = 0; k < kept.size(); ++k) {
       const int64_t p = kept[k];
       const int u = static_cast<int>(p % f.width), v = static_cast<int>(p / f.width);
-      const Eigen::Vector3d x = f.world_from_cam * (static_cast<double>(f.depth[static_cast<size_t>(p)]) * f.intrinsics.Ray(u, v));
+      const Eigen::Vector3d x =
+          f.world_from_cam * (static_cast<double>(f.depth[static_cast<size_t>(p)]) * f.intrinsics.Ray(u, v));
       float rgb[3] = {0.7f, 0.7f, 0.7f};
       if (!f.color.pixels.empty()) {
         for (int c = 0; c < 3; ++c) rgb[c] = f.color.pixels[static_cast<size_t>(p) * 3 + c] / 255.0f;
@@ -253,8 +258,9 @@ ViewerServer::ViewerServer(const std::string& dir, const ViewerOptions& options)
   if (m.three_dir.empty() && std::getenv("RRR_THREE_DIR") != nullptr) m.three_dir = std::getenv("RRR_THREE_DIR");
   if (m.three_dir.empty()) m.three_dir = RRR_DEFAULT_THREE_DIR;
   if (!fs::exists(fs::path(m.three_dir) / "build" / "three.module.js")) {
-    throw InputError(m.three_dir.empty() ? "three.js" : m.three_dir, "build/three.module.js", "missing",
-                     "three.js's npm package (bash scripts/setup.sh installs it into tools/npm/; or set RRR_THREE_DIR)");
+    throw InputError(
+        m.three_dir.empty() ? "three.js" : m.three_dir, "build/three.module.js", "missing",
+        "three.js's npm package (bash scripts/setup.sh installs it into tools/npm/; or set RRR_THREE_DIR)");
   }
   if (!options.ground_truth.empty()) {
     m.ground_truth = ReadTrajectory(options.ground_truth, ParseTrajectoryFormat(options.ground_truth_format));

@@ -27,12 +27,12 @@
 namespace rrr {
 
 struct ViewerOptions {
-  std::string host = "127.0.0.1";   // loopback; 0.0.0.0 serves every interface
-  int port = 8080;                   // 0: any free port
-  std::string ground_truth;          // a trajectory file shown aligned, or empty
+  std::string host = "127.0.0.1";           // loopback; 0.0.0.0 serves every interface
+  int port = 8080;                          // 0: any free port
+  std::string ground_truth;                 // a trajectory file shown aligned, or empty
   std::string ground_truth_format = "tum";  // tum | kitti
-  std::string three_dir;             // three.js's npm package folder; empty: RRR_THREE_DIR, else the build's default
-  int64_t point_budget = 400000;     // points the page loads in all (divided among the frames it sees first)
+  std::string three_dir;          // three.js's npm package folder; empty: RRR_THREE_DIR, else the build's default
+  int64_t point_budget = 400000;  // points the page loads in all (divided among the frames it sees first)
 };
 
 class ViewerServer {

@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
   co.max_views = 8;
   co.frames_per_batch = 16;
   const rrr::ClipSampler sampler(seqs, co);
-  std::printf("%dx%d synthetic frames, clips of 4..8 views, batches of <= 16 frames, resize %s, %d batches\n",
-              width, height, resize.c_str(), batches);
+  std::printf("%dx%d synthetic frames, clips of 4..8 views, batches of <= 16 frames, resize %s, %d batches\n", width,
+              height, resize.c_str(), batches);
   std::printf("%-10s %10s %10s %12s %12s\n", "threads", "clips", "frames", "clips/s", "frames/s");
   for (int t : threads) {
     rrr::ClipPrefetcherOptions po;

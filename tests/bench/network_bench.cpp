@@ -152,11 +152,11 @@ struct FlopModel {
     const double s3h = (ph + 1) / 2, s3w = (pw + 1) / 2;
     const double oc0 = h.out_channels[0], oc1 = h.out_channels[1], oc2 = h.out_channels[2], oc3 = h.out_channels[3];
     double f = 0;
-    f += 2.0 * ph * pw * din * (oc0 + oc1 + oc2 + oc3);                               // projects
-    f += 2.0 * oc0 * oc0 * 16 * ph * pw + 2.0 * oc1 * oc1 * 4 * ph * pw;              // transposed convs
-    f += Conv(oc3, oc3, 3, s3h, s3w);                                                  // stride-2 conv
+    f += 2.0 * ph * pw * din * (oc0 + oc1 + oc2 + oc3);                   // projects
+    f += 2.0 * oc0 * oc0 * 16 * ph * pw + 2.0 * oc1 * oc1 * 4 * ph * pw;  // transposed convs
+    f += Conv(oc3, oc3, 3, s3h, s3w);                                     // stride-2 conv
     f += Conv(oc0, F, 3, s0h, s0w) + Conv(oc1, F, 3, s1h, s1w) + Conv(oc2, F, 3, ph, pw) +
-         Conv(oc3, F, 3, s3h, s3w);                                                    // layer*_rn
+         Conv(oc3, F, 3, s3h, s3w);  // layer*_rn
     // One fusion chain: refinenet4 (RCU2 at s3, out_conv at ph), 3 (RCU1+RCU2 at ph, out at s1),
     // 2 (at s1, out at s0), 1 (at s0, out at 8ph).
     auto rcu = [&](double hh, double ww) { return 2 * Conv(F, F, 3, hh, ww); };
@@ -165,8 +165,8 @@ struct FlopModel {
     chain += 2 * rcu(s1h, s1w) + Conv(F, F, 1, s0h, s0w);
     chain += 2 * rcu(s0h, s0w) + Conv(F, F, 1, 8.0 * ph, 8.0 * pw);
     const double H = 14.0 * ph, W = 14.0 * pw;
-    f += chain + Conv(F, F / 2, 3, s0h * 2, s0w * 2);                     // main chain + output_conv1
-    f += Conv(F / 2, L, 3, H, W) + Conv(L, 2, 1, H, W);                  // output_conv2 at H x W
+    f += chain + Conv(F, F / 2, 3, s0h * 2, s0w * 2);    // main chain + output_conv1
+    f += Conv(F / 2, L, 3, H, W) + Conv(L, 2, 1, H, W);  // output_conv2 at H x W
     if (ray) {
       const double rh = 8.0 * ph, rw = 8.0 * pw;
       f += chain + 3 * Conv(F, F / 2, 3, rh, rw) + 2 * Conv(F / 2, F, 3, rh, rw);  // aux chain + neck
@@ -243,9 +243,9 @@ int main(int argc, char** argv) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   SetComputeThreads(1, cores);
   // On a GPU the yardstick is the GPU's own product in the run's precision.
-  const double machine_peak =
-      device.is_cuda() ? MatmulPeakGflops(peak_n, 5, device, bf16 ? torch::kBFloat16 : torch::kFloat)
-                       : MatmulPeakGflops(peak_n, 5);
+  const double machine_peak = device.is_cuda()
+                                  ? MatmulPeakGflops(peak_n, 5, device, bf16 ? torch::kBFloat16 : torch::kFloat)
+                                  : MatmulPeakGflops(peak_n, 5);
   const ComputeThreads pools = SetComputeThreads(threads, blas_threads);
   torch::NoGradGuard no_grad;
   const ModelConfig config = LoadModelConfig(config_path);
@@ -274,12 +274,13 @@ int main(int argc, char** argv) {
   out["matmul_peak_gflops_run_pools"] = pool_peak;
   const double onednn_peak = device.is_cuda() ? 0.0 : OneDnnPeakGflops(peak_n, 5);
   out["onednn_peak_gflops"] = onednn_peak;
-  std::printf("%s  %dx%d  %s %s  threads %d (OpenBLAS %d)  LibTorch %s, %s attention, %s linear, heap %s\n"
-              "matmul %d^3: machine peak %.1f GFLOP/s (%s), %.1f GFLOP/s with the run's pools, oneDNN %.1f GFLOP/s\n",
-              config_path.c_str(), width, height, device.str().c_str(), precision.c_str(), torch::get_num_threads(),
-              pools.blas, torch_compat::TorchVersion().c_str(), AttentionKernelName(EffectiveAttentionKernel()),
-              linear.c_str(), heap_retained ? "retain" : "system", peak_n, machine_peak,
-              device.is_cuda() ? "the GPU" : (std::to_string(cores) + " cores").c_str(), pool_peak, onednn_peak);
+  std::printf(
+      "%s  %dx%d  %s %s  threads %d (OpenBLAS %d)  LibTorch %s, %s attention, %s linear, heap %s\n"
+      "matmul %d^3: machine peak %.1f GFLOP/s (%s), %.1f GFLOP/s with the run's pools, oneDNN %.1f GFLOP/s\n",
+      config_path.c_str(), width, height, device.str().c_str(), precision.c_str(), torch::get_num_threads(), pools.blas,
+      torch_compat::TorchVersion().c_str(), AttentionKernelName(EffectiveAttentionKernel()), linear.c_str(),
+      heap_retained ? "retain" : "system", peak_n, machine_peak,
+      device.is_cuda() ? "the GPU" : (std::to_string(cores) + " cores").c_str(), pool_peak, onednn_peak);
   const BfloatAutocast autocast(bf16, device);
 
   if (config.mono()) {
@@ -357,10 +358,15 @@ int main(int argc, char** argv) {
     const double gflop =
         (flops.Backbone(context) + flops.Head(ray) + flops.CameraPerFrame() + context * flops.PerEdge()) / 1e9;
     const double kv_mb = cache.bytes() / 1e6;
-    std::printf("%6d %8lld %10.3f %9.1f %9.1f %9.1f%% %9.1f\n", f, static_cast<long long>(context), s, gflop,
-                gflop / s, 100.0 * gflop / s / peak, kv_mb);
-    steps.push_back({{"frame", f}, {"context", context}, {"seconds", s}, {"gflop", gflop}, {"gflops", gflop / s},
-                     {"of_machine_peak", gflop / s / peak}, {"kv_bytes", cache.bytes()}});
+    std::printf("%6d %8lld %10.3f %9.1f %9.1f %9.1f%% %9.1f\n", f, static_cast<long long>(context), s, gflop, gflop / s,
+                100.0 * gflop / s / peak, kv_mb);
+    steps.push_back({{"frame", f},
+                     {"context", context},
+                     {"seconds", s},
+                     {"gflop", gflop},
+                     {"gflops", gflop / s},
+                     {"of_machine_peak", gflop / s / peak},
+                     {"kv_bytes", cache.bytes()}});
     if (f >= 1) {
       step_seconds.push_back(s);
       step_fractions.push_back(gflop / s / peak);
@@ -370,16 +376,16 @@ int main(int argc, char** argv) {
   out["stream_step_median_s_frames_1_on"] = Median(step_seconds);
   out["stream_step_median_of_machine_peak"] = Median(step_fractions);
   const double gflop_frame = (flops.Backbone(0) + flops.Head(ray) + flops.CameraPerFrame()) / 1e9;
-  const double gflop_per_context =
-      (flops.Backbone(1) - flops.Backbone(0) + flops.PerEdge()) / 1e9;
+  const double gflop_per_context = (flops.Backbone(1) - flops.Backbone(0) + flops.PerEdge()) / 1e9;
   out["gflop_per_frame_no_context"] = gflop_frame;
   out["gflop_per_context_frame"] = gflop_per_context;
   out["head_gflop_depth_only"] = flops.Head(false) / 1e9;
   out["head_gflop_with_ray"] = flops.Head(true) / 1e9;
-  std::printf("streaming: median step (frames 1..%d) %.3f s (%.1f frames/s); %.1f GFLOP per frame + %.2f GFLOP per "
-              "context frame\n",
-              stream_frames - 1, Median(step_seconds), 1.0 / std::max(Median(step_seconds), 1e-12), gflop_frame,
-              gflop_per_context);
+  std::printf(
+      "streaming: median step (frames 1..%d) %.3f s (%.1f frames/s); %.1f GFLOP per frame + %.2f GFLOP per "
+      "context frame\n",
+      stream_frames - 1, Median(step_seconds), 1.0 / std::max(Median(step_seconds), 1e-12), gflop_frame,
+      gflop_per_context);
   if (cuda_index >= 0) {
     const double gb = torch_compat::CudaPeakAllocatedBytes(cuda_index) / 1e9;
     out["stream_peak_gpu_gb"] = gb;
@@ -409,8 +415,9 @@ int main(int argc, char** argv) {
         gflop += flops.Backbone(f) + flops.Head(clip_ray) + flops.CameraPerFrame() + f * flops.PerEdge();
       }
       gflop /= 1e9;
-      std::printf("clip of %d frames (causal, ray %s): %.3f s (first call %.3f s), %.1f GFLOP, %.1f GFLOP/s (%.1f%% of peak)\n",
-                  clip_frames, clip_ray ? "on" : "off", s, first_s, gflop, gflop / s, 100.0 * gflop / s / peak);
+      std::printf(
+          "clip of %d frames (causal, ray %s): %.3f s (first call %.3f s), %.1f GFLOP, %.1f GFLOP/s (%.1f%% of peak)\n",
+          clip_frames, clip_ray ? "on" : "off", s, first_s, gflop, gflop / s, 100.0 * gflop / s / peak);
       out[clip_ray ? "clip_with_ray" : "clip_depth_only"] = {{"frames", clip_frames},
                                                              {"seconds", s},
                                                              {"first_call_seconds", first_s},

@@ -107,8 +107,9 @@ int main(int argc, char** argv) {
   try {
     const DistributedEnvironment environment = DistributedEnvironment::FromEnvironment();
     const torch::Device device = SelectRankDevice(device_name, environment.local_rank);
-    const BackendChoice choice =
-        backend_name == "nccl" ? BackendChoice::kNccl : backend_name == "gloo" ? BackendChoice::kGloo : BackendChoice::kAuto;
+    const BackendChoice choice = backend_name == "nccl"   ? BackendChoice::kNccl
+                                 : backend_name == "gloo" ? BackendChoice::kGloo
+                                                          : BackendChoice::kAuto;
     const CollectiveBackend backend = ResolveCollectiveBackend(choice, device);
     std::printf("LibTorch %s, CUDA compiled in: %s, NCCL compiled in: %s; rank %d of %d on %s, back-end %s, %s\n",
                 torch_compat::TorchVersion().c_str(), CudaCompiledIn() ? "yes" : "no", NcclCompiledIn() ? "yes" : "no",
@@ -125,14 +126,14 @@ int main(int argc, char** argv) {
 
     const SafetensorsReader inputs(data_dir + "/inputs.safetensors");
     const torch::Tensor images = LoadTensorF32(inputs, "images_imagenet_normalized").to(device);
-    const FixedTargets targets =
-        MakeTargets(images.size(0), images.size(1), images.size(3), images.size(4), device);
+    const FixedTargets targets = MakeTargets(images.size(0), images.size(1), images.size(3), images.size(4), device);
     const bool bf16 = precision == "bf16";
 
     OptimizerOptions optimizer;
     optimizer.schedule.base_lr = lr;
-    OptimizerStepper stepper(parameters, optimizer,
-                             [&parallel](const std::vector<torch::Tensor>& grads) { parallel.AverageGradients(grads); });
+    OptimizerStepper stepper(parameters, optimizer, [&parallel](const std::vector<torch::Tensor>& grads) {
+      parallel.AverageGradients(grads);
+    });
     nlohmann::ordered_json out = {{"libtorch", torch_compat::TorchVersion()},
                                   {"device", device.str()},
                                   {"backend", CollectiveBackendName(backend)},

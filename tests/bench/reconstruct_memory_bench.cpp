@@ -22,7 +22,7 @@
 #include "rrr/core/process_memory.h"
 #include "tests/common/drifting_clip.h"
 #include "rrr/io/safetensors.h"
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 
 namespace fs = std::filesystem;
 
@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
   rrr::RetainFreedMemory();  // as the rrr program does (rrr/core/process_memory.h)
   const int frames = argc > 1 ? std::stoi(argv[1]) : 300;
   std::vector<std::string> presets, sets;  // arguments with '=' are --set overrides for every preset
-  for (int k = 2; k < argc; ++k) (std::string(argv[k]).find('=') != std::string::npos ? sets : presets).push_back(argv[k]);
+  for (int k = 2; k < argc; ++k)
+    (std::string(argv[k]).find('=') != std::string::npos ? sets : presets).push_back(argv[k]);
   if (presets.empty()) presets = {"paper", "official-test"};
   const std::string data = RRR_TEST_DATA_DIR;
   const fs::path dir = fs::temp_directory_path() / "rrr_reconstruct_memory_bench";
@@ -46,8 +47,8 @@ int main(int argc, char** argv) {
     o.model_config = data + "/parity/r3_tiny_a/model.json";
     o.out_dir = (dir / preset).string();
     o.preset = preset;
-    std::vector<std::string> overrides = {"output.color=false",  "output.depth=false",    "output.cameras=false",
-                                          "output.points=false", "output.colmap=false",   "output.progress=false",
+    std::vector<std::string> overrides = {"output.color=false",   "output.depth=false",  "output.cameras=false",
+                                          "output.points=false",  "output.colmap=false", "output.progress=false",
                                           "output.stats_every=10"};
     overrides.insert(overrides.end(), sets.begin(), sets.end());
     rrr::ResolveReconstructOptions(o, overrides);

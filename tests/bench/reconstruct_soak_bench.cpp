@@ -23,7 +23,7 @@
 #include "eval/svg_plot.h"
 #include "rrr/core/file_util.h"
 #include "rrr/core/process_memory.h"
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 #include "tests/common/drifting_clip.h"
 
 namespace fs = std::filesystem;
@@ -52,7 +52,9 @@ int main(int argc, char** argv) {
   const rrr::ReconstructRunReport report = rrr::RunReconstruction(o);
 
   std::ifstream in(out / "run" / "run_stats.jsonl");
-  std::string csv = "frames,mean_latency_ms,mean_network_ms,mean_back_end_ms,mean_write_ms,resident_mb,peak_resident_mb,kv_cache_mb,context_frames\n";
+  std::string csv =
+      "frames,mean_latency_ms,mean_network_ms,mean_back_end_ms,mean_write_ms,resident_mb,peak_resident_mb,kv_cache_mb,"
+      "context_frames\n";
   rrr::SvgSeries latency{"mean latency of the last 100 frames", "#1f77b4", {}, {}};
   rrr::SvgSeries resident{"resident", "#d62728", {}, {}}, peak{"peak", "#ff7f0e", {}, {}};
   nlohmann::json at1000, last;
@@ -61,10 +63,10 @@ int main(int argc, char** argv) {
   for (std::string text; std::getline(in, text);) {
     const nlohmann::json s = nlohmann::json::parse(text);
     const int n = s["frames"].get<int>();
-    std::snprintf(line, sizeof(line), "%d,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f,%.4f,%d\n", n, s["mean_latency_ms"].get<double>(),
-                  s.value("mean_network_ms", 0.0), s.value("mean_back_end_ms", 0.0), s.value("mean_write_ms", 0.0),
-                  s["resident_mb"].get<double>(), s["peak_resident_mb"].get<double>(), s["kv_cache_mb"].get<double>(),
-                  s["context_frames"].get<int>());
+    std::snprintf(line, sizeof(line), "%d,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f,%.4f,%d\n", n,
+                  s["mean_latency_ms"].get<double>(), s.value("mean_network_ms", 0.0), s.value("mean_back_end_ms", 0.0),
+                  s.value("mean_write_ms", 0.0), s["resident_mb"].get<double>(), s["peak_resident_mb"].get<double>(),
+                  s["kv_cache_mb"].get<double>(), s["context_frames"].get<int>());
     csv += line;
     latency.x.push_back(n);
     latency.y.push_back(s["mean_latency_ms"].get<double>());
@@ -97,7 +99,9 @@ int main(int argc, char** argv) {
                 x["frames"].get<int>(), x["mean_latency_ms"].get<double>(), x["resident_mb"].get<double>(),
                 x["peak_resident_mb"].get<double>(), x["kv_cache_mb"].get<double>(), x["context_frames"].get<int>());
   };
-  auto ratio = [&](const nlohmann::json& ref, const char* key) { return last[key].get<double>() / ref[key].get<double>(); };
+  auto ratio = [&](const nlohmann::json& ref, const char* key) {
+    return last[key].get<double>() / ref[key].get<double>();
+  };
   std::printf("frames %lld in %.1f s\n", static_cast<long long>(report.frames), report.seconds);
   show("frame 1000", at1000);
   show("first with the full context", full);

@@ -22,11 +22,16 @@ int main() {
       refined = initial;
       const auto t0 = std::chrono::steady_clock::now();
       report = rrr::RefinePoseGraph(refined, o);
-      best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      best_ms =
+          std::min(best_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
-    std::cout << nlohmann::json{{"graph", name}, {"edges", initial.edges.size()}, {"ms_best_of_3", best_ms},
-                                {"iterations", report.iterations}, {"termination", report.termination},
-                                {"final_cost", report.final_cost}, {"recorded_lbfgs_cost", rec.at("final_cost")},
+    std::cout << nlohmann::json{{"graph", name},
+                                {"edges", initial.edges.size()},
+                                {"ms_best_of_3", best_ms},
+                                {"iterations", report.iterations},
+                                {"termination", report.termination},
+                                {"final_cost", report.final_cost},
+                                {"recorded_lbfgs_cost", rec.at("final_cost")},
                                 {"max_pose_difference_to_lbfgs", rrr::testing::MaxDifferenceToRecorded(refined, rec)}}
                      .dump()
               << std::endl;

@@ -15,11 +15,18 @@ int main(int argc, char** argv) {
   const rrr::Trajectory gt = rrr::testing::LongRoomTrajectory(frames);
   const rrr::SimulationResult r = rrr::SimulateStream(gt, rrr::StreamPreset("paper"), rrr::SimulatorOptions(), 1000);
   for (const rrr::MemorySample& s : r.memory) {
-    std::cout << nlohmann::json{{"frame", s.frame}, {"backend_bytes", s.backend_bytes}, {"resident_bytes", s.resident_bytes}}.dump()
+    std::cout << nlohmann::json{{"frame", s.frame},
+                                {"backend_bytes", s.backend_bytes},
+                                {"resident_bytes", s.resident_bytes}}
+                     .dump()
               << "\n";
   }
-  std::cout << nlohmann::json{{"stream_frames", r.stream_frames}, {"seconds", r.seconds},
-                              {"ms_per_frame", 1e3 * r.seconds / r.stream_frames}, {"peak_context", r.peak_context},
-                              {"keyframes", r.keyframe_admissions}, {"resets", r.resets}}.dump()
+  std::cout << nlohmann::json{{"stream_frames", r.stream_frames},
+                              {"seconds", r.seconds},
+                              {"ms_per_frame", 1e3 * r.seconds / r.stream_frames},
+                              {"peak_context", r.peak_context},
+                              {"keyframes", r.keyframe_admissions},
+                              {"resets", r.resets}}
+                   .dump()
             << std::endl;
 }

@@ -32,11 +32,13 @@ int main(int argc, char** argv) {
   int threads = 0, blas_threads = 1;
   app.add_option("--config", config, "training config YAML")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--set", overrides, "override a config field, name=value (repeatable)");
-  app.add_option("--steps", steps, "optimiser steps to run")->check(CLI::Range(int64_t{2}, int64_t{100000}))
+  app.add_option("--steps", steps, "optimiser steps to run")
+      ->check(CLI::Range(int64_t{2}, int64_t{100000}))
       ->capture_default_str();
   app.add_option("--warmup", warmup, "first steps left out of the statistics")->capture_default_str();
   app.add_option("--threads", threads, "intra-op threads (0 = all cores)");
-  app.add_option("--blas-threads", blas_threads, "OpenBLAS threads (see rrr/model/compute_threads.h; a config's threads > 0 sets it back to 1)")
+  app.add_option("--blas-threads", blas_threads,
+                 "OpenBLAS threads (see rrr/model/compute_threads.h; a config's threads > 0 sets it back to 1)")
       ->capture_default_str();
   app.add_option("--json", json_path, "also write the results as JSON");
   CLI11_PARSE(app, argc, argv);

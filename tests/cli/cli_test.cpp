@@ -19,7 +19,8 @@ TEST(Cli, HelpListsSubcommandsAndVersionPrints) {
   const auto help = RunRrr("--help");
   EXPECT_EQ(help.exit_code, 0);
   // Grouped by job, one line per subcommand, each subcommand once; the long text in its own --help.
-  const std::vector<std::string> groups = {"Reconstruct:", "Train and deploy:", "Evaluate:", "Data and developer tools:"};
+  const std::vector<std::string> groups = {
+      "Reconstruct:", "Train and deploy:", "Evaluate:", "Data and developer tools:"};
   std::size_t at = 0;
   for (const std::string& g : groups) {
     const std::size_t found = help.out.find("\n" + g + "\n", at);
@@ -34,9 +35,9 @@ TEST(Cli, HelpListsSubcommandsAndVersionPrints) {
     EXPECT_LE(line.size(), 100u) << line;
   }
   EXPECT_EQ(listed, 17) << help.out;
-  for (const char* name : {"reconstruct", "demo", "view", "convert", "train", "export", "model-info", "forward", "eval",
-                           "eval-traj", "eval-depth", "eval-pointmap", "eval-pairs", "plot-log", "synth", "data-check",
-                           "simulate-stream"}) {
+  for (const char* name :
+       {"reconstruct", "demo", "view", "convert", "train", "export", "model-info", "forward", "eval", "eval-traj",
+        "eval-depth", "eval-pointmap", "eval-pairs", "plot-log", "synth", "data-check", "simulate-stream"}) {
     EXPECT_NE(help.out.find("\n  " + std::string(name) + " "), std::string::npos) << name;
   }
   const auto reconstruct = RunRrr("reconstruct --help");
@@ -63,8 +64,8 @@ TEST(Cli, EvalTrajJsonIsOneObjectWithTheEvoNumbers) {
 }
 
 TEST(Cli, EvalTrajTableAndAlignmentModes) {
-  const std::string files = "--gt " + kTrajectories + "freiburg1_xyz-groundtruth.txt --est " + kTrajectories +
-                            "freiburg1_xyz-rgbdslam.txt";
+  const std::string files =
+      "--gt " + kTrajectories + "freiburg1_xyz-groundtruth.txt --est " + kTrajectories + "freiburg1_xyz-rgbdslam.txt";
   const auto table = RunRrr("eval-traj " + files);
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("ATE"), std::string::npos);

@@ -35,8 +35,8 @@ TEST(CliEvalDepth, ReproducesTheReferenceInBothModes) {
   const auto reference = ReadJson(kData + "/depth_eval/reference.json");
   for (const std::string mode : {"median", "scale"}) {
     SCOPED_TRACE(mode);
-    const auto r = RunRrr("eval-depth --pred " + kData + "/depth_eval/pred --gt " + kData +
-                          "/depth_eval/gt --align " + mode + " --max-depth 70 --clip-pred 70 --json");
+    const auto r = RunRrr("eval-depth --pred " + kData + "/depth_eval/pred --gt " + kData + "/depth_eval/gt --align " +
+                          mode + " --max-depth 70 --clip-pred 70 --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     const auto& ref = reference["modes"][mode];
@@ -45,7 +45,8 @@ TEST(CliEvalDepth, ReproducesTheReferenceInBothModes) {
     ExpectRelative(j["delta_1_25"].get<double>(), ref["delta_1_25"].get<double>(), 1e-9);
     EXPECT_EQ(j["num_valid"].get<long>(), ref["num_valid"].get<long>());
   }
-  const auto bad = RunRrr("eval-depth --pred " + kData + "/depth_eval/pred --gt " + kData + "/trajectories --align median");
+  const auto bad =
+      RunRrr("eval-depth --pred " + kData + "/depth_eval/pred --gt " + kData + "/trajectories --align median");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_FALSE(bad.err.empty());
 }
@@ -60,19 +61,20 @@ TEST(CliEvalPointmap, ReproducesTheOpen3dReference) {
     SCOPED_TRACE(key);
     ExpectRelative(j[key].get<double>(), reference[key].get<double>(), 1e-6);
   }
-  const auto bad = RunRrr("eval-pointmap --pred " + kData + "/pointmap/README.md --gt " + kData +
-                          "/pointmap/example_gt.ply");
+  const auto bad =
+      RunRrr("eval-pointmap --pred " + kData + "/pointmap/README.md --gt " + kData + "/pointmap/example_gt.ply");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("README.md"), std::string::npos) << bad.err;
 }
 
 TEST(CliSimulateStream, PrintsTheDocumentedSummary) {
-  const auto r = RunRrr("simulate-stream --gt " + kData + "/trajectories/freiburg1_xyz-groundtruth.txt --format tum "
+  const auto r = RunRrr("simulate-stream --gt " + kData +
+                        "/trajectories/freiburg1_xyz-groundtruth.txt --format tum "
                         "--stride 3 --max-frames 300 --seed 3 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"ate_rmse", "ate_rmse_chain", "peak_context", "keyframes", "distractor_reject_rate",
-                          "clean_accept_rate"}) {
+  for (const char* key :
+       {"ate_rmse", "ate_rmse_chain", "peak_context", "keyframes", "distractor_reject_rate", "clean_accept_rate"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_LT(j["ate_rmse"].get<double>(), j["ate_rmse_chain"].get<double>());

@@ -67,7 +67,8 @@ TEST(CliExport, DemoHandOffsAreReadByColmapAndNerfstudiosConventions) {
     const Eigen::Matrix4d c2w = tum.world_from_cam[k].Matrix();
     const nlohmann::json& m = transforms["frames"][k]["transform_matrix"];
     for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(m[r][c].get<double>() - (c == 1 || c == 2 ? -1 : 1) * c2w(r, c)));
+      for (int c = 0; c < 4; ++c)
+        worst = std::max(worst, std::abs(m[r][c].get<double>() - (c == 1 || c == 2 ? -1 : 1) * c2w(r, c)));
     EXPECT_TRUE(fs::exists(out / transforms["frames"][k]["file_path"].get<std::string>()));
     EXPECT_TRUE(fs::exists(out / transforms["frames"][k]["depth_file_path"].get<std::string>()));
   }

@@ -106,10 +106,19 @@ TEST(CliKills, ReconstructKilledAtTwentyMomentsResumesToTheUninterruptedFiles) {
   const fs::path frames = dir.path() / "frames", out = dir.path() / "out", whole = dir.path() / "whole";
   ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 30 --width 112 --height 84").exit_code, 0);
   auto args_into = [&](const fs::path& folder) {
-    std::vector<std::string> args = {"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
-                                     kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", folder.string(),
-                                     "--set", "output.progress=false", "--set", "output.stats_every=1",
-                                     "--set", "output.resume_interval_s=0"};
+    std::vector<std::string> args = {"reconstruct",
+                                     "--input",
+                                     (frames / "color").string(),
+                                     "--checkpoint",
+                                     kSourceDir + "/models/r3_tiny_synthetic.safetensors",
+                                     "--out",
+                                     folder.string(),
+                                     "--set",
+                                     "output.progress=false",
+                                     "--set",
+                                     "output.stats_every=1",
+                                     "--set",
+                                     "output.resume_interval_s=0"};
     // A run killed after its first snapshot is resumed, so the kills also land in resumed runs.
     if (fs::exists(folder / "resume" / "state.safetensors")) args.push_back("--resume");
     return args;

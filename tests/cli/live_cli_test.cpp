@@ -25,7 +25,8 @@ using testing::RunRrr;
 using testing::TempDir;
 
 std::string Ppm(const Image8& image) {
-  std::string bytes = "P6\n# rrr test frame\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
+  std::string bytes =
+      "P6\n# rrr test frame\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
   bytes.append(reinterpret_cast<const char*>(image.pixels.data()), image.pixels.size());
   return bytes;
 }
@@ -34,9 +35,15 @@ std::string Ppm(const Image8& image) {
 pid_t SpawnLive(const fs::path& out, const fs::path& log, int* feed, const std::vector<std::string>& extra = {}) {
   int fds[2];
   EXPECT_EQ(pipe(fds), 0);
-  std::vector<std::string> args = {"reconstruct", "--input", "-", "--checkpoint",
-                                   testing::SourceDir() + "/models/r3_tiny_synthetic.safetensors", "--out",
-                                   out.string(), "--set", "output.progress=false"};
+  std::vector<std::string> args = {"reconstruct",
+                                   "--input",
+                                   "-",
+                                   "--checkpoint",
+                                   testing::SourceDir() + "/models/r3_tiny_synthetic.safetensors",
+                                   "--out",
+                                   out.string(),
+                                   "--set",
+                                   "output.progress=false"};
   args.insert(args.end(), extra.begin(), extra.end());
   const pid_t pid = testing::SpawnRrr(args, log, log, fds[0], fds[1]);
   close(fds[0]);
@@ -96,8 +103,8 @@ TEST(CliLive, LiveInputRefusesResumeAndNamesATruncatedFrame) {
   std::signal(SIGPIPE, SIG_IGN);
   TempDir dir("rrr_cli_live_bad");
   const std::string model = testing::SourceDir() + "/models/r3_tiny_synthetic.safetensors";
-  const auto resume = RunRrr("reconstruct --input - --checkpoint '" + model + "' --out '" + dir.path().string() +
-                             "/a' --resume");
+  const auto resume =
+      RunRrr("reconstruct --input - --checkpoint '" + model + "' --out '" + dir.path().string() + "/a' --resume");
   EXPECT_EQ(resume.exit_code, 1);
   EXPECT_NE(resume.err.find("a live source cannot be resumed"), std::string::npos) << resume.err;
   // Half a frame, then the end of the input.

@@ -30,10 +30,19 @@ using testing::TempDir;
 
 const std::string kSourceDir = testing::SourceDir();
 
-std::vector<std::string> ReconstructArgs(const fs::path& frames, const fs::path& out, const std::vector<std::string>& extra) {
-  std::vector<std::string> args = {"reconstruct", "--input", frames.string(), "--checkpoint",
-                                   kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", out.string(),
-                                   "--set", "output.progress=false", "--set", "output.stats_every=7"};
+std::vector<std::string> ReconstructArgs(const fs::path& frames, const fs::path& out,
+                                         const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {"reconstruct",
+                                   "--input",
+                                   frames.string(),
+                                   "--checkpoint",
+                                   kSourceDir + "/models/r3_tiny_synthetic.safetensors",
+                                   "--out",
+                                   out.string(),
+                                   "--set",
+                                   "output.progress=false",
+                                   "--set",
+                                   "output.stats_every=7"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }

@@ -21,9 +21,7 @@ extern char** environ;
 namespace rrr::testing {
 
 // The repository (configs/, models/), from the test data folder the build passes in.
-inline std::string SourceDir() {
-  return std::filesystem::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string();
-}
+inline std::string SourceDir() { return std::filesystem::path(RRR_TEST_DATA_DIR).parent_path().parent_path().string(); }
 
 // Starts the rrr program with `args`, stdout into `out` and stderr into `err` (the same file when
 // both are the same path). `stdin_fd` >= 0 becomes its standard input (the read end of a pipe, whose

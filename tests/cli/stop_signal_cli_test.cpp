@@ -38,11 +38,10 @@ TEST(CliStopSignals, ReconstructStoppedBySigtermWritesTheFramesDoneAndExits143) 
   TempDir dir("rrr_cli_stop_reconstruct");
   const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
   ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 150 --width 112 --height 84").exit_code, 0);
-  const pid_t pid =
-      SpawnRrr({"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
-                kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", out.string(), "--set",
-                "output.progress=false", "--set", "output.stats_every=1"},
-               dir.path() / "stdout", dir.path() / "stderr");
+  const pid_t pid = SpawnRrr({"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
+                              kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", out.string(), "--set",
+                              "output.progress=false", "--set", "output.stats_every=1"},
+                             dir.path() / "stdout", dir.path() / "stderr");
   ASSERT_GT(pid, 0);
   ASSERT_TRUE(WaitUntil(pid, [&] { return fs::exists(out / "color" / "000004.png"); }))
       << "the run ended before its fifth frame: " << ReadWholeFile(dir.path() / "stderr");
@@ -81,8 +80,8 @@ TEST(CliStopSignals, TrainStoppedBySigintCheckpointsExits130AndResumes) {
   TempDir dir("rrr_cli_stop_train");
   const fs::path run = dir.path() / "run";
   const std::string config = testing::WriteTinyTrainConfig(dir.path(), 2000, 1000);
-  const pid_t pid = SpawnRrr({"train", "--config", config, "--out", run.string()}, dir.path() / "stdout",
-                             dir.path() / "stderr");
+  const pid_t pid =
+      SpawnRrr({"train", "--config", config, "--out", run.string()}, dir.path() / "stdout", dir.path() / "stderr");
   ASSERT_GT(pid, 0);
   auto logged_steps = [&] {
     std::ifstream log(run / "metrics.jsonl");
@@ -101,8 +100,8 @@ TEST(CliStopSignals, TrainStoppedBySigintCheckpointsExits130AndResumes) {
   EXPECT_TRUE(TemporaryFiles(run).empty());
   EXPECT_FALSE(fs::exists(run / "final.safetensors"));
   // The same command resumes from the checkpoint the stop wrote.
-  const auto resumed = RunRrr("train --config '" + config + "' --out '" + run.string() + "' --stop-after " +
-                              std::to_string(steps + 1));
+  const auto resumed =
+      RunRrr("train --config '" + config + "' --out '" + run.string() + "' --stop-after " + std::to_string(steps + 1));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("trained steps " + std::to_string(steps) + ".." + std::to_string(steps + 1)),
             std::string::npos)

@@ -26,7 +26,6 @@ namespace fs = std::filesystem;
 using testing::RunRrr;
 using testing::TempDir;
 
-
 // A 3-step run of the tiny model on two small synthetic scenes.
 std::string WriteTinyConfig(const fs::path& dir, const std::string& extra = "") {
   return testing::WriteTinyTrainConfig(dir, 3, 2, extra);
@@ -125,7 +124,8 @@ TEST(CliTrain, StageOneFromDa3WeightsThenStageTwoThenReconstruct) {
   // Frozen tensors of the export are the fixture's, bit for bit; the trained ones moved.
   const SafetensorsReader exported((run1 / "final.safetensors").string());
   const SafetensorsReader weights(fixture + "/weights.safetensors");
-  const std::regex trained(R"(^da3\.(backbone\.pretrained\.blocks\.(5|7|9)\.|cam_dec\.(backbone|fc_t|fc_qvec|fc_fov)\.))");
+  const std::regex trained(
+      R"(^da3\.(backbone\.pretrained\.blocks\.(5|7|9)\.|cam_dec\.(backbone|fc_t|fc_qvec|fc_fov)\.))");
   int frozen = 0, moved = 0;
   for (const auto& info : exported.tensors()) {
     const SafetensorsTensorInfo* original = weights.Find("model." + info.name.substr(4));
@@ -161,7 +161,8 @@ TEST(CliTrain, StageOneFromDa3WeightsThenStageTwoThenReconstruct) {
   // Without --size the run takes the checkpoint's training size (56x42: long edge 56), not 504.
   EXPECT_NE(testing::ReadWholeFile(rec / "options.yaml").find("\n  size: 56  #"), std::string::npos)
       << testing::ReadWholeFile(rec / "options.yaml");
-  EXPECT_NE(r3.err.find("input size: long edge 56 (the checkpoint's training size 56x42)"), std::string::npos) << r3.err;
+  EXPECT_NE(r3.err.find("input size: long edge 56 (the checkpoint's training size 56x42)"), std::string::npos)
+      << r3.err;
   std::ifstream trajectory(rec / "trajectory.tum");
   int poses = 0;
   for (std::string line; std::getline(trajectory, line);) poses += !line.empty() && line[0] != '#';
@@ -172,12 +173,16 @@ TEST(CliTrain, StageOneFromDa3WeightsThenStageTwoThenReconstruct) {
 // measures (the peak resident size in its metrics log).
 TEST(CliTrain, DryRunEstimatesThePeakMemoryOfTheRun) {
   TempDir dir("rrr_cli_dry_run");
-  const std::string config = WriteTinyConfig(
-      dir.path(), "");
-  const std::vector<std::string> sets = {"--set data.views_min=4", "--set data.views_max=8", "--set data.views_max_late=8",
-                                         "--set data.views_per_batch=24", "--set data.cache_views=false",
-                                         "--set 'data.dataset.params=[\"scenes=4\", \"frames=16\", \"width=112\", \"height=84\"]'",
-                                         "--set data.image_width=112", "--set data.image_height=84"};
+  const std::string config = WriteTinyConfig(dir.path(), "");
+  const std::vector<std::string> sets = {
+      "--set data.views_min=4",
+      "--set data.views_max=8",
+      "--set data.views_max_late=8",
+      "--set data.views_per_batch=24",
+      "--set data.cache_views=false",
+      "--set 'data.dataset.params=[\"scenes=4\", \"frames=16\", \"width=112\", \"height=84\"]'",
+      "--set data.image_width=112",
+      "--set data.image_height=84"};
   std::string args;
   for (const std::string& s : sets) args += " " + s;
   const auto dry = RunRrr("train --config '" + config + "' --dry-run" + args);

@@ -49,7 +49,8 @@ pid_t StartView(const fs::path& dir, const fs::path& log, std::string* url, cons
 
 std::string Chromium(const std::string& arguments) {
   return "chromium --headless --no-sandbox --disable-gpu-sandbox --use-gl=swiftshader --enable-unsafe-swiftshader "
-         "--disable-dev-shm-usage --window-size=1280,800 " + arguments;
+         "--disable-dev-shm-usage --window-size=1280,800 " +
+         arguments;
 }
 
 int DomFrameCount(const std::string& dom) {
@@ -68,8 +69,10 @@ TEST(CliView, DemoPageRendersTheSceneWithoutErrors) {
   const pid_t view = StartView(out, dir.path() / "view.log", &url);
   ASSERT_FALSE(url.empty()) << ReadWholeFile(dir.path() / "view.log");
   const fs::path shot = dir.path() / "page.png";
-  const auto screenshot = RunShell(Chromium("--virtual-time-budget=8000 --screenshot='" + shot.string() + "' '" + url + "'"));
-  const auto dom = RunShell(Chromium("--virtual-time-budget=8000 --enable-logging=stderr --v=0 --dump-dom '" + url + "'"));
+  const auto screenshot =
+      RunShell(Chromium("--virtual-time-budget=8000 --screenshot='" + shot.string() + "' '" + url + "'"));
+  const auto dom =
+      RunShell(Chromium("--virtual-time-budget=8000 --enable-logging=stderr --v=0 --dump-dom '" + url + "'"));
   kill(view, SIGTERM);
   testing::ExitCodeOf(view);
   ASSERT_TRUE(fs::exists(shot)) << screenshot.err;
@@ -96,7 +99,8 @@ TEST(CliView, DemoPageRendersTheSceneWithoutErrors) {
   EXPECT_EQ(dom.err.find("Uncaught"), std::string::npos) << dom.err;
   EXPECT_EQ(dom.err.find(":ERROR:CONSOLE"), std::string::npos) << dom.err;
   // RRR_VIEW_SCREENSHOT=FILE keeps the screenshot (docs/images/rrr_view_demo.png was made so).
-  if (const char* keep = std::getenv("RRR_VIEW_SCREENSHOT")) fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
+  if (const char* keep = std::getenv("RRR_VIEW_SCREENSHOT"))
+    fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
 }
 
 TEST(CliView, APageFollowsAFolderThatIsStillBeingWritten) {
@@ -106,8 +110,9 @@ TEST(CliView, APageFollowsAFolderThatIsStillBeingWritten) {
   ASSERT_EQ(RunRrr("demo --out '" + dir.path().string() + "' --frames 12").exit_code, 0);
   const fs::path done = dir.path() / "reconstruction", growing = dir.path() / "growing";
   // The first 3 frames' per-frame files only, as a run that is still going has them.
-  const std::vector<std::pair<std::string, std::string>> kinds = {
-      {"color", ".png"}, {"depth", ".npy"}, {"conf", ".npy"}, {"depth_vis", ".png"}, {"conf_vis", ".png"}, {"camera", ".npz"}};
+  const std::vector<std::pair<std::string, std::string>> kinds = {{"color", ".png"},    {"depth", ".npy"},
+                                                                  {"conf", ".npy"},     {"depth_vis", ".png"},
+                                                                  {"conf_vis", ".png"}, {"camera", ".npz"}};
   auto copy_frame = [&](int k) {
     char stem[16];
     std::snprintf(stem, sizeof(stem), "%06d", k);
@@ -135,7 +140,8 @@ TEST(CliView, APageFollowsAFolderThatIsStillBeingWritten) {
   const bool polled = testing::WaitUntil(view, [&] {
     const std::string text = ReadWholeFile(log);
     size_t count = 0;
-    for (size_t at = text.find("GET /api/frames"); at != std::string::npos; at = text.find("GET /api/frames", at + 1)) ++count;
+    for (size_t at = text.find("GET /api/frames"); at != std::string::npos; at = text.find("GET /api/frames", at + 1))
+      ++count;
     return count >= 2;  // the options probe and the first poll
   });
   ASSERT_TRUE(polled) << ReadWholeFile(log);

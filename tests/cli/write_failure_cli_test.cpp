@@ -64,10 +64,17 @@ TEST(CliWriteFailures, ReconstructOnAFullDiskNamesTheFileAndKeepsThePreviousRun)
   TempDir dir("rrr_cli_full_disk_reconstruct");
   const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
   ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 6 --width 112 --height 84").exit_code, 0);
-  const std::vector<std::string> args = {"reconstruct", "--input", (frames / "color").string(), "--checkpoint",
-                                         kSourceDir + "/models/r3_tiny_synthetic.safetensors", "--out", out.string(),
-                                         "--set", "output.progress=false"};
-  ASSERT_EQ(RunRrrWithFileSizeLimit(args, RLIM_INFINITY, dir.path() / "first.log"), 0) << ReadWholeFile(dir.path() / "first.log");
+  const std::vector<std::string> args = {"reconstruct",
+                                         "--input",
+                                         (frames / "color").string(),
+                                         "--checkpoint",
+                                         kSourceDir + "/models/r3_tiny_synthetic.safetensors",
+                                         "--out",
+                                         out.string(),
+                                         "--set",
+                                         "output.progress=false"};
+  ASSERT_EQ(RunRrrWithFileSizeLimit(args, RLIM_INFINITY, dir.path() / "first.log"), 0)
+      << ReadWholeFile(dir.path() / "first.log");
   const std::string trajectory = ReadWholeFile(out / "trajectory.tum");
   ASSERT_EQ(ReadTumTrajectory((out / "trajectory.tum").string()).size(), 6u);
   // The same run again, into the same folder, on a "disk" where no file may exceed 8 KiB: options.yaml
@@ -97,8 +104,8 @@ TEST(CliWriteFailures, TrainOnAFullDiskNamesTheCheckpointAndKeepsThePreviousOne)
   ASSERT_TRUE(fs::exists(checkpoint));
   const std::string saved = ReadWholeFile(checkpoint);
   // Resuming under a 64 KiB file-size limit: the metrics lines fit, the step-4 checkpoint does not.
-  const int status = RunRrrWithFileSizeLimit({"train", "--config", config, "--out", run.string()}, 64 * 1024,
-                                             dir.path() / "full.log");
+  const int status =
+      RunRrrWithFileSizeLimit({"train", "--config", config, "--out", run.string()}, 64 * 1024, dir.path() / "full.log");
   const std::string log = ReadWholeFile(dir.path() / "full.log");
   EXPECT_EQ(status, 1) << log;  // rrr::Error: the message, exit 1
   EXPECT_NE(log.find("rrr: error: "), std::string::npos) << log;

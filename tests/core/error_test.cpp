@@ -29,7 +29,9 @@ TEST(Check, ThrowsWithConditionAndMessage) {
   }
 }
 
-TEST(Check, PassingCheckDoesNothing) { EXPECT_NO_THROW({ RRR_CHECK(1 + 1 == 2) << "never"; }); }
+TEST(Check, PassingCheckDoesNothing) {
+  EXPECT_NO_THROW({ RRR_CHECK(1 + 1 == 2) << "never"; });
+}
 
 }  // namespace
 }  // namespace rrr

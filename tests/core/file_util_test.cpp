@@ -62,8 +62,8 @@ TEST(FileUtil, StaleTemporariesOfEndedProcessesAreRemoved) {
     usleep(5000);
   }
   const std::string mine = std::to_string(::getpid()), dead = std::to_string(zombie);
-  for (const std::string& name : std::vector<std::string>{"a.tum.tmp." + dead + ".0", "sub/b.json.tmp." + dead + ".3", "c.tum.tmp." + mine + ".1",
-                                  "d.tmp.notapid.1", "e.tum"}) {
+  for (const std::string& name : std::vector<std::string>{"a.tum.tmp." + dead + ".0", "sub/b.json.tmp." + dead + ".3",
+                                                          "c.tum.tmp." + mine + ".1", "d.tmp.notapid.1", "e.tum"}) {
     std::ofstream(dir / name) << "x";
   }
   EXPECT_EQ(RemoveStaleTemporaries(dir.string()), 2);

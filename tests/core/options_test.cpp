@@ -188,7 +188,8 @@ TEST(Options, ListOfSectionsErrorsNameTheItem) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message("banks:\n  - {max_keyframes: 3}\n  - {capacity: 4}\n").find("banks[1].capacity"), std::string::npos);
+  EXPECT_NE(message("banks:\n  - {max_keyframes: 3}\n  - {capacity: 4}\n").find("banks[1].capacity"),
+            std::string::npos);
   EXPECT_NE(message("banks:\n  - {max_keyframes: many}\n").find("banks[0].max_keyframes"), std::string::npos);
   EXPECT_NE(message("banks: {max_keyframes: 3}\n").find("a list of mappings"), std::string::npos);
   EXPECT_NE(message("banks:\n  - 3\n").find("banks[0]"), std::string::npos);

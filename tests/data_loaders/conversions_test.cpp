@@ -215,8 +215,8 @@ TEST(Conversions, Hdf5RoundTripAndErrors) {
 
 TEST(Conversions, RealHyperSimDepthAndCameraFiles) {
   const std::string scene = kSamples + "/hypersim/ai_037_002";
-  const Hdf5Array depth = ReadHdf5Dataset(scene + "/images/scene_cam_00_geometry_hdf5/frame.0000.depth_meters.hdf5",
-                                          "dataset");
+  const Hdf5Array depth =
+      ReadHdf5Dataset(scene + "/images/scene_cam_00_geometry_hdf5/frame.0000.depth_meters.hdf5", "dataset");
   ASSERT_EQ(depth.shape, (std::vector<int64_t>{768, 1024}));  // 1024x768 per the camera CSV
   int finite = 0;
   double lo = 1e9, hi = 0;

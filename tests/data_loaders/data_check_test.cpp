@@ -87,7 +87,8 @@ TEST(DataCheck, ReportsCountMismatchAndImplausibleIntrinsics) {
   const std::string dir = root.Sub("room");
   for (int i = 0; i < 2; ++i) {
     WriteRgbImage(dir + "/images/img" + std::to_string(i) + ".png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
-    WriteSingleChannelImage(dir + "/depth/depth" + std::to_string(i) + ".png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(2000)));
+    WriteSingleChannelImage(dir + "/depth/depth" + std::to_string(i) + ".png",
+                            cv::Mat(48, 64, CV_16UC1, cv::Scalar(2000)));
   }
   WriteFileAtomic(dir + "/poses.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");  // one pose for two images
   const DataCheckReport r = Check(root.path().string(), "nrgbd");

@@ -322,14 +322,16 @@ TEST(EvalReaders, Eth3dRawFloatDepthAndColmapText) {
   testing::TempDir root;
   const std::string scene = root.Sub("courtyard");
   // THIN_PRISM_FISHEYE: fx fy cx cy k1 k2 p1 p2 k3 k4 sx1 sy1.
-  WriteColmapModelText(scene + "/dslr_calibration_jpg",
-                       TwoImageModel("THIN_PRISM_FISHEYE", {3400, 3410, 3.5, 2.5, 0.1, 0, 0, 0, 0, 0, 0, 0}, "dslr_images/"));
+  WriteColmapModelText(
+      scene + "/dslr_calibration_jpg",
+      TwoImageModel("THIN_PRISM_FISHEYE", {3400, 3410, 3.5, 2.5, 0.1, 0, 0, 0, 0, 0, 0, 0}, "dslr_images/"));
   for (int i = 0; i < 2; ++i) {
     const std::string name = "dslr_images/DSC_000" + std::to_string(i) + ".JPG";
     WriteRgbImage(scene + "/images/" + name, TestRgb(i));  // a real JPEG
     std::vector<float> depth(kW * kH, 4.0f + i);
     depth[0] = INFINITY;
-    WriteText(scene + "/ground_truth_depth/" + name, std::string(reinterpret_cast<const char*>(depth.data()), depth.size() * 4));
+    WriteText(scene + "/ground_truth_depth/" + name,
+              std::string(reinterpret_cast<const char*>(depth.data()), depth.size() * 4));
   }
   const SequencePtr s = OpenOnly("eth3d", root.path().string());
   ASSERT_EQ(s->size(), 2u);

@@ -45,7 +45,8 @@ WarpStats WarpDepth(const Frame& a, const Frame& b, const Rigid3& pose_a, const 
       const Eigen::Vector3d ray = point_world - pose_b.translation();
       if (scene.CastRay(pose_b.translation(), ray, frame_b) < 1.0 - 1e-4) continue;  // occluded
       ++stats.covisible;
-      const int u0 = std::min(static_cast<int>(uv.x()), b.depth.cols - 2), v0 = std::min(static_cast<int>(uv.y()), b.depth.rows - 2);
+      const int u0 = std::min(static_cast<int>(uv.x()), b.depth.cols - 2),
+                v0 = std::min(static_cast<int>(uv.y()), b.depth.rows - 2);
       const double fu = uv.x() - u0, fv = uv.y() - v0;
       double inv = 0;
       bool valid = true;

@@ -339,7 +339,8 @@ TEST(HyperSim, FixtureRayDistanceAndOpenGlPoses) {
   const int w = 16, h = 12;
   const double unit = 0.0254;  // metres per asset unit (inches)
   // M_proj: fx = 1.5 * W/2 = 12, fy = 2 * H/2 = 12, principal point at the centre.
-  std::string header = "scene_name,settings_output_img_height,settings_output_img_width,settings_units_info_meters_scale";
+  std::string header =
+      "scene_name,settings_output_img_height,settings_output_img_width,settings_units_info_meters_scale";
   std::string row = "ai_000_001,12.0,16.0,0.5";  // overridden by metadata_scene.csv below
   Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
   m(0, 0) = 1.5;
@@ -362,11 +363,11 @@ TEST(HyperSim, FixtureRayDistanceAndOpenGlPoses) {
   const Eigen::Matrix3d r1 = MatrixFromAxisAngle(Eigen::Vector3d(0, 0.5236, 0));
   const Eigen::Vector3d c0(0, 0, 0), c1(20, -10, 5);  // asset units
   WriteH5(root + "/ai_000_001/_detail/cam_00/camera_keyframe_orientations.hdf5", "dataset", {2, 3, 3},
-                   {r0(0, 0), r0(0, 1), r0(0, 2), r0(1, 0), r0(1, 1), r0(1, 2), r0(2, 0), r0(2, 1), r0(2, 2),
-                    r1(0, 0), r1(0, 1), r1(0, 2), r1(1, 0), r1(1, 1), r1(1, 2), r1(2, 0), r1(2, 1), r1(2, 2)},
-                   false);
+          {r0(0, 0), r0(0, 1), r0(0, 2), r0(1, 0), r0(1, 1), r0(1, 2), r0(2, 0), r0(2, 1), r0(2, 2), r1(0, 0), r1(0, 1),
+           r1(0, 2), r1(1, 0), r1(1, 1), r1(1, 2), r1(2, 0), r1(2, 1), r1(2, 2)},
+          false);
   WriteH5(root + "/ai_000_001/_detail/cam_00/camera_keyframe_positions.hdf5", "dataset", {2, 3},
-                   {c0.x(), c0.y(), c0.z(), c1.x(), c1.y(), c1.z()}, false);
+          {c0.x(), c0.y(), c0.z(), c1.x(), c1.y(), c1.z()}, false);
   // Frame 1: the camera (OpenCV axes) sees a plane at z_cam = 3 m; store ray distances.
   const PinholeIntrinsics k{12.0, 12.0, 7.5, 5.5};  // cx = W/2 - 0.5 in rrr's convention
   std::vector<double> dist;
@@ -417,8 +418,8 @@ Rigid3 NedBodyOf(const Rigid3& world_from_cam) {
 std::string TartanPoseLine(const Rigid3& body) {
   const Eigen::Vector4d q = QuaternionToXyzw(body.quaternion());
   const Eigen::Vector3d t = body.translation();
-  return Num(t.x()) + " " + Num(t.y()) + " " + Num(t.z()) + " " + Num(q[0]) + " " + Num(q[1]) + " " + Num(q[2]) +
-         " " + Num(q[3]) + "\n";
+  return Num(t.x()) + " " + Num(t.y()) + " " + Num(t.z()) + " " + Num(q[0]) + " " + Num(q[1]) + " " + Num(q[2]) + " " +
+         Num(q[3]) + "\n";
 }
 
 void WriteNpyDepth(const std::string& path, const std::vector<double>& z, int w, int h) {
@@ -506,10 +507,12 @@ TEST(ScanNet, FixtureMillimetreDepthPosesAndSkippedInvalidFrame) {
   for (int i = 0; i < 3; ++i) {
     const std::string n = std::to_string(ids[i]);
     WriteText(scene + "/pose/" + n + ".txt", MatrixText(truth[i].Matrix()));
-    WriteSingleChannelImage(scene + "/depth/" + n + ".png", Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
+    WriteSingleChannelImage(scene + "/depth/" + n + ".png",
+                            Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
     WriteRgbImage(scene + "/color/" + n + ".jpg", cv::Mat(2 * h, 2 * w, CV_8UC3, cv::Scalar(10, 120, 240)));
   }
-  WriteText(scene + "/pose/1.txt", "-inf -inf -inf -inf\n-inf -inf -inf -inf\n-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
+  WriteText(scene + "/pose/1.txt",
+            "-inf -inf -inf -inf\n-inf -inf -inf -inf\n-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
   const SequencePtr seq = Open("scannet", dir.Sub("scannet"), "train")->OpenSequence("scene0000_00");
   EXPECT_EQ(seq->record(1).name, "2");
   EXPECT_EQ(seq->record(2).name, "10");
@@ -654,7 +657,8 @@ TEST(VirtualKitti2, FixtureCentimetreDepthSkyAndInterleavedCameras) {
       const std::string c = "Camera_" + std::to_string(cam), n = ZeroPad(i, 5);
       cv::Mat depth = Uint16Depth(PlaneDepth(k, pose, w, h, kWall), w, h, 0.01);
       for (int u = 0; u < w; ++u) depth.at<uint16_t>(0, u) = 65535;  // sky row
-      WriteSingleChannelImage(root + "/vkitti_2.0.3_depth/Scene01/clone/frames/depth/" + c + "/depth_" + n + ".png", depth);
+      WriteSingleChannelImage(root + "/vkitti_2.0.3_depth/Scene01/clone/frames/depth/" + c + "/depth_" + n + ".png",
+                              depth);
       WriteRgbImage(root + "/vkitti_2.0.3_rgb/Scene01/clone/frames/rgb/" + c + "/rgb_" + n + ".jpg", TestRgb(w, h, i));
     }
   }
@@ -698,7 +702,8 @@ TEST(ArkitScenes, FixtureW2cAxisAngleTrajInterpolationAndPincam) {
     const std::string stem = video + "_" + stamps[i];
     WriteRgbImage(vdir + "/lowres_wide/" + stem + ".png", TestRgb(w, h, i));
     const Rigid3 pose = i == 0 ? truth[0] : i == 2 ? truth[1] : i == 3 ? truth[2] : truth[0];
-    WriteSingleChannelImage(vdir + "/lowres_depth/" + stem + ".png", Uint16Depth(PlaneDepth(k, pose, w, h, kWall), w, h, 1e-3));
+    WriteSingleChannelImage(vdir + "/lowres_depth/" + stem + ".png",
+                            Uint16Depth(PlaneDepth(k, pose, w, h, kWall), w, h, 1e-3));
     // One .pincam is written one millisecond late, as in the release.
     const std::string k_stem = i == 2 ? video + "_100.501" : stem;
     WriteText(vdir + "/lowres_wide_intrinsics/" + k_stem + ".pincam", "32 24 28 28.5 15.5 11.75\n");
@@ -734,7 +739,8 @@ TEST(WildRgbd, FixtureColumnMajorKAndC2wPoses) {
   for (int i = 0; i < 3; ++i) {
     poses += std::to_string(i) + RowMajor16(truth[i].Matrix()) + "\n";
     WriteRgbImage(sdir + "/rgb/" + ZeroPad(i, 5) + ".png", TestRgb(w, h, i));
-    WriteSingleChannelImage(sdir + "/depth/" + ZeroPad(i, 5) + ".png", Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
+    WriteSingleChannelImage(sdir + "/depth/" + ZeroPad(i, 5) + ".png",
+                            Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
   }
   WriteText(sdir + "/cam_poses.txt", poses);
   WriteText(root + "/apple/scenes/scene_001/cam_poses.txt", "");
@@ -801,8 +807,10 @@ TEST(MvsSynth, FixtureExrDepthAndLeftHandedExtrinsics) {
     j["f_y"] = 26.0;
     j["c_x"] = 16.0;
     j["c_y"] = 12.0;
-    j["extrinsic"] = {{e(0, 0), e(0, 1), e(0, 2), e(0, 3)}, {e(1, 0), e(1, 1), e(1, 2), e(1, 3)},
-                      {e(2, 0), e(2, 1), e(2, 2), e(2, 3)}, {0, 0, 0, 1}};
+    j["extrinsic"] = {{e(0, 0), e(0, 1), e(0, 2), e(0, 3)},
+                      {e(1, 0), e(1, 1), e(1, 2), e(1, 3)},
+                      {e(2, 0), e(2, 1), e(2, 2), e(2, 3)},
+                      {0, 0, 0, 1}};
     WriteText(sdir + "/poses/" + n + ".json", j.dump());
     const std::vector<double> z = PlaneDepth(k, truth[i], w, h, kWall);
     cv::Mat d(h, w, CV_32FC1);
@@ -917,8 +925,10 @@ TEST(Dl3dv, FixtureNerfstudioOpenGlPosesAndDownsampledImages) {
     gl.col(2) = -gl.col(2);
     nlohmann::json f;
     f["file_path"] = "images/" + stem + ".png";
-    f["transform_matrix"] = {{gl(0, 0), gl(0, 1), gl(0, 2), gl(0, 3)}, {gl(1, 0), gl(1, 1), gl(1, 2), gl(1, 3)},
-                             {gl(2, 0), gl(2, 1), gl(2, 2), gl(2, 3)}, {0, 0, 0, 1}};
+    f["transform_matrix"] = {{gl(0, 0), gl(0, 1), gl(0, 2), gl(0, 3)},
+                             {gl(1, 0), gl(1, 1), gl(1, 2), gl(1, 3)},
+                             {gl(2, 0), gl(2, 1), gl(2, 2), gl(2, 3)},
+                             {0, 0, 0, 1}};
     j["frames"].push_back(f);
     WriteRgbImage(sdir + "/images_4/" + stem + ".png", TestRgb(32, 24, i));  // half size
   }
@@ -950,8 +960,9 @@ TEST(Ase, FixtureFisheyeRayDistanceResampledToPinhole) {
   const PinholeIntrinsics k{297.6375381033778, 297.6375381033778, 351.5, 351.5};
   const std::vector<Rigid3> truth = FixturePoses();
   const Rigid3 device_from_camera = AseDeviceFromRgbCamera();
-  std::string csv = "graph_uid,tracking_timestamp_us,utc_timestamp_ns,tx_world_device,ty_world_device,"
-                    "tz_world_device,qx_world_device,qy_world_device,qz_world_device,qw_world_device\n";
+  std::string csv =
+      "graph_uid,tracking_timestamp_us,utc_timestamp_ns,tx_world_device,ty_world_device,"
+      "tz_world_device,qx_world_device,qy_world_device,qz_world_device,qw_world_device\n";
   for (int i = 0; i < 3; ++i) {
     const Rigid3 world_from_device = truth[i] * device_from_camera.Inverse();
     const Eigen::Vector4d q = QuaternionToXyzw(world_from_device.quaternion());
@@ -992,7 +1003,7 @@ TEST(Ase, FixtureFisheyeRayDistanceResampledToPinhole) {
 TEST(ScanNetPP, FixtureAlignedPoseAndRgbScaledToDepth) {
   TempDir dir;
   const std::string idir = dir.Sub("scannetpp/data/0a5c013435/iphone");
-  const int w = 32, h = 24;                            // depth resolution
+  const int w = 32, h = 24;                                 // depth resolution
   const PinholeIntrinsics k_rgb{120.0, 121.0, 64.0, 48.0};  // at 4x (128x96) RGB
   const PinholeIntrinsics k{30.0, 30.25, 16.0, 12.0};       // K * (32 / 128)
   const std::vector<Rigid3> truth = FixturePoses();
@@ -1001,12 +1012,15 @@ TEST(ScanNetPP, FixtureAlignedPoseAndRgbScaledToDepth) {
     const std::string key = "frame_" + ZeroPad(10 * i, 6);
     const Eigen::Matrix4d m = truth[i].Matrix();
     j[key]["intrinsic"] = {{k_rgb.fx, 0, k_rgb.cx}, {0, k_rgb.fy, k_rgb.cy}, {0, 0, 1}};
-    j[key]["aligned_pose"] = {{m(0, 0), m(0, 1), m(0, 2), m(0, 3)}, {m(1, 0), m(1, 1), m(1, 2), m(1, 3)},
-                              {m(2, 0), m(2, 1), m(2, 2), m(2, 3)}, {0, 0, 0, 1}};
+    j[key]["aligned_pose"] = {{m(0, 0), m(0, 1), m(0, 2), m(0, 3)},
+                              {m(1, 0), m(1, 1), m(1, 2), m(1, 3)},
+                              {m(2, 0), m(2, 1), m(2, 2), m(2, 3)},
+                              {0, 0, 0, 1}};
     j[key]["pose"] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};  // raw ARKit: not used
     j[key]["timestamp"] = 0.5 * i;
     WriteRgbImage(idir + "/rgb/" + key + ".jpg", TestRgb(4 * w, 4 * h, i));
-    WriteSingleChannelImage(idir + "/depth/" + key + ".png", Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
+    WriteSingleChannelImage(idir + "/depth/" + key + ".png",
+                            Uint16Depth(PlaneDepth(k, truth[i], w, h, kWall), w, h, 1e-3));
   }
   j["frame_000040"] = j["frame_000000"];  // no image files: skipped
   WriteText(idir + "/pose_intrinsic_imu.json", j.dump());

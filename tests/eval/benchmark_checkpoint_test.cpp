@@ -34,7 +34,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/trajectory_io.h"
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 #include "tests/common/temp_dir.h"
 #include "tests/eval/benchmark_test_fixtures.h"
 
@@ -65,9 +65,11 @@ std::string RunCli(std::vector<std::string> args) {
 }
 
 std::vector<std::string> CheckpointArgs() {
-  return {"--checkpoint", kData + "/parity/r3_tiny_a/weights.safetensors", "--model-config",
-          kData + "/parity/r3_tiny_a/model.json", "--preset", "official-local",
-          "--set", "reconstruct.input.size=56", "--set", "reconstruct.output.progress=false"};
+  return {"--checkpoint",   kData + "/parity/r3_tiny_a/weights.safetensors",
+          "--model-config", kData + "/parity/r3_tiny_a/model.json",
+          "--preset",       "official-local",
+          "--set",          "reconstruct.input.size=56",
+          "--set",          "reconstruct.output.progress=false"};
 }
 
 nlohmann::json ReadJson(const std::string& path) { return nlohmann::json::parse(ReadFileToString(path)); }
@@ -118,7 +120,8 @@ TEST(SequenceFrameSource, ImageListBringsOtherCamerasToTheFirstFramesSize) {
   WriteRgbImage(tmp.Sub("d.png"), TexturedRgb(2));
   FrameSourceOptions o;
   o.size = 56;
-  auto list = OpenImageListFrameSource({tmp.Sub("a.png"), tmp.Sub("b.png"), tmp.Sub("c.png"), tmp.Sub("d.png")}, o, "list");
+  auto list =
+      OpenImageListFrameSource({tmp.Sub("a.png"), tmp.Sub("b.png"), tmp.Sub("c.png"), tmp.Sub("d.png")}, o, "list");
   std::vector<SourceFrame> frames;
   while (auto f = list->Next()) frames.push_back(*f);
   ASSERT_EQ(frames.size(), 3u);
@@ -138,10 +141,11 @@ TEST(SequenceFrameSource, ImageListBringsOtherCamerasToTheFirstFramesSize) {
 
 TEST(CheckpointBenchmark, TumPoseReconstructsEverySequenceAndMatchesEvalTraj) {
   TempDir tmp;
-  const std::vector<std::string> names = {"rgbd_dataset_freiburg3_sitting_static", "rgbd_dataset_freiburg3_walking_xyz"};
+  const std::vector<std::string> names = {"rgbd_dataset_freiburg3_sitting_static",
+                                          "rgbd_dataset_freiburg3_walking_xyz"};
   for (const auto& n : names) WriteTumSequence(tmp.Sub("data/" + n), 13, 5000, true);  // subset 0,3,..,12
-  std::vector<std::string> args = {"eval", "--benchmark", "tum_dynamics_pose", "--root", tmp.Sub("data"), "--out",
-                                   tmp.Sub("out")};
+  std::vector<std::string> args = {"eval",          "--benchmark", "tum_dynamics_pose", "--root",
+                                   tmp.Sub("data"), "--out",       tmp.Sub("out")};
   for (const auto& a : CheckpointArgs()) args.push_back(a);
   const std::string table = RunCli(args);
 
@@ -173,8 +177,8 @@ TEST(CheckpointBenchmark, TumPoseReconstructsEverySequenceAndMatchesEvalTraj) {
     EXPECT_DOUBLE_EQ(s["peak_resident_mb"].get<double>(), run["peak_resident_mb"].get<double>());
     // ATE = rrr eval-traj on the written files.
     const std::string dir = tmp.Sub("out/" + names[k]);
-    const nlohmann::json traj = nlohmann::json::parse(
-        RunCli({"eval-traj", "--gt", dir + "/gt.tum", "--est", dir + "/est.tum", "--json"}));
+    const nlohmann::json traj =
+        nlohmann::json::parse(RunCli({"eval-traj", "--gt", dir + "/gt.tum", "--est", dir + "/est.tum", "--json"}));
     const double ate = traj["ate_rmse"].get<double>();
     EXPECT_GT(ate, 1e-6);  // random weights: a real, non-zero error
     EXPECT_EQ(s["ate"].get<double>(), RoundTo6Decimals(ate));
@@ -209,8 +213,9 @@ TEST(CheckpointBenchmark, TumPoseReconstructsEverySequenceAndMatchesEvalTraj) {
 TEST(CheckpointBenchmark, SintelDepthFullModeScoresTheWrittenDepthMaps) {
   TempDir tmp;
   WriteSintelSequence(tmp.Sub("data"), "alley_2", 4, true);
-  std::vector<std::string> args = {"eval", "--benchmark", "sintel_depth", "--root", tmp.Sub("data"), "--out",
-                                   tmp.Sub("out"), "--mode", "full", "--set", "sequences=[alley_2]"};
+  std::vector<std::string> args = {"eval",          "--benchmark", "sintel_depth",       "--root",
+                                   tmp.Sub("data"), "--out",       tmp.Sub("out"),       "--mode",
+                                   "full",          "--set",       "sequences=[alley_2]"};
   for (const auto& a : CheckpointArgs()) args.push_back(a);
   RunCli(args);
   const nlohmann::json results = ReadJson(tmp.Sub("out") + "/results.json");
@@ -234,8 +239,9 @@ TEST(CheckpointBenchmark, SintelDepthFullModeScoresTheWrittenDepthMaps) {
 TEST(CheckpointBenchmark, SevenScenesPointmapReconstructsTheKeyframesOnly) {
   TempDir tmp;
   WriteSevenScenesSequence(tmp.Sub("data"), "chess", 1, 5, 64, 48);
-  std::vector<std::string> args = {"eval", "--benchmark", "sevenscenes_pointmap", "--root", tmp.Sub("data"), "--out",
-                                   tmp.Sub("out"), "--set", "kf_every=2", "--set", "crop_size=32"};
+  std::vector<std::string> args = {"eval",          "--benchmark", "sevenscenes_pointmap", "--root",
+                                   tmp.Sub("data"), "--out",       tmp.Sub("out"),         "--set",
+                                   "kf_every=2",    "--set",       "crop_size=32"};
   for (const auto& a : CheckpointArgs()) args.push_back(a);
   RunCli(args);
   const std::string pred = tmp.Sub("out/predictions/chess/seq-01");
@@ -268,9 +274,9 @@ TEST(CheckpointBenchmark, SevenScenesPointmapReconstructsTheKeyframesOnly) {
 TEST(CheckpointBenchmark, RobustnessStreamsAreReconstructedAndScoredFromKeyframesJson) {
   TempDir tmp;
   for (const std::string s : {"courtyard", "delivery_area", "facade"}) WriteEth3dScene(tmp.Sub("data/" + s), 6);
-  std::vector<std::string> args = {"eval", "--benchmark", "eth3d_robustness", "--root", tmp.Sub("data"), "--out",
-                                   tmp.Sub("out"), "--set", "num_clean=5", "--set", "num_distractors=[2]",
-                                   "--set", "trials=2"};
+  std::vector<std::string> args = {
+      "eval",        "--benchmark", "eth3d_robustness",    "--root", tmp.Sub("data"), "--out", tmp.Sub("out"), "--set",
+      "num_clean=5", "--set",       "num_distractors=[2]", "--set",  "trials=2"};
   for (const auto& a : CheckpointArgs()) args.push_back(a);
   args[std::find(args.begin(), args.end(), "official-local") - args.begin()] = "paper";  // the outlier gate on
   RunCli(args);
@@ -292,7 +298,8 @@ TEST(CheckpointBenchmark, RobustnessStreamsAreReconstructedAndScoredFromKeyframe
   }
   ASSERT_EQ(courtyard.size(), 2u);
   const nlohmann::json results = ReadJson(tmp.Sub("out/results.json"));
-  const RobustnessBenchmarkResult again = RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("out/predictions"));
+  const RobustnessBenchmarkResult again =
+      RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("out/predictions"));
   EXPECT_DOUBLE_EQ(again.settings[0].per_scene[0].bfs, AverageFilteringScores(courtyard).bfs);
   EXPECT_DOUBLE_EQ(results["settings"][0]["bfs"].get<double>(), again.settings[0].mean.bfs);
 }
@@ -321,8 +328,9 @@ TEST(EvalCli, PlanOnlyListsTheFramesOfEachLength) {
 TEST(CheckpointBenchmark, LongPoseSweepReconstructsOneRunPerLength) {
   TempDir tmp;
   WriteTumSequence(tmp.Sub("data/rgbd_dataset_freiburg3_walking_xyz"), 7, 5000, true);
-  std::vector<std::string> args = {"eval", "--benchmark", "tum_dynamics_pose_long", "--root", tmp.Sub("data"),
-                                   "--out", tmp.Sub("out"), "--set", "lengths=[4,6,9]"};
+  std::vector<std::string> args = {"eval",         "--benchmark",   "tum_dynamics_pose_long",
+                                   "--root",       tmp.Sub("data"), "--out",
+                                   tmp.Sub("out"), "--set",         "lengths=[4,6,9]"};
   for (const auto& a : CheckpointArgs()) args.push_back(a);
   const std::string table = RunCli(args);
   const nlohmann::json j = ReadJson(tmp.Sub("out/results.json"));
@@ -331,8 +339,10 @@ TEST(CheckpointBenchmark, LongPoseSweepReconstructsOneRunPerLength) {
     const int n = k == 0 ? 4 : 6;
     const std::string tag = "n" + std::to_string(n);
     EXPECT_TRUE(j["lengths"][k]["evaluated"].get<bool>());
-    EXPECT_EQ(ReadJson(tmp.Sub("out/predictions/" + tag + "/rgbd_dataset_freiburg3_walking_xyz/eval_run.json"))["frames"]
-                  .get<int>(), n);
+    EXPECT_EQ(
+        ReadJson(tmp.Sub("out/predictions/" + tag + "/rgbd_dataset_freiburg3_walking_xyz/eval_run.json"))["frames"]
+            .get<int>(),
+        n);
     const nlohmann::json r = ReadJson(tmp.Sub("out/" + tag + "/results.json"));
     EXPECT_EQ(r["sequences"][0]["gt_frames"].get<int>(), n);
     EXPECT_EQ(j["lengths"][k]["ate"].get<double>(), r["ate"].get<double>());
@@ -374,7 +384,8 @@ TEST(CheckpointBenchmark, WithoutPresetTheRunsUseThePapersProtocol) {
     StreamOptions used;  // the stream section of the run's resolved options
     LoadOptionsFile(used, run + "/options.yaml", "stream");
     const bool single_pass = benchmark_args[1] == "tum_dynamics_pose_long";
-    EXPECT_EQ(ReadJson(run + "/eval_run.json")["preset"].get<std::string>(), single_pass ? "paper-single-pass" : "paper");
+    EXPECT_EQ(ReadJson(run + "/eval_run.json")["preset"].get<std::string>(),
+              single_pass ? "paper-single-pass" : "paper");
     EXPECT_EQ(used.aggregation.top_k, 0);
     EXPECT_EQ(used.gate.enabled, !single_pass);
     EXPECT_EQ(used.segment.reset_on_loss_of_track, !single_pass);
@@ -395,14 +406,18 @@ TEST(EvalCli, TableRunsTheBenchmarksWithDataAndPrintsThePapersRow) {
   const std::string md = ReadFileToString(tmp.Sub("out/table.md"));
   EXPECT_EQ(printed, md);
   const nlohmann::json tum = ReadJson(tmp.Sub("out/run/tum_dynamics_pose/results.json"));
-  EXPECT_EQ(ReadJson(tmp.Sub("out/run/tum_dynamics_pose/predictions/rgbd_dataset_freiburg3_walking_xyz/eval_run.json"))["preset"]
-                .get<std::string>(), "paper");
-  const std::string run_row = "| this run | skipped | skipped | skipped | " + FormatFixed(tum["ate"].get<double>(), 3) + " | " +
-                              FormatFixed(tum["rpe_trans"].get<double>(), 3) + " | " +
+  EXPECT_EQ(ReadJson(tmp.Sub(
+                "out/run/tum_dynamics_pose/predictions/rgbd_dataset_freiburg3_walking_xyz/eval_run.json"))["preset"]
+                .get<std::string>(),
+            "paper");
+  const std::string run_row = "| this run | skipped | skipped | skipped | " + FormatFixed(tum["ate"].get<double>(), 3) +
+                              " | " + FormatFixed(tum["rpe_trans"].get<double>(), 3) + " | " +
                               FormatFixed(tum["rpe_rot_deg"].get<double>(), 3) + " | skipped | skipped | skipped |";
   EXPECT_NE(md.find(run_row), std::string::npos) << md;
-  EXPECT_NE(md.find("| paper: R^3 (streaming) | 0.115 | 0.068 | 0.548 | 0.018 | 0.010 | 0.320 | 0.038 | 0.016 | 0.480 |"),
-            std::string::npos) << md;
+  EXPECT_NE(
+      md.find("| paper: R^3 (streaming) | 0.115 | 0.068 | 0.548 | 0.018 | 0.010 | 0.320 | 0.038 | 0.016 | 0.480 |"),
+      std::string::npos)
+      << md;
   EXPECT_NE(md.find("- sintel_pose: no dataset folder " + tmp.Sub("data") + "/sintel"), std::string::npos) << md;
   EXPECT_NE(md.find("- scannet_pose: no dataset folder"), std::string::npos) << md;
   const nlohmann::json table = ReadJson(tmp.Sub("out/table.json"));
@@ -428,8 +443,9 @@ TEST(EvalCli, TableRunsTheBenchmarksWithDataAndPrintsThePapersRow) {
 TEST(EvalCli, SweepRunsTheBenchmarkOncePerValue) {
   TempDir tmp;
   WriteTumSequence(tmp.Sub("data/rgbd_dataset_freiburg3_walking_xyz"), 13, 5000, true);
-  std::vector<std::string> args = {"eval", "--benchmark", "tum_dynamics_pose", "--root", tmp.Sub("data"), "--out",
-                                   tmp.Sub("out"), "--sweep", "reconstruct.stream.aggregation.top_k=1,0"};
+  std::vector<std::string> args = {"eval",         "--benchmark",   "tum_dynamics_pose",
+                                   "--root",       tmp.Sub("data"), "--out",
+                                   tmp.Sub("out"), "--sweep",       "reconstruct.stream.aggregation.top_k=1,0"};
   for (const auto& a : CheckpointArgs()) args.push_back(a);
   const std::string md = RunCli(args);
   EXPECT_EQ(md, ReadFileToString(tmp.Sub("out/sweep.md")));
@@ -453,8 +469,8 @@ TEST(EvalCli, SweepRunsTheBenchmarkOncePerValue) {
 TEST(CheckpointBenchmark, ArgumentErrors) {
   TempDir tmp;
   WriteTumSequence(tmp.Sub("data/rgbd_dataset_freiburg3_walking_xyz"), 4, 5000, true);
-  std::vector<std::string> both = {"eval", "--benchmark", "tum_dynamics_pose", "--root", tmp.Sub("data"), "--out",
-                                   tmp.Sub("out"), "--predictions", tmp.Sub("data")};
+  std::vector<std::string> both = {"eval",  "--benchmark",  "tum_dynamics_pose", "--root",       tmp.Sub("data"),
+                                   "--out", tmp.Sub("out"), "--predictions",     tmp.Sub("data")};
   for (const auto& a : CheckpointArgs()) both.push_back(a);
   try {
     RunCli(both);
@@ -471,10 +487,10 @@ TEST(CheckpointBenchmark, ArgumentErrors) {
   }
   // A robustness clean prefix shorter than the gate's calibration would let a distractor set the baseline.
   for (const std::string s : {"courtyard", "delivery_area", "facade"}) WriteEth3dScene(tmp.Sub("eth3d/" + s), 6);
-  std::vector<std::string> short_prefix = {"eval", "--benchmark", "eth3d_robustness", "--root", tmp.Sub("eth3d"),
-                                           "--out", tmp.Sub("out_eth3d"), "--set", "num_clean=5",
-                                           "--set", "num_distractors=[2]", "--set", "trials=1",
-                                           "--set", "calibration_prefix=3"};
+  std::vector<std::string> short_prefix = {"eval",           "--benchmark", "eth3d_robustness",    "--root",
+                                           tmp.Sub("eth3d"), "--out",       tmp.Sub("out_eth3d"),  "--set",
+                                           "num_clean=5",    "--set",       "num_distractors=[2]", "--set",
+                                           "trials=1",       "--set",       "calibration_prefix=3"};
   for (const auto& a : CheckpointArgs()) short_prefix.push_back(a);
   short_prefix[std::find(short_prefix.begin(), short_prefix.end(), "official-local") - short_prefix.begin()] = "paper";
   try {
@@ -483,8 +499,9 @@ TEST(CheckpointBenchmark, ArgumentErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("calibration_prefix >= 4"), std::string::npos) << e.what();
   }
-  std::vector<std::string> bad_key = {"eval", "--benchmark", "tum_dynamics_pose", "--root", tmp.Sub("data"),
-                                      "--out", tmp.Sub("out"), "--set", "reconstruct.input.no_such_key=1"};
+  std::vector<std::string> bad_key = {"eval",         "--benchmark",   "tum_dynamics_pose",
+                                      "--root",       tmp.Sub("data"), "--out",
+                                      tmp.Sub("out"), "--set",         "reconstruct.input.no_such_key=1"};
   for (const auto& a : CheckpointArgs()) bad_key.push_back(a);
   try {
     RunCli(bad_key);

@@ -22,8 +22,8 @@ cv::Mat Constant(float v, int h = kH, int w = kW) { return cv::Mat(h, w, CV_32FC
 TEST(DepthBenchmark, SintelIdealHalfSizePredictionsScoreIdeal) {
   TempDir tmp;
   WriteSintelSequence(tmp.Sub("data"), "alley_2", 3);  // GT depth 2.5, 3.0, 3.5
-  WriteDepthPrediction(tmp.Sub("pred/alley_2"),
-                       {Constant(2.5f, kH / 2, kW / 2), Constant(3.0f, kH / 2, kW / 2), Constant(3.5f, kH / 2, kW / 2)});
+  WriteDepthPrediction(tmp.Sub("pred/alley_2"), {Constant(2.5f, kH / 2, kW / 2), Constant(3.0f, kH / 2, kW / 2),
+                                                 Constant(3.5f, kH / 2, kW / 2)});
   const DepthBenchmarkResult r =
       RunDepthBenchmark("sintel_depth", DepthBenchmarkPreset("sintel_depth"), tmp.Sub("data"), tmp.Sub("pred"));
   ASSERT_EQ(r.evaluation.sequences.size(), 1u);

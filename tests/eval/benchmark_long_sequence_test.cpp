@@ -55,7 +55,8 @@ TEST(LongSequence, PoseLengthsTakeTheFirstFramesAndLeaveShortSequencesOut) {
   o.selection.stride = 2;
   o.selection.skip_shorter = false;
   const PoseBenchmarkOptions kept = PoseOptionsAtLength(o, tmp.Sub("data"), 10, nullptr);
-  const std::vector<PlannedSequence> p2 = PlanBenchmarkFrames(kept.dataset, tmp.Sub("data"), kept.dataset_params, kept.sequences);
+  const std::vector<PlannedSequence> p2 =
+      PlanBenchmarkFrames(kept.dataset, tmp.Sub("data"), kept.dataset_params, kept.sequences);
   ASSERT_EQ(p2.size(), 2u);
   EXPECT_EQ(p2[0].frames.size(), 7u);
   EXPECT_EQ(p2[1].frames.size(), 10u);
@@ -171,7 +172,8 @@ TEST(LongSequence, PointmapSweepScoresIdealPredictionsPerLength) {
 
 TEST(Dl3dvPose, SeededSceneSubsetIsReproducibleSortedAndSeedDependent) {
   TempDir tmp;
-  for (const std::string scene : {"s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7"}) WriteDl3dvScene(tmp.Sub("data/" + scene), 4);
+  for (const std::string scene : {"s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7"})
+    WriteDl3dvScene(tmp.Sub("data/" + scene), 4);
   PoseBenchmarkOptions o = PoseBenchmarkPreset("dl3dv_pose");
   EXPECT_EQ(o.sample_sequences, 25);
   EXPECT_THROW(PoseBenchmarkSequenceList(o, tmp.Sub("data")), InputError);  // only 8 scenes

@@ -104,8 +104,7 @@ TEST(PointmapBenchmark, IdealAndSimilarityMovedPredictionsScoreIdeal) {
   const Rigid3 world(Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix(),
                      Eigen::Vector3d(3, -1, 2));
   WritePredictionsFromGt(fire, tmp.Sub("pred/fire/seq-02"), 2.0, world);
-  const PointmapBenchmarkResult r =
-      RunPointmapBenchmark("sevenscenes_pointmap", o, tmp.Sub("data"), tmp.Sub("pred"));
+  const PointmapBenchmarkResult r = RunPointmapBenchmark("sevenscenes_pointmap", o, tmp.Sub("data"), tmp.Sub("pred"));
   ASSERT_EQ(r.scenes.size(), 2u);
   const PointmapSceneResult& ideal = r.scenes[0];
   EXPECT_EQ(ideal.name, "chess/seq-01");
@@ -125,15 +124,16 @@ TEST(PointmapBenchmark, IdealAndSimilarityMovedPredictionsScoreIdeal) {
   EXPECT_NEAR(r.mean.acc, (ideal.metrics.acc + moved.metrics.acc) / 2, 1e-18);
   // The written clouds reproduce the numbers through eval-pointmap's function.
   WritePointmapBenchmarkResult(r, tmp.Sub("out"));
-  const PointmapMetrics again =
-      EvaluatePointmapFiles(tmp.Sub("out/fire/seq-02/pred.ply"), tmp.Sub("out/fire/seq-02/gt.ply"), PointmapEvalOptions{});
+  const PointmapMetrics again = EvaluatePointmapFiles(tmp.Sub("out/fire/seq-02/pred.ply"),
+                                                      tmp.Sub("out/fire/seq-02/gt.ply"), PointmapEvalOptions{});
   EXPECT_NEAR(again.acc, moved.metrics.acc, 1e-9 * moved.metrics.acc + 1e-15);
   EXPECT_NEAR(again.comp_med, moved.metrics.comp_med, 1e-9 * moved.metrics.comp_med + 1e-15);
   EXPECT_NEAR(again.nc, moved.metrics.nc, 1e-8);  // 30-NN ties on a pixel grid: ~1e-9
   const nlohmann::json j = nlohmann::json::parse(ReadFileToString(tmp.Sub("out/results.json")));
   EXPECT_EQ(j["scenes"].size(), 2u);
   EXPECT_EQ(j["acc"].get<double>(), r.mean.acc);
-  EXPECT_NE(ReadFileToString(tmp.Sub("out/results.md")).find("| chess/seq-01 | 3 | 0.000 | 0.000 | 0.000 | 0.000 | 1.000 | 1.000 | n/a | n/a |"),
+  EXPECT_NE(ReadFileToString(tmp.Sub("out/results.md"))
+                .find("| chess/seq-01 | 3 | 0.000 | 0.000 | 0.000 | 0.000 | 1.000 | 1.000 | n/a | n/a |"),
             std::string::npos)
       << ReadFileToString(tmp.Sub("out/results.md"));
 }
@@ -158,7 +158,8 @@ TEST(PointmapBenchmark, KnownScaleGivesAnalyticShiftAndScale) {
     for (int v = 0; v < f.depth.rows; ++v) {
       for (int u = 0; u < f.depth.cols; ++u) {
         const double d = f.depth.at<float>(v, u);
-        const Eigen::Vector3d p((u - f.intrinsics.cx) / f.intrinsics.fx * d, (v - f.intrinsics.cy) / f.intrinsics.fy * d, d);
+        const Eigen::Vector3d p((u - f.intrinsics.cx) / f.intrinsics.fx * d,
+                                (v - f.intrinsics.cy) / f.intrinsics.fy * d, d);
         z.push_back((cam0_from_world * f.world_from_cam * p).z());
       }
     }

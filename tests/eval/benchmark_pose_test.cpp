@@ -68,8 +68,8 @@ TEST(PoseBenchmark, TumIdealAndSim3MovedPredictionsScoreZero) {
   }
   WritePrediction(tmp.Sub("pred/rgbd_dataset_freiburg3_walking_xyz"), ideal, true);
   WritePrediction(tmp.Sub("pred/rgbd_dataset_freiburg3_sitting_static"), moved, true);
-  const PoseBenchmarkResult r = RunPoseBenchmark("tum_dynamics_pose", PoseBenchmarkPreset("tum_dynamics_pose"),
-                                                 tmp.Sub("data"), tmp.Sub("pred"));
+  const PoseBenchmarkResult r =
+      RunPoseBenchmark("tum_dynamics_pose", PoseBenchmarkPreset("tum_dynamics_pose"), tmp.Sub("data"), tmp.Sub("pred"));
   ASSERT_EQ(r.sequences.size(), 2u);
   EXPECT_EQ(r.num_evaluated, 2u);
   for (const auto& s : r.sequences) {
@@ -80,7 +80,7 @@ TEST(PoseBenchmark, TumIdealAndSim3MovedPredictionsScoreZero) {
   }
   EXPECT_EQ(r.ate, 0.0);
   ASSERT_EQ(r.sequences[0].name, "rgbd_dataset_freiburg3_sitting_static");  // sorted
-  EXPECT_NEAR(r.sequences[0].metrics.alignment.scale(), 1 / 2.5, 1e-9);  // the moved copy, pred -> GT
+  EXPECT_NEAR(r.sequences[0].metrics.alignment.scale(), 1 / 2.5, 1e-9);     // the moved copy, pred -> GT
   EXPECT_NEAR(r.sequences[1].metrics.alignment.scale(), 1.0, 1e-9);
   // The GT timestamps (real TUM stamps) were given to the prediction.
   EXPECT_EQ(r.sequences[0].estimate.timestamps, r.sequences[0].ground_truth.timestamps);
@@ -188,7 +188,8 @@ TEST(PoseBenchmark, RejectedFramesAreMatchedThroughKeyframesJson) {
   EXPECT_EQ(r.sequences[0].estimate.timestamps[2], r.sequences[0].ground_truth.timestamps[3]);
   EXPECT_EQ(r.ate, 0.0);  // the Sim(3)-moved copy of the four frames
   // An output pointing outside the subset is an error naming the file.
-  WriteText(dir + "/keyframes.json", "{\"events\": [{\"frame\": 0, \"type\": \"frame\", \"output\": 0}, "
+  WriteText(dir + "/keyframes.json",
+            "{\"events\": [{\"frame\": 0, \"type\": \"frame\", \"output\": 0}, "
             "{\"frame\": 1, \"type\": \"frame\", \"output\": 1}, {\"frame\": 3, \"type\": \"frame\", \"output\": 2}, "
             "{\"frame\": 9, \"type\": \"frame\", \"output\": 3}]}");
   EXPECT_THROW(RunPoseBenchmark("tum_dynamics_pose", o, tmp.Sub("data"), tmp.Sub("pred")), InputError);

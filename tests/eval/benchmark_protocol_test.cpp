@@ -63,7 +63,8 @@ TEST(PaperProtocol, CheckpointRunsStreamAsThePaperDoes) {
 
 TEST(PaperProtocol, BenchmarkDefaults) {
   // Video depth: "under per-sequence median scale alignment".
-  for (const std::string& name : DepthBenchmarkNames()) EXPECT_EQ(DepthBenchmarkPreset(name).depth.align, "median") << name;
+  for (const std::string& name : DepthBenchmarkNames())
+    EXPECT_EQ(DepthBenchmarkPreset(name).depth.align, "median") << name;
   // Point maps: "uniform keyframe sampling (strides 200 and 100)" for 7-Scenes and NRGBD.
   EXPECT_EQ(PointmapBenchmarkPreset("sevenscenes_pointmap").kf_every, 200);
   EXPECT_EQ(PointmapBenchmarkPreset("nrgbd_pointmap").kf_every, 100);

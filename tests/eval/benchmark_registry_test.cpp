@@ -49,8 +49,8 @@ TEST(BenchmarkRegistry, SummariesReadTheirFamilysResults) {
   const std::vector<SummaryValue> depth = BenchmarkSummary("kitti_depth", R"({"abs_rel": 0.2})");
   ASSERT_EQ(depth.size(), 2u);
   EXPECT_DOUBLE_EQ(depth[0].value, 0.2);
-  const std::vector<SummaryValue> lengths =
-      BenchmarkSummary("scannet_pose_long", R"({"lengths": [{"length": 100, "ate": 0.3}, {"length": 500, "ate": 0.9}]})");
+  const std::vector<SummaryValue> lengths = BenchmarkSummary(
+      "scannet_pose_long", R"({"lengths": [{"length": 100, "ate": 0.3}, {"length": 500, "ate": 0.9}]})");
   ASSERT_EQ(lengths.size(), 2u);
   EXPECT_EQ(lengths[1].header, "ATE 500");
   EXPECT_DOUBLE_EQ(lengths[1].value, 0.9);

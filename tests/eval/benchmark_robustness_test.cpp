@@ -273,7 +273,8 @@ TEST(RobustnessBenchmark, AteOnTheAcceptedCleanFrames) {
   Rigid3 off = moved(first.frames[1].world_from_cam);
   off = Rigid3(off.rotation(), off.translation() + Eigen::Vector3d(0, 0, 1));
   WriteCameraPose(tmp.Sub("pred/" + first.RelativeDir()), 1, off);
-  const RobustnessBenchmarkResult worse = RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"));
+  const RobustnessBenchmarkResult worse =
+      RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"));
   EXPECT_GT(worse.settings[0].per_scene_ate[0], 0.01);
   WriteRobustnessBenchmarkResult(worse, tmp.Sub("out"));
   const std::string md = ReadFileToString(tmp.Sub("out/results.md"));
@@ -282,10 +283,14 @@ TEST(RobustnessBenchmark, AteOnTheAcceptedCleanFrames) {
   EXPECT_DOUBLE_EQ(j["settings"][0]["scenes"][0]["ate"].get<double>(), worse.settings[0].per_scene_ate[0]);
   // A folder without camera poses scores SR / BFS and leaves the ATE out.
   std::filesystem::remove_all(tmp.Sub("pred/courtyard/n2/trial_0/camera"));
-  const TrialPoseError none = EvaluateTrialPoses(first.frames, std::vector<bool>(first.frames.size(), true),
-                                                 ReadTrialPoses(tmp.Sub("pred/courtyard/n2/trial_0"), first.frames.size()));
+  const TrialPoseError none =
+      EvaluateTrialPoses(first.frames, std::vector<bool>(first.frames.size(), true),
+                         ReadTrialPoses(tmp.Sub("pred/courtyard/n2/trial_0"), first.frames.size()));
   EXPECT_FALSE(none.evaluated);
-  EXPECT_EQ(RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred")).settings[0].per_scene_ate_trials[0], 1);
+  EXPECT_EQ(RunRobustnessBenchmark("eth3d_robustness", o, tmp.Sub("data"), tmp.Sub("pred"))
+                .settings[0]
+                .per_scene_ate_trials[0],
+            1);
 }
 
 TEST(RobustnessBenchmark, ConfigFilesHoldThePresets) {

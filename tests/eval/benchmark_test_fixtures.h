@@ -46,10 +46,10 @@ inline cv::Mat TexturedRgb(int i) {
   for (int r = 0; r < m.rows; ++r) {
     for (int c = 0; c < m.cols; ++c) {
       const bool square = std::abs(c - 20 - 3 * i) < 6 && std::abs(r - 24) < 6;
-      m.at<cv::Vec3b>(r, c) = square ? cv::Vec3b(250, 250, 250)
-                                     : cv::Vec3b(static_cast<uint8_t>((4 * c + 7 * i) % 256),
-                                                 static_cast<uint8_t>((5 * r + 11 * i) % 256),
-                                                 static_cast<uint8_t>((2 * (r + c) + 13 * i) % 256));
+      m.at<cv::Vec3b>(r, c) =
+          square ? cv::Vec3b(250, 250, 250)
+                 : cv::Vec3b(static_cast<uint8_t>((4 * c + 7 * i) % 256), static_cast<uint8_t>((5 * r + 11 * i) % 256),
+                             static_cast<uint8_t>((2 * (r + c) + 13 * i) % 256));
     }
   }
   return m;
@@ -129,8 +129,8 @@ inline cv::Mat SurfaceDepth16(int width, int height, int i) {
 
 // 7-Scenes: <scene>/TestSplit.txt ("sequence<N>") and <scene>/seq-0N/frame-NNNNNN.{color.png,
 // depth.proj.png, pose.txt} (mm depth, c2w pose), `width` x `height` images.
-inline void WriteSevenScenesSequence(const std::string& root, const std::string& scene, int seq, int frames,
-                                     int width, int height) {
+inline void WriteSevenScenesSequence(const std::string& root, const std::string& scene, int seq, int frames, int width,
+                                     int height) {
   WriteText(root + "/" + scene + "/TestSplit.txt", "sequence" + std::to_string(seq) + "\n");
   const std::string dir = root + "/" + scene + "/seq-" + ZeroPad(seq, 2);
   for (int i = 0; i < frames; ++i) {
@@ -227,9 +227,11 @@ inline void WritePrediction(const std::string& dir, const std::vector<Rigid3>& p
 inline Rigid3 NoisyPose(int frame, double wobble) {
   const Rigid3 g = GtPose(frame);
   const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  const Eigen::Vector3d t = 2.5 * (r * g.translation()) + Eigen::Vector3d(1, -2, 0.5) +
-                            wobble * Eigen::Vector3d(std::sin(7.0 * frame), std::cos(5.0 * frame), std::sin(3.0 * frame));
-  const Eigen::Matrix3d jitter = Eigen::AngleAxisd(wobble * std::sin(2.0 * frame), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d t =
+      2.5 * (r * g.translation()) + Eigen::Vector3d(1, -2, 0.5) +
+      wobble * Eigen::Vector3d(std::sin(7.0 * frame), std::cos(5.0 * frame), std::sin(3.0 * frame));
+  const Eigen::Matrix3d jitter =
+      Eigen::AngleAxisd(wobble * std::sin(2.0 * frame), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return Rigid3(r * g.rotation() * jitter, t);
 }
 

@@ -95,9 +95,9 @@ TEST(ConfidenceBins, EqualCountBinsInAscendingConfidence) {
   EXPECT_EQ(rot[2].count, 2);
   EXPECT_DOUBLE_EQ(rot[0].conf_min, 0.1);
   EXPECT_DOUBLE_EQ(rot[0].conf_max, 0.30000000000000004);
-  EXPECT_DOUBLE_EQ(rot[0].err_mean_deg, 9.0);     // 10, 9, 8
+  EXPECT_DOUBLE_EQ(rot[0].err_mean_deg, 9.0);  // 10, 9, 8
   EXPECT_DOUBLE_EQ(rot[0].err_median_deg, 9.0);
-  EXPECT_DOUBLE_EQ(rot[2].err_mean_deg, 4.5);     // 5, 4
+  EXPECT_DOUBLE_EQ(rot[2].err_mean_deg, 4.5);  // 5, 4
   EXPECT_DOUBLE_EQ(rot[2].conf_mean, (0.1 * 6 + 0.1 * 7) / 2);
   const std::vector<ConfidenceBin> trans = BinErrorsByConfidence(pairs, "translation", 3);
   ASSERT_EQ(trans.size(), 3u);

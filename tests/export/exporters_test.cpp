@@ -33,7 +33,8 @@ struct Folder {
   fs::path dir;
   explicit Folder(const std::string& tag)
       : dir(fs::temp_directory_path() /
-            ("rrr_export_" + tag + "_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()))) {}
+            ("rrr_export_" + tag + "_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()))) {
+  }
   ~Folder() { fs::remove_all(dir); }
 };
 
@@ -41,7 +42,8 @@ PlaneScene TiltedScene(int frames) {
   PlaneScene scene(frames);
   // A small roll about the optical axis keeps the plane fronto-parallel: depths stay 4.
   for (size_t k = 0; k < scene.world_from_cam.size(); ++k) {
-    scene.world_from_cam[k].rotation() = Eigen::AngleAxisd(0.001 * static_cast<double>(k), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    scene.world_from_cam[k].rotation() =
+        Eigen::AngleAxisd(0.001 * static_cast<double>(k), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   }
   return scene;
 }
@@ -118,7 +120,8 @@ TEST(Exporters, NerfstudioTransformsAreTheTrajectoryInOpenGlCameraAxes) {
   // Written elsewhere, its paths lead back to the folder's files.
   fs::create_directories(f.dir / "elsewhere");
   ExportNerfstudio(folder, (f.dir / "elsewhere" / "transforms.json").string());
-  const nlohmann::json moved = nlohmann::json::parse(ReadFileToString((f.dir / "elsewhere" / "transforms.json").string()));
+  const nlohmann::json moved =
+      nlohmann::json::parse(ReadFileToString((f.dir / "elsewhere" / "transforms.json").string()));
   EXPECT_EQ(moved["frames"][0]["file_path"], "../color/000000.png");
 }
 
@@ -187,8 +190,9 @@ TEST(Exporters, BadFoldersGetErrorsNamingTheFileAndField) {
   // No depth maps: the COLMAP tracks cannot be made.
   fs::remove_all(f.dir / "depth");
   const OutputFolder no_depth(f.dir.string());
-  EXPECT_NE(ErrorOf([&] { ExportColmap(no_depth, (f.dir / "colmap").string(), {}, ColmapFormat::kText); })
-                .find("no depth maps"),
+  EXPECT_NE(ErrorOf([&] {
+              ExportColmap(no_depth, (f.dir / "colmap").string(), {}, ColmapFormat::kText);
+            }).find("no depth maps"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { OutputFolder{(f.dir / "nothing").string()}; }).find("camera/: no such folder"),
             std::string::npos);

@@ -44,7 +44,8 @@ void WriteCamerasAndPoints(const fs::path& dir) {
   }
   WriteTumTrajectory((dir / "trajectory.tum").string(), trajectory);
   PlyStreamWriter ply((dir / "points.ply").string(), true, true);
-  for (int i = 0; i < 1000; ++i) ply.Add(Eigen::Vector3d(0.001 * i, -0.5, 3.0), {static_cast<uint8_t>(i % 256), 10, 20}, 1.0f);
+  for (int i = 0; i < 1000; ++i)
+    ply.Add(Eigen::Vector3d(0.001 * i, -0.5, 3.0), {static_cast<uint8_t>(i % 256), 10, 20}, 1.0f);
   ply.Finish();
   WriteFileAtomic((dir / "keyframes.json").string(),
                   R"({"events": [{"frame": 0, "type": "frame", "output": 0}, {"frame": 0, "type": "admission"},
@@ -75,9 +76,9 @@ TEST(GltfScene, ContainerHoldsPointsFrustumsAndTrajectoryTurnedToYUp) {
   ASSERT_EQ(j["meshes"].size(), 3u);
   EXPECT_EQ(j["meshes"][0]["name"], "points");
   EXPECT_EQ(j["accessors"][0]["count"], 400);
-  EXPECT_EQ(j["meshes"][1]["primitives"][0]["mode"], 1);            // LINES
-  EXPECT_EQ(j["accessors"][2]["count"], 3 * 16);                     // 8 segments per frustum
-  EXPECT_EQ(j["meshes"][2]["primitives"][0]["mode"], 3);            // LINE_STRIP
+  EXPECT_EQ(j["meshes"][1]["primitives"][0]["mode"], 1);  // LINES
+  EXPECT_EQ(j["accessors"][2]["count"], 3 * 16);          // 8 segments per frustum
+  EXPECT_EQ(j["meshes"][2]["primitives"][0]["mode"], 3);  // LINE_STRIP
   EXPECT_EQ(j["accessors"][4]["count"], 3);
   EXPECT_DOUBLE_EQ(j["accessors"][4]["max"][0].get<double>(), 1.0);  // the last camera centre, x
   const nlohmann::json& root = j["nodes"][j["scenes"][0]["nodes"][0].get<int>()];

@@ -16,7 +16,8 @@ inline std::string GltfValidatorDir() { return std::string(RRR_SOURCE_DIR) + "/t
 
 // Why the validator cannot run here, or "" when it can.
 inline std::string GltfValidatorMissing() {
-  if (std::system("command -v node >/dev/null 2>&1") != 0) return "node is not installed (scripts/setup.sh installs it)";
+  if (std::system("command -v node >/dev/null 2>&1") != 0)
+    return "node is not installed (scripts/setup.sh installs it)";
   if (!std::filesystem::exists(GltfValidatorDir() + "/package.json")) {
     return "the glTF validator is not installed in tools/npm/ (scripts/setup.sh installs it with npm)";
   }

@@ -28,7 +28,8 @@ std::array<int, 3> Pixel(const Image8& image, int u, int v) {
 }
 
 void ExpectNear(const std::array<int, 3>& got, const std::array<int, 3>& want) {
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[static_cast<size_t>(c)], want[static_cast<size_t>(c)], 2) << "channel " << c;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(got[static_cast<size_t>(c)], want[static_cast<size_t>(c)], 2) << "channel " << c;
 }
 
 TEST(Pictures, DepthIsInverseDepthBetweenItsPercentilesNearBright) {
@@ -82,8 +83,9 @@ TEST(Pictures, TrajectoryPictureMarksKeyframesRejectionsAndGroundTruth) {
     events.push_back({{"frame", k}, {"type", "frame"}, {"output", output++}});
     if (k == 0 || k == 12) events.push_back({{"frame", k}, {"type", "admission"}, {"forced", false}});
   }
-  WriteFileAtomic((dir.path() / "keyframes.json").string(),
-                  nlohmann::json({{"events", events}, {"segments", nlohmann::json::array()}, {"final_keyframes", {0, 12}}}).dump());
+  WriteFileAtomic(
+      (dir.path() / "keyframes.json").string(),
+      nlohmann::json({{"events", events}, {"segments", nlohmann::json::array()}, {"final_keyframes", {0, 12}}}).dump());
   const std::string path = (dir.path() / "trajectory.png").string();
   ExportTrajectoryPicture(dir.path().string(), path, &gt);
   const Image8 picture = ReadImageRgb8(path);

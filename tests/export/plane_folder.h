@@ -30,7 +30,8 @@ inline void WriteFolder(const std::filesystem::path& dir, const PlaneScene& scen
     const int i = static_cast<int>(k);
     const Rigid3& pose = scene.world_from_cam[k];
     WriteCameraFile((dir / "camera" / (Stem(i) + ".npz")).string(), pose, scene.intrinsics);
-    WriteNpy((dir / "depth" / (Stem(i) + ".npy")).string(), MakeNpyFloat32({scene.height, scene.width}, scene.depth[k].data()));
+    WriteNpy((dir / "depth" / (Stem(i) + ".npy")).string(),
+             MakeNpyFloat32({scene.height, scene.width}, scene.depth[k].data()));
     WriteNpy((dir / "conf" / (Stem(i) + ".npy")).string(),
              MakeNpyFloat32({scene.height, scene.width}, scene.confidence[k].data()));
     Image8 image(scene.width, scene.height, 3);

@@ -47,8 +47,9 @@ TEST(TrackFusion, PlaneSeenFromATranslatingCameraGivesExactTracks) {
   EXPECT_EQ(model.cameras.at(3).params, (std::vector<double>{100, 100, 32.5, 24.5}));
   EXPECT_EQ(model.cameras.at(3).width, 64);
   EXPECT_EQ(model.images.at(3).name, "2.png");
-  EXPECT_LT((model.images.at(3).CamFromWorld().Matrix() - scene.world_from_cam[2].Inverse().Matrix()).cwiseAbs().maxCoeff(),
-            1e-12);
+  EXPECT_LT(
+      (model.images.at(3).CamFromWorld().Matrix() - scene.world_from_cam[2].Inverse().Matrix()).cwiseAbs().maxCoeff(),
+      1e-12);
   int64_t observations = 0;
   for (const auto& [id, p] : model.points3D) {
     EXPECT_NEAR(p.xyz.z(), 4.0, 1e-6);  // on the plane
@@ -105,7 +106,8 @@ TEST(TrackFusion, AnOccluderEndsTheTracksBehindIt) {
   // Frames 3..5: a box at depth 2 covers the right half of the image.
   for (int k = 3; k < 6; ++k) {
     for (int v = 0; v < scene.height; ++v)
-      for (int u = scene.width / 2; u < scene.width; ++u) scene.depth[static_cast<size_t>(k)][static_cast<size_t>(v * scene.width + u)] = 2.0f;
+      for (int u = scene.width / 2; u < scene.width; ++u)
+        scene.depth[static_cast<size_t>(k)][static_cast<size_t>(v * scene.width + u)] = 2.0f;
   }
   TrackFusionOptions o;
   o.confidence_quantile = 0.0;

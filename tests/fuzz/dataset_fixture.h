@@ -83,8 +83,8 @@ inline void CheckSequence(const rrr::Sequence& sequence) {
       Broken("record " + r.name + ": intrinsics that fail Check()");
     }
     if (r.width < 0 || r.height < 0) Broken("record " + r.name + ": negative image size");
-    Touch(r.timestamp + r.world_from_cam.rotation().sum() + r.world_from_cam.translation().sum() + k.fx + k.fy +
-          k.cx + k.cy + r.width + r.height + static_cast<double>(r.index + r.name.size() + r.files.size()));
+    Touch(r.timestamp + r.world_from_cam.rotation().sum() + r.world_from_cam.translation().sum() + k.fx + k.fy + k.cx +
+          k.cy + r.width + r.height + static_cast<double>(r.index + r.name.size() + r.files.size()));
   }
 }
 

@@ -157,14 +157,14 @@ void WildRgbdSceneLists(const std::string& bytes) {
 
 // The first byte of an input picks one: 'a' the first (seeds in tests/fuzz/corpus/dataset_json/).
 constexpr rrr::fuzz::MetadataParser kParsers[] = {
-    {"transforms.json (dl3dv, dl3dv_benchmark)", TransformsJson},    // a
-    {"frame_annotations (co3dv2, dynamic_replica)", FrameAnnotations},  // b
-    {"co3dv2 set_lists/*.json", Co3dSetList},                        // c
-    {"mvs_synth poses/NNNN.json", MvsSynthPose},                     // d
-    {"omniworld_game split_info.json", OmniWorldSplitInfo},          // e
-    {"omniworld_game camera/split_<k>.json", OmniWorldCamera},       // f
-    {"scannetpp pose_intrinsic_imu.json", ScanNetPPPoses},           // g
-    {"wildrgbd metadata", WildRgbdMetadata},                         // h
+    {"transforms.json (dl3dv, dl3dv_benchmark)", TransformsJson},            // a
+    {"frame_annotations (co3dv2, dynamic_replica)", FrameAnnotations},       // b
+    {"co3dv2 set_lists/*.json", Co3dSetList},                                // c
+    {"mvs_synth poses/NNNN.json", MvsSynthPose},                             // d
+    {"omniworld_game split_info.json", OmniWorldSplitInfo},                  // e
+    {"omniworld_game camera/split_<k>.json", OmniWorldCamera},               // f
+    {"scannetpp pose_intrinsic_imu.json", ScanNetPPPoses},                   // g
+    {"wildrgbd metadata", WildRgbdMetadata},                                 // h
     {"wildrgbd camera_eval_list.json / nvs_list.json", WildRgbdSceneLists},  // i
 };
 

@@ -197,8 +197,7 @@ void AseTrajectory(const std::string& bytes) {
 void MakeHyperSimScene(const std::string& r) {
   const std::string cam = r + "/ai_037_002/_detail/cam_00";
   std::filesystem::create_directories(cam);
-  rrr::WriteHdf5Dataset(cam + "/camera_keyframe_orientations.hdf5", "dataset", {1, 3, 3},
-                        {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  rrr::WriteHdf5Dataset(cam + "/camera_keyframe_orientations.hdf5", "dataset", {1, 3, 3}, {1, 0, 0, 0, 1, 0, 0, 0, 1});
   rrr::WriteHdf5Dataset(cam + "/camera_keyframe_positions.hdf5", "dataset", {1, 3}, {10.0, -20.0, 150.0});
   WriteFile(r + "/ai_037_002/images/scene_cam_00_geometry_hdf5/frame.0000.depth_meters.hdf5", "");
 }
@@ -445,28 +444,28 @@ void Eth3dCameras(const std::string& bytes) {
 
 // The first byte of an input picks one: 'a' the first (seeds in tests/fuzz/corpus/dataset_text/).
 constexpr rrr::fuzz::MetadataParser kParsers[] = {
-    {"arkitscenes lowres_wide.traj", ArkitTraj},                              // a
-    {"arkitscenes .pincam", ArkitPincam},                                     // b
-    {"ase trajectory.csv", AseTrajectory},                                    // c
-    {"hypersim metadata_camera_parameters.csv", HyperSimCameraCsv},           // d
-    {"hypersim _detail/metadata_scene.csv", HyperSimSceneCsv},                // e
-    {"hypersim metadata_images_split_scene_v1.csv", HyperSimSplitCsv},        // f
-    {"mapfree poses.txt", MapFreePoses},                                      // g
-    {"mapfree intrinsics.txt", MapFreeIntrinsics},                            // h
+    {"arkitscenes lowres_wide.traj", ArkitTraj},                                     // a
+    {"arkitscenes .pincam", ArkitPincam},                                            // b
+    {"ase trajectory.csv", AseTrajectory},                                           // c
+    {"hypersim metadata_camera_parameters.csv", HyperSimCameraCsv},                  // d
+    {"hypersim _detail/metadata_scene.csv", HyperSimSceneCsv},                       // e
+    {"hypersim metadata_images_split_scene_v1.csv", HyperSimSplitCsv},               // f
+    {"mapfree poses.txt", MapFreePoses},                                             // g
+    {"mapfree intrinsics.txt", MapFreeIntrinsics},                                   // h
     {"4x4 matrix text (scannet pose, intrinsic_depth; 7scenes pose)", Matrix4Text},  // i
-    {"spring intrinsics.txt", SpringIntrinsics},                              // j
-    {"spring extrinsics.txt", SpringExtrinsics},                              // k
-    {"tartanair pose_left.txt", TartanAirPoses},                              // l
-    {"vkitti2 intrinsic.txt", VkittiIntrinsic},                               // m
-    {"vkitti2 extrinsic.txt", VkittiExtrinsic},                               // n
-    {"wildrgbd cam_poses.txt", WildRgbdCamPoses},                             // o
-    {"tum_rgbd rgb.txt / depth.txt", TumFileList},                            // p
-    {"tum_rgbd groundtruth.txt", TumGroundTruth},                             // q
-    {"7scenes TestSplit.txt", SevenScenesSplit},                              // r
-    {"nrgbd poses.txt", NrgbdPoses},                                          // s
-    {"sintel .cam", SintelCam},                                               // t
-    {"eth3d dslr_calibration_jpg/images.txt", Eth3dImages},                   // u
-    {"eth3d dslr_calibration_jpg/cameras.txt", Eth3dCameras},                 // v
+    {"spring intrinsics.txt", SpringIntrinsics},                                     // j
+    {"spring extrinsics.txt", SpringExtrinsics},                                     // k
+    {"tartanair pose_left.txt", TartanAirPoses},                                     // l
+    {"vkitti2 intrinsic.txt", VkittiIntrinsic},                                      // m
+    {"vkitti2 extrinsic.txt", VkittiExtrinsic},                                      // n
+    {"wildrgbd cam_poses.txt", WildRgbdCamPoses},                                    // o
+    {"tum_rgbd rgb.txt / depth.txt", TumFileList},                                   // p
+    {"tum_rgbd groundtruth.txt", TumGroundTruth},                                    // q
+    {"7scenes TestSplit.txt", SevenScenesSplit},                                     // r
+    {"nrgbd poses.txt", NrgbdPoses},                                                 // s
+    {"sintel .cam", SintelCam},                                                      // t
+    {"eth3d dslr_calibration_jpg/images.txt", Eth3dImages},                          // u
+    {"eth3d dslr_calibration_jpg/cameras.txt", Eth3dCameras},                        // v
 };
 
 }  // namespace

@@ -14,7 +14,9 @@
 
 namespace rrr::fuzz {
 
-inline std::string Bytes(const uint8_t* data, size_t size) { return std::string(reinterpret_cast<const char*>(data), size); }
+inline std::string Bytes(const uint8_t* data, size_t size) {
+  return std::string(reinterpret_cast<const char*>(data), size);
+}
 
 // Keeps the compiler from dropping reads whose results are otherwise unused.
 inline void Touch(double value) {

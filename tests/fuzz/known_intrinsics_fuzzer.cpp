@@ -13,7 +13,8 @@ namespace {
 void Parse(const std::string& argument) {
   try {
     const rrr::KnownIntrinsics k = rrr::ParseKnownIntrinsics(argument);
-    if (!(k.intrinsics.fx > 0 && k.intrinsics.fy > 0 && std::isfinite(k.intrinsics.cx) && std::isfinite(k.intrinsics.cy))) {
+    if (!(k.intrinsics.fx > 0 && k.intrinsics.fy > 0 && std::isfinite(k.intrinsics.cx) &&
+          std::isfinite(k.intrinsics.cy))) {
       __builtin_trap();
     }
   } catch (const rrr::InputError&) {

@@ -1,11 +1,11 @@
-// tests/fuzz/ppm_stream_fuzzer: `rrr reconstruct --input -`'s reader (rrr/stream/frame_source.h,
+// tests/fuzz/ppm_stream_fuzzer: `rrr reconstruct --input -`'s reader (rrr/reconstruct/frame_source.h,
 // OpenPpmStream): the input is the bytes arriving on standard input, read through fmemopen. Every
 // frame is preprocessed at a small size (long edge 28) and its pixels touched; the end of the input
 // or an InputError ends the stream.
 #include <cstdio>
 
 #include "rrr/core/error.h"
-#include "rrr/stream/frame_source.h"
+#include "rrr/reconstruct/frame_source.h"
 #include "tests/fuzz/fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -13,8 +13,9 @@ namespace rrr::fuzz {
 // `name` inside this process's scratch folder; the folder is made on first use.
 inline std::string ScratchPath(const std::string& name) {
   static const std::string dir = [] {
-    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm")
-                                                                                 : std::filesystem::temp_directory_path();
+    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm")
+                                           ? std::filesystem::path("/dev/shm")
+                                           : std::filesystem::temp_directory_path();
     const std::filesystem::path d = base / ("rrr_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d.string();

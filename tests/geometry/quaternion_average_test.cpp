@@ -30,8 +30,7 @@ TEST(QuaternionAverage, WeightedMeanOfTwoRotationsAboutOneAxis) {
   const Eigen::Quaterniond bf(-b.w(), -b.x(), -b.y(), -b.z());
   EXPECT_NEAR(RotationAngle(AverageQuaternions({a, bf}, {1.0, 1.0})), 0.1, 1e-14);
   // All weight on one input returns it.
-  EXPECT_LT(RotationDistance(MatrixFromQuaternion(AverageQuaternions({a, b}, {0.0, 1.0})),
-                             MatrixFromQuaternion(b)),
+  EXPECT_LT(RotationDistance(MatrixFromQuaternion(AverageQuaternions({a, b}, {0.0, 1.0})), MatrixFromQuaternion(b)),
             1e-14);
 }
 

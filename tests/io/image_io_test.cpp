@@ -24,9 +24,9 @@ Image8 Gradient(int w, int h) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       uint8_t* p = image.Row(y) + 3 * x;
-      p[0] = static_cast<uint8_t>(200);          // R
-      p[1] = static_cast<uint8_t>(4 * x);        // G
-      p[2] = static_cast<uint8_t>(8 * y);        // B
+      p[0] = static_cast<uint8_t>(200);    // R
+      p[1] = static_cast<uint8_t>(4 * x);  // G
+      p[2] = static_cast<uint8_t>(8 * y);  // B
     }
   }
   return image;

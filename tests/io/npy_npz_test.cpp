@@ -45,7 +45,7 @@ TEST(Npy, SerializeMatchesNumpyBytesFloat32Matrix) {
       NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }", 2, true, payload);
   EXPECT_EQ(SerializeNpy(array), expected);
   EXPECT_EQ(expected.size() % 64, sizeof(values) % 64);  // header prefix is 64-aligned
-  EXPECT_EQ(expected.size(), 128u + sizeof(values));      // numpy's header for this array is 128 bytes
+  EXPECT_EQ(expected.size(), 128u + sizeof(values));     // numpy's header for this array is 128 bytes
 }
 
 TEST(Npy, SerializeMatchesNumpyBytesVectorAndScalar) {
@@ -162,7 +162,8 @@ void ExpectRejected(const std::string& bytes, const std::string& needle) {
 TEST(Npy, RejectsMalformedFiles) {
   const float v[6] = {};
   const std::string payload(reinterpret_cast<const char*>(v), sizeof(v));
-  const std::string good = NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }", 2, true, payload);
+  const std::string good =
+      NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }", 2, true, payload);
   ASSERT_NO_THROW(ParseNpy(good, "good.npy"));
   ExpectRejected("", "not a .npy file");
   ExpectRejected("PK\x03\x04 not npy at all", "not a .npy file");
@@ -180,8 +181,7 @@ TEST(Npy, RejectsMalformedFiles) {
                  "big-endian");
   ExpectRejected(NumpyV1Bytes("{'descr': '|O', 'fortran_order': False, 'shape': (2, 3), }", 2, true, payload),
                  "object");
-  ExpectRejected(NumpyV1Bytes("{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (6,), }", 6, true,
-                              payload),
+  ExpectRejected(NumpyV1Bytes("{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (6,), }", 6, true, payload),
                  "structured");
   ExpectRejected(NumpyV1Bytes("{'descr': '<U4', 'fortran_order': False, 'shape': (2, 3), }", 2, true, payload),
                  "unsupported dtype");
@@ -190,8 +190,7 @@ TEST(Npy, RejectsMalformedFiles) {
                  "not a bool");
   ExpectRejected(NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, -3), }", 2, true, payload),
                  "non-integer");
-  ExpectRejected(NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), 'x': 1}", 2, true,
-                              payload),
+  ExpectRejected(NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), 'x': 1}", 2, true, payload),
                  "unexpected header key");
   ExpectRejected(NumpyV1Bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999, 99999999999, "
                               "99999999999), }",

@@ -41,7 +41,8 @@ TEST(Ply, RoundTripWithColorsAndConfidence) {
   const PointCloud back = ReadPly(dir.Sub("a.ply"));
   ASSERT_EQ(back.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(back.points[i][k], static_cast<double>(static_cast<float>(cloud.points[i][k])));
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(back.points[i][k], static_cast<double>(static_cast<float>(cloud.points[i][k])));
     EXPECT_EQ(back.colors[i], cloud.colors[i]);
     EXPECT_EQ(back.confidence[i], cloud.confidence[i]);
   }
@@ -131,23 +132,30 @@ TEST(Ply, RejectsMalformedFiles) {
   ExpectRejected(good_header + data.substr(0, 23), "vertices");
   ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n", "end_header");
   ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex -2\nend_header\n", "element count");
-  ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty int x\nproperty float y\n"
-                 "property float z\nend_header\n" + std::string(12, '\0'),
-                 "not float or double");
-  ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                 "end_header\n" + std::string(8, '\0'),
-                 "missing x, y or z");
-  ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
-                 "end_header\n",
-                 "duplicate");
+  ExpectRejected(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty int x\nproperty float y\n"
+      "property float z\nend_header\n" +
+          std::string(12, '\0'),
+      "not float or double");
+  ExpectRejected(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "end_header\n" +
+          std::string(8, '\0'),
+      "missing x, y or z");
+  ExpectRejected(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
+      "end_header\n",
+      "duplicate");
   ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty half x\nend_header\n",
                  "unknown property type");
-  ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty list uchar int x\n"
-                 "end_header\n",
-                 "list property");
-  ExpectRejected("ply\nformat binary_little_endian 1.0\nelement vertex 99999999999999999\nproperty float x\n"
-                 "property float y\nproperty float z\nend_header\n",
-                 "vertices");
+  ExpectRejected(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty list uchar int x\n"
+      "end_header\n",
+      "list property");
+  ExpectRejected(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 99999999999999999\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n",
+      "vertices");
   ExpectRejected("ply\nformat binary_little_endian 1.0\nbogus line\nend_header\n", "unknown header keyword");
 }
 

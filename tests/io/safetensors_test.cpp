@@ -21,9 +21,8 @@ namespace fs = std::filesystem;
 class SafetensorsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rrr_safetensors_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("rrr_safetensors_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -106,8 +105,7 @@ TEST(SafetensorsConversion, HalfIsExactForEveryBitPattern) {
       }
       continue;
     }
-    const double magnitude = exponent == 0 ? std::ldexp(mantissa, -24)
-                                           : std::ldexp(1024 + mantissa, exponent - 25);
+    const double magnitude = exponent == 0 ? std::ldexp(mantissa, -24) : std::ldexp(1024 + mantissa, exponent - 25);
     const double expected = sign ? -magnitude : magnitude;
     ASSERT_EQ(static_cast<double>(got), expected) << "half bits " << h;
     EXPECT_EQ(std::signbit(got), sign == 1) << h;
@@ -137,9 +135,8 @@ TEST(SafetensorsReader, ReadsBFloat16AndF64AsFloat) {
   const double d[2] = {0.5, -1e-3};
   std::string data(reinterpret_cast<const char*>(bf), 4);
   data += std::string(reinterpret_cast<const char*>(d), 16);
-  const std::string header =
-      R"({"b":{"dtype":"BF16","shape":[2],"data_offsets":[0,4]},)"
-      R"("d":{"dtype":"F64","shape":[2],"data_offsets":[4,20]}})";
+  const std::string header = R"({"b":{"dtype":"BF16","shape":[2],"data_offsets":[0,4]},)"
+                             R"("d":{"dtype":"F64","shape":[2],"data_offsets":[4,20]}})";
   const auto reader = SafetensorsReader::FromBytes(MakeFile(header, data), "mem");
   EXPECT_EQ(reader.ReadFloat32("b"), (std::vector<float>{1.0f, 3.140625f}));
   EXPECT_EQ(reader.ReadFloat32("d"), (std::vector<float>{0.5f, static_cast<float>(-1e-3)}));
@@ -172,8 +169,7 @@ TEST(SafetensorsMalformed, Truncated) {
 }
 
 TEST(SafetensorsMalformed, HeaderLengthPastTheEnd) {
-  ExpectInputError(MakeFile(kGoodHeader, kGoodData, kGoodHeader.size() + kGoodData.size() + 1),
-                   {"past the end"});
+  ExpectInputError(MakeFile(kGoodHeader, kGoodData, kGoodHeader.size() + kGoodData.size() + 1), {"past the end"});
 }
 
 TEST(SafetensorsMalformed, HugeHeaderLength) {
@@ -189,9 +185,8 @@ TEST(SafetensorsMalformed, NonJsonHeader) {
 }
 
 TEST(SafetensorsMalformed, OverlappingOffsets) {
-  const std::string header =
-      R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},)"
-      R"("b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})";
+  const std::string header = R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},)"
+                             R"("b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})";
   ExpectInputError(MakeFile(header, std::string(12, '\0')), {"overlaps"});
 }
 
@@ -200,8 +195,7 @@ TEST(SafetensorsMalformed, OutOfRangeOffsets) {
   ExpectInputError(MakeFile(header, std::string(12, '\0')), {"tensor 'a'", "outside"});
   const std::string reversed = R"({"a":{"dtype":"F32","shape":[0],"data_offsets":[8,4]}})";
   ExpectInputError(MakeFile(reversed, std::string(12, '\0')), {"tensor 'a'"});
-  const std::string huge =
-      R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[18446744073709551615,7]}})";
+  const std::string huge = R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[18446744073709551615,7]}})";
   ExpectInputError(MakeFile(huge, std::string(12, '\0')), {"tensor 'a'"});
 }
 
@@ -214,8 +208,7 @@ TEST(SafetensorsMalformed, SizeMismatch) {
   const std::string header = R"({"a":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})";
   ExpectInputError(MakeFile(header, kGoodData), {"tensor 'a'", "does not match"});
   // Element count overflowing 64 bits must not wrap around to a matching size.
-  const std::string overflow =
-      R"({"a":{"dtype":"F32","shape":[4294967296,4294967296,2],"data_offsets":[0,8]}})";
+  const std::string overflow = R"({"a":{"dtype":"F32","shape":[4294967296,4294967296,2],"data_offsets":[0,8]}})";
   ExpectInputError(MakeFile(overflow, kGoodData), {"tensor 'a'", "does not match"});
 }
 
@@ -224,14 +217,11 @@ TEST(SafetensorsMalformed, BadFields) {
                    {"tensor 'a' shape", "integer"});
   ExpectInputError(MakeFile(R"({"a":{"dtype":"F32","shape":[-2],"data_offsets":[0,8]}})", kGoodData),
                    {"tensor 'a' shape"});
-  ExpectInputError(MakeFile(R"({"a":{"dtype":"F32","shape":[2]}})", kGoodData),
-                   {"tensor 'a' data_offsets"});
-  ExpectInputError(MakeFile(R"({"a":{"shape":[2],"data_offsets":[0,8]}})", kGoodData),
-                   {"tensor 'a' dtype"});
+  ExpectInputError(MakeFile(R"({"a":{"dtype":"F32","shape":[2]}})", kGoodData), {"tensor 'a' data_offsets"});
+  ExpectInputError(MakeFile(R"({"a":{"shape":[2],"data_offsets":[0,8]}})", kGoodData), {"tensor 'a' dtype"});
   ExpectInputError(MakeFile(R"({"a":[1,2]})", kGoodData), {"tensor 'a'"});
-  ExpectInputError(
-      MakeFile(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8],"x":1}})", kGoodData),
-      {"tensor 'a'", "unknown field"});
+  ExpectInputError(MakeFile(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8],"x":1}})", kGoodData),
+                   {"tensor 'a'", "unknown field"});
   ExpectInputError(MakeFile(R"({"__metadata__":{"k":3}})", ""), {"__metadata__.k", "string"});
   ExpectInputError(MakeFile(R"({"__metadata__":[1]})", ""), {"__metadata__"});
   ExpectInputError(MakeFile(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},)"

@@ -29,8 +29,8 @@ void ExpectLineError(const std::string& text, bool tum, long line) {
 }
 
 TEST(TumTrajectory, ParsesCommentsBlankLinesAndNormalisesQuaternions) {
-  const Trajectory t = ParseTumTrajectory(
-      "# timestamp tx ty tz qx qy qz qw\n\n1.5 1 2 3 0 0 0 2\n  2.5 0 0 0 0 0 1 1\n", "t.txt");
+  const Trajectory t =
+      ParseTumTrajectory("# timestamp tx ty tz qx qy qz qw\n\n1.5 1 2 3 0 0 0 2\n  2.5 0 0 0 0 0 1 1\n", "t.txt");
   ASSERT_EQ(t.size(), 2u);
   EXPECT_EQ(t.timestamps[0], 1.5);
   EXPECT_EQ(t.world_from_cam[0].translation(), Eigen::Vector3d(1, 2, 3));
@@ -39,12 +39,12 @@ TEST(TumTrajectory, ParsesCommentsBlankLinesAndNormalisesQuaternions) {
 }
 
 TEST(TumTrajectory, MalformedLinesNameTheFileAndLine) {
-  ExpectLineError("0 0 0 0 0 0 0 1\n1 2 3\n", true, 2);                 // too few numbers
-  ExpectLineError("0 0 0 0 0 0 0 1 9\n", true, 1);                      // too many
-  ExpectLineError("# c\n0 0 0 x 0 0 0 1\n", true, 2);                   // not a number
-  ExpectLineError("0 0 0 nan 0 0 0 1\n", true, 1);                      // NaN
-  ExpectLineError("0 0 0 0 0 0 0 inf\n", true, 1);                      // inf
-  ExpectLineError("0 0 0 0 0 0 0 0\n", true, 1);                        // zero quaternion
+  ExpectLineError("0 0 0 0 0 0 0 1\n1 2 3\n", true, 2);                           // too few numbers
+  ExpectLineError("0 0 0 0 0 0 0 1 9\n", true, 1);                                // too many
+  ExpectLineError("# c\n0 0 0 x 0 0 0 1\n", true, 2);                             // not a number
+  ExpectLineError("0 0 0 nan 0 0 0 1\n", true, 1);                                // NaN
+  ExpectLineError("0 0 0 0 0 0 0 inf\n", true, 1);                                // inf
+  ExpectLineError("0 0 0 0 0 0 0 0\n", true, 1);                                  // zero quaternion
   EXPECT_THROW(ParseTumTrajectory("# only a comment\n\n", "t.txt"), InputError);  // empty
   EXPECT_THROW(ParseTumTrajectory("", "t.txt"), InputError);
 }
@@ -75,7 +75,8 @@ TEST(TrajectoryFiles, WriteReadRoundTripIsExact) {
   WriteKittiTrajectory(kitti_path, kitti);
   const Trajectory back = ReadKittiTrajectory(kitti_path);
   ASSERT_EQ(back.size(), kitti.size());
-  for (std::size_t i = 0; i < kitti.size(); ++i) EXPECT_EQ(back.world_from_cam[i].Matrix(), kitti.world_from_cam[i].Matrix());
+  for (std::size_t i = 0; i < kitti.size(); ++i)
+    EXPECT_EQ(back.world_from_cam[i].Matrix(), kitti.world_from_cam[i].Matrix());
 
   const Trajectory tum = ReadTumTrajectory(kData + "/trajectories/freiburg1_xyz-rgbdslam.txt");
   WriteTrajectory(tum_path, tum, TrajectoryFormat::kTum);

@@ -71,7 +71,8 @@ TEST(ActivationCheckpoint, SameLossAndGradientsAsThePlainForward) {
     checkpointed16 = LossAndGradients(net, images, true);
   }
   EXPECT_NE(plain16.first.item<double>(), plain.first.item<double>());  // autocast was on
-  EXPECT_NEAR(plain16.first.item<double>(), checkpointed16.first.item<double>(), 1e-6 * std::abs(plain16.first.item<double>()));
+  EXPECT_NEAR(plain16.first.item<double>(), checkpointed16.first.item<double>(),
+              1e-6 * std::abs(plain16.first.item<double>()));
   ExpectSameGradients(plain16.second, checkpointed16.second, 1e-2);
 }
 

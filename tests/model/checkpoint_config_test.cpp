@@ -41,7 +41,8 @@ class CheckpointTest : public ::testing::Test {
       const std::vector<float> v = reader.ReadFloat32(t.name);
       if (as_f16) {
         const torch::Tensor h = torch::from_blob(const_cast<float*>(v.data()), {static_cast<int64_t>(v.size())})
-                                    .to(torch::kFloat16).contiguous();
+                                    .to(torch::kFloat16)
+                                    .contiguous();
         writer.Add(name, "F16", t.shape, h.data_ptr(), h.numel() * 2);
       } else {
         writer.AddFloat32(name, t.shape, v.data());
@@ -81,13 +82,17 @@ TEST_F(CheckpointTest, R3PrefixesTiedCopiesLegacyConfidenceAndF16) {
 
   // model.-prefixed, one tied copy, no fc_rel_conf_t (legacy), stored as F16.
   const std::string variant = Path("legacy.safetensors");
-  Rewrite(src, variant, [](const std::string& n) -> std::string {
-    if (n.find("output_conv2_aux.1.2.") != std::string::npos || n.find("output_conv2_aux.2.2.") != std::string::npos ||
-        n.find("output_conv2_aux.3.2.") != std::string::npos || n.find("fc_rel_conf_t.") != std::string::npos) {
-      return "";
-    }
-    return ReplacePrefix(n, "da3.", "model.");
-  }, /*as_f16=*/true);
+  Rewrite(
+      src, variant,
+      [](const std::string& n) -> std::string {
+        if (n.find("output_conv2_aux.1.2.") != std::string::npos ||
+            n.find("output_conv2_aux.2.2.") != std::string::npos ||
+            n.find("output_conv2_aux.3.2.") != std::string::npos || n.find("fc_rel_conf_t.") != std::string::npos) {
+          return "";
+        }
+        return ReplacePrefix(n, "da3.", "model.");
+      },
+      /*as_f16=*/true);
   Da3Network net(LoadModelConfig(ParityCase("r3_tiny_a/model.json")));
   const CheckpointLoadReport report = LoadCheckpoint(net, variant);
   EXPECT_EQ(report.prefix, "model.");
@@ -144,7 +149,8 @@ TEST_F(CheckpointTest, EveryMissingKeyAndShapeMismatchIsNamed) {
     EXPECT_NE(m.find("missing: model.head.norm.bias"), std::string::npos) << m;
     EXPECT_NE(m.find("missing: model.cam_dec.fc_t.weight"), std::string::npos) << m;
     EXPECT_NE(m.find("model.backbone.pretrained.pos_embed is [1, 37, 64], the network needs [1, 50, 64]"),
-              std::string::npos) << m;
+              std::string::npos)
+        << m;
   }
 }
 

@@ -46,8 +46,8 @@ torch::Tensor ReferenceAttention(const torch::Tensor& q, const torch::Tensor& k,
 
 TEST_F(TwoThreads, SplitLinearEqualsTorchLinear) {
   torch::NoGradGuard no_grad;
-  for (const auto& [rows, in, out] : {std::tuple<int64_t, int64_t, int64_t>{301, 96, 130}, {64, 33, 17},
-                                      {63, 40, 40}, {7, 16, 8}, {1, 24, 12}}) {
+  for (const auto& [rows, in, out] :
+       {std::tuple<int64_t, int64_t, int64_t>{301, 96, 130}, {64, 33, 17}, {63, 40, 40}, {7, 16, 8}, {1, 24, 12}}) {
     const torch::Tensor x = torch::randn({1, rows, in}), w = torch::randn({out, in}) / std::sqrt(double(in));
     const torch::Tensor b = torch::randn({out});
     ASSERT_TRUE(CpuLinearApplies(x, w));
@@ -107,8 +107,11 @@ TEST_F(TwoThreads, OneDnnLinearEqualsTorchLinear) {
                                                          : " (wrong results there; see torch_compat.h)");
   }
   torch::NoGradGuard no_grad;
-  for (const auto& [rows, in, out] : {std::tuple<int64_t, int64_t, int64_t>{301, 96, 130}, {973, 256, 1024},
-                                      {64, 33, 17}, {16, 40, 40}, {1, 24, 12}}) {
+  for (const auto& [rows, in, out] : {std::tuple<int64_t, int64_t, int64_t>{301, 96, 130},
+                                      {973, 256, 1024},
+                                      {64, 33, 17},
+                                      {16, 40, 40},
+                                      {1, 24, 12}}) {
     const torch::Tensor x = torch::randn({2, rows, in}), w = torch::randn({out, in}) / std::sqrt(double(in));
     const torch::Tensor b = torch::randn({out});
     const std::string what = std::to_string(rows) + "x" + std::to_string(in) + "->" + std::to_string(out);
@@ -148,7 +151,8 @@ TEST_F(TwoThreads, TiledAttentionEqualsTheMathComputation) {
   // KV cache stages them), queries a strided slice.
   const int64_t bh = 4, n = 23, frames = 3, context = 2 * n, d = 8;
   const torch::Tensor storage_k = torch::randn({bh, 200, d}), storage_v = torch::randn({bh, 200, d});
-  const torch::Tensor k = storage_k.narrow(1, 0, context + frames * n), v = storage_v.narrow(1, 0, context + frames * n);
+  const torch::Tensor k = storage_k.narrow(1, 0, context + frames * n),
+                      v = storage_v.narrow(1, 0, context + frames * n);
   const torch::Tensor q = torch::randn({bh, 2 * frames * n, d}).narrow(1, 5, frames * n);
   const CausalFrames causal{n, context};
   ExpectStrictClose(CpuTiledAttention(q, k, v, causal), ReferenceAttention(q, k, v, causal), "frame-causal");

@@ -19,8 +19,8 @@ using testing::RunRrr;
 
 std::string Args(const std::string& c, const std::string& out, const std::string& extra) {
   return "forward --model-config '" + ParityCase(c + "/model.json") + "' --weights '" +
-         ParityCase(c + "/weights.safetensors") + "' --inputs '" + ParityCase(c + "/inputs.safetensors") +
-         "' --out '" + out + "' " + extra;
+         ParityCase(c + "/weights.safetensors") + "' --inputs '" + ParityCase(c + "/inputs.safetensors") + "' --out '" +
+         out + "' " + extra;
 }
 
 std::string TempOut(const std::string& name) {
@@ -67,9 +67,9 @@ TEST(ForwardCli, BadInputsGiveClearErrors) {
   EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cam_enc.trunk_norm.weight"), std::string::npos) << r.err;
   // A weights file that is not safetensors.
-  r = RunRrr(Args("da3_tiny_a", out, "").replace(
-      Args("da3_tiny_a", out, "").find(ParityCase("da3_tiny_a/weights.safetensors")),
-      ParityCase("da3_tiny_a/weights.safetensors").size(), ParityCase("da3_tiny_a/README.md")));
+  r = RunRrr(Args("da3_tiny_a", out, "")
+                 .replace(Args("da3_tiny_a", out, "").find(ParityCase("da3_tiny_a/weights.safetensors")),
+                          ParityCase("da3_tiny_a/weights.safetensors").size(), ParityCase("da3_tiny_a/README.md")));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("README.md"), std::string::npos) << r.err;
   // --condition on an R^3 model.

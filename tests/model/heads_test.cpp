@@ -62,9 +62,8 @@ void ExpectClose(const torch::Tensor& ours_in, const torch::Tensor& ref, const s
   ASSERT_TRUE(torch::isfinite(ours).all().item<bool>()) << what << " has non-finite values";
   const torch::Tensor diff = (ours - ref).abs();
   const torch::Tensor bad = diff > (2e-5 + 2e-5 * ref.abs());
-  EXPECT_EQ(bad.sum().item<int64_t>(), 0)
-      << what << ": max |ours - ref| = " << diff.max().item<double>() << ", |ref| up to "
-      << ref.abs().max().item<double>();
+  EXPECT_EQ(bad.sum().item<int64_t>(), 0) << what << ": max |ours - ref| = " << diff.max().item<double>()
+                                          << ", |ref| up to " << ref.abs().max().item<double>();
 }
 
 DualDptOptions HeadOptionsFromModelJson(const nlohmann::json& model) {
@@ -200,9 +199,11 @@ torch::Tensor OfficialUvEmbedding(int64_t c, int64_t ph, int64_t pw, int64_t ima
 
 TEST(UvPositionEmbedding, SeparableAdditionEqualsTheOfficialMeshgridBitForBit) {
   torch::manual_seed(3);
-  for (const auto& [c, ph, pw, w, h] : std::vector<std::array<int64_t, 5>>{{8, 3, 4, 56, 42}, {64, 27, 36, 504, 378}, {32, 10, 7, 98, 140}}) {
+  for (const auto& [c, ph, pw, w, h] :
+       std::vector<std::array<int64_t, 5>>{{8, 3, 4, 56, 42}, {64, 27, 36, 504, 378}, {32, 10, 7, 98, 140}}) {
     const torch::Tensor reference = OfficialUvEmbedding(c, ph, pw, w, h);
-    EXPECT_TRUE(torch::equal(UvPositionEmbedding(c, ph, pw, w, h, torch::TensorOptions()), reference)) << c << " " << ph;
+    EXPECT_TRUE(torch::equal(UvPositionEmbedding(c, ph, pw, w, h, torch::TensorOptions()), reference))
+        << c << " " << ph;
     const torch::Tensor x = torch::randn({2, c, ph, pw});
     EXPECT_TRUE(torch::equal(AddUvPositionEmbedding(x, w, h), x + reference.unsqueeze(0))) << c << " " << ph;
     // A non-contiguous input, and the autograd path (same values, the gradient of an addition).
@@ -288,8 +289,7 @@ TEST_F(R3TinyCameraDecoder, StreamingEdgesFromMemoryEqualTheClipTable) {
   const int64_t S = cam_token.size(1);
   for (int64_t j = 0; j < S; ++j) {
     // Memory = frames 0..j-1 (their cached z), current = frame j.
-    const StreamingCameraOutput out =
-        dec_->ForwardAgainstMemory(cam_token.slice(1, j, j + 1), z_all.slice(1, 0, j));
+    const StreamingCameraOutput out = dec_->ForwardAgainstMemory(cam_token.slice(1, j, j + 1), z_all.slice(1, 0, j));
     const std::string tag = "frame " + std::to_string(j);
     ExpectClose(out.projected, z_all.slice(1, j, j + 1), tag + " z");
     ExpectClose(out.abs_pose_enc, Ref("abs_pose_enc").slice(1, j, j + 1), tag + " abs_pose_enc");
@@ -333,8 +333,8 @@ TEST(PoseEncoding, QuaternionToMatrixMatchesEigenAndIgnoresScale) {
 
 TEST(PoseEncoding, MatrixToQuaternionRoundTripsWithNonNegativeW) {
   // Cover all four branches of the robust conversion: rotations by large angles about each axis.
-  const std::vector<Eigen::Vector4d> quats = {{0.1, 0.2, 0.3, 0.9}, {0.9, 0.1, -0.2, 0.1},
-                                              {-0.1, 0.95, 0.2, -0.1}, {0.2, -0.1, 0.96, 0.05}};
+  const std::vector<Eigen::Vector4d> quats = {
+      {0.1, 0.2, 0.3, 0.9}, {0.9, 0.1, -0.2, 0.1}, {-0.1, 0.95, 0.2, -0.1}, {0.2, -0.1, 0.96, 0.05}};
   for (const Eigen::Vector4d& v : quats) {
     const Eigen::Vector4d n = v.normalized() * (v.normalized()(3) < 0 ? -1.0 : 1.0);
     const torch::Tensor R = QuaternionXyzwToMatrix(QuatTensor(v(0), v(1), v(2), v(3)));

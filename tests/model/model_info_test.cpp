@@ -191,8 +191,9 @@ TEST(ModelInfoCli, TableAndErrors) {
   EXPECT_NE(table.out.find("410,941,767"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("cam_enc"), std::string::npos) << table.out;
   // A config with a wrong key names the file and the key.
-  const std::string bad = (std::filesystem::temp_directory_path() /
-                           ("rrr_model_info_bad_" + std::to_string(::getpid()) + ".yaml")).string();
+  const std::string bad =
+      (std::filesystem::temp_directory_path() / ("rrr_model_info_bad_" + std::to_string(::getpid()) + ".yaml"))
+          .string();
   std::ofstream(bad) << "family: r3\nhead:\n  featurez: 64\n";
   const auto err = testing::RunRrr("model-info --model-config '" + bad + "'");
   EXPECT_NE(err.exit_code, 0);

@@ -90,7 +90,8 @@ TEST(MonoDepthParity, ForwardExportWritesTheReferenceKeys) {
 
 TEST(MonoSkyStep, SkyPixelsTakeTheLinearQuantileOfTheOthers) {
   // 200 non-sky depths 1..200 and 20 sky pixels: rank 0.99 * 199 = 197.01 -> 198 + 0.01 * (199 - 198).
-  torch::Tensor depth = torch::cat({torch::arange(1, 201, torch::kFloat32), torch::full({20}, 7.0f)}).view({1, 2, 11, 10});
+  torch::Tensor depth =
+      torch::cat({torch::arange(1, 201, torch::kFloat32), torch::full({20}, 7.0f)}).view({1, 2, 11, 10});
   torch::Tensor sky = torch::cat({torch::zeros({200}), torch::full({20}, 0.3f)}).view({1, 2, 11, 10});
   torch::Tensor fill;
   const torch::Tensor out = FillSkyWithFarDepth(depth, sky, &fill);
@@ -127,7 +128,8 @@ TEST(MonoDepth, ConfigsAndCheckpointsAreChecked) {
   EXPECT_THROW(ParseModelConfig("family: da3_mono\ncamera:\n  decoder: none\nhead:\n  ray_branch: false\n", "t"),
                InputError);  // alt_start 8: cross-frame blocks
   EXPECT_THROW(ParseModelConfig("family: da3_mono\nbackbone:\n  alt_start: -1\n  cat_token: false\n"
-                                "head:\n  ray_branch: false\n", "t"),
+                                "head:\n  ray_branch: false\n",
+                                "t"),
                InputError);  // decoder absolute
   EXPECT_THROW(ParseModelConfig("family: r3\nbackbone:\n  alt_start: -1\ncamera:\n  decoder: relative\n", "t"),
                InputError);  // R^3 needs the camera token

@@ -27,10 +27,10 @@ class NetworkParity : public ::testing::Test {
  protected:
   void SetUp() override {
     at::set_num_threads(std::max(1u, std::thread::hardware_concurrency()));
-    out_ = (fs::temp_directory_path() /
-            ("rrr_parity_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".safetensors"))
-               .string();
+    out_ =
+        (fs::temp_directory_path() / ("rrr_parity_" + std::to_string(::getpid()) + "_" +
+                                      ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".safetensors"))
+            .string();
   }
   void TearDown() override { fs::remove(out_); }
 
@@ -63,8 +63,9 @@ class NetworkParity : public ::testing::Test {
       }
       ASSERT_NE(ours.Find(key), nullptr) << "our output lacks " << key;
       const std::string what = case_name + " " + attention + " " + precision + " " + info.name;
-      const double d = precision == "bf16" ? ExpectBf16Close(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name), what)
-                                           : ExpectStrictClose(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name), what);
+      const double d = precision == "bf16"
+                           ? ExpectBf16Close(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name), what)
+                           : ExpectStrictClose(LoadTensorF32(ours, key), LoadTensorF32(ref, info.name), what);
       RecordProperty(info.name, std::to_string(d));
       ++compared;
     }

@@ -15,9 +15,7 @@
 
 namespace rrr::testing {
 
-inline std::string ParityCase(const std::string& rel) {
-  return std::string(RRR_TEST_DATA_DIR) + "/parity/" + rel;
-}
+inline std::string ParityCase(const std::string& rel) { return std::string(RRR_TEST_DATA_DIR) + "/parity/" + rel; }
 
 // The device the network parity suites run on: RRR_TEST_DEVICE (cpu, cuda, cuda:N; cpu when unset).
 // scripts/gpu_check.sh runs them with cuda.

@@ -35,7 +35,8 @@ class Streaming : public ::testing::Test {
     // On RRR_TEST_DEVICE (parity_util.h), in strict fp32 (no TF32 on a GPU).
     const torch::Device device(TestDevice());
     strict_fp32_ = new torch_compat::ScopedStrictFloat32;
-    network_ = new Da3Network(LoadModelConfig(ParityCase("r3_tiny_a/model.json")), torch::TensorOptions().device(device));
+    network_ =
+        new Da3Network(LoadModelConfig(ParityCase("r3_tiny_a/model.json")), torch::TensorOptions().device(device));
     LoadCheckpoint(*network_, ParityCase("r3_tiny_a/weights.safetensors"));
     (*network_)->eval();
     const SafetensorsReader inputs(ParityCase("r3_tiny_a/inputs.safetensors"));
@@ -181,9 +182,9 @@ class AttentionKernels : public Streaming {
     return r;
   }
   static void ExpectSameRuns(const KernelRun& ours, const KernelRun& ref, const std::string& kernel) {
-    for (const auto& [name, b, a] : {std::tuple<std::string, const NetworkOutput*, const NetworkOutput*>{
-                                         "full", &ours.full, &ref.full},
-                                     {"causal", &ours.causal, &ref.causal}}) {
+    for (const auto& [name, b, a] :
+         {std::tuple<std::string, const NetworkOutput*, const NetworkOutput*>{"full", &ours.full, &ref.full},
+          {"causal", &ours.causal, &ref.causal}}) {
       const std::string what = kernel + " " + name;
       ExpectStrictClose(b->depth, a->depth, what + " depth");
       ExpectStrictClose(b->depth_conf, a->depth_conf, what + " depth_conf");
@@ -198,7 +199,8 @@ class AttentionKernels : public Streaming {
     for (size_t f = 0; f < ref.steps.size(); ++f) {
       const std::string what = kernel + " KV step " + std::to_string(f);
       ExpectStrictClose(ours.steps[f].depth, ref.steps[f].depth, what + " depth");
-      ExpectStrictClose(ours.steps[f].backbone.camera_token, ref.steps[f].backbone.camera_token, what + " camera token");
+      ExpectStrictClose(ours.steps[f].backbone.camera_token, ref.steps[f].backbone.camera_token,
+                        what + " camera token");
       for (size_t k = 0; k < ref.steps[f].backbone.features.size(); ++k) {
         ExpectStrictClose(ours.steps[f].backbone.features[k], ref.steps[f].backbone.features[k],
                           what + " feature " + std::to_string(k));
@@ -281,7 +283,8 @@ TEST(BlockSparseAttention, CausalEqualsDenseMaskedAttention) {
   // And full mode equals the unmasked computation.
   layout.mode = GlobalAttentionMode::kFull;
   auto full_ref = torch::matmul(torch::softmax(torch::matmul(q, k.transpose(-1, -2)) / std::sqrt(double(d)), -1), v)
-                      .transpose(1, 2).reshape({b, s * n, c});
+                      .transpose(1, 2)
+                      .reshape({b, s * n, c});
   ExpectStrictClose(attn->forward(x, nullptr, &layout), attn->proj->forward(full_ref), "full attention");
 }
 

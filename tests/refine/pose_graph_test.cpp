@@ -32,9 +32,11 @@ TEST(PoseGraph, HuberLimitsCorruptedEdges) {
   // of the ground truth, and better than the perturbed start.
   PoseGraph g = MakeGraph(30, 5, 0.002, 7, 0.05, 0.1, 2);
   double err_before = 0.0, err_after = 0.0;
-  for (int i = 0; i < 30; ++i) err_before += (g.cam_from_world[i].translation() - GraphGtCamFromWorld(i).translation()).norm();
+  for (int i = 0; i < 30; ++i)
+    err_before += (g.cam_from_world[i].translation() - GraphGtCamFromWorld(i).translation()).norm();
   RefinePoseGraph(g, PoseGraphOptions());
-  for (int i = 0; i < 30; ++i) err_after += (g.cam_from_world[i].translation() - GraphGtCamFromWorld(i).translation()).norm();
+  for (int i = 0; i < 30; ++i)
+    err_after += (g.cam_from_world[i].translation() - GraphGtCamFromWorld(i).translation()).norm();
   EXPECT_LT(err_after / 30, 0.03);
   EXPECT_LT(err_after, 0.5 * err_before);
 }
@@ -55,7 +57,8 @@ TEST(PoseGraph, JetGradientMatchesFiniteDifferences) {
     std::copy(x, x + 12, xm);
     xp[m] += 1e-6;
     xm[m] -= 1e-6;
-    const double fd = (EdgeCost(xp, xp + 6, c, 1.3, 0.7, 0.05, 0.1) - EdgeCost(xm, xm + 6, c, 1.3, 0.7, 0.05, 0.1)) / 2e-6;
+    const double fd =
+        (EdgeCost(xp, xp + 6, c, 1.3, 0.7, 0.05, 0.1) - EdgeCost(xm, xm + 6, c, 1.3, 0.7, 0.05, 0.1)) / 2e-6;
     EXPECT_NEAR(f.v[m], fd, 1e-7 * std::max(1.0, std::abs(fd))) << m;
   }
 }

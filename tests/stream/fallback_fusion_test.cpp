@@ -26,7 +26,7 @@ TEST(DepthScaleRansac, RecoversTheScaleDespiteOutliersAndIsDeterministic) {
   std::vector<float> old(n), conf(n, 2.0f);
   for (std::size_t k = 0; k < n; ++k) old[k] = 1.7f * fresh[k];
   for (std::size_t k = 0; k < n; k += 5) old[k] *= 3.0f;  // 20% outliers
-  conf[1] = 1.0f;                                          // filtered by the confidence
+  conf[1] = 1.0f;                                         // filtered by the confidence
   const std::vector<DepthScalePair> pairs = {{old.data(), fresh.data(), conf.data(), n}};
   std::mt19937_64 a(7), b(7);
   const DepthScaleEstimate ea = EstimateDepthScaleRansac(pairs, DepthScaleOptions(), a);
@@ -56,8 +56,8 @@ TEST(DepthScaleRansac, RecoversTheScaleDespiteOutliersAndIsDeterministic) {
 
 TEST(FallbackScale, ResolutionAndAcceptanceFollowTheOfficialRules) {
   EXPECT_EQ(ResolveFallbackScale(1.3, std::nullopt), 1.3);
-  EXPECT_EQ(ResolveFallbackScale(1.0, 1.1), 1.1);                    // 1.0 = no pose estimate
-  EXPECT_EQ(ResolveFallbackScale(2.0, 1.1), 1.1);                    // disagree by > 1.25x
+  EXPECT_EQ(ResolveFallbackScale(1.0, 1.1), 1.1);  // 1.0 = no pose estimate
+  EXPECT_EQ(ResolveFallbackScale(2.0, 1.1), 1.1);  // disagree by > 1.25x
   EXPECT_NEAR(ResolveFallbackScale(1.2, 1.1), std::sqrt(1.2 * 1.1), 1e-15);
   EXPECT_EQ(ResolveFallbackScale(-1.0, 1.1), 1.1);
   EXPECT_EQ(ResolveFallbackScale(1.2, 0.0), 1.2);
@@ -139,7 +139,8 @@ FrameResult RunIntoDrought(StreamBackend& b, int64_t& j, std::vector<int64_t>* s
 std::vector<BridgeEdge> Replay(const std::vector<int64_t>& bridge, double scale, double logit) {
   std::vector<BridgeEdge> replay;
   for (std::size_t a = 0; a < bridge.size(); ++a)
-    for (std::size_t c = a + 1; c < bridge.size(); ++c) replay.push_back({bridge[c], Edge(bridge[a], bridge[c], scale, logit)});
+    for (std::size_t c = a + 1; c < bridge.size(); ++c)
+      replay.push_back({bridge[c], Edge(bridge[a], bridge[c], scale, logit)});
   return replay;
 }
 

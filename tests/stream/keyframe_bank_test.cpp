@@ -19,7 +19,7 @@ std::vector<double> Token(double degrees) {
 TEST(Admission, NoveltyBelowTau) {
   KeyframeOptions o;  // tau 0.98: cos(11.48 deg) = 0.98
   KeyframeBank bank(o);
-  EXPECT_TRUE(bank.Offer(0, Token(0), {}, 1.0).admitted);   // first frame always
+  EXPECT_TRUE(bank.Offer(0, Token(0), {}, 1.0).admitted);  // first frame always
   const AdmissionDecision near = bank.Offer(1, Token(10), {}, 1.0);
   EXPECT_FALSE(near.admitted);
   EXPECT_NEAR(near.max_similarity, std::cos(10 * M_PI / 180), 1e-15);
@@ -50,8 +50,8 @@ TEST(Culling, UtilityIsDistinctivenessTimesConfidence) {
   e[2] = {12, Token(40), 0.0, false, {{10, 1.0}, {11, 0.5}}};
   const std::vector<double> u = KeyframeUtilities(e);
   const double c30 = 1 - std::cos(30 * M_PI / 180), c10 = 1 - std::cos(10 * M_PI / 180);
-  EXPECT_NEAR(u[0], c30 * 2.0, 1e-15);   // closest other is 11 (30 deg); best pair 2.0
-  EXPECT_NEAR(u[1], c10 * 2.0, 1e-15);   // closest other is 12 (10 deg)
+  EXPECT_NEAR(u[0], c30 * 2.0, 1e-15);  // closest other is 11 (30 deg); best pair 2.0
+  EXPECT_NEAR(u[1], c10 * 2.0, 1e-15);  // closest other is 12 (10 deg)
   EXPECT_NEAR(u[2], c10 * 1.0, 1e-15);
   EXPECT_EQ(SelectCullVictim(e, KeyframeCulling::kUtility, true), 2);
   // Score culling: the lowest score; ties go to the oldest frame.

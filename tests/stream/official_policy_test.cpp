@@ -62,8 +62,9 @@ TEST(OfficialPolicy, LocalRunDynamicCache) { CheckRun(LoadRuns()["local"], Strea
 
 TEST(OfficialPolicy, FallbackSmallForcedReset) {
   // Strided-like (all-KV + fallback) with the run's small segment settings.
-  StreamOptions o = ResolveStreamOptions("official-strided", {"segment.max_segment_frames=6", "segment.num_bridge_frames=3",
-                                                               "segment.min_segment_frames=4"});
+  StreamOptions o = ResolveStreamOptions(
+      "official-strided",
+      {"segment.max_segment_frames=6", "segment.num_bridge_frames=3", "segment.min_segment_frames=4"});
   CheckRun(LoadRuns()["fallback_small"], o);
 }
 

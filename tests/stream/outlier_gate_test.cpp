@@ -12,16 +12,16 @@ TEST(OutlierGate, CalibratesThenRejects) {
   EXPECT_TRUE(gate.Evaluate(0.01).calibrating);  // calibration frames are always accepted
   EXPECT_TRUE(gate.Evaluate(2.99).calibrating);
   EXPECT_DOUBLE_EQ(gate.baseline(), 5.0 / 3.0);
-  const double threshold = 0.15 * 5.0 / 3.0;   // 0.25
+  const double threshold = 0.15 * 5.0 / 3.0;  // 0.25
   GateVerdict v = gate.Evaluate(0.2499);
   EXPECT_TRUE(v.rejected);
   EXPECT_DOUBLE_EQ(v.threshold, threshold);
-  EXPECT_FALSE(gate.Evaluate(0.2501).rejected);   // and it clears the run of rejections
+  EXPECT_FALSE(gate.Evaluate(0.2501).rejected);  // and it clears the run of rejections
   EXPECT_TRUE(gate.Evaluate(0.1).rejected);
   EXPECT_FALSE(gate.Evaluate(0.1).loss_of_track);
   v = gate.Evaluate(0.1);
   EXPECT_TRUE(v.rejected);
-  EXPECT_TRUE(v.loss_of_track);                   // third in a row
+  EXPECT_TRUE(v.loss_of_track);  // third in a row
   EXPECT_EQ(gate.consecutive_rejections(), 0);
 }
 

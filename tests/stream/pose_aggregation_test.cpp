@@ -63,8 +63,9 @@ TEST(Fusion, RotationIsTheNormalisedWeightedQuaternionSum) {
   // Rotations about z by 0 and 90 degrees, equal weights: the normalised sum of (1,0,0,0) and
   // (cos45, 0, 0, sin45) is the rotation by 45 degrees.
   const Rigid3 id;
-  const AggregatedPose f = AggregatePose({Candidate(id, Rigid3(), 1, 1), Candidate(id, Rigid3(Rz(90), Eigen::Vector3d::Zero()), 1, 1)},
-                                         1.0, AggregationOptions());
+  const AggregatedPose f =
+      AggregatePose({Candidate(id, Rigid3(), 1, 1), Candidate(id, Rigid3(Rz(90), Eigen::Vector3d::Zero()), 1, 1)}, 1.0,
+                    AggregationOptions());
   EXPECT_LT(RotationDistance(f.cam_from_world.rotation(), Rz(45)), 1e-12);
 }
 

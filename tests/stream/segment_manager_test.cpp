@@ -15,9 +15,9 @@ SegmentOptions DroughtOptions() {
 
 TEST(SegmentManager, DroughtAfterMinimumLengthThenCooldown) {
   SegmentManager m(DroughtOptions());
-  EXPECT_EQ(m.AfterFrame(true, false, 100.0, false), ResetReason::kNone);   // anchor: not scored
+  EXPECT_EQ(m.AfterFrame(true, false, 100.0, false), ResetReason::kNone);  // anchor: not scored
   for (int k = 1; k <= 15; ++k) EXPECT_EQ(m.AfterFrame(true, true, 1.0, false), ResetReason::kNone);
-  EXPECT_EQ(m.AfterFrame(true, true, 0.44, false), ResetReason::kNone);     // below 0.45 = 45% of 1.0
+  EXPECT_EQ(m.AfterFrame(true, true, 0.44, false), ResetReason::kNone);  // below 0.45 = 45% of 1.0
   EXPECT_EQ(m.AfterFrame(true, true, 0.44, false), ResetReason::kNone);
   EXPECT_EQ(m.AfterFrame(true, true, 0.44, false), ResetReason::kDrought);  // third in a row, 19 frames
   // Cooldown of bridge + drought_length = 13 scored frames before the next attempt.

@@ -54,8 +54,8 @@ TEST(StreamBackend, ExactEdgesGiveExactPosesAndBoundedContext) {
     const FrameResult r = b.PushFrame(j, GtToken(j), EdgesFromContext(b, j));
     ASSERT_TRUE(r.accepted);
     ExpectPose(r.cam_from_world, GtCamFromWorld(j), 1e-9);
-    EXPECT_LE(r.cache.size(), 5u);   // frame 1 + M_max
-    EXPECT_EQ(r.cache.front(), 0);   // frame 1 is never evicted
+    EXPECT_LE(r.cache.size(), 5u);  // frame 1 + M_max
+    EXPECT_EQ(r.cache.front(), 0);  // frame 1 is never evicted
     // The frame stays in the cache exactly when it became a keyframe.
     EXPECT_EQ(std::find(r.cache.begin(), r.cache.end(), j) != r.cache.end(), r.keyframe || j == 0);
   }
@@ -76,14 +76,15 @@ TEST(StreamBackend, LengthCapResetKeepsPosesContinuousAndCarriesScale) {
     if (r.reset != ResetReason::kNone) {
       ++resets;
       EXPECT_EQ(r.reset, ResetReason::kLengthCap);
-      EXPECT_EQ(r.bridge, (std::vector<int64_t>{j - 2, j - 1, j}));   // the last 3 accepted frames
+      EXPECT_EQ(r.bridge, (std::vector<int64_t>{j - 2, j - 1, j}));  // the last 3 accepted frames
       EXPECT_EQ(r.cache, r.bridge);
       EXPECT_EQ(b.Context(), r.bridge);
       // The replay of the bridge runs at a new network scale; its edges set the scale factor.
       scale *= 0.5;
       std::vector<BridgeEdge> replay;
       for (std::size_t a = 0; a < r.bridge.size(); ++a)
-        for (std::size_t c = a + 1; c < r.bridge.size(); ++c) replay.push_back({r.bridge[c], ExactEdge(r.bridge[a], r.bridge[c], scale)});
+        for (std::size_t c = a + 1; c < r.bridge.size(); ++c)
+          replay.push_back({r.bridge[c], ExactEdge(r.bridge[a], r.bridge[c], scale)});
       EXPECT_NEAR(b.CompleteReset(replay).scale, 1.0 / scale, 1e-9);
       EXPECT_EQ(r.segment + 1, b.segment());
     }
@@ -113,10 +114,10 @@ TEST(StreamBackend, LossOfTrackResetBridgesOverRejectedFrames) {
     EXPECT_EQ(r.evicted.front(), id);
     if (k < 2) {
       EXPECT_EQ(r.reset, ResetReason::kNone);
-      EXPECT_EQ(b.Context(), before);   // rejected frames leave the context untouched
+      EXPECT_EQ(b.Context(), before);  // rejected frames leave the context untouched
     } else {
       EXPECT_EQ(r.reset, ResetReason::kLossOfTrack);
-      EXPECT_EQ(r.bridge, (std::vector<int64_t>{8, 9, 10, 11}));   // last accepted frames
+      EXPECT_EQ(r.bridge, (std::vector<int64_t>{8, 9, 10, 11}));  // last accepted frames
       EXPECT_EQ(b.Context(), r.bridge);
     }
   }
@@ -140,7 +141,8 @@ TEST(StreamBackend, RefinementAtEndKeepsExactPoses) {
   const StreamSummary s = b.Finish();
   ASSERT_TRUE(s.refined);
   ASSERT_EQ(s.refined_frames.size(), 15u);
-  for (std::size_t k = 0; k < s.refined_frames.size(); ++k) ExpectPose(s.refined_cam_from_world[k], GtCamFromWorld(k), 1e-7);
+  for (std::size_t k = 0; k < s.refined_frames.size(); ++k)
+    ExpectPose(s.refined_cam_from_world[k], GtCamFromWorld(k), 1e-7);
 }
 
 TEST(StreamBackend, ResetsArePossibleOnlyWhenAnOptionCanEndASegment) {
@@ -165,8 +167,8 @@ TEST(StreamBackend, ValidatesInput) {
   StreamBackend b{StreamOptions()};
   EXPECT_THROW(b.PushFrame(0, GtToken(0), {ExactEdge(5, 0)}), InputError);  // reference not in context
   b.PushFrame(0, GtToken(0), {});
-  EXPECT_THROW(b.PushFrame(0, GtToken(0), {ExactEdge(0, 0)}), InputError);  // id not increasing
-  EXPECT_THROW(b.PushFrame(1, GtToken(1), {}), InputError);                 // no edges
+  EXPECT_THROW(b.PushFrame(0, GtToken(0), {ExactEdge(0, 0)}), InputError);                   // id not increasing
+  EXPECT_THROW(b.PushFrame(1, GtToken(1), {}), InputError);                                  // no edges
   EXPECT_THROW(b.PushFrame(1, GtToken(1), {ExactEdge(0, 1), ExactEdge(0, 1)}), InputError);  // duplicate
   EXPECT_THROW(b.PushFrame(1, {std::nan(""), 0, 0}, {ExactEdge(0, 1)}), InputError);
   EXPECT_THROW(b.CompleteReset({}), InputError);  // no reset pending

@@ -18,7 +18,8 @@ const std::string kTrajectories = std::string(RRR_TEST_DATA_DIR) + "/trajectorie
 
 Trajectory Slice(const Trajectory& t, std::size_t begin, std::size_t count, std::size_t stride = 1) {
   Trajectory out;
-  for (std::size_t k = begin; k < t.size() && out.size() < count; k += stride) out.Append(t.timestamps[k], t.world_from_cam[k]);
+  for (std::size_t k = begin; k < t.size() && out.size() < count; k += stride)
+    out.Append(t.timestamps[k], t.world_from_cam[k]);
   return out;
 }
 

@@ -103,9 +103,10 @@ TEST_F(ExportTest, HalfPrecisionExportsHoldRoundedWeights) {
     const auto* info = file.Find("da3.cam_dec.fc_rel_t.weight");
     ASSERT_NE(info, nullptr);
     EXPECT_EQ(info->dtype, dtype == "f16" ? "F16" : "BF16");
-    const torch::Tensor expected =
-        network_->named_parameters()["cam_dec.fc_rel_t.weight"].detach()
-            .to(dtype == "f16" ? torch::kFloat16 : torch::kBFloat16).to(torch::kFloat32);
+    const torch::Tensor expected = network_->named_parameters()["cam_dec.fc_rel_t.weight"]
+                                       .detach()
+                                       .to(dtype == "f16" ? torch::kFloat16 : torch::kBFloat16)
+                                       .to(torch::kFloat32);
     EXPECT_TRUE(torch::equal(LoadTensorF32(file, info->name), expected));
   }
   EXPECT_THROW(ExportCheckpoint(checkpoint_, Path("x.safetensors"), "f8"), InputError);

@@ -43,8 +43,7 @@ void ExpectGradientsMatch(std::vector<torch::Tensor> inputs,
       }
       const double numeric = (plus - minus) / (2 * h);
       const double got = analytic.view(-1)[e].item<double>();
-      EXPECT_NEAR(got, numeric, tolerance * std::max(1.0, std::abs(numeric)))
-          << "input " << k << " element " << e;
+      EXPECT_NEAR(got, numeric, tolerance * std::max(1.0, std::abs(numeric))) << "input " << k << " element " << e;
     }
   }
 }
@@ -127,12 +126,11 @@ TEST(RelativePoseLoss, GradientsMatchFiniteDifferences) {
   targets.rel_q = torch::nn::functional::normalize(torch::randn({2, 3, 3, 4}, kDouble),
                                                    torch::nn::functional::NormalizeFuncOptions().dim(-1));
   targets.valid = torch::ones({2, 3, 3}, torch::kBool);
-  ExpectGradientsMatch(
-      {torch::randn({2, 3, 3, 3}, kDouble), torch::randn({2, 3, 3, 4}, kDouble), torch::randn({2, 3, 3}, kDouble),
-       torch::randn({2, 3, 3}, kDouble)},
-      [&](const std::vector<torch::Tensor>& x) {
-        return ComputeRelativePoseLoss(x[0], x[1], x[2], x[3], targets, SupervisedPairs::kAll).total;
-      });
+  ExpectGradientsMatch({torch::randn({2, 3, 3, 3}, kDouble), torch::randn({2, 3, 3, 4}, kDouble),
+                        torch::randn({2, 3, 3}, kDouble), torch::randn({2, 3, 3}, kDouble)},
+                       [&](const std::vector<torch::Tensor>& x) {
+                         return ComputeRelativePoseLoss(x[0], x[1], x[2], x[3], targets, SupervisedPairs::kAll).total;
+                       });
 }
 
 TEST(FocalLoss, HandComputedMeanOverValidFrames) {
@@ -174,8 +172,9 @@ TEST(DepthLoss, GradientsMatchFiniteDifferences) {
   torch::Tensor mask = torch::rand({1, 2, 2, 3}) > 0.2;
   mask[0][0][0][0] = true;
   mask[0][1][0][0] = true;
-  ExpectGradientsMatch({torch::rand({1, 2, 2, 3}, kDouble) + 0.5, torch::rand({1, 2, 2, 3}, kDouble) + 1.0},
-                       [&](const std::vector<torch::Tensor>& x) { return ComputeDepthLoss(x[0], x[1], target, mask).total; });
+  ExpectGradientsMatch(
+      {torch::rand({1, 2, 2, 3}, kDouble) + 0.5, torch::rand({1, 2, 2, 3}, kDouble) + 1.0},
+      [&](const std::vector<torch::Tensor>& x) { return ComputeDepthLoss(x[0], x[1], target, mask).total; });
 }
 
 TEST(AbsolutePoseLoss, HandComputedAndGradients) {

@@ -54,9 +54,7 @@ TEST(MetricsLog, RoundTripsAndCutsBackOnResume) {
   read = ReadMetricsLog(path);
   ASSERT_EQ(read.size(), 5u);
   EXPECT_EQ(read.back().step, 5);
-  {
-    MetricsLog fresh(path, -1);
-  }
+  { MetricsLog fresh(path, -1); }
   EXPECT_TRUE(ReadMetricsLog(path).empty());
 }
 
@@ -66,14 +64,16 @@ TEST(MetricsLog, NonFiniteValuesBecomeNullAndMalformedLinesNameTheLine) {
   r.losses["depth"] = std::nan("");
   const std::string line = MetricsRecordToJson(r);
   EXPECT_NE(line.find("\"depth\":null"), std::string::npos) << line;
-  std::ofstream(path) << line << "\n" << "{\"step\": 2, \"lr\": \"fast\"}\n";
+  std::ofstream(path) << line << "\n"
+                      << "{\"step\": 2, \"lr\": \"fast\"}\n";
   try {
     ReadMetricsLog(path);
     FAIL() << "malformed record accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(e.location(), "line 2");
   }
-  std::ofstream(path) << line << "\n" << "not json\n";
+  std::ofstream(path) << line << "\n"
+                      << "not json\n";
   EXPECT_THROW(ReadMetricsLog(path), InputError);
   std::ofstream(path) << line << "\n";
   EXPECT_TRUE(std::isnan(ReadMetricsLog(path)[0].losses.at("depth")));

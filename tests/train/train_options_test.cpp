@@ -26,9 +26,9 @@ class TrainOptionsTest : public ::testing::Test {
   void TearDown() override { fs::current_path(previous_); }
 
   std::string WriteConfig(const std::string& text) {
-    const fs::path path = fs::temp_directory_path() /
-                          ("rrr_train_cfg_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) +
-                           ".yaml");
+    const fs::path path =
+        fs::temp_directory_path() /
+        ("rrr_train_cfg_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) + ".yaml");
     std::ofstream(path) << text;
     return path.string();
   }
@@ -55,9 +55,9 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
   // weights, which a user passes on the command line.
   const fs::path data_root = fs::temp_directory_path() / "rrr_train_cfg_datasets";
-  const std::vector<std::string> names = {"ase", "arkitscenes", "co3dv2", "dl3dv", "hypersim",
-                                          "mapfree", "mvs_synth", "omniworld_game", "scannet", "scannetpp",
-                                          "spring", "tartanair", "dynamic_replica", "vkitti2", "wildrgbd"};
+  const std::vector<std::string> names = {"ase",     "arkitscenes", "co3dv2",          "dl3dv",   "hypersim",
+                                          "mapfree", "mvs_synth",   "omniworld_game",  "scannet", "scannetpp",
+                                          "spring",  "tartanair",   "dynamic_replica", "vkitti2", "wildrgbd"};
   for (const std::string& name : names) fs::create_directories(data_root / name);
   const std::string teacher = (data_root / "da3_large.safetensors").string();
   std::ofstream(teacher) << "x";
@@ -68,8 +68,8 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
     const TrainOptions o = LoadTrainOptions(config, overrides);
     ASSERT_EQ(o.data.mixture.size(), 15u) << config;
     const std::vector<TrainDatasetEntry> datasets = o.data.Datasets();
-    const std::set<std::string> synthetic = {"ase", "hypersim", "mvs_synth", "omniworld_game", "spring",
-                                             "tartanair", "dynamic_replica", "vkitti2"};
+    const std::set<std::string> synthetic = {"ase",    "hypersim",  "mvs_synth",       "omniworld_game",
+                                             "spring", "tartanair", "dynamic_replica", "vkitti2"};
     for (std::size_t i = 0; i < names.size(); ++i) {
       EXPECT_EQ(datasets[i].dataset.name, names[i]);
       EXPECT_EQ(datasets[i].dataset.root, (data_root / names[i]).string());

@@ -347,7 +347,8 @@ TEST_F(TrainerTest, ResumedRunReproducesTheUninterruptedOne) {
   ASSERT_EQ(wa.tensors().size(), wb.tensors().size());
   double max_diff = 0;
   for (const auto& info : wa.tensors()) {
-    max_diff = std::max(max_diff, (LoadTensorF32(wa, info.name) - LoadTensorF32(wb, info.name)).abs().max().item<double>());
+    max_diff =
+        std::max(max_diff, (LoadTensorF32(wa, info.name) - LoadTensorF32(wb, info.name)).abs().max().item<double>());
   }
   EXPECT_LT(max_diff, 1e-6);
 }
@@ -365,8 +366,9 @@ void WriteTartanAirSequence(const std::string& dir, int frames) {
     for (int r = 0; r < 480; ++r) {
       for (int c = 0; c < 640; ++c) {
         const int u = c + 6 * i;
-        image.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>((u * 7 + r * 3) % 256), static_cast<uchar>((u / 8 * 37) % 256),
-                                              static_cast<uchar>((r / 8 * 53 + u) % 256));
+        image.at<cv::Vec3b>(r, c) =
+            cv::Vec3b(static_cast<uchar>((u * 7 + r * 3) % 256), static_cast<uchar>((u / 8 * 37) % 256),
+                      static_cast<uchar>((r / 8 * 53 + u) % 256));
       }
     }
     char stem[32];
@@ -402,8 +404,8 @@ TEST_F(TrainerTest, DatasetsOfDifferentAspectRatiosTrainInOneRunWithoutMixingSha
   for (const MicroBatchRecord& mb : r.micro_batches) {
     shapes.insert(mb.shape);
     for (const std::size_t component : mb.components) {
-      EXPECT_EQ(mb.shape, expected.at(component)) << "a clip of mixture entry " << component << " in a " << mb.shape
-                                                  << " batch";
+      EXPECT_EQ(mb.shape, expected.at(component))
+          << "a clip of mixture entry " << component << " in a " << mb.shape << " batch";
     }
   }
   EXPECT_EQ(shapes, (std::set<std::string>{"56x28", "56x42"}));
@@ -436,7 +438,8 @@ TEST_F(TrainerTest, ViewBudgetPacksClipsUpToIt) {
   ASSERT_EQ(r.step_views.size(), 10u);
   std::vector<int64_t> logged;
   std::ifstream log(Path("run/metrics.jsonl"));
-  for (std::string line; std::getline(log, line);) logged.push_back(nlohmann::json::parse(line).at("views").get<int64_t>());
+  for (std::string line; std::getline(log, line);)
+    logged.push_back(nlohmann::json::parse(line).at("views").get<int64_t>());
   EXPECT_EQ(logged, r.step_views);
   double sum = 0;
   for (const int64_t views : logged) {
@@ -528,15 +531,17 @@ TEST_F(TrainerTest, TwoGlooRanksOnTheMixtureEqualOneProcessWithTheSameGlobalBatc
   const int port = testing::FreePort();
   std::vector<pid_t> ranks;
   for (int rank = 0; rank < 2; ++rank) {
-    ranks.push_back(testing::LaunchWorker(
-        "DISABLED_TrainerWorker.MixtureRun",
-        {{"RANK", std::to_string(rank)}, {"WORLD_SIZE", "2"}, {"LOCAL_RANK", std::to_string(rank)},
-         {"MASTER_ADDR", "127.0.0.1"}, {"MASTER_PORT", std::to_string(port)}, {"RRR_TEST_OUT", Path("two")},
-         {"RRR_TEST_VIEWS_PER_BATCH", "8"}}));
+    ranks.push_back(testing::LaunchWorker("DISABLED_TrainerWorker.MixtureRun", {{"RANK", std::to_string(rank)},
+                                                                                {"WORLD_SIZE", "2"},
+                                                                                {"LOCAL_RANK", std::to_string(rank)},
+                                                                                {"MASTER_ADDR", "127.0.0.1"},
+                                                                                {"MASTER_PORT", std::to_string(port)},
+                                                                                {"RRR_TEST_OUT", Path("two")},
+                                                                                {"RRR_TEST_VIEWS_PER_BATCH", "8"}}));
   }
-  const pid_t single = testing::LaunchWorker("DISABLED_TrainerWorker.MixtureRun",
-                                             {{"RANK", "0"}, {"WORLD_SIZE", "1"}, {"RRR_TEST_OUT", Path("one")},
-                                              {"RRR_TEST_VIEWS_PER_BATCH", "16"}});
+  const pid_t single = testing::LaunchWorker(
+      "DISABLED_TrainerWorker.MixtureRun",
+      {{"RANK", "0"}, {"WORLD_SIZE", "1"}, {"RRR_TEST_OUT", Path("one")}, {"RRR_TEST_VIEWS_PER_BATCH", "16"}});
   for (pid_t pid : ranks) EXPECT_EQ(testing::WaitExit(pid), 0);
   EXPECT_EQ(testing::WaitExit(single), 0);
   const SafetensorsReader one(Path("one/final.safetensors")), two(Path("two/final.safetensors"));

@@ -36,17 +36,17 @@ namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::FreePort;
+using testing::LaunchWorker;
 using testing::ToyData;
 using testing::ToyModel;
 using testing::ToySampler;
-using testing::FreePort;
-using testing::LaunchWorker;
 using testing::WaitExit;
 
 std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("rrr_train_" + name + "_" + std::to_string(::getpid()) + "_" +
-                        std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("rrr_train_" + name + "_" + std::to_string(::getpid()) + "_" +
+                                   std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   fs::create_directories(dir);
   return dir.string();
 }
@@ -108,7 +108,8 @@ TEST(OptimizerStepper, AccumulatingTwoHalvesEqualsOneWholeBatch) {
     one.Step(step);
     for (int half = 0; half < 2; ++half) {
       EXPECT_FALSE(two.ReadyToStep());
-      two.Backward(torch::mse_loss(halves->forward(x.slice(0, 8 * half, 8 * half + 8)), y.slice(0, 8 * half, 8 * half + 8)));
+      two.Backward(
+          torch::mse_loss(halves->forward(x.slice(0, 8 * half, 8 * half + 8)), y.slice(0, 8 * half, 8 * half + 8)));
     }
     two.Step(step);
   }
@@ -272,7 +273,8 @@ TEST(Checkpoint, AProcessKilledMidWriteLeavesTheLastGoodCheckpoint) {
   // Wait for the first complete checkpoint, then kill at a moment that is very likely mid-write
   // (the worker does nothing but write).
   CheckpointManager checkpoints(dir, 2);
-  for (int i = 0; i < 600 && checkpoints.Latest().empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 600 && checkpoints.Latest().empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_FALSE(checkpoints.Latest().empty()) << "worker wrote no checkpoint";
   std::this_thread::sleep_for(std::chrono::milliseconds(170));
   kill(pid, SIGKILL);
@@ -324,10 +326,12 @@ TEST(DataParallel, TwoGlooProcessesWithHalfBatchesEqualOneProcessWithTheWholeBat
   const int port = FreePort();
   std::vector<pid_t> ranks;
   for (int rank = 0; rank < 2; ++rank) {
-    ranks.push_back(LaunchWorker("DISABLED_TrainWorker.DataParallelToy",
-                                 {{"RANK", std::to_string(rank)}, {"WORLD_SIZE", "2"}, {"LOCAL_RANK", std::to_string(rank)},
-                                  {"MASTER_ADDR", "127.0.0.1"}, {"MASTER_PORT", std::to_string(port)},
-                                  {"RRR_TEST_OUT", dir + "/two.pt"}}));
+    ranks.push_back(LaunchWorker("DISABLED_TrainWorker.DataParallelToy", {{"RANK", std::to_string(rank)},
+                                                                          {"WORLD_SIZE", "2"},
+                                                                          {"LOCAL_RANK", std::to_string(rank)},
+                                                                          {"MASTER_ADDR", "127.0.0.1"},
+                                                                          {"MASTER_PORT", std::to_string(port)},
+                                                                          {"RRR_TEST_OUT", dir + "/two.pt"}}));
   }
   const pid_t single = LaunchWorker("DISABLED_TrainWorker.DataParallelToy",
                                     {{"RANK", "0"}, {"WORLD_SIZE", "1"}, {"RRR_TEST_OUT", dir + "/one.pt"}});
@@ -397,7 +401,8 @@ TEST(DistributedDevices, BackendAutoIsNcclOnCudaWhenBuiltInAndGlooOtherwise) {
   }
   // This build: NCCL only with CUDA, and the default resolution follows it.
   if (NcclCompiledIn()) EXPECT_TRUE(CudaCompiledIn());
-  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, gpu), NcclCompiledIn() ? CollectiveBackend::kNccl : CollectiveBackend::kGloo);
+  EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, gpu),
+            NcclCompiledIn() ? CollectiveBackend::kNccl : CollectiveBackend::kGloo);
   if (!NcclCompiledIn()) {
     try {
       ResolveCollectiveBackend(BackendChoice::kNccl, gpu);

@@ -106,7 +106,7 @@ TEST(ViewerServer, ServesThePageTheFramesAndTheirPoints) {
   ASSERT_EQ(points.second.size(), 22u * 16u * 7u * sizeof(float));
   float first[7];
   std::memcpy(first, points.second.data(), sizeof(first));
-  EXPECT_NEAR(first[2], 4.0f, 1e-5);                       // on the plane z = 4
+  EXPECT_NEAR(first[2], 4.0f, 1e-5);                         // on the plane z = 4
   EXPECT_NEAR(first[0], 0.08 + (0 - 32) / 100.0 * 4, 1e-5);  // pixel (0, 0) of frame 1
   EXPECT_EQ(Get(port, "/api/points/9").first, 404);
   EXPECT_EQ(Get(port, "/api/ground_truth").second, "[]");

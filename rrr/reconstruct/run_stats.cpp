@@ -1,5 +1,5 @@
-// rrr/stream/run_stats: samples of throughput, latency and resident memory.
-#include "rrr/stream/run_stats.h"
+// rrr/reconstruct/run_stats: samples of throughput, latency and resident memory.
+#include "rrr/reconstruct/run_stats.h"
 
 #include <fstream>
 #include <sstream>

@@ -1,5 +1,5 @@
-// rrr/stream/metric_network: DA3-Metric on the anchoring frames.
-#include "rrr/stream/metric_network.h"
+// rrr/reconstruct/metric_network: DA3-Metric on the anchoring frames.
+#include "rrr/reconstruct/metric_network.h"
 
 #include <torch/torch.h>
 
@@ -30,11 +30,11 @@ MetricDepthNetwork::~MetricDepthNetwork() = default;
 std::vector<std::vector<float>> MetricDepthNetwork::Predict(const std::vector<torch::Tensor>& images,
                                                             const std::vector<double>& focal_px,
                                                             MetricNetworkDepth rule) const {
-  RRR_CHECK(!images.empty() && images.size() == focal_px.size()) << images.size() << " images, " << focal_px.size()
-                                                                  << " focal lengths";
+  RRR_CHECK(!images.empty() && images.size() == focal_px.size())
+      << images.size() << " images, " << focal_px.size() << " focal lengths";
   torch::NoGradGuard no_grad;
   const torch::Tensor clip = torch::cat(images, 1).to(torch::kFloat32);  // (1, K, 3, H, W): one sky quantile
-  torch::Tensor depth = network_->forward(clip).depth;                    // (1, K, H, W)
+  torch::Tensor depth = network_->forward(clip).depth;                   // (1, K, H, W)
   if (rule == MetricNetworkDepth::kFocal) {
     const torch::Tensor f = torch::tensor(focal_px, torch::kFloat64).to(depth.device()).unsqueeze(0);  // (1, K)
     depth = CanonicalToMetricDepth(depth, f);

@@ -1,4 +1,4 @@
-// rrr/stream/run_stats: throughput, latency and memory of a reconstruction, sampled every N
+// rrr/reconstruct/run_stats: throughput, latency and memory of a reconstruction, sampled every N
 // frames into run_stats.jsonl (docs/outputs.md), so that "bounded memory" and "constant time per
 // frame" are measured on the real run, not claimed.
 //

@@ -5,7 +5,7 @@
 // streamed poses equal the back-end's aggregation recomputed offline from the same edges; drought
 // fallbacks (accepted and rejected replays) keep the KV cache and the context in step; and
 // full-context mode on the same clip.
-#include "rrr/stream/reconstructor.h"
+#include "rrr/reconstruct/reconstructor.h"
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -69,7 +69,7 @@ RecordedRun LoadRun(const std::string& run) {
 }
 
 struct RunErrors {
-  double pose = 0.0, depth = 0.0;   // max relative errors over the frames after the first reset
+  double pose = 0.0, depth = 0.0;          // max relative errors over the frames after the first reset
   std::vector<ReconstructedFrame> resets;  // the frames that reset the segment
 };
 
@@ -114,7 +114,8 @@ RunErrors CheckRun(const std::string& preset, const std::string& run, const std:
     EXPECT_EQ(reconstructor.CacheFrameIds(), r.cache);
     // The official registry admits a frame after its cache update, so the bank after frame j is the
     // memory_bank_ids recorded at step j + 1 (at the end: keyframe_ids).
-    const nlohmann::json& bank = j + 1 < frames.size() ? rec["per_step"][j + 1]["memory_bank_ids"] : rec["keyframe_ids"];
+    const nlohmann::json& bank =
+        j + 1 < frames.size() ? rec["per_step"][j + 1]["memory_bank_ids"] : rec["keyframe_ids"];
     if (bank_per_step) {
       EXPECT_EQ(reconstructor.KeyframeIds(), bank.get<std::vector<int64_t>>());
     }
@@ -217,10 +218,10 @@ TEST(ReconstructParity, OfficialLocalRunIsReproduced) { CheckRun("official-local
 // every hypothesis has every pixel as inlier: the first one drawn wins and its least-squares refit
 // covers all pixels, whatever was drawn.
 TEST(ReconstructParity, OfficialFallbackSmallRunReproducesEveryFrame) {
-  const RunErrors e = CheckRun("official-strided", "fallback_small",
-                               {"segment.max_segment_frames=6", "segment.min_segment_frames=4",
-                                "segment.num_bridge_frames=3"},
-                               /*bank_per_step=*/false);
+  const RunErrors e =
+      CheckRun("official-strided", "fallback_small",
+               {"segment.max_segment_frames=6", "segment.min_segment_frames=4", "segment.num_bridge_frames=3"},
+               /*bank_per_step=*/false);
   ASSERT_EQ(e.resets.size(), 1u);
   const ReconstructedFrame& reset = e.resets[0];
   EXPECT_EQ(reset.reset, ResetReason::kLengthCap);
@@ -232,10 +233,10 @@ TEST(ReconstructParity, OfficialFallbackSmallRunReproducesEveryFrame) {
   const double recorded = Runs()["fallback_small"]["fallback_events"][0]["scale_factor_after"].get<double>();
   EXPECT_NEAR(reset.replay.scale, recorded, 1e-6 * recorded);
   EXPECT_EQ(reset.scale_factor, reset.replay.scale);  // applied to the reset frame's depth
-  std::printf("[fallback_small] scale %.9f (official %.9f; pose-distance %.7f, depth-RANSAC %.9f); after the "
-              "reset: max relative error pose %.3g, depth %.3g\n",
-              reset.replay.scale, recorded, reset.replay.pose_scale, reset.replay.depth_scale.value_or(0.0), e.pose,
-              e.depth);
+  std::printf(
+      "[fallback_small] scale %.9f (official %.9f; pose-distance %.7f, depth-RANSAC %.9f); after the "
+      "reset: max relative error pose %.3g, depth %.3g\n",
+      reset.replay.scale, recorded, reset.replay.pose_scale, reset.replay.depth_scale.value_or(0.0), e.pose, e.depth);
 }
 
 // Drought fallbacks on the network (no recorded official run has one): with an absolute drought
@@ -244,13 +245,14 @@ TEST(ReconstructParity, OfficialFallbackSmallRunReproducesEveryFrame) {
 // the KV cache always holds the back-end's context.
 TEST(ReconstructParity, DroughtFallbacksKeepTheKvCacheAndTheContextInStep) {
   int total_rejected = 0;
-  for (const auto& [preset, bridge] : std::vector<std::pair<std::string, int>>{
-           {"official-strided", 3}, {"official-long", 3}, {"official-long", 8}}) {
-    Reconstructor reconstructor(Network(),
-                                ResolveStreamOptions(preset, {"segment.max_segment_frames=0", "segment.drought_threshold=5",
-                                                              "segment.min_segment_frames=4",
-                                                              "segment.num_bridge_frames=" + std::to_string(bridge)}),
-                                {});
+  for (const auto& [preset, bridge] :
+       std::vector<std::pair<std::string, int>>{{"official-strided", 3}, {"official-long", 3}, {"official-long", 8}}) {
+    Reconstructor reconstructor(
+        Network(),
+        ResolveStreamOptions(
+            preset, {"segment.max_segment_frames=0", "segment.drought_threshold=5", "segment.min_segment_frames=4",
+                     "segment.num_bridge_frames=" + std::to_string(bridge)}),
+        {});
     int accepted = 0, rejected = 0;
     for (int64_t t = 0; t < 24; ++t) {
       SCOPED_TRACE(preset + " frame " + std::to_string(t));
@@ -299,7 +301,8 @@ TEST(ReconstructParity, IncrementalKvStepsEqualTheBatchCausalForward) {
   std::vector<torch::Tensor> images;
   for (const SourceFrame& f : frames) {
     streamed.push_back(reconstructor.Push(f));
-    images.push_back(torch::from_blob(const_cast<float*>(f.network_input.data()), {1, 1, 3, f.height, f.width}).clone());
+    images.push_back(
+        torch::from_blob(const_cast<float*>(f.network_input.data()), {1, 1, 3, f.height, f.width}).clone());
   }
   torch::NoGradGuard no_grad;
   NetworkForwardOptions fo;

@@ -1,4 +1,4 @@
-// rrr/stream/metric_depth: per-frame metric depth maps from a folder, as RGB-D cameras, LiDAR
+// rrr/reconstruct/metric_depth: per-frame metric depth maps from a folder, as RGB-D cameras, LiDAR
 // projections and datasets ship them, resampled onto each frame's network grid
 // (`rrr reconstruct --metric-depth DIR`, docs/streaming.md "Metric scale").
 //
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "rrr/stream/frame_source.h"
+#include "rrr/reconstruct/frame_source.h"
 
 namespace rrr {
 

@@ -1,4 +1,4 @@
-// rrr/stream/metric_network: a metric-depth network (DA3-Metric, rrr/model/mono_depth_network.h)
+// rrr/reconstruct/metric_network: a metric-depth network (DA3-Metric, rrr/model/mono_depth_network.h)
 // as the metric-depth source of the reconstructor (`rrr reconstruct --metric-checkpoint FILE`).
 //
 // It runs only on the frames that anchor a segment -- the stream's first frame and, at each
@@ -30,8 +30,8 @@ class MetricDepthNetwork {
 
   // Metric depth of each frame on its network grid (H x W, row-major). images: the frames' network
   // inputs, each (1, 1, 3, H, W) ImageNet-normalised; focal_px: mean focal per frame.
-  std::vector<std::vector<float>> Predict(const std::vector<torch::Tensor>& images,
-                                          const std::vector<double>& focal_px, MetricNetworkDepth rule) const;
+  std::vector<std::vector<float>> Predict(const std::vector<torch::Tensor>& images, const std::vector<double>& focal_px,
+                                          MetricNetworkDepth rule) const;
 
   const std::string& checkpoint() const { return checkpoint_; }
 

@@ -1,5 +1,5 @@
-// rrr/stream/frame_source: image folders, videos and safetensors image tensors as frame streams.
-#include "rrr/stream/frame_source.h"
+// rrr/reconstruct/frame_source: image folders, videos and safetensors image tensors as frame streams.
+#include "rrr/reconstruct/frame_source.h"
 
 #include <algorithm>
 #include <cctype>
@@ -82,7 +82,8 @@ class ImageFolderSource : public FrameSource {
                   std::to_string(first_width_) + " x " + std::to_string(first_height_);
       }
       if (!problem.empty()) {
-        if (options_.strict) throw InputError(path, "", problem, "a decodable image of the first frame's size (input.strict)");
+        if (options_.strict)
+          throw InputError(path, "", problem, "a decodable image of the first frame's size (input.strict)");
         RRR_LOG(kWarning) << path << ": " << problem << "; frame skipped";
         skipped_.push_back({source_index, files_[source_index], problem});
         continue;
@@ -192,7 +193,7 @@ class VideoSource : public FrameSource {
   FrameSourceOptions options_;
   StrideFilter filter_;
   cv::VideoCapture capture_;
-  int64_t stated_frames_ = -1;     // CAP_PROP_FRAME_COUNT, when the container states one
+  int64_t stated_frames_ = -1;      // CAP_PROP_FRAME_COUNT, when the container states one
   std::vector<int64_t> undecoded_;  // failed grabs not yet followed by a decoded frame
   int64_t next_ = 0, kept_ = 0;
   bool ended_ = false, reported_empty_ = false;
@@ -217,7 +218,8 @@ class PpmStreamSource : public FrameSource {
         const std::string problem = "is " + std::to_string(image->width) + " x " + std::to_string(image->height) +
                                     ", the first frame " + std::to_string(first_width_) + " x " +
                                     std::to_string(first_height_);
-        if (options_.strict) throw InputError("standard input", name, problem, "frames of the first frame's size (input.strict)");
+        if (options_.strict)
+          throw InputError("standard input", name, problem, "frames of the first frame's size (input.strict)");
         RRR_LOG(kWarning) << "standard input: " << name << " " << problem << "; frame skipped";
         skipped_.push_back({source_index, name, problem});
         continue;
@@ -332,8 +334,7 @@ class TensorSource : public FrameSource {
     width_ = s[s.size() - 1];
     if (frames_ < 1 || height_ < o.patch_size || width_ < o.patch_size || height_ % o.patch_size != 0 ||
         width_ % o.patch_size != 0) {
-      throw InputError(path, o.input_key,
-                       "image size " + std::to_string(height_) + " x " + std::to_string(width_),
+      throw InputError(path, o.input_key, "image size " + std::to_string(height_) + " x " + std::to_string(width_),
                        "H and W positive multiples of the patch size " + std::to_string(o.patch_size) +
                            " (tensors are used as is, not resized)");
     }

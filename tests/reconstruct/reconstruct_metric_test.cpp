@@ -23,11 +23,11 @@
 #include "rrr/model/mono_depth_network.h"
 #include "rrr/io/trajectory_io.h"
 #include "rrr/stream/backend_journal.h"
-#include "rrr/stream/frame_source.h"
-#include "rrr/stream/metric_depth.h"
+#include "rrr/reconstruct/frame_source.h"
+#include "rrr/reconstruct/metric_depth.h"
 #include "rrr/stream/metric_scale.h"
-#include "rrr/stream/reconstruct_run.h"
-#include "rrr/stream/reconstruction_writer.h"
+#include "rrr/reconstruct/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruction_writer.h"
 #include "tests/common/expect_error.h"
 #include "tests/common/temp_dir.h"
 
@@ -173,9 +173,7 @@ class ReconstructMetric : public ::testing::Test {
     scene.seed = 1000;
     WriteSyntheticSequence(scene, sequence_->string());
   }
-  static void TearDownTestSuite() {
-    delete sequence_dir_;
-  }
+  static void TearDownTestSuite() { delete sequence_dir_; }
 
   static ReconstructRunReport Run(const fs::path& out, const std::string& metric_dir,
                                   std::vector<std::string> sets = {}, const std::string& metric_checkpoint = "") {
@@ -399,7 +397,8 @@ TEST_F(ReconstructMetric, MetricNetworkAnchorsTheFirstFrameUnderBothRules) {
   const std::vector<float> raw0 = ReadNpy((plain / "depth" / "000000.npy").string()).ToFloat32();
   const std::vector<float> conf0 = ReadNpy((plain / "conf" / "000000.npy").string()).ToFloat32();
   ASSERT_EQ(metric0.size(), raw0.size());
-  const MetricScaleFit fit = FitMetricScale({{raw0.data(), conf0.data(), metric0.data(), raw0.size()}}, MetricScaleOptions());
+  const MetricScaleFit fit =
+      FitMetricScale({{raw0.data(), conf0.data(), metric0.data(), raw0.size()}}, MetricScaleOptions());
   ASSERT_TRUE(fit.scale.has_value());
   EXPECT_NEAR(s_raw, *fit.scale, 1e-5 * s_raw);
   const std::vector<float> k = ReadNpz((plain / "camera" / "000000.npz").string()).at("intrinsics").ToFloat32();

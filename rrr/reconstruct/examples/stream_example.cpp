@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <exception>
 
-#include "rrr/stream/frame_source.h"
-#include "rrr/stream/reconstructor.h"
+#include "rrr/reconstruct/frame_source.h"
+#include "rrr/reconstruct/reconstructor.h"
 
 int main(int argc, char** argv) {
   if (argc < 3) {

@@ -1,4 +1,4 @@
-// tests/stream/reconstruct_soak_test: the short version of the soak benchmark
+// tests/reconstruct/reconstruct_soak_test: the short version of the soak benchmark
 // (tests/bench/reconstruct_soak_bench.cpp, docs/reliability.md): 1,200 frames through the
 // reconstructor with every output on and the paper preset. The context never exceeds the anchor
 // plus the bank's M_max = 100 frames, and resident memory at the end is within 10 % of frame 300's
@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 #include "tests/common/drifting_clip.h"
 #include "tests/common/temp_dir.h"
 

@@ -1,4 +1,4 @@
-// rrr/stream/reconstruction_writer: the output folder of `rrr reconstruct`, written frame by frame
+// rrr/reconstruct/reconstruction_writer: the output folder of `rrr reconstruct`, written frame by frame
 // (nothing of the stream is held in memory except the voxel grid when voxel_size > 0, which is
 // bounded by the scene's extent, not by the stream's length). docs/outputs.md documents every
 // file; in short:
@@ -21,29 +21,29 @@
 #include "rrr/core/options.h"
 #include "rrr/export/gltf_scene.h"
 #include "rrr/export/track_fusion.h"
-#include "rrr/stream/frame_source.h"
-#include "rrr/stream/reconstructor.h"
-#include "rrr/stream/run_stats.h"
+#include "rrr/reconstruct/frame_source.h"
+#include "rrr/reconstruct/reconstructor.h"
+#include "rrr/reconstruct/run_stats.h"
 
 namespace rrr {
 
 struct WriterOptions {
-  bool color = true;               // color/NNNNNN.png
-  bool depth = true;               // depth/NNNNNN.npy and conf/NNNNNN.npy
-  bool cameras = true;             // camera/NNNNNN.npz
-  bool points = true;              // points.ply
-  bool colmap = true;              // colmap/ model with tracks, made at the end from the per-frame files
-  std::string colmap_format = "text";  // text (*.txt) or binary (*.bin)
-  TrackFusionOptions colmap_tracks;     // how the COLMAP points and their tracks are fused
-  bool nerfstudio = true;          // transforms.json (nerfstudio / gsplat cameras)
-  bool pictures = true;            // depth_vis/ and conf_vis/NNNNNN.png, trajectory.png
-  bool glb = true;                 // scene.glb: points, camera frustums, trajectory (glTF)
-  GltfSceneOptions glb_scene;      // what scene.glb holds
+  bool color = true;                       // color/NNNNNN.png
+  bool depth = true;                       // depth/NNNNNN.npy and conf/NNNNNN.npy
+  bool cameras = true;                     // camera/NNNNNN.npz
+  bool points = true;                      // points.ply
+  bool colmap = true;                      // colmap/ model with tracks, made at the end from the per-frame files
+  std::string colmap_format = "text";      // text (*.txt) or binary (*.bin)
+  TrackFusionOptions colmap_tracks;        // how the COLMAP points and their tracks are fused
+  bool nerfstudio = true;                  // transforms.json (nerfstudio / gsplat cameras)
+  bool pictures = true;                    // depth_vis/ and conf_vis/NNNNNN.png, trajectory.png
+  bool glb = true;                         // scene.glb: points, camera frustums, trajectory (glTF)
+  GltfSceneOptions glb_scene;              // what scene.glb holds
   double point_confidence_quantile = 0.5;  // per frame, keep pixels whose confidence is >= this quantile
-  int point_stride = 2;            // unproject every N-th pixel in x and y
-  double voxel_size = 0.0;         // > 0: average points per voxel of this size (model units) before writing
-  int stats_every = 10;            // a run_stats.jsonl line every N frames (0 = none)
-  bool progress = true;            // a progress bar on stderr when it is a terminal
+  int point_stride = 2;                    // unproject every N-th pixel in x and y
+  double voxel_size = 0.0;                 // > 0: average points per voxel of this size (model units) before writing
+  int stats_every = 10;                    // a run_stats.jsonl line every N frames (0 = none)
+  bool progress = true;                    // a progress bar on stderr when it is a terminal
   // Resume snapshots (`rrr reconstruct --resume`): at most this many seconds of run time between
   // two (0 = after every frame; negative = none, and the run cannot be resumed). The aggregate
   // files are then streamed into resume/*.part instead of pid-named temporaries.

@@ -1,5 +1,5 @@
-// rrr/stream/reconstructor: the network + KV cache + streaming back-end loop, and full-context mode.
-#include "rrr/stream/reconstructor.h"
+// rrr/reconstruct/reconstructor: the network + KV cache + streaming back-end loop, and full-context mode.
+#include "rrr/reconstruct/reconstructor.h"
 
 #include <torch/torch.h>
 
@@ -23,8 +23,8 @@
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
 #include "rrr/stream/backend_journal.h"
-#include "rrr/stream/metric_depth.h"
-#include "rrr/stream/metric_network.h"
+#include "rrr/reconstruct/metric_depth.h"
+#include "rrr/reconstruct/metric_network.h"
 #include "rrr/stream/metric_scale.h"
 #include "rrr/stream/pose_aggregation.h"
 
@@ -174,7 +174,8 @@ MetricAnchorEvent FitMetricAnchor(const MetricSource& source, const std::vector<
       images.push_back(f.image);
       focal.push_back(f.focal_px);
     }
-    for (std::vector<float>& m : source.network->Predict(images, focal, options.network_depth)) maps.emplace_back(std::move(m));
+    for (std::vector<float>& m : source.network->Predict(images, focal, options.network_depth))
+      maps.emplace_back(std::move(m));
   } else {
     for (const AnchorFrame& f : frames) maps.push_back(source.folder->ForFrame(*f.geometry));
   }
@@ -192,7 +193,8 @@ MetricAnchorEvent FitMetricAnchor(const MetricSource& source, const std::vector<
   if (pairs.empty()) {  // only a folder can lack maps: the network gives every frame one
     event.reason = "no metric depth map in " + source.folder->dir() + " for frame " +
                    std::to_string(frames.front().geometry->index) +
-                   (frames.size() > 1 ? " or the other bridge frames" : "") + " ('" + frames.front().geometry->name + "')";
+                   (frames.size() > 1 ? " or the other bridge frames" : "") + " ('" + frames.front().geometry->name +
+                   "')";
     return event;
   }
   const MetricScaleFit fit = FitMetricScale(pairs, options);
@@ -221,10 +223,17 @@ SourceFrame GeometryOf(const SourceFrame& f) {
 }
 
 nlohmann::json GeometryToJson(const SourceFrame& g) {
-  return {{"index", g.index},     {"source_index", g.source_index}, {"name", g.name},
-          {"width", g.width},     {"height", g.height},             {"scale_x", g.scale_x},
-          {"scale_y", g.scale_y}, {"crop_left", g.crop_left},       {"crop_top", g.crop_top},
-          {"original_width", g.original_width}, {"original_height", g.original_height}};
+  return {{"index", g.index},
+          {"source_index", g.source_index},
+          {"name", g.name},
+          {"width", g.width},
+          {"height", g.height},
+          {"scale_x", g.scale_x},
+          {"scale_y", g.scale_y},
+          {"crop_left", g.crop_left},
+          {"crop_top", g.crop_top},
+          {"original_width", g.original_width},
+          {"original_height", g.original_height}};
 }
 
 SourceFrame GeometryFromJson(const nlohmann::json& j) {
@@ -259,15 +268,18 @@ void ReconstructorOptions::Visit(OptionVisitor& v) {
   v.Field("device", device, "cpu, cuda or cuda:N");
   v.Field("intrinsics", intrinsics, "known fx, fy, cx, cy of the original images (empty = predicted focal)");
   v.Field("keep_pair_edges", keep_pair_edges, "record every frame's edges in the results");
-  v.Field("metric_depth", metric_depth, "folder of per-frame metric depth maps (.npy metres / 16-bit .png); empty = none");
+  v.Field("metric_depth", metric_depth,
+          "folder of per-frame metric depth maps (.npy metres / 16-bit .png); empty = none");
   v.Field("metric_depth_png_scale", metric_depth_png_scale, "metres per unit of a 16-bit depth PNG");
-  v.Field("metric_checkpoint", metric_checkpoint, "metric-depth network (DA3-Metric safetensors) run on the anchoring frames; empty = none");
-  v.Field("metric_model_config", metric_model_config, "its model config (empty: the file's metadata, else DA3METRIC-LARGE)");
+  v.Field("metric_checkpoint", metric_checkpoint,
+          "metric-depth network (DA3-Metric safetensors) run on the anchoring frames; empty = none");
+  v.Field("metric_model_config", metric_model_config,
+          "its model config (empty: the file's metadata, else DA3METRIC-LARGE)");
 }
 
 void ReconstructorOptions::Check() const {
-  RequireOption(device == "cpu" || device.rfind("cuda", 0) == 0, "reconstructor.device", "unknown device '" + device + "'",
-                "cpu, cuda or cuda:N");
+  RequireOption(device == "cpu" || device.rfind("cuda", 0) == 0, "reconstructor.device",
+                "unknown device '" + device + "'", "cpu, cuda or cuda:N");
   RequireOption(intrinsics.empty() || intrinsics.size() == 4, "reconstructor.intrinsics",
                 std::to_string(intrinsics.size()) + " values", "fx,fy,cx,cy");
   if (intrinsics.size() == 4) {
@@ -303,10 +315,10 @@ struct Reconstructor::Impl {
     bool Empty() const { return !projected.defined() && !image.defined() && !depth && !geometry; }
   };
   std::map<int64_t, KeptFrame> kept;
-  MetricSource metric;                         // metric anchoring, when a folder or network is given
-  bool segment_metric = false;                 // the current segment is anchored
-  std::mt19937_64 random;                      // depth-RANSAC hypotheses
-  BackendJournalWriter* journal = nullptr;     // resumable runs: every back-end call, in order
+  MetricSource metric;                      // metric anchoring, when a folder or network is given
+  bool segment_metric = false;              // the current segment is anchored
+  std::mt19937_64 random;                   // depth-RANSAC hypotheses
+  BackendJournalWriter* journal = nullptr;  // resumable runs: every back-end call, in order
   bool resets_possible = false;
   bool depth_ransac = false;
   bool started = false;
@@ -515,8 +527,8 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   if (m.finished) throw Error("Reconstructor::Push after Finish(); call Reset() first");
   if (m.started && (frame.width != m.width || frame.height != m.height)) {
     throw InputError(frame.name, "size",
-                     std::to_string(frame.width) + " x " + std::to_string(frame.height) + " differs from the stream's " +
-                         std::to_string(m.width) + " x " + std::to_string(m.height),
+                     std::to_string(frame.width) + " x " + std::to_string(frame.height) +
+                         " differs from the stream's " + std::to_string(m.width) + " x " + std::to_string(m.height),
                      "frames of one size (resize them with the same --size)");
   }
   torch::NoGradGuard no_grad;
@@ -541,8 +553,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
     for (int64_t id : context) memory.push_back(m.kept.at(id).projected);
     const torch::Tensor mem = torch::stack(memory, 1);  // (1, M, C)
     const int64_t n = mem.size(1);
-    const RelativeEdges e =
-        m.network->relative_decoder()->PairHead(mem, z.expand({1, n, z.size(2)}));
+    const RelativeEdges e = m.network->relative_decoder()->PairHead(mem, z.expand({1, n, z.size(2)}));
     const std::vector<double> t = ToDoubles(e.rel_t), q = ToDoubles(e.rel_q), cr = ToDoubles(e.conf_r),
                               ct = ToDoubles(e.conf_t);
     for (int64_t k = 0; k < n; ++k) edges.push_back(MakeEdge(context[k], &t[3 * k], &q[4 * k], cr[k], ct[k]));
@@ -562,7 +573,8 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   std::optional<MetricAnchorEvent> first_anchor;
   if (m.metric && !m.started) {
     // The stream's first frame sets the first segment's scale (official: frame 0 sets scale_factor).
-    first_anchor = FitMetricAnchor(m.metric, {MakeAnchorFrame(m.metric, frame, image, out, 0, m.options)}, m.stream.metric);
+    first_anchor =
+        FitMetricAnchor(m.metric, {MakeAnchorFrame(m.metric, frame, image, out, 0, m.options)}, m.stream.metric);
     if (first_anchor->scale) {
       m.JournalAnchor(*first_anchor->scale);
       m.backend->AnchorScale(*first_anchor->scale);
@@ -680,7 +692,8 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
   m.Start();
   ReplayBackendCalls(*m.backend, journal);
   const auto found = in.metadata().find("reconstructor");
-  if (found == in.metadata().end()) throw InputError(in.path(), "__metadata__.reconstructor", "missing", "a saved stream state");
+  if (found == in.metadata().end())
+    throw InputError(in.path(), "__metadata__.reconstructor", "missing", "a saved stream state");
   try {
     const nlohmann::json meta = nlohmann::json::parse(found->second);
     torch::NoGradGuard no_grad;
@@ -712,7 +725,8 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
     for (int64_t id : cache_frames) {
       const auto k = m.kept.find(id);
       if (k == m.kept.end() || !k->second.projected.defined()) {
-        throw InputError(in.path(), "projected", "no token for cached frame " + std::to_string(id), "one per cached frame");
+        throw InputError(in.path(), "projected", "no token for cached frame " + std::to_string(id),
+                         "one per cached frame");
       }
     }
     if (meta.contains("geometry")) {
@@ -841,8 +855,7 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
 }
 
 std::shared_ptr<Da3NetworkImpl> LoadReconstructionNetwork(const std::string& checkpoint,
-                                                          const std::string& model_config,
-                                                          const std::string& device) {
+                                                          const std::string& model_config, const std::string& device) {
   const ModelConfig config = ResolveCheckpointModelConfig(checkpoint, model_config);
   if (!config.relative()) {
     throw InputError(model_config.empty() ? checkpoint : model_config, "camera.decoder",

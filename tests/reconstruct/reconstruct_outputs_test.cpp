@@ -4,7 +4,7 @@
 // on hand-made frames with analytic values, then on whole `rrr reconstruct` runs of the official
 // local and strided (fallback_small settings) presets on the parity stream, whose camera/*.npz and
 // depth/*.npy must match the recorded runs.
-#include "rrr/stream/reconstruct_run.h"
+#include "rrr/reconstruct/reconstruct_run.h"
 
 #include <gtest/gtest.h>
 
@@ -24,7 +24,7 @@
 #include "rrr/io/npz.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/io/trajectory_io.h"
-#include "rrr/stream/reconstruction_writer.h"
+#include "rrr/reconstruct/reconstruction_writer.h"
 
 namespace rrr {
 namespace {
@@ -345,10 +345,9 @@ TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialLocalRun) {
 // settings reproduces the official run at every frame, across its forced reset after frame 5.
 TEST(ReconstructOutputs, WholeRunMatchesTheRecordedOfficialFallbackRun) {
   const fs::path dir = TempDir("fallback");
-  const nlohmann::json kf =
-      CheckWholeRun(dir, "official-strided", "fallback_small",
-                    {"stream.segment.max_segment_frames=6", "stream.segment.min_segment_frames=4",
-                     "stream.segment.num_bridge_frames=3"});
+  const nlohmann::json kf = CheckWholeRun(dir, "official-strided", "fallback_small",
+                                          {"stream.segment.max_segment_frames=6", "stream.segment.min_segment_frames=4",
+                                           "stream.segment.num_bridge_frames=3"});
   EXPECT_EQ(kf["final_keyframes"], nlohmann::json::array({3, 6, 8}));
   bool reset_seen = false;
   for (const auto& e : kf["events"]) {

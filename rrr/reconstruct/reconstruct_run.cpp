@@ -1,5 +1,5 @@
-// rrr/stream/reconstruct_run: the whole `rrr reconstruct` job as one library function.
-#include "rrr/stream/reconstruct_run.h"
+// rrr/reconstruct/reconstruct_run: the whole `rrr reconstruct` job as one library function.
+#include "rrr/reconstruct/reconstruct_run.h"
 
 #include <algorithm>
 #include <chrono>
@@ -73,7 +73,8 @@ std::vector<std::string> ComparableOptionLines(const std::string& yaml) {
   std::string section;
   for (std::string line; std::getline(in, line);) {
     if (!line.empty() && line[0] != ' ') section = line.substr(0, line.find(':'));
-    if (section == "output" && (line.rfind("  progress:", 0) == 0 || line.rfind("  resume_interval_s:", 0) == 0)) continue;
+    if (section == "output" && (line.rfind("  progress:", 0) == 0 || line.rfind("  resume_interval_s:", 0) == 0))
+      continue;
     lines.push_back(section + ": " + line);
   }
   return lines;
@@ -94,7 +95,8 @@ std::string FirstOptionDifference(const ReconstructRunOptions& current, const st
 // What --resume needs of out_dir; InputError saying why a run cannot be resumed.
 std::unique_ptr<SafetensorsReader> OpenResumeState(const ReconstructRunOptions& options) {
   if (options.mode != "stream") {
-    throw InputError("--resume", "mode", "full-context mode runs the whole clip in one forward and keeps no partial state",
+    throw InputError("--resume", "mode",
+                     "full-context mode runs the whole clip in one forward and keeps no partial state",
                      "a stream-mode run");
   }
   const fs::path state = fs::path(ResumeDirectory(options.out_dir)) / kStateFile;
@@ -106,7 +108,8 @@ std::unique_ptr<SafetensorsReader> OpenResumeState(const ReconstructRunOptions& 
   }
   auto reader = std::make_unique<SafetensorsReader>(state.string());
   const auto run = reader->metadata().find("run");
-  if (run == reader->metadata().end()) throw InputError(state.string(), "__metadata__.run", "missing", "a resume state");
+  if (run == reader->metadata().end())
+    throw InputError(state.string(), "__metadata__.run", "missing", "a resume state");
   const nlohmann::json meta = nlohmann::json::parse(run->second, nullptr, false);
   if (!meta.is_object() || !meta.contains("options_yaml") || !meta["options_yaml"].is_string()) {
     throw InputError(state.string(), "__metadata__.run", "not the run record rrr writes", "a resume state");
@@ -216,9 +219,10 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
         last_name = frame->name;
       }
       if (to_skip > 0 && last_name != resumed["last_name"].get<std::string>()) {
-        throw InputError(options.input, "frame " + std::to_string(to_skip - 1),
-                         "is '" + last_name + "', the interrupted run's was '" + resumed["last_name"].get<std::string>() + "'",
-                         "the same input as the interrupted run");
+        throw InputError(
+            options.input, "frame " + std::to_string(to_skip - 1),
+            "is '" + last_name + "', the interrupted run's was '" + resumed["last_name"].get<std::string>() + "'",
+            "the same input as the interrupted run");
       }
       skipped_reported = source->skipped().size();
       if (static_cast<int64_t>(skipped_reported) != resumed["skipped"].get<int64_t>()) {
@@ -228,8 +232,8 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
                          "the same input as the interrupted run");
       }
       stats.Resume(report.frames, resumed["elapsed_s"].get<double>());
-      RRR_LOG(kInfo) << "resuming " << options.out_dir << " after frame " << report.frames << " ("
-                     << calls.size() << " back-end calls replayed, " << source_frames << " input frames passed, "
+      RRR_LOG(kInfo) << "resuming " << options.out_dir << " after frame " << report.frames << " (" << calls.size()
+                     << " back-end calls replayed, " << source_frames << " input frames passed, "
                      << seconds_since(replay_start) << " s)";
     }
     reconstructor.SetBackendJournal(journal.get());

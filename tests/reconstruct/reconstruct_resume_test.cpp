@@ -1,4 +1,4 @@
-// tests/stream/reconstruct_resume_test: a stream saved after any frame (Reconstructor::SaveState +
+// tests/reconstruct/reconstruct_resume_test: a stream saved after any frame (Reconstructor::SaveState +
 // the back-end call journal) and restored into a fresh reconstructor goes on exactly as the
 // uninterrupted stream, across a forced segment reset with the official depth-RANSAC bridge fusion;
 // the journal's reader refuses torn and foreign records.
@@ -12,7 +12,7 @@
 #include "rrr/io/npy.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/stream/backend_journal.h"
-#include "rrr/stream/reconstructor.h"
+#include "rrr/reconstruct/reconstructor.h"
 #include "rrr/stream/stream_options.h"
 
 namespace rrr {

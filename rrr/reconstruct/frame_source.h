@@ -1,4 +1,4 @@
-// rrr/stream/frame_source: the frames a reconstruction consumes -- an image folder, a video file
+// rrr/reconstruct/frame_source: the frames a reconstruction consumes -- an image folder, a video file
 // or an image tensor in a safetensors file -- each resized, cropped and normalised exactly as the
 // official R^3 code does it (docs/r3_official.md d), one frame at a time.
 //
@@ -34,11 +34,11 @@
 namespace rrr {
 
 struct FrameSourceOptions {
-  int size = 504;            // long edge after the official resize (image folders and videos); 0 only
-                             // as a request to the caller for the model's own size (ResolveInputSize)
-  int patch_size = 14;       // crop each side down to a multiple of this
-  int frame_stride = 1;      // keep every N-th listed frame
-  int64_t max_frames = 0;    // stop after this many kept frames (0 = all)
+  int size = 504;                    // long edge after the official resize (image folders and videos); 0 only
+                                     // as a request to the caller for the model's own size (ResolveInputSize)
+  int patch_size = 14;               // crop each side down to a multiple of this
+  int frame_stride = 1;              // keep every N-th listed frame
+  int64_t max_frames = 0;            // stop after this many kept frames (0 = all)
   std::string input_key = "images";  // safetensors: name of the image tensor
   // Off: an unreadable frame (or, in an image folder, an image of another size than the first) is
   // skipped with a warning and recorded; on: it is an InputError naming the file.
@@ -49,11 +49,11 @@ struct FrameSourceOptions {
 
 // One preprocessed frame.
 struct SourceFrame {
-  int64_t index = 0;          // position among the kept frames (0, 1, ...): the stream frame id
-  int64_t source_index = 0;   // position in the listing / video / tensor before stride
-  std::string name;           // file name, "video frame N" or "tensor frame N"
-  int width = 0, height = 0;  // network input size
-  Image8 color;               // RGB uint8 of the network input (for color/ and the point colours)
+  int64_t index = 0;                 // position among the kept frames (0, 1, ...): the stream frame id
+  int64_t source_index = 0;          // position in the listing / video / tensor before stride
+  std::string name;                  // file name, "video frame N" or "tensor frame N"
+  int width = 0, height = 0;         // network input size
+  Image8 color;                      // RGB uint8 of the network input (for color/ and the point colours)
   std::vector<float> network_input;  // 3 x H x W, ImageNet-normalised float32 (CHW)
   // Maps intrinsics of the original image to the network image (resize and crop); identity for
   // tensors.

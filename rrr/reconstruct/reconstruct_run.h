@@ -1,4 +1,4 @@
-// rrr/stream/reconstruct_run: one whole reconstruction as `rrr reconstruct` runs it -- open the
+// rrr/reconstruct/reconstruct_run: one whole reconstruction as `rrr reconstruct` runs it -- open the
 // frame source, load the network, stream (or full-context) the frames through the
 // reconstructor and write every output incrementally (docs/outputs.md).
 //
@@ -13,18 +13,18 @@
 #include <vector>
 
 #include "rrr/core/options.h"
-#include "rrr/stream/frame_source.h"
-#include "rrr/stream/reconstruction_writer.h"
-#include "rrr/stream/reconstructor.h"
+#include "rrr/reconstruct/frame_source.h"
+#include "rrr/reconstruct/reconstruction_writer.h"
+#include "rrr/reconstruct/reconstructor.h"
 #include "rrr/stream/stream_options.h"
 
 namespace rrr {
 
 struct ReconstructRunOptions {
-  std::string input;          // image folder, video file or .safetensors file
-  std::string checkpoint;     // R^3 safetensors checkpoint
-  std::string model_config;   // model config (YAML / JSON); empty = R^3-Large
-  std::string out_dir;        // output folder
+  std::string input;             // image folder, video file or .safetensors file
+  std::string checkpoint;        // R^3 safetensors checkpoint
+  std::string model_config;      // model config (YAML / JSON); empty = R^3-Large
+  std::string out_dir;           // output folder
   std::string mode = "stream";   // stream | full
   std::string preset = "paper";  // stream preset name or YAML file the stream.* options start from
   FrameSourceOptions input_options;
@@ -51,8 +51,8 @@ struct ReconstructRunReport {
   std::string device;
   std::string units;          // keyframes.json's: metres (every segment anchored), model or mixed
   int64_t resumed_from = -1;  // --resume: the frames the interrupted run had done (its snapshot's)
-  int stop_signal = 0;  // stream mode: the SIGINT / SIGTERM that stopped the run after its current
-                        // frame (rrr/core/stop_signal.h; the outputs are those of the frames done)
+  int stop_signal = 0;        // stream mode: the SIGINT / SIGTERM that stopped the run after its current
+                              // frame (rrr/core/stop_signal.h; the outputs are those of the frames done)
 };
 
 // input_options.size == 0 becomes the checkpoint's training input size (its long edge, metadata

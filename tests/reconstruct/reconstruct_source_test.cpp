@@ -1,7 +1,7 @@
 // Frame sources: image folders (official sorted listing, corrupt files skipped and recorded, empty
 // folders rejected), videos (the official JPEG round trip, real clip from opencv-doc, unopenable
 // files rejected) and safetensors image tensors (shape, dtype and range validated, values used as is).
-#include "rrr/stream/frame_source.h"
+#include "rrr/reconstruct/frame_source.h"
 
 #include <gtest/gtest.h>
 
@@ -23,9 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempDir(const std::string& tag) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("rrr_reconstruct_" + tag + "_" +
-                      std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const fs::path p =
+      fs::temp_directory_path() /
+      ("rrr_reconstruct_" + tag + "_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   fs::create_directories(p);
   return p;
 }
@@ -177,10 +177,12 @@ fs::path VideoWithACorruptPacket(const fs::path& dir, int corrupt) {
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<size_t> packets;  // JPEG start-of-image markers
   for (size_t i = 0; i + 2 < bytes.size(); ++i) {
-    if (uint8_t(bytes[i]) == 0xFF && uint8_t(bytes[i + 1]) == 0xD8 && uint8_t(bytes[i + 2]) == 0xFF) packets.push_back(i);
+    if (uint8_t(bytes[i]) == 0xFF && uint8_t(bytes[i + 1]) == 0xD8 && uint8_t(bytes[i + 2]) == 0xFF)
+      packets.push_back(i);
   }
   EXPECT_EQ(packets.size(), 12u);
-  for (size_t k = packets[corrupt] + 2; k + 8 < packets[corrupt + 1]; ++k) bytes[k] = static_cast<char>((k * 131) & 0x7F);
+  for (size_t k = packets[corrupt] + 2; k + 8 < packets[corrupt + 1]; ++k)
+    bytes[k] = static_cast<char>((k * 131) & 0x7F);
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
   return path;
 }

@@ -1,4 +1,4 @@
-// rrr/stream/reconstructor: the streaming reconstructor -- frames in, camera poses, intrinsics and
+// rrr/reconstruct/reconstructor: the streaming reconstructor -- frames in, camera poses, intrinsics and
 // depth out -- running the R^3 network one frame at a time against a KV cache that holds exactly
 // the back-end's context (docs/streaming.md, "Reconstructor API").
 //
@@ -38,7 +38,7 @@
 #include "rrr/io/pil_resize.h"
 #include "rrr/refine/pose_graph.h"
 #include "rrr/stream/fallback_fusion.h"
-#include "rrr/stream/frame_source.h"
+#include "rrr/reconstruct/frame_source.h"
 #include "rrr/stream/stream_backend.h"
 
 namespace rrr {
@@ -50,16 +50,16 @@ class BackendJournalWriter;
 struct BackendCall;
 
 struct ReconstructorOptions {
-  std::string device = "cpu";     // "cpu", "cuda", "cuda:N"
+  std::string device = "cpu";  // "cpu", "cuda", "cuda:N"
   // Known pinhole intrinsics fx, fy, cx, cy of the *original* images (before resize / crop;
   // for tensor inputs, of the tensor); empty = use the predicted focal (cx = W/2, cy = H/2).
   std::vector<double> intrinsics;
-  bool keep_pair_edges = false;   // record every frame's edges in the result (tests, debugging)
+  bool keep_pair_edges = false;  // record every frame's edges in the result (tests, debugging)
   // Metric anchoring (docs/streaming.md, "Metric scale"): a folder of per-frame metric depth maps
-  // (rrr/stream/metric_depth.h); empty = none, the reconstruction is in the model's own scale.
+  // (rrr/reconstruct/metric_depth.h); empty = none, the reconstruction is in the model's own scale.
   std::string metric_depth;
   double metric_depth_png_scale = 0.001;  // metres per unit of a 16-bit depth PNG
-  // Or a metric-depth network (DA3-Metric safetensors, rrr/stream/metric_network.h) run on the
+  // Or a metric-depth network (DA3-Metric safetensors, rrr/reconstruct/metric_network.h) run on the
   // anchoring frames; empty = none. Not together with metric_depth.
   std::string metric_checkpoint;
   std::string metric_model_config;  // its architecture (empty: the file's metadata, else DA3METRIC-LARGE)
@@ -69,20 +69,20 @@ struct ReconstructorOptions {
 
 // A metric anchoring attempt: at the stream's first frame and at each reset's bridge replay.
 struct MetricAnchorEvent {
-  std::vector<int64_t> frames;   // the frames whose depths were pooled
-  std::vector<int64_t> missing;  // of those, frames without a metric depth map
+  std::vector<int64_t> frames;     // the frames whose depths were pooled
+  std::vector<int64_t> missing;    // of those, frames without a metric depth map
   long long pixels = 0, used = 0;  // qualifying pixels, and those left after trimming
-  std::optional<double> scale;   // metric / raw depth; none: the segment is not anchored
-  std::string reason;            // why not
+  std::optional<double> scale;     // metric / raw depth; none: the segment is not anchored
+  std::string reason;              // why not
 };
 
 // The result of one pushed frame.
 struct ReconstructedFrame {
-  int64_t frame = -1;             // stream frame id (SourceFrame::index)
+  int64_t frame = -1;  // stream frame id (SourceFrame::index)
   int64_t source_index = -1;
   std::string name;
-  bool accepted = false;          // false: rejected by the outlier gate (no pose, no outputs)
-  Rigid3 world_from_cam;          // c2w, OpenCV axes, world = the first camera
+  bool accepted = false;  // false: rejected by the outlier gate (no pose, no outputs)
+  Rigid3 world_from_cam;  // c2w, OpenCV axes, world = the first camera
   Rigid3 cam_from_world;
   PinholeIntrinsics intrinsics;            // used for unprojection and export
   PinholeIntrinsics predicted_intrinsics;  // from the focal head
@@ -94,20 +94,20 @@ struct ReconstructedFrame {
   bool keyframe = false, forced_keyframe = false;
   std::optional<int64_t> culled;  // keyframe culled from the bank by this frame's admission
   int segment = 0;
-  double score = 0.0;             // back-end gate score (official post_score; 100 for frame 0)
-  double scale_factor = 1.0;       // the scale factor applied to depth
-  bool metric = false;             // the segment's scale is anchored to metric depth (metres)
+  double score = 0.0;                              // back-end gate score (official post_score; 100 for frame 0)
+  double scale_factor = 1.0;                       // the scale factor applied to depth
+  bool metric = false;                             // the segment's scale is anchored to metric depth (metres)
   std::optional<MetricAnchorEvent> metric_anchor;  // an anchoring attempt made in this step
-  std::vector<int64_t> references;   // frames j was paired with (the context before j)
-  std::vector<int64_t> cache;        // KV cache after this step, cache order
-  std::vector<int64_t> evicted;      // frames evicted from the KV cache by this step
+  std::vector<int64_t> references;                 // frames j was paired with (the context before j)
+  std::vector<int64_t> cache;                      // KV cache after this step, cache order
+  std::vector<int64_t> evicted;                    // frames evicted from the KV cache by this step
   ResetReason reset = ResetReason::kNone;
-  std::vector<int64_t> bridge;       // on reset: the frames replayed
-  BridgeReplayReport replay;         // on reset: what the back-end made of the replay (accepted, scales)
-  DepthScaleEstimate depth_estimate; // on reset with depth_ransac: the depth-RANSAC fit
-  std::vector<PairEdge> edges;       // when keep_pair_edges: the edges reference -> j
-  double network_seconds = 0.0;      // wall time of this step's network forward, pair head and
-                                     // read-back (bridge replays not included)
+  std::vector<int64_t> bridge;        // on reset: the frames replayed
+  BridgeReplayReport replay;          // on reset: what the back-end made of the replay (accepted, scales)
+  DepthScaleEstimate depth_estimate;  // on reset with depth_ransac: the depth-RANSAC fit
+  std::vector<PairEdge> edges;        // when keep_pair_edges: the edges reference -> j
+  double network_seconds = 0.0;       // wall time of this step's network forward, pair head and
+                                      // read-back (bridge replays not included)
 };
 
 class Reconstructor {
@@ -137,8 +137,8 @@ class Reconstructor {
   // in.path() when the state does not fit this network or the journal.
   void RestoreState(const SafetensorsReader& in, const std::vector<BackendCall>& journal);
 
-  std::vector<int64_t> CacheFrameIds() const;   // KV cache contents, cache order
-  int64_t KvCacheBytes() const;                 // bytes allocated by the KV cache
+  std::vector<int64_t> CacheFrameIds() const;  // KV cache contents, cache order
+  int64_t KvCacheBytes() const;                // bytes allocated by the KV cache
   std::vector<int64_t> KeyframeIds() const;
   const StreamOptions& stream_options() const;
   std::string DeviceName() const;
@@ -149,7 +149,7 @@ class Reconstructor {
 };
 
 struct FullContextResult {
-  std::vector<ReconstructedFrame> frames;  // refined poses
+  std::vector<ReconstructedFrame> frames;      // refined poses
   std::vector<Rigid3> initial_cam_from_world;  // greedy initialisation, per frame
   PoseGraphReport refine_report;
 };
@@ -164,7 +164,6 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
 // checkpoint's metadata, else the R^3-Large architecture; ResolveCheckpointModelConfig)
 // and loads a checkpoint into it; InputError for a file of the wrong architecture.
 std::shared_ptr<Da3NetworkImpl> LoadReconstructionNetwork(const std::string& checkpoint,
-                                                          const std::string& model_config,
-                                                          const std::string& device);
+                                                          const std::string& model_config, const std::string& device);
 
 }  // namespace rrr

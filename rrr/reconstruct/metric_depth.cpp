@@ -1,5 +1,5 @@
-// rrr/stream/metric_depth: reading and resampling per-frame metric depth maps.
-#include "rrr/stream/metric_depth.h"
+// rrr/reconstruct/metric_depth: reading and resampling per-frame metric depth maps.
+#include "rrr/reconstruct/metric_depth.h"
 
 #include <cmath>
 #include <cstdio>
@@ -53,9 +53,10 @@ std::optional<std::vector<float>> MetricDepthFolder::ForFrame(const SourceFrame&
     while (shape.size() > 2 && shape.back() == 1) shape.pop_back();
     while (shape.size() > 2 && shape.front() == 1) shape.erase(shape.begin());
     if (shape.size() != 2 || a.fortran_order || shape[0] < 1 || shape[1] < 1) {
-      throw InputError(path, "shape", "a " + std::to_string(a.shape.size()) + "-d array" +
-                                          (a.fortran_order ? " in Fortran order" : ""),
-                       "a C-order H x W array of depths in metres");
+      throw InputError(
+          path, "shape",
+          "a " + std::to_string(a.shape.size()) + "-d array" + (a.fortran_order ? " in Fortran order" : ""),
+          "a C-order H x W array of depths in metres");
     }
     height = static_cast<int>(shape[0]);
     width = static_cast<int>(shape[1]);

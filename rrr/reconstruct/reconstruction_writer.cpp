@@ -1,5 +1,5 @@
-// rrr/stream/reconstruction_writer: incremental per-frame and aggregate outputs of a reconstruction.
-#include "rrr/stream/reconstruction_writer.h"
+// rrr/reconstruct/reconstruction_writer: incremental per-frame and aggregate outputs of a reconstruction.
+#include "rrr/reconstruct/reconstruction_writer.h"
 
 #include <unistd.h>
 
@@ -152,7 +152,8 @@ struct ReconstructionWriter::Impl {
   // `resume_at` bytes.
   std::unique_ptr<AtomicFileWriter> Open(const fs::path& destination, const std::string& part, int64_t resume_at) {
     if (!resumable) return std::make_unique<AtomicFileWriter>(destination.string());
-    return std::make_unique<AtomicFileWriter>(destination.string(), (resume_dir / (part + ".part")).string(), resume_at);
+    return std::make_unique<AtomicFileWriter>(destination.string(), (resume_dir / (part + ".part")).string(),
+                                              resume_at);
   }
 
   void Event(const nlohmann::json& e) {
@@ -203,9 +204,10 @@ struct ReconstructionWriter::Impl {
     // Frames per second of this process (a resumed run counts from its resume).
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_start).count();
     const double fps = seconds > 0 ? static_cast<double>(frames_seen - progress_first_frames) / seconds : 0.0;
-    std::fprintf(stderr, "\r%s  %.2f frames/s  %lld accepted  %lld rejected  segment %d  keyframes+cache %zu  %.0f MB   ",
-                 bar.c_str(), fps, static_cast<long long>(summary.frames_written), static_cast<long long>(summary.rejected),
-                 f.segment, f.cache.size(), static_cast<double>(CurrentResidentBytes()) / (1 << 20));
+    std::fprintf(
+        stderr, "\r%s  %.2f frames/s  %lld accepted  %lld rejected  segment %d  keyframes+cache %zu  %.0f MB   ",
+        bar.c_str(), fps, static_cast<long long>(summary.frames_written), static_cast<long long>(summary.rejected),
+        f.segment, f.cache.size(), static_cast<double>(CurrentResidentBytes()) / (1 << 20));
     std::fflush(stderr);
   }
 };
@@ -255,7 +257,8 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
   nlohmann::json state;
   if (resume != nullptr) {
     const auto found = resume->metadata().find("writer");
-    if (found == resume->metadata().end()) throw InputError(resume->path(), "__metadata__.writer", "missing", "a saved writer state");
+    if (found == resume->metadata().end())
+      throw InputError(resume->path(), "__metadata__.writer", "missing", "a saved writer state");
     try {
       state = nlohmann::json::parse(found->second);
       m.next_output = state.at("next_output").get<int64_t>();
@@ -319,8 +322,8 @@ ReconstructionWriter::ReconstructionWriter(const std::string& out_dir, const Wri
       m.ply = std::make_unique<PlyStreamWriter>(ply, true, true);
     } else {
       const int64_t count = fresh ? 0 : state.at("ply_points").get<int64_t>();
-      m.ply = std::make_unique<PlyStreamWriter>(ply, (m.resume_dir / "points.ply.part").string(), at("points.ply"), count,
-                                                true, true);
+      m.ply = std::make_unique<PlyStreamWriter>(ply, (m.resume_dir / "points.ply.part").string(), at("points.ply"),
+                                                count, true, true);
     }
   }
 }
@@ -337,7 +340,8 @@ void ReconstructionWriter::SaveState(SafetensorsWriter& out) const {
   state["points"] = m.summary.points;
   state["first_event"] = m.first_event;
   nlohmann::json segments = nlohmann::json::array();
-  for (const auto& seg : m.segments) segments.push_back({seg.id, seg.first, seg.last, seg.frames, seg.scale, seg.metric});
+  for (const auto& seg : m.segments)
+    segments.push_back({seg.id, seg.first, seg.last, seg.frames, seg.scale, seg.metric});
   state["segments"] = segments;
   nlohmann::json& bytes = state["part_bytes"];
   bytes["trajectory.tum"] = m.tum->Flush();
@@ -376,14 +380,15 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   m.segments.back().last = f.frame;
   if (f.metric_anchor) {
     const MetricAnchorEvent& a = *f.metric_anchor;
-    nlohmann::json event = {{"frame", f.frame}, {"type", "metric_anchor"}, {"frames", a.frames}, {"missing", a.missing},
-                            {"pixels", a.pixels}, {"used", a.used}};
+    nlohmann::json event = {{"frame", f.frame},     {"type", "metric_anchor"}, {"frames", a.frames},
+                            {"missing", a.missing}, {"pixels", a.pixels},      {"used", a.used}};
     event["scale"] = a.scale ? nlohmann::json(*a.scale) : nlohmann::json(nullptr);
     if (!a.scale) event["reason"] = a.reason;
     m.Event(event);
   }
   for (int64_t id : f.evicted) {
-    if (id != f.frame || f.accepted) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", id}, {"reason", "context"}});
+    if (id != f.frame || f.accepted)
+      m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", id}, {"reason", "context"}});
   }
   auto reset_event = [&] {
     if (f.reset == ResetReason::kNone) return;
@@ -411,9 +416,9 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
     m.segments.back().metric = f.metric;
   }
   const std::string stem = OutputIndexName(out);
-  nlohmann::json frame_event = {{"frame", f.frame},        {"type", "frame"},     {"output", out},
-                                {"source_index", f.source_index}, {"name", f.name}, {"segment", f.segment},
-                                {"score", f.score},        {"cache", f.cache}};
+  nlohmann::json frame_event = {
+      {"frame", f.frame}, {"type", "frame"},      {"output", out},    {"source_index", f.source_index},
+      {"name", f.name},   {"segment", f.segment}, {"score", f.score}, {"cache", f.cache}};
   m.Event(frame_event);
   if (f.keyframe) m.Event({{"frame", f.frame}, {"type", "admission"}, {"forced", f.forced_keyframe}});
   if (f.culled) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", *f.culled}, {"reason", "culled"}});
@@ -435,15 +440,17 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   }
   if (m.options.pictures) {
     WriteImage8((m.dir / "depth_vis" / (stem + ".png")).string(), DepthPicture(f.depth.data(), f.width, f.height));
-    WriteImage8((m.dir / "conf_vis" / (stem + ".png")).string(), ConfidencePicture(f.confidence.data(), f.width, f.height));
+    WriteImage8((m.dir / "conf_vis" / (stem + ".png")).string(),
+                ConfidencePicture(f.confidence.data(), f.width, f.height));
   }
   if (m.options.cameras) WriteCameraFile((m.dir / "camera" / (stem + ".npz")).string(), f.world_from_cam, f.intrinsics);
   m.tum->Write(TumLine(static_cast<double>(f.frame), f.world_from_cam));
   if (m.options.live) std::fflush(m.tum->file());
   if (m.ply) {
-    ForEachConfidentPoint(f.depth.data(), f.confidence.data(), f.color.pixels.data(), f.width, f.height, f.intrinsics,
-                          f.world_from_cam, m.options.point_confidence_quantile, m.options.point_stride,
-                          [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { m.AddPoint(x, rgb, c); });
+    ForEachConfidentPoint(
+        f.depth.data(), f.confidence.data(), f.color.pixels.data(), f.width, f.height, f.intrinsics, f.world_from_cam,
+        m.options.point_confidence_quantile, m.options.point_stride,
+        [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { m.AddPoint(x, rgb, c); });
   }
   ++m.summary.frames_written;
   m.Progress(f);
@@ -481,14 +488,18 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
   nlohmann::json segments = nlohmann::json::array();
   int metric_segments = 0;
   for (const auto& s : m.segments) {
-    segments.push_back({{"segment", s.id}, {"first_frame", s.first}, {"last_frame", s.last}, {"frames", s.frames},
-                        {"scale", s.scale}, {"units", s.metric ? "metres" : "model"}});
+    segments.push_back({{"segment", s.id},
+                        {"first_frame", s.first},
+                        {"last_frame", s.last},
+                        {"frames", s.frames},
+                        {"scale", s.scale},
+                        {"units", s.metric ? "metres" : "model"}});
     metric_segments += s.metric ? 1 : 0;
   }
   // "metres" only when every segment is anchored; "mixed" says some are not (their warnings name them).
-  const char* units = metric_segments == 0 ? "model"
+  const char* units = metric_segments == 0                                     ? "model"
                       : metric_segments == static_cast<int>(m.segments.size()) ? "metres"
-                                                                              : "mixed";
+                                                                               : "mixed";
   m.summary.units = units;
   const std::string keyframes_end = "\n  ],\n  \"segments\": " + segments.dump() + ",\n  \"units\": \"" + units + "\"" +
                                     ",\n  \"final_keyframes\": " + nlohmann::json(final_keyframes).dump() + "\n}\n";

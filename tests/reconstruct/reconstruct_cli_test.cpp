@@ -34,13 +34,32 @@ void RunCli(std::vector<std::string> args) {
 }
 
 TEST(ReconstructCli, RunsOnATensorInputWithPresetStrideAndSets) {
-  const fs::path out = fs::temp_directory_path() /
-                       ("rrr_reconstruct_cli_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-  RunCli({"reconstruct", "--input", kData + "/reconstruct/r3_tiny_a/inputs.safetensors", "--input-key", "stream_images",
-       "--checkpoint", kData + "/parity/r3_tiny_a/weights.safetensors", "--model-config",
-       kData + "/parity/r3_tiny_a/model.json", "--out", out.string(), "--preset", "official-local", "--frame-stride",
-       "2", "--max-frames", "4", "--intrinsics", "40,41,28,21", "--set", "output.progress=false", "--set",
-       "output.voxel_size=0.05"});
+  const fs::path out =
+      fs::temp_directory_path() /
+      ("rrr_reconstruct_cli_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  RunCli({"reconstruct",
+          "--input",
+          kData + "/reconstruct/r3_tiny_a/inputs.safetensors",
+          "--input-key",
+          "stream_images",
+          "--checkpoint",
+          kData + "/parity/r3_tiny_a/weights.safetensors",
+          "--model-config",
+          kData + "/parity/r3_tiny_a/model.json",
+          "--out",
+          out.string(),
+          "--preset",
+          "official-local",
+          "--frame-stride",
+          "2",
+          "--max-frames",
+          "4",
+          "--intrinsics",
+          "40,41,28,21",
+          "--set",
+          "output.progress=false",
+          "--set",
+          "output.voxel_size=0.05"});
   const Trajectory traj = ReadTumTrajectory((out / "trajectory.tum").string());
   EXPECT_EQ(traj.timestamps, (std::vector<double>{0, 1, 2, 3}));  // 4 of the 10 frames at stride 2
   const auto cam = ReadNpz((out / "camera/000003.npz").string());
@@ -64,8 +83,9 @@ fs::path TempOut(const std::string& tag) {
 }
 
 std::vector<std::string> TinyModelArgs() {
-  return {"--checkpoint", kData + "/parity/r3_tiny_a/weights.safetensors", "--model-config",
-          kData + "/parity/r3_tiny_a/model.json", "--set", "output.progress=false"};
+  return {"--checkpoint",   kData + "/parity/r3_tiny_a/weights.safetensors",
+          "--model-config", kData + "/parity/r3_tiny_a/model.json",
+          "--set",          "output.progress=false"};
 }
 
 nlohmann::json Keyframes(const fs::path& out) {
@@ -80,12 +100,13 @@ TEST(ReconstructCli, CorruptFrameInTheMiddleIsSkippedAndRecorded) {
   for (int k = 0; k < 4; ++k) {
     cv::Mat m(84, 112, CV_8UC3);
     for (int y = 0; y < 84; ++y)
-      for (int x = 0; x < 112; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b((x * 2 + 9 * k) % 256, (y * 3 + k) % 256, (x + y) % 256);
+      for (int x = 0; x < 112; ++x)
+        m.at<cv::Vec3b>(y, x) = cv::Vec3b((x * 2 + 9 * k) % 256, (y * 3 + k) % 256, (x + y) % 256);
     cv::imwrite((in / ("f" + std::to_string(k < 2 ? k : k + 1) + ".png")).string(), m);
   }
   std::ofstream(in / "f2.png", std::ios::binary) << "\x89PNG broken";
-  std::vector<std::string> args = {"reconstruct", "--input", in.string(), "--out", out.string(), "--size", "56",
-                                   "--preset", "official-test"};
+  std::vector<std::string> args = {"reconstruct", "--input", in.string(), "--out",        out.string(),
+                                   "--size",      "56",      "--preset",  "official-test"};
   for (const auto& a : TinyModelArgs()) args.push_back(a);
   RunCli(args);
   const nlohmann::json kf = Keyframes(out);
@@ -113,19 +134,21 @@ TEST(ReconstructCli, EveryKindOfBadFrameIsSkippedAndStrictStops) {
   auto pattern = [](int k, int w, int h) {
     cv::Mat m(h, w, CV_8UC3);
     for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b((x * 2 + 9 * k) % 256, (y * 3 + k) % 256, (x + y) % 256);
+      for (int x = 0; x < w; ++x)
+        m.at<cv::Vec3b>(y, x) = cv::Vec3b((x * 2 + 9 * k) % 256, (y * 3 + k) % 256, (x + y) % 256);
     return m;
   };
   cv::imwrite((in / "f0.png").string(), pattern(0, 112, 84));
   std::vector<uchar> png;
   cv::imencode(".png", pattern(1, 112, 84), png);
-  std::ofstream(in / "f1.png", std::ios::binary).write(reinterpret_cast<const char*>(png.data()), png.size() / 2);  // truncated
-  std::ofstream(in / "f2.png", std::ios::binary);                                                                  // zero length
-  std::ofstream(in / "f3.jpg", std::ios::binary) << "just some text, not a picture\n";                            // not an image
-  cv::imwrite((in / "f4.png").string(), pattern(4, 84, 112));                                                      // portrait
+  std::ofstream(in / "f1.png", std::ios::binary)
+      .write(reinterpret_cast<const char*>(png.data()), png.size() / 2);                // truncated
+  std::ofstream(in / "f2.png", std::ios::binary);                                       // zero length
+  std::ofstream(in / "f3.jpg", std::ios::binary) << "just some text, not a picture\n";  // not an image
+  cv::imwrite((in / "f4.png").string(), pattern(4, 84, 112));                           // portrait
   cv::imwrite((in / "f5.png").string(), pattern(5, 112, 84));
-  std::vector<std::string> args = {"reconstruct", "--input", in.string(), "--out", out.string(), "--size", "56",
-                                   "--preset", "official-test"};
+  std::vector<std::string> args = {"reconstruct", "--input", in.string(), "--out",        out.string(),
+                                   "--size",      "56",      "--preset",  "official-test"};
   for (const auto& a : TinyModelArgs()) args.push_back(a);
   RunCli(args);
   std::vector<std::string> names;
@@ -157,8 +180,8 @@ TEST(ReconstructCli, RealVideoStreamsThroughToEveryOutput) {
   const std::string clip = "/usr/share/doc/opencv-doc/examples/data/tree.avi";
   if (!fs::exists(clip)) GTEST_SKIP() << clip << " absent (install opencv-doc)";
   const fs::path out = TempOut("video");
-  std::vector<std::string> args = {"reconstruct", "--input", clip, "--out", out.string(), "--size", "56",
-                                   "--max-frames", "3", "--preset", "official-local"};
+  std::vector<std::string> args = {"reconstruct", "--input",      clip, "--out",    out.string(),    "--size",
+                                   "56",          "--max-frames", "3",  "--preset", "official-local"};
   for (const auto& a : TinyModelArgs()) args.push_back(a);
   RunCli(args);
   for (const char* f : {"color/000002.png", "depth/000002.npy", "conf/000002.npy", "camera/000002.npz",
@@ -173,9 +196,17 @@ TEST(ReconstructCli, RealVideoStreamsThroughToEveryOutput) {
 // --mode full: the whole clip in one bidirectional forward, refined poses written like a stream's.
 TEST(ReconstructCli, FullContextModeWritesTheSameLayout) {
   const fs::path out = TempOut("full");
-  std::vector<std::string> args = {"reconstruct", "--input", kData + "/reconstruct/r3_tiny_a/inputs.safetensors",
-                                   "--input-key", "stream_images", "--out", out.string(), "--mode", "full",
-                                   "--max-frames", "5"};
+  std::vector<std::string> args = {"reconstruct",
+                                   "--input",
+                                   kData + "/reconstruct/r3_tiny_a/inputs.safetensors",
+                                   "--input-key",
+                                   "stream_images",
+                                   "--out",
+                                   out.string(),
+                                   "--mode",
+                                   "full",
+                                   "--max-frames",
+                                   "5"};
   for (const auto& a : TinyModelArgs()) args.push_back(a);
   RunCli(args);
   const Trajectory traj = ReadTumTrajectory((out / "trajectory.tum").string());
