@@ -31,8 +31,6 @@
 namespace rrr {
 namespace {
 
-bool Contains(const std::vector<int64_t>& v, int64_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
-
 std::vector<float> ToVector(const torch::Tensor& t) {
   const torch::Tensor c = t.to(torch::kCPU, torch::kFloat32).contiguous();
   return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
@@ -304,9 +302,9 @@ struct Reconstructor::Impl {
   struct KeptDepth {
     std::vector<float> depth, confidence;  // raw (unscaled) network depth and its confidence
   };
-  // What the reconstructor keeps of one frame. Both parts follow the back-end's decisions: the
-  // projected camera token while the frame is in the context (FrameResult's cache / evicted, and a
-  // reset's replay), the replay inputs while a later bridge may replay it (StreamBackend::MayReplay).
+  // What the reconstructor keeps of one frame. It changes only through the back-end's decisions
+  // (RetentionDecision of every PushFrame and CompleteReset): the projected camera token until the
+  // frame is evicted, the replay inputs until they are released.
   struct KeptFrame {
     torch::Tensor projected;              // z (1, C): the pair head's memory of a cached frame
     torch::Tensor image;                  // network input, for bridge replays (resets possible)
@@ -345,24 +343,24 @@ struct Reconstructor::Impl {
     if (metric) k.geometry = GeometryOf(frame);
   }
 
-  // The frame left the context: its projected token goes.
-  void DropProjected(int64_t id) {
-    const auto it = kept.find(id);
-    if (it == kept.end()) return;
-    it->second.projected = torch::Tensor();
-    if (it->second.Empty()) kept.erase(it);
-  }
-
-  // Drops the replay inputs of the frames no later bridge can replay (the back-end's rule), once
-  // this frame's reset, if any, is resolved: a rejected replay brings the old context back.
-  void ForgetUnreplayableInputs() {
-    for (auto it = kept.begin(); it != kept.end();) {
-      if (!backend->MayReplay(it->first)) {
-        it->second.image = torch::Tensor();
-        it->second.depth.reset();
-        it->second.geometry.reset();
-      }
-      it = it->second.Empty() ? kept.erase(it) : std::next(it);
+  // Applies the back-end's decision: evicted frames leave the KV cache (when it still holds them: an
+  // accepted replay has already replaced it) with their projected tokens, released frames' replay
+  // inputs go.
+  void Apply(const RetentionDecision& decision) {
+    for (int64_t id : decision.evict) {
+      if (cache.Contains(id)) cache.Evict(id);
+      const auto it = kept.find(id);
+      if (it == kept.end()) continue;
+      it->second.projected = torch::Tensor();
+      if (it->second.Empty()) kept.erase(it);
+    }
+    for (int64_t id : decision.release) {
+      const auto it = kept.find(id);
+      if (it == kept.end()) continue;
+      it->second.image = torch::Tensor();
+      it->second.depth.reset();
+      it->second.geometry.reset();
+      if (it->second.Empty()) kept.erase(it);
     }
   }
 
@@ -409,7 +407,7 @@ struct Reconstructor::Impl {
   // Completes a reset: replays the bridge frames with full attention on a fresh cache, estimates
   // the depth scale (depth_ransac) or the metric anchor, and hands the replay to the back-end's
   // CompleteReset. The fresh cache replaces the live one unless the back-end rejects the replay;
-  // a rejected replay keeps the live cache, trimmed to the back-end's context.
+  // either way the report's decision then says what else goes.
   void CompleteReset(const std::vector<int64_t>& bridge, ReconstructedFrame& r) {
     FrameKVCache fresh;
     std::vector<torch::Tensor> frames;
@@ -469,10 +467,6 @@ struct Reconstructor::Impl {
     if (r.replay.accepted) {
       if (metric) segment_metric = anchored;
       cache = std::move(fresh);
-      for (auto it = kept.begin(); it != kept.end();) {  // the bridge is the whole new context
-        it->second.projected = torch::Tensor();
-        it = it->second.Empty() ? kept.erase(it) : std::next(it);
-      }
       for (std::size_t k = 0; k < bridge.size(); ++k) kept[bridge[k]].projected = z.select(1, k);
       // depth_ransac: the kept raw depths of the bridge, old (in the new segment's raw scale) and
       // new, blended.
@@ -486,15 +480,8 @@ struct Reconstructor::Impl {
         }
         old = std::move(d);
       }
-    } else {
-      const std::vector<int64_t> held = cache.frame_ids();  // a copy: Evict changes the list
-      for (int64_t id : held) {
-        if (!Contains(r.replay.cache, id)) {
-          cache.Evict(id);
-          DropProjected(id);
-        }
-      }
     }
+    Apply(r.replay.retention);
   }
 };
 
@@ -532,8 +519,8 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
                      "frames of one size (resize them with the same --size)");
   }
   torch::NoGradGuard no_grad;
+  // The KV cache holds exactly this context: it changed only by the back-end's decisions.
   const std::vector<int64_t> context = m.backend->Context();
-  RRR_CHECK(m.cache.frame_ids() == context) << "KV cache does not hold the back-end's context";
   const auto network_start = std::chrono::steady_clock::now();
   const torch::Tensor image = FrameTensor(frame, m.device);
 
@@ -588,15 +575,10 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   m.width = frame.width;
   m.height = frame.height;
 
-  // KV cache <- the back-end's decision. On a reset only the frames that left the context before it
-  // go now (a rejected replay keeps the rest); the replay then replaces the cache.
+  // The frame's token and replay inputs are kept, then the back-end's decision says what goes.
   m.kept[frame.index].projected = z.select(1, 0);
-  for (int64_t id : fr.evicted) {
-    if (fr.reset != ResetReason::kNone && Contains(fr.cache_before_reset, id)) continue;
-    if (m.cache.Contains(id)) m.cache.Evict(id);
-    m.DropProjected(id);
-  }
   m.KeepReplayInputs(frame, image, depth, conf);
+  m.Apply(fr.retention);
 
   ReconstructedFrame r;
   r.metric_anchor = first_anchor;
@@ -623,11 +605,12 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   if (fr.reset != ResetReason::kNone && !m.depth_ransac) r.metric = metric_before;
   r.references = context;
   r.cache = m.cache.frame_ids();
-  // A rejected replay keeps the old cache: the back-end says what the step evicted in the end.
-  r.evicted = fr.reset != ResetReason::kNone && !r.replay.accepted ? r.replay.evicted : fr.evicted;
+  // Everything the step evicted: the push's decision and, after a reset, the replay's.
+  r.evicted = fr.retention.evict;
+  if (fr.reset != ResetReason::kNone)
+    r.evicted.insert(r.evicted.end(), r.replay.retention.evict.begin(), r.replay.retention.evict.end());
   if (m.options.keep_pair_edges) r.edges = edges;
   r.network_seconds = network_seconds;
-  if (m.resets_possible) m.ForgetUnreplayableInputs();
   return r;
 }
 

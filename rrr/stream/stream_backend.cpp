@@ -16,6 +16,28 @@ namespace {
 
 bool Contains(const std::vector<int64_t>& v, int64_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
+// The frames of `from` in neither `keep` nor `also_keep`, in the order of `from`.
+std::vector<int64_t> NotKept(const std::vector<int64_t>& from, const std::vector<int64_t>& keep,
+                             const std::vector<int64_t>& also_keep) {
+  std::vector<int64_t> out;
+  for (int64_t f : from) {
+    if (!Contains(keep, f) && !Contains(also_keep, f)) out.push_back(f);
+  }
+  return out;
+}
+
+// The frames of `from` that are not in `dropped`, in the order of `from`.
+std::vector<int64_t> Remaining(const std::vector<int64_t>& from, const std::vector<int64_t>& dropped) {
+  return NotKept(from, dropped, {});
+}
+
+template <typename Map>
+std::vector<int64_t> KeysOf(const Map& map) {
+  std::vector<int64_t> keys;
+  for (const auto& entry : map) keys.push_back(entry.first);
+  return keys;
+}
+
 // Official sentinel score of a segment's first frame (it has no incoming edges).
 constexpr double kFirstFrameScore = 100.0;
 
@@ -73,6 +95,11 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
   summary_.peak_context = std::max(summary_.peak_context, r.num_references);
   const bool first = state_.cache.empty();
   const std::vector<int64_t> context_at_step = state_.cache;
+  // What the caller holds during this step: the context's KV entries and the frame's own, and the
+  // replay inputs of every frame the back-end keeps state for, and of this frame.
+  std::vector<int64_t> held_cache = state_.cache, held_frames = KeysOf(state_.frames);
+  held_cache.push_back(frame);
+  held_frames.push_back(frame);
   bool loss_of_track = false;
   double score = kFirstFrameScore;
   if (!first) {
@@ -124,9 +151,6 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     with_new.push_back(frame);
     const std::vector<int64_t> recent(state_.recent.begin(), state_.recent.end());
     state_.cache = ApplyContextPolicy(options_.context, with_new, state_.anchors, state_.bank.Frames(), recent);
-    for (int64_t f : with_new) {
-      if (!Contains(state_.cache, f)) r.evicted.push_back(f);
-    }
     if (options_.segment.scale == SegmentScale::kDepthRansac) {
       for (const PairEdge& e : edges) {
         const Rigid3& m = e.target_from_reference;
@@ -141,30 +165,39 @@ FrameResult StreamBackend::PushFrame(int64_t frame, const std::vector<double>& t
     }
     ++summary_.accepted;
   } else {
-    r.evicted.push_back(frame);
     ++summary_.rejected;
   }
 
   r.reset = state_.segments.AfterFrame(r.accepted, !first, score, loss_of_track);
-  r.cache_before_reset = state_.cache;
   if (r.reset == ResetReason::kDrought && options_.segment.scale == SegmentScale::kDepthRansac) {
     before_reset_ = state_;
   }
   if (r.reset != ResetReason::kNone) {
-    reset_step_frames_ = context_at_step;
-    reset_step_frames_.push_back(frame);
     const std::vector<int64_t> recent(state_.recent.begin(), state_.recent.end());
     r.bridge = state_.segments.SelectBridge(recent, state_.cache);
-    for (int64_t f : state_.cache) {
-      if (!Contains(r.bridge, f) && !Contains(r.evicted, f)) r.evicted.push_back(f);
-    }
     StartSegmentFromBridge(r.bridge);
     pending_reason_ = r.reset;
     ++summary_.resets;
   }
   ForgetUnusedFrames();
   r.cache = state_.cache;
+  r.retention = Retain(held_cache, held_frames);
+  if (r.reset != ResetReason::kNone) {
+    pending_held_cache_ = Remaining(held_cache, r.retention.evict);
+    pending_held_frames_ = Remaining(held_frames, r.retention.release);
+  }
   return r;
+}
+
+RetentionDecision StreamBackend::Retain(const std::vector<int64_t>& held_cache,
+                                        const std::vector<int64_t>& held_frames) const {
+  std::vector<int64_t> restorable_cache, restorable_frames;
+  if (before_reset_) {
+    restorable_cache = before_reset_->cache;
+    restorable_frames = KeysOf(before_reset_->frames);
+  }
+  return {NotKept(held_cache, state_.cache, restorable_cache),
+          NotKept(held_frames, KeysOf(state_.frames), restorable_frames)};
 }
 
 void StreamBackend::StartSegmentFromBridge(const std::vector<int64_t>& bridge) {
@@ -231,6 +264,7 @@ BridgeReplayReport StreamBackend::CompleteReset(const std::vector<BridgeEdge>& e
   pending_bridge_.clear();
   report.scale = scale_factor_;
   report.cache = state_.cache;
+  report.retention = Retain(pending_held_cache_, pending_held_frames_);
   return report;
 }
 
@@ -308,9 +342,7 @@ BridgeReplayReport StreamBackend::FuseDepthRansacReplay(const std::vector<Bridge
     report.accepted = false;
     report.scale = scale_factor_;
     report.cache = state_.cache;
-    for (int64_t f : reset_step_frames_) {
-      if (!Contains(state_.cache, f)) report.evicted.push_back(f);
-    }
+    report.retention = Retain(pending_held_cache_, pending_held_frames_);
     return report;
   }
 
@@ -360,6 +392,7 @@ BridgeReplayReport StreamBackend::FuseDepthRansacReplay(const std::vector<Bridge
   before_reset_.reset();
   report.scale = scale;
   report.cache = state_.cache;
+  report.retention = Retain(pending_held_cache_, pending_held_frames_);
   return report;
 }
 
@@ -403,7 +436,7 @@ StreamSummary StreamBackend::Finish() {
 std::size_t StreamBackend::MemoryBytes() const {
   std::size_t bytes = sizeof(*this) + state_.bank.MemoryBytes();
   bytes += (state_.cache.capacity() + state_.anchors.capacity() + state_.recent.size() + pending_bridge_.capacity() +
-            reset_step_frames_.capacity()) *
+            pending_held_cache_.capacity() + pending_held_frames_.capacity()) *
            sizeof(int64_t);
   bytes += state_.edge_log.size() * (sizeof(std::pair<int64_t, int64_t>) + sizeof(BlendMotion) + 32);
   for (const auto& [id, state] : state_.frames)

@@ -1,17 +1,21 @@
 // rrr/stream/stream_backend: the streaming back-end facade -- edges and tokens in, poses and
-// KV-cache instructions out. Torch-free; the reconstructor (issue 5) drives it like this:
+// KV-cache instructions out. Torch-free; the reconstructor drives it like this:
 //
 //   StreamBackend backend(options);
 //   for each frame j:
 //     refs = backend.Context();                 // frames whose KV entries the cache must hold
 //     run the network on j against the cache; pair j with every frame of refs
 //     FrameResult r = backend.PushFrame(j, token_j, edges);   // edges refs[k] -> j
-//     evict r.evicted from the KV cache (r.cache is what remains, in cache order)
+//     apply r.retention: drop r.retention.evict from the KV cache, forget the replay inputs
+//                        (images, raw depth) of r.retention.release
 //     if (r.reset): replay r.bridge on a fresh cache, pass the replay's edges among the bridge
 //                   frames (and, segment.scale depth_ransac, the depth scale) to CompleteReset();
-//                   keep the fresh cache unless the replay was rejected.
+//                   keep the fresh cache unless the replay was rejected, then apply the report's
+//                   retention the same way.
 //   StreamSummary s = backend.Finish();         // optional pose-graph refinement
 //
+// The back-end alone decides what is kept: a caller that applies every RetentionDecision holds
+// exactly the KV entries of Context() and the replay inputs of the frames a later bridge may replay.
 // Memory is bounded by the context: the back-end keeps state only for frames in the cache and
 // the last max(num_bridge_frames, recent_frames) accepted frames, unless refine_at_end logs edges.
 #pragma once
@@ -34,6 +38,15 @@
 
 namespace rrr {
 
+// What a caller drops now, frame by frame; one comes with every PushFrame and every CompleteReset.
+// `evict` is in cache order (the step's context, then the new frame), `release` in frame order.
+// While a reset's replay is pending, what a rejected replay would restore is not dropped: the
+// CompleteReset report's decision drops it once the replay is resolved.
+struct RetentionDecision {
+  std::vector<int64_t> evict;    // out of the context: drop their KV entries and pair-head memory
+  std::vector<int64_t> release;  // no later bridge can replay them: drop their kept network inputs
+};
+
 struct FrameResult {
   int64_t frame = -1;
   bool accepted = false;                   // false: rejected by the gate (no pose; evict its KV entries)
@@ -46,13 +59,10 @@ struct FrameResult {
   int num_references = 0;                  // |C_t| the frame was paired with
   double score = 0.0;                      // gate score (mean pair confidence; 0 for a first frame)
   double gate_threshold = 0.0;             // tau_out * baseline in force (0 while calibrating or off)
-  std::vector<int64_t> cache;              // KV cache after this step (cache order) = the next frame's references
-  std::vector<int64_t> evicted;            // frames to drop from the KV cache now (may include `frame`)
+  std::vector<int64_t> cache;              // the context after this step (cache order) = the next frame's references
+  RetentionDecision retention;             // what to drop now (evict may hold `frame`: a rejected frame)
   ResetReason reset = ResetReason::kNone;  // a segment reset happened after this frame
   std::vector<int64_t> bridge;             // on reset: frames to replay on a fresh cache, in order
-  // The context after this frame before any reset (= cache without one): what the KV cache holds
-  // again if the replay is rejected (CompleteReset).
-  std::vector<int64_t> cache_before_reset;
 };
 
 // An edge of the bridge replay (both frames in the bridge).
@@ -66,17 +76,17 @@ struct BridgeReplayReport {
   std::vector<int64_t> bridge;
   ResetReason reason = ResetReason::kNone;
   // false: a drought replay that lowered the bridge scores; the back-end is back in the state it
-  // had before the reset (the segment goes on, its length count restarts) and the caller must keep
-  // its pre-reset KV cache (FrameResult::cache_before_reset), trimmed to `cache`.
+  // had before the reset (the segment goes on, its length count restarts) and the caller keeps its
+  // live KV cache, less `retention.evict`, instead of the replay's.
   bool accepted = true;
   double scale = 1.0;                          // the scale factor in use after the call
   double pose_scale = 1.0;                     // depth_ransac: pose-distance weighted median
   std::optional<double> depth_scale;           // depth_ransac: the caller's depth-RANSAC scale
   std::vector<double> old_scores, new_scores;  // depth_ransac: bridge frame scores before / in the replay
   std::vector<int64_t> cache;                  // the context after the call
-  // Rejected: the frames of the reset's step (its context and the frame) that are not in the
-  // restored context, i.e. what the step evicted in the end (FrameResult::evicted no longer holds).
-  std::vector<int64_t> evicted;
+  // The rest of the reset step's decision, now that the replay is resolved: accepted, the frames of
+  // the live cache outside the bridge; rejected, those outside the restored context.
+  RetentionDecision retention;
 };
 
 struct StreamSummary {
@@ -122,10 +132,6 @@ class StreamBackend {
   StreamSummary Finish();
 
   std::vector<int64_t> KeyframeIds() const { return state_.bank.Frames(); }
-  // Whether a later reset's bridge may replay `frame`: it is in the context or among the recent
-  // frames (the bridge comes from one or the other). A caller keeping per-frame network inputs for
-  // replays keeps exactly these frames' (asked after the frame's replay, if any, is resolved).
-  bool MayReplay(int64_t frame) const;
   // Whether the options let a segment end at all (length cap, drought, or the gate's loss of track):
   // when not, no frame is ever replayed and a caller need keep no replay inputs.
   bool ResetsPossible() const;
@@ -155,6 +161,13 @@ class StreamBackend {
     std::map<std::pair<int64_t, int64_t>, BlendMotion> edge_log;
   };
   double EdgeScore(const PairEdge& edge) const;
+  // Whether a later reset's bridge may replay `frame`: it is in the context or among the recent
+  // frames (the bridge comes from one or the other); the back-end keeps state for these frames only.
+  bool MayReplay(int64_t frame) const;
+  // The step's decision: of what the caller holds (`held_cache` KV entries, `held_frames` inputs),
+  // what neither the current state nor, while a rejectable replay is pending, the state it would
+  // restore keeps.
+  RetentionDecision Retain(const std::vector<int64_t>& held_cache, const std::vector<int64_t>& held_frames) const;
   void StartSegmentFromBridge(const std::vector<int64_t>& bridge);
   void ForgetUnusedFrames();
   void CheckReplayEdges(const std::vector<BridgeEdge>& edges) const;
@@ -165,7 +178,8 @@ class StreamBackend {
   SegmentState state_;
   std::vector<int64_t> pending_bridge_;
   ResetReason pending_reason_ = ResetReason::kNone;
-  std::vector<int64_t> reset_step_frames_;  // the reset step's context and frame
+  // Between a reset and CompleteReset: what the caller still holds after the step's decision.
+  std::vector<int64_t> pending_held_cache_, pending_held_frames_;
   // A drought reset under depth_ransac: the state before it, restored if the replay is rejected.
   std::optional<SegmentState> before_reset_;
   double scale_factor_ = 1.0;

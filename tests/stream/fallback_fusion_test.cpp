@@ -10,6 +10,8 @@
 
 #include "rrr/geometry/rotation.h"
 #include "rrr/stream/stream_backend.h"
+#include "tests/stream/exact_edge.h"
+#include "tests/stream/retention_holder.h"
 
 namespace rrr {
 namespace {
@@ -105,12 +107,7 @@ TEST(FallbackFusion, BridgePoseAndDepthBlends) {
 Rigid3 GtCamFromWorld(int64_t k) { return Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.2 * k, 0.03 * k, 0)); }
 
 PairEdge Edge(int64_t i, int64_t j, double scale, double logit) {
-  PairEdge e;
-  e.reference = i;
-  const Rigid3 rel = GtCamFromWorld(j) * GtCamFromWorld(i).Inverse();
-  e.target_from_reference = Rigid3(rel.rotation(), scale * rel.translation());
-  e.rotation_logit = e.translation_logit = logit;
-  return e;
+  return EdgeBetweenPoses(i, GtCamFromWorld(i), GtCamFromWorld(j), scale, logit);
 }
 
 StreamOptions DroughtOptions() {
@@ -122,13 +119,14 @@ StreamOptions DroughtOptions() {
 }
 
 // Frames 0..7 confident (logit 2), then low (logit -3) until the drought fires (3 low frames).
-// `step_context`: the context the reset's frame was paired with.
-FrameResult RunIntoDrought(StreamBackend& b, int64_t& j, std::vector<int64_t>* step_context = nullptr) {
+// `held`: a caller applying every decision.
+FrameResult RunIntoDrought(StreamBackend& b, int64_t& j, RetentionHolder& held) {
   for (;; ++j) {
-    if (step_context != nullptr) *step_context = b.Context();
     std::vector<PairEdge> edges;
     for (int64_t i : b.Context()) edges.push_back(Edge(i, j, 1.0, j < 8 ? 2.0 : -3.0));
     const FrameResult r = b.PushFrame(j, {std::cos(0.3 * j), std::sin(0.3 * j)}, edges);
+    held.Push(j);
+    held.Apply(r.retention);
     if (r.reset != ResetReason::kNone) {
       ++j;
       return r;
@@ -147,29 +145,33 @@ std::vector<BridgeEdge> Replay(const std::vector<int64_t>& bridge, double scale,
 TEST(FallbackFusion, DroughtReplayThatLowersTheScoresIsRejected) {
   StreamBackend b(DroughtOptions());
   int64_t j = 0;
-  std::vector<int64_t> step_context;
-  const FrameResult r = RunIntoDrought(b, j, &step_context);
+  RetentionHolder held;
+  const FrameResult r = RunIntoDrought(b, j, held);
   ASSERT_EQ(r.reset, ResetReason::kDrought);
   EXPECT_EQ(b.Context(), r.bridge);
+  EXPECT_TRUE(held.HoldsInputsOf(r.bridge));
+  // The replay may be rejected, so the push kept what the restored context would need: the live
+  // cache still holds more than the bridge.
+  const std::vector<int64_t> live = held.cache;
+  EXPECT_GT(live.size(), r.bridge.size());
   const BridgeReplayReport report = b.CompleteReset(Replay(r.bridge, 0.5, -4.0), 2.0);
   EXPECT_FALSE(report.accepted);
   EXPECT_LT(report.new_scores.back(), report.old_scores.back());
-  EXPECT_EQ(b.Context(), r.cache_before_reset);  // the live context stays
-  EXPECT_EQ(report.cache, r.cache_before_reset);
-  // What the step evicted in the end: its context and frame, less the restored context.
-  std::vector<int64_t> evicted;
-  step_context.push_back(r.frame);
-  for (int64_t f : step_context) {
-    if (std::find(report.cache.begin(), report.cache.end(), f) == report.cache.end()) evicted.push_back(f);
-  }
-  EXPECT_EQ(report.evicted, evicted);
+  // Rejected: the live cache stays, less the report's evictions, and is the restored context.
+  held.Apply(report.retention);
+  EXPECT_EQ(report.cache, b.Context());
+  EXPECT_EQ(held.cache, b.Context());
+  EXPECT_EQ(r.frame, held.cache.back());  // the drought's frame stays in the context
   EXPECT_EQ(b.segment(), r.segment);
   EXPECT_EQ(b.scale_factor(), 1.0);
-  // The segment goes on: exact edges keep giving exact poses.
+  // The segment goes on: exact edges keep giving exact poses, and the caller keeps holding the context.
   std::vector<PairEdge> edges;
   for (int64_t i : b.Context()) edges.push_back(Edge(i, j, 1.0, 2.0));
   const FrameResult next = b.PushFrame(j, {1.0, 0.0}, edges);
   EXPECT_LT((next.cam_from_world.Matrix() - GtCamFromWorld(j).Matrix()).norm(), 1e-9);
+  held.Push(j);
+  held.Apply(next.retention);
+  EXPECT_EQ(held.cache, b.Context());
   const StreamSummary s = b.Finish();
   EXPECT_EQ(s.resets, 0);
   EXPECT_EQ(s.rejected_replays, 1);
@@ -178,11 +180,20 @@ TEST(FallbackFusion, DroughtReplayThatLowersTheScoresIsRejected) {
 TEST(FallbackFusion, AcceptedReplaySetsTheScaleAndKeepsTheTrajectory) {
   StreamBackend b(DroughtOptions());
   int64_t j = 0;
-  const FrameResult r = RunIntoDrought(b, j);
+  RetentionHolder held;
+  const FrameResult r = RunIntoDrought(b, j, held);
   ASSERT_EQ(r.reset, ResetReason::kDrought);
+  EXPECT_TRUE(held.HoldsInputsOf(r.bridge));
   const double network_scale = 0.5;  // the replayed segment's translations are half as long
   const BridgeReplayReport report = b.CompleteReset(Replay(r.bridge, network_scale, 2.0), 1.0 / network_scale);
   ASSERT_TRUE(report.accepted);
+  // Accepted: the fresh cache (the bridge) replaces the live one; what the push kept for a rejection
+  // goes now, cache entries and inputs alike.
+  EXPECT_FALSE(report.retention.evict.empty());
+  held.ReplaceCache(r.bridge);
+  held.Apply(report.retention, true);
+  EXPECT_EQ(held.cache, b.Context());
+  EXPECT_EQ(RetentionHolder::Sorted(held.inputs), RetentionHolder::Sorted(r.bridge));
   EXPECT_NEAR(report.pose_scale, 2.0, 1e-9);
   EXPECT_NEAR(report.scale, 2.0, 1e-9);
   EXPECT_NEAR(b.scale_factor(), 2.0, 1e-9);

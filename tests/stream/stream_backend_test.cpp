@@ -2,6 +2,8 @@
 // with pose continuity across the bridge, scale carried through the bridge replay, KV-cache
 // instructions and input validation.
 #include "rrr/stream/stream_backend.h"
+#include "tests/stream/exact_edge.h"
+#include "tests/stream/retention_holder.h"
 
 #include <gtest/gtest.h>
 
@@ -27,12 +29,7 @@ std::vector<double> GtToken(int64_t k) {
 }
 
 PairEdge ExactEdge(int64_t i, int64_t j, double scale = 1.0, double logit = 2.0) {
-  PairEdge e;
-  e.reference = i;
-  const Rigid3 rel = GtCamFromWorld(j) * GtCamFromWorld(i).Inverse();
-  e.target_from_reference = Rigid3(rel.rotation(), scale * rel.translation());
-  e.rotation_logit = e.translation_logit = logit;
-  return e;
+  return EdgeBetweenPoses(i, GtCamFromWorld(i), GtCamFromWorld(j), scale, logit);
 }
 
 std::vector<PairEdge> EdgesFromContext(const StreamBackend& b, int64_t j, double scale = 1.0) {
@@ -67,10 +64,13 @@ TEST(StreamBackend, LengthCapResetKeepsPosesContinuousAndCarriesScale) {
   o.segment.max_segment_frames = 10;
   o.segment.num_bridge_frames = 3;
   StreamBackend b(o);
-  double scale = 1.0;  // the network's scale in the current segment (drifts at every reset)
+  RetentionHolder held;  // a caller that applies every decision
+  double scale = 1.0;    // the network's scale in the current segment (drifts at every reset)
   int resets = 0;
   for (int64_t j = 0; j < 40; ++j) {
     const FrameResult r = b.PushFrame(j, GtToken(j), EdgesFromContext(b, j, scale));
+    held.Push(j);
+    held.Apply(r.retention);
     ASSERT_TRUE(r.accepted);
     ExpectPose(r.cam_from_world, GtCamFromWorld(j), 1e-9);
     if (r.reset != ResetReason::kNone) {
@@ -85,9 +85,16 @@ TEST(StreamBackend, LengthCapResetKeepsPosesContinuousAndCarriesScale) {
       for (std::size_t a = 0; a < r.bridge.size(); ++a)
         for (std::size_t c = a + 1; c < r.bridge.size(); ++c)
           replay.push_back({r.bridge[c], ExactEdge(r.bridge[a], r.bridge[c], scale)});
-      EXPECT_NEAR(b.CompleteReset(replay).scale, 1.0 / scale, 1e-9);
+      EXPECT_TRUE(held.HoldsInputsOf(r.bridge)) << "frame " << j;
+      const BridgeReplayReport report = b.CompleteReset(replay);
+      EXPECT_NEAR(report.scale, 1.0 / scale, 1e-9);
       EXPECT_EQ(r.segment + 1, b.segment());
+      held.ReplaceCache(r.bridge);
+      held.Apply(report.retention, true);
     }
+    // The caller holds the context's KV entries and the inputs of the frames a bridge may replay.
+    EXPECT_EQ(held.cache, b.Context()) << "frame " << j;
+    EXPECT_LE(held.inputs.size(), b.Context().size() + o.segment.num_bridge_frames) << "frame " << j;
   }
   // Frames 0..9 -> reset after 9 (10 frames); each later segment has 10 new frames.
   EXPECT_EQ(resets, 4);
@@ -111,10 +118,14 @@ TEST(StreamBackend, LossOfTrackResetBridgesOverRejectedFrames) {
     }
     const FrameResult r = b.PushFrame(id, {0.0, 0.0, -1.0}, edges);
     EXPECT_FALSE(r.accepted);
-    EXPECT_EQ(r.evicted.front(), id);
+    // Evicted in cache order, the frame itself last.
+    ASSERT_FALSE(r.retention.evict.empty());
+    EXPECT_EQ(r.retention.evict.back(), id);
     if (k < 2) {
       EXPECT_EQ(r.reset, ResetReason::kNone);
-      EXPECT_EQ(b.Context(), before);  // rejected frames leave the context untouched
+      EXPECT_EQ(b.Context(), before);                          // rejected frames leave the context untouched
+      EXPECT_EQ(r.retention.evict, std::vector<int64_t>{id});  // and no bridge will replay them
+      EXPECT_EQ(r.retention.release, std::vector<int64_t>{id});
     } else {
       EXPECT_EQ(r.reset, ResetReason::kLossOfTrack);
       EXPECT_EQ(r.bridge, (std::vector<int64_t>{8, 9, 10, 11}));  // last accepted frames
