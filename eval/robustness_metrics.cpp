@@ -5,34 +5,10 @@
 #include <numeric>
 
 #include "rrr/core/error.h"
+#include "rrr/core/split_mix64.h"
 
 namespace rrr {
 namespace {
-
-// SplitMix64 (Steele, Lea, Flood 2014): tiny, well mixed, identical on every platform.
-class SplitMix64 {
- public:
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-  uint64_t Next() {
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, bound) without modulo bias (rejection of the incomplete top range).
-  uint64_t Below(uint64_t bound) {
-    RRR_CHECK(bound > 0) << "empty range";
-    const uint64_t limit = UINT64_MAX - UINT64_MAX % bound;
-    uint64_t value;
-    do {
-      value = Next();
-    } while (value >= limit);
-    return value % bound;
-  }
-
- private:
-  uint64_t state_;
-};
 
 // k distinct values of [0, n) in draw order: the first k slots of a partial Fisher-Yates shuffle.
 std::vector<int> DrawDistinct(int n, int k, SplitMix64& rng) {

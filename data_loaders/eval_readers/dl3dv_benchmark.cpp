@@ -18,50 +18,29 @@ SequencePtr OpenDl3dvScene(const std::string& root, const std::string& name, int
   PinholeIntrinsics k{JsonNumber(j, "fl_x", path) / n, JsonNumber(j, "fl_y", path) / n,
                       JsonNumber(j, "cx", path) / n - 0.5, JsonNumber(j, "cy", path) / n - 0.5};
   k.Check(path);
-  if (!j.contains("frames") || !j["frames"].is_array())
-    throw InputError(path, "frames", "missing", "an array of frames");
-  struct Item {
-    std::string file;
-    Eigen::Matrix4d c2w_gl;
-  };
-  std::vector<Item> items;
-  for (std::size_t i = 0; i < j["frames"].size(); ++i) {
-    const nlohmann::json& f = j["frames"][i];
-    const std::string where = "frames[" + std::to_string(i) + "]";
-    std::string file = JsonString(f, "file_path", path + ":" + where);
-    if (downscale > 1) {
+  std::vector<NerfstudioFrame> items = ReadNerfstudioFrames(j, path);
+  if (downscale > 1) {
+    // images_N/ holds the same file names as images/ (the sort order stays).
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      std::string& file = items[i].file_path;
       const auto slash = file.find('/');
-      if (slash == std::string::npos)
-        throw InputError(path, where + ".file_path", "'" + file + "' has no folder", "images/<file>");
+      if (slash == std::string::npos) {
+        throw InputError(path, "frames[" + std::to_string(i) + "].file_path", "'" + file + "' has no folder",
+                         "images/<file>");
+      }
       file = "images_" + std::to_string(downscale) + file.substr(slash);
     }
-    if (!f.contains("transform_matrix") || !f["transform_matrix"].is_array() || f["transform_matrix"].size() != 4) {
-      throw InputError(path, where + ".transform_matrix", "missing or not 4x4", "a 4x4 array");
-    }
-    Item item{file, Eigen::Matrix4d::Zero()};
-    for (int r = 0; r < 4; ++r) {
-      const nlohmann::json& row = f["transform_matrix"][r];
-      if (!row.is_array() || row.size() != 4)
-        throw InputError(path, where + ".transform_matrix", "row is not 4 numbers", "a 4x4 array");
-      for (int c = 0; c < 4; ++c) {
-        if (!row[c].is_number()) throw InputError(path, where + ".transform_matrix", "not a number", "numbers");
-        item.c2w_gl(r, c) = row[c].get<double>();
-      }
-    }
-    if (!item.c2w_gl.allFinite()) throw InputError(path, where + ".transform_matrix", "not finite", "finite numbers");
-    items.push_back(std::move(item));
   }
-  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.file < b.file; });
   std::vector<FrameRecord> records;
-  for (const Item& item : items) {
+  for (const NerfstudioFrame& item : items) {
     FrameRecord rec;
-    rec.name = FileStem(item.file);
+    rec.name = FileStem(item.file_path);
     rec.timestamp = static_cast<double>(records.size());
     rec.has_pose = true;
     rec.world_from_cam = OpenCvFromOpenGlCamera(item.c2w_gl);
     rec.has_intrinsics = true;
     rec.intrinsics = k;
-    rec.files["image"] = JoinPath(dir, item.file);
+    rec.files["image"] = JoinPath(dir, item.file_path);
     records.push_back(std::move(rec));
   }
   if (records.empty()) throw InputError(path, "frames", "is empty", "at least one frame");

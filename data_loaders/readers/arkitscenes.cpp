@@ -23,13 +23,8 @@ Frame LoadArkitFrame(const FrameRecord& record) {
   Frame frame;
   frame.image = ReadRgbImage(record.files.at("image"));
   const std::string& depth_path = record.files.at("depth");
-  cv::Mat depth = DepthFromUint16(ReadUint16Image(depth_path), kMillimetre, {}, depth_path);
-  if (depth.size() != frame.image.size()) {
-    cv::Mat resized;
-    cv::resize(depth, resized, frame.image.size(), 0, 0, cv::INTER_NEAREST);
-    depth = resized;
-  }
-  frame.depth = depth;
+  frame.depth =
+      DepthAtImageSize(DepthFromUint16(ReadUint16Image(depth_path), kMillimetre, {}, depth_path), frame.image.size());
   frame.intrinsics = record.intrinsics;
   return frame;
 }

@@ -35,25 +35,15 @@ SequencePtr OpenDl3dvSequence(const std::string& root, const std::string& name, 
   PinholeIntrinsics k{JsonNumber(j, "fl_x", path), JsonNumber(j, "fl_y", path), JsonNumber(j, "cx", path),
                       JsonNumber(j, "cy", path)};
   k.Check(path);
-  if (!j.contains("frames") || !j["frames"].is_array()) throw InputError(path, "frames", "missing", "a frames list");
-  struct Item {
-    std::string file;
-    Eigen::Matrix4d c2w_gl;
-  };
-  std::vector<Item> items;
-  for (std::size_t i = 0; i < j["frames"].size(); ++i) {
-    const nlohmann::json& f = j["frames"][i];
-    const std::string where = path + " [frame " + std::to_string(i) + "]";
-    std::string file = JsonString(f, "file_path", where);
+  std::vector<NerfstudioFrame> items = ReadNerfstudioFrames(j, path);
+  for (NerfstudioFrame& item : items) {
+    std::string& file = item.file_path;
     if (!images.empty() && file.find('/') != std::string::npos) file = images + file.substr(file.find('/'));
-    items.push_back(
-        {file, Matrix4FromRowMajor(JsonNumbers(f, "transform_matrix", where, 16), 0, where, "transform_matrix")});
   }
-  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.file < b.file; });
   int width = w, height = h;
   if (!items.empty()) {
     // The actual image size decides the intrinsics' scale (images_N folders are downsampled).
-    const cv::Mat first = ReadRgbImage(JoinPath(dir, items.front().file));
+    const cv::Mat first = ReadRgbImage(JoinPath(dir, items.front().file_path));
     if (first.cols != width || first.rows != height) {
       k = k.Scaled(static_cast<double>(first.cols) / w, static_cast<double>(first.rows) / h);
       k.Check(path);  // a focal length near the largest double overflows when scaled up
@@ -62,10 +52,10 @@ SequencePtr OpenDl3dvSequence(const std::string& root, const std::string& name, 
     }
   }
   std::vector<FrameRecord> records;
-  for (const Item& item : items) {
+  for (const NerfstudioFrame& item : items) {
     FrameRecord rec;
     rec.index = static_cast<int64_t>(records.size());
-    rec.name = FileStem(item.file);
+    rec.name = FileStem(item.file_path);
     rec.timestamp = static_cast<double>(rec.index);
     rec.world_from_cam = OpenCvFromOpenGlCamera(item.c2w_gl);
     rec.has_pose = true;
@@ -73,7 +63,7 @@ SequencePtr OpenDl3dvSequence(const std::string& root, const std::string& name, 
     rec.has_intrinsics = true;
     rec.width = width;
     rec.height = height;
-    rec.files["image"] = JoinPath(dir, item.file);
+    rec.files["image"] = JoinPath(dir, item.file_path);
     records.push_back(std::move(rec));
   }
   return std::make_shared<Sequence>(SequenceInfo{kName, name, false, false, false, true}, std::move(records),

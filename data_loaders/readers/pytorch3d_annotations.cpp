@@ -103,12 +103,7 @@ Frame LoadPyTorch3DFrame(const FrameRecord& record, double depth_scale) {
       }
       depth.setTo(0.0f, mask == 0);
     }
-    if (depth.size() != frame.image.size()) {
-      cv::Mat resized;
-      cv::resize(depth, resized, frame.image.size(), 0, 0, cv::INTER_NEAREST);
-      depth = resized;
-    }
-    frame.depth = depth;
+    frame.depth = DepthAtImageSize(depth, frame.image.size());
   }
   frame.intrinsics = record.intrinsics;
   return frame;

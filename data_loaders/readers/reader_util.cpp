@@ -440,4 +440,26 @@ std::string ZeroPad(long long value, int width) {
   return s;
 }
 
+cv::Mat DepthAtImageSize(const cv::Mat& depth, const cv::Size& size) {
+  if (depth.size() == size) return depth;
+  cv::Mat resized;
+  cv::resize(depth, resized, size, 0, 0, cv::INTER_NEAREST);
+  return resized;
+}
+
+std::vector<NerfstudioFrame> ReadNerfstudioFrames(const nlohmann::json& j, const std::string& path) {
+  if (!j.contains("frames") || !j["frames"].is_array()) throw InputError(path, "frames", "missing", "a frames list");
+  std::vector<NerfstudioFrame> frames;
+  for (std::size_t i = 0; i < j["frames"].size(); ++i) {
+    const nlohmann::json& f = j["frames"][i];
+    const std::string where = path + " [frame " + std::to_string(i) + "]";
+    frames.push_back(
+        {JsonString(f, "file_path", where),
+         Matrix4FromRowMajor(JsonNumbers(f, "transform_matrix", where, 16), 0, where, "transform_matrix")});
+  }
+  std::sort(frames.begin(), frames.end(),
+            [](const NerfstudioFrame& a, const NerfstudioFrame& b) { return a.file_path < b.file_path; });
+  return frames;
+}
+
 }  // namespace rrr

@@ -75,6 +75,10 @@ Eigen::Matrix3d RotationFromStoredQuaternion(const Eigen::Quaterniond& q, const 
 long long StoredInteger(double value, const std::string& source, const std::string& location, long long min_value = 0);
 int StoredImageSize(double value, const std::string& source, const std::string& location);
 
+// A depth map stored at another resolution than its image, brought to `size` by nearest-neighbour
+// resampling (no blending across depth edges); unchanged when it already has that size.
+cv::Mat DepthAtImageSize(const cv::Mat& depth, const cv::Size& size);
+
 // JSON file / gzip-compressed JSON file (CO3D .jgz); InputError naming the file on a parse error.
 nlohmann::json ReadJsonFile(const std::string& path);
 nlohmann::json ReadGzipJsonFile(const std::string& path);
@@ -88,6 +92,15 @@ double JsonNumber(const nlohmann::json& j, const std::string& key, const std::st
 std::vector<double> JsonNumbers(const nlohmann::json& j, const std::string& key, const std::string& source,
                                 std::size_t expected_size = 0);
 std::string JsonString(const nlohmann::json& j, const std::string& key, const std::string& source);
+
+// One entry of a nerfstudio transforms.json "frames" array (DL3DV).
+struct NerfstudioFrame {
+  std::string file_path;   // as written, relative to the file's folder ("images/frame_00001.png")
+  Eigen::Matrix4d c2w_gl;  // transform_matrix: camera-to-world with OpenGL camera axes
+};
+// The frames of the transforms.json `j` read from `path`, sorted by file_path; InputError naming the
+// file and the frame when "frames" is missing or an entry lacks file_path or a 4x4 transform_matrix.
+std::vector<NerfstudioFrame> ReadNerfstudioFrames(const nlohmann::json& j, const std::string& path);
 
 // Image files. RGB: 8-bit colour (PNG / JPEG), returned CV_8UC3 in RGB order. Uint16: a
 // single-channel 16-bit PNG, CV_16UC1. Float: single-channel float (EXR), CV_32FC1. Each is an

@@ -43,12 +43,6 @@ std::vector<std::string> Words(const std::string& line) {
   return words;
 }
 
-bool IsDataLine(std::string& line) {
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const size_t first = line.find_first_not_of(" \t");
-  return first != std::string::npos && line[first] != '#';
-}
-
 // A track element names an image and one of its 2D points: both non-negative (COLMAP stores them
 // as uint32; rrr keeps int, so ids from 2^31 on are refused rather than wrapped).
 void RequireTrackElement(const std::pair<int, int>& element, const std::string& source, const std::string& location) {
@@ -175,12 +169,10 @@ std::string ColmapModelName(int model_id) {
 
 std::map<int, ColmapCamera> ParseColmapCamerasText(const std::string& text, const std::string& source) {
   std::map<int, ColmapCamera> cameras;
-  std::istringstream lines(text);
+  DataLines lines(text);
   std::string line;
-  long n = 0;
-  while (std::getline(lines, line)) {
-    ++n;
-    if (!IsDataLine(line)) continue;
+  while (lines.Next(line)) {
+    const long n = lines.line_number();
     const std::vector<std::string> w = Words(line);
     const std::string loc = LineLocation(n);
     if (w.size() < 4) throw InputError(source, loc, "too few fields", "CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
@@ -200,12 +192,10 @@ std::map<int, ColmapCamera> ParseColmapCamerasText(const std::string& text, cons
 
 std::map<int, ColmapImage> ParseColmapImagesText(const std::string& text, const std::string& source) {
   std::map<int, ColmapImage> images;
-  std::istringstream lines(text);
+  DataLines lines(text);
   std::string line;
-  long n = 0;
-  while (std::getline(lines, line)) {
-    ++n;
-    if (!IsDataLine(line)) continue;
+  while (lines.Next(line)) {
+    const long n = lines.line_number();
     const std::string loc = LineLocation(n);
     // NAME may contain spaces: it is everything after the ninth field.
     std::istringstream fields(line);
@@ -232,21 +222,20 @@ std::map<int, ColmapImage> ParseColmapImagesText(const std::string& text, const 
     if (!(qnorm > 1e-12)) throw InputError(source, loc, "zero quaternion", "a rotation QW QX QY QZ");
     // The points2D line follows (it may be empty, but it must be there).
     std::string points_line;
-    if (!std::getline(lines, points_line)) {
+    if (!lines.NextRaw(points_line)) {
       throw InputError(source, LineLocation(n + 1), "missing POINTS2D line after image " + w[0], "(X Y POINT3D_ID)...");
     }
-    ++n;
-    if (!points_line.empty() && points_line.back() == '\r') points_line.pop_back();
+    const std::string points_loc = lines.location();
     const std::vector<std::string> p = Words(points_line);
     if (p.size() % 3 != 0) {
-      throw InputError(source, LineLocation(n), std::to_string(p.size()) + " fields", "triples X Y POINT3D_ID");
+      throw InputError(source, points_loc, std::to_string(p.size()) + " fields", "triples X Y POINT3D_ID");
     }
     for (size_t i = 0; i < p.size(); i += 3) {
       ColmapPoint2D point;
-      point.x = ParseDouble(p[i], source, LineLocation(n));
-      point.y = ParseDouble(p[i + 1], source, LineLocation(n));
-      point.point3D_id = ParseInteger(p[i + 2], source, LineLocation(n));
-      if (point.point3D_id < -1) throw InputError(source, LineLocation(n), "point3D id below -1", "-1 or an id");
+      point.x = ParseDouble(p[i], source, points_loc);
+      point.y = ParseDouble(p[i + 1], source, points_loc);
+      point.point3D_id = ParseInteger(p[i + 2], source, points_loc);
+      if (point.point3D_id < -1) throw InputError(source, points_loc, "point3D id below -1", "-1 or an id");
       image.points2D.push_back(point);
     }
     if (!images.emplace(image.image_id, image).second) {
@@ -258,12 +247,10 @@ std::map<int, ColmapImage> ParseColmapImagesText(const std::string& text, const 
 
 std::map<int64_t, ColmapPoint3D> ParseColmapPoints3DText(const std::string& text, const std::string& source) {
   std::map<int64_t, ColmapPoint3D> points;
-  std::istringstream lines(text);
+  DataLines lines(text);
   std::string line;
-  long n = 0;
-  while (std::getline(lines, line)) {
-    ++n;
-    if (!IsDataLine(line)) continue;
+  while (lines.Next(line)) {
+    const long n = lines.line_number();
     const std::string loc = LineLocation(n);
     const std::vector<std::string> w = Words(line);
     if (w.size() < 8 || (w.size() - 8) % 2 != 0) {

@@ -8,6 +8,23 @@
 
 namespace rrr {
 
+bool DataLines::NextRaw(std::string& line) {
+  if (!std::getline(lines_, line)) return false;
+  ++line_number_;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return true;
+}
+
+bool DataLines::Next(std::string& line) {
+  while (NextRaw(line)) {
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos && line[first] != '#') return true;
+  }
+  return false;
+}
+
+std::string DataLines::location() const { return LineLocation(line_number_); }
+
 double ParseDouble(const std::string& field, const std::string& source, const std::string& location) {
   double value = 0.0;
   const char* begin = field.data();
@@ -42,6 +59,19 @@ std::vector<double> ParseNumberLine(const std::string& line, const std::string& 
     values.push_back(ParseDouble(field, source, LineLocation(line_number) + ", field " + std::to_string(column)));
   }
   return values;
+}
+
+void ForEachNumberRow(const std::string& text, const std::string& source, std::size_t count, const std::string& what,
+                      const std::function<void(const std::vector<double>& values, long line_number)>& row) {
+  DataLines lines(text);
+  std::string line;
+  while (lines.Next(line)) {
+    const std::vector<double> values = ParseNumberLine(line, source, lines.line_number());
+    if (values.size() != count) {
+      throw InputError(source, lines.location(), "found " + std::to_string(values.size()) + " numbers", what);
+    }
+    row(values, lines.line_number());
+  }
 }
 
 std::string FormatDouble(double value) {

@@ -10,11 +10,6 @@
 
 namespace rrr {
 namespace {
-bool IsBlankOrComment(const std::string& line) {
-  const auto first = line.find_first_not_of(" \t\r");
-  return first == std::string::npos || line[first] == '#';
-}
-
 void RequireNonEmpty(const Trajectory& trajectory, const std::string& source, const char* format) {
   if (trajectory.empty()) {
     throw InputError(source, "", "no poses in file", std::string("at least one ") + format + " pose line");
@@ -32,41 +27,21 @@ const char* TrajectoryFormatName(TrajectoryFormat format) { return format == Tra
 
 Trajectory ParseTumTrajectory(const std::string& text, const std::string& source) {
   Trajectory trajectory;
-  std::istringstream lines(text);
-  std::string line;
-  long line_number = 0;
-  while (std::getline(lines, line)) {
-    ++line_number;
-    if (IsBlankOrComment(line)) continue;
-    const std::vector<double> v = ParseNumberLine(line, source, line_number);
-    if (v.size() != 8) {
-      throw InputError(source, LineLocation(line_number), "found " + std::to_string(v.size()) + " numbers",
-                       "8: timestamp tx ty tz qx qy qz qw");
-    }
+  const auto pose = [&](const std::vector<double>& v, long line_number) {
     const Eigen::Quaterniond q = QuaternionFromXyzw(v[4], v[5], v[6], v[7]);
-    const double norm = q.norm();
-    if (!(norm > 1e-12)) {
+    if (!(q.norm() > 1e-12)) {
       throw InputError(source, LineLocation(line_number), "zero quaternion", "a quaternion with non-zero norm");
     }
     trajectory.Append(v[0], Rigid3(MatrixFromQuaternion(q), Eigen::Vector3d(v[1], v[2], v[3])));
-  }
+  };
+  ForEachNumberRow(text, source, 8, "8: timestamp tx ty tz qx qy qz qw", pose);
   RequireNonEmpty(trajectory, source, "TUM");
   return trajectory;
 }
 
 Trajectory ParseKittiTrajectory(const std::string& text, const std::string& source) {
   Trajectory trajectory;
-  std::istringstream lines(text);
-  std::string line;
-  long line_number = 0;
-  while (std::getline(lines, line)) {
-    ++line_number;
-    if (IsBlankOrComment(line)) continue;
-    const std::vector<double> v = ParseNumberLine(line, source, line_number);
-    if (v.size() != 12) {
-      throw InputError(source, LineLocation(line_number), "found " + std::to_string(v.size()) + " numbers",
-                       "12: the 3x4 camera-to-world matrix, row-major");
-    }
+  const auto pose = [&](const std::vector<double>& v, long line_number) {
     Eigen::Matrix<double, 3, 4> m;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 4; ++c) m(r, c) = v[r * 4 + c];
@@ -76,7 +51,8 @@ Trajectory ParseKittiTrajectory(const std::string& text, const std::string& sour
                        "a 3x3 rotation (determinant 1)");
     }
     trajectory.Append(static_cast<double>(trajectory.size()), Rigid3::FromMatrix(m));
-  }
+  };
+  ForEachNumberRow(text, source, 12, "12: the 3x4 camera-to-world matrix, row-major", pose);
   RequireNonEmpty(trajectory, source, "KITTI");
   return trajectory;
 }

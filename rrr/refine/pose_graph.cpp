@@ -16,25 +16,24 @@ void RowMajor(const Eigen::Matrix3d& m, double* out) {
     for (int c = 0; c < 3; ++c) out[3 * r + c] = m(r, c);
 }
 
-// The two residual blocks of an edge, on ceres::Jet for the derivatives.
-struct RotationResidual {
+// One of the two residual blocks of an edge (rotation: 9 values, translation: 3), on ceres::Jet for
+// the derivatives; the other block is computed and dropped.
+template <bool kRotation>
+struct EdgeResidual {
   EdgeConstants c;
   template <typename T>
   bool operator()(const T* xi, const T* xj, T* r) const {
-    T et[3];
-    EdgeResiduals(xi, xj, c, r, et);
+    T other[kRotation ? 3 : 9];
+    if (kRotation) {
+      EdgeResiduals(xi, xj, c, r, other);
+    } else {
+      EdgeResiduals(xi, xj, c, other, r);
+    }
     return true;
   }
 };
-struct TranslationResidual {
-  EdgeConstants c;
-  template <typename T>
-  bool operator()(const T* xi, const T* xj, T* r) const {
-    T er[9];
-    EdgeResiduals(xi, xj, c, er, r);
-    return true;
-  }
-};
+using RotationResidual = EdgeResidual<true>;
+using TranslationResidual = EdgeResidual<false>;
 
 void Validate(const PoseGraph& graph) {
   const int n = static_cast<int>(graph.cam_from_world.size());

@@ -7,33 +7,24 @@
 #include <unistd.h>
 
 #include "rrr/core/error.h"
+#include "rrr/core/split_mix64.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/stream/stream_backend.h"
 
 namespace rrr {
 namespace {
 
-// splitmix64: a small, fast, seedable generator; one per edge keeps every draw a function of (seed, i, j).
-class Random {
+// One generator per edge (SplitMix64, rrr/core/split_mix64.h) keeps every draw a function of (seed, i, j).
+class Random : public SplitMix64 {
  public:
-  explicit Random(uint64_t seed) : state_(seed) {}
-  uint64_t Next() {
-    uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double Uniform() { return (Next() >> 11) * (1.0 / 9007199254740992.0); }
-  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  using SplitMix64::SplitMix64;
+  using SplitMix64::Uniform;
   double Normal() {
     const double u1 = std::max(Uniform(), 1e-300), u2 = Uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
   }
   Eigen::Vector3d Normal3() { return Eigen::Vector3d(Normal(), Normal(), Normal()); }
   Eigen::Vector3d UnitVector() { return Normal3().normalized(); }
-
- private:
-  uint64_t state_;
 };
 
 uint64_t Mix(uint64_t a, uint64_t b) {

@@ -20,9 +20,7 @@
 namespace rrr {
 namespace {
 namespace fs = std::filesystem;
-using testing::RunRrr;
-using testing::RunShell;
-using testing::TempDir;
+using namespace testing;  // rrr::testing: the CLI test helpers (run_command.h, rrr_process.h)
 
 bool HaveColmap() { return RunShell("command -v colmap").exit_code == 0; }
 

@@ -20,9 +20,7 @@
 namespace rrr {
 namespace {
 namespace fs = std::filesystem;
-using testing::ReadWholeFile;
-using testing::RunRrr;
-using testing::TempDir;
+using namespace testing;  // rrr::testing: the CLI test helpers (run_command.h, rrr_process.h)
 
 std::string Ppm(const Image8& image) {
   std::string bytes =

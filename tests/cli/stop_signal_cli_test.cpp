@@ -24,13 +24,7 @@ namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::ExitCodeOf;
-using testing::ReadWholeFile;
-using testing::RunRrr;
-using testing::SpawnRrr;
-using testing::TempDir;
-using testing::TemporaryFiles;
-using testing::WaitUntil;
+using namespace testing;  // rrr::testing: the CLI test helpers (run_command.h, rrr_process.h)
 
 const std::string kSourceDir = testing::SourceDir();
 

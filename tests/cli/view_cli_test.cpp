@@ -20,10 +20,7 @@
 namespace rrr {
 namespace {
 namespace fs = std::filesystem;
-using testing::ReadWholeFile;
-using testing::RunRrr;
-using testing::RunShell;
-using testing::TempDir;
+using namespace testing;  // rrr::testing: the CLI test helpers (run_command.h, rrr_process.h)
 
 std::string Missing() {
   if (RunShell("command -v chromium").exit_code != 0) return "chromium is not installed (scripts/setup.sh installs it)";

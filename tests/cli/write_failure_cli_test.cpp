@@ -26,9 +26,7 @@ namespace rrr {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::ReadWholeFile;
-using testing::RunRrr;
-using testing::TempDir;
+using namespace testing;  // rrr::testing: the CLI test helpers (run_command.h, rrr_process.h)
 
 const std::string kSourceDir = testing::SourceDir();
 

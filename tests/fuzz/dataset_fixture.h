@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,14 @@ inline std::string FixtureRoot(const std::string& name, const std::function<void
     make(root);
   }
   return root;
+}
+
+// A registry of only the readers under test (their Register* functions), so that a fuzz build links
+// just their instrumented sources.
+inline rrr::DatasetRegistry RegistryOf(std::initializer_list<void (*)(rrr::DatasetRegistry&)> register_readers) {
+  rrr::DatasetRegistry registry;
+  for (auto register_reader : register_readers) register_reader(registry);
+  return registry;
 }
 
 inline rrr::DatasetOptions Options(const std::string& name, const std::string& root, const std::string& split,

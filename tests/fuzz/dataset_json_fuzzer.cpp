@@ -25,20 +25,10 @@ using rrr::fuzz::OpenAndCheck;
 using rrr::fuzz::Options;
 using rrr::fuzz::WriteFile;
 
-// Only the readers under test, so the fuzz build links just their (instrumented) sources.
 const rrr::DatasetRegistry& Readers() {
-  static const rrr::DatasetRegistry registry = [] {
-    rrr::DatasetRegistry r;
-    rrr::RegisterDl3dv(r);
-    rrr::RegisterDl3dvBenchmark(r);
-    rrr::RegisterCo3dV2(r);
-    rrr::RegisterDynamicReplica(r);
-    rrr::RegisterMvsSynth(r);
-    rrr::RegisterOmniWorldGame(r);
-    rrr::RegisterScanNetPP(r);
-    rrr::RegisterWildRgbd(r);
-    return r;
-  }();
+  static const rrr::DatasetRegistry registry = rrr::fuzz::RegistryOf(
+      {rrr::RegisterDl3dv, rrr::RegisterDl3dvBenchmark, rrr::RegisterCo3dV2, rrr::RegisterDynamicReplica,
+       rrr::RegisterMvsSynth, rrr::RegisterOmniWorldGame, rrr::RegisterScanNetPP, rrr::RegisterWildRgbd});
   return registry;
 }
 

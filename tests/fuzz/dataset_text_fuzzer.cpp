@@ -36,26 +36,11 @@ using rrr::fuzz::OpenAndCheck;
 using rrr::fuzz::Options;
 using rrr::fuzz::WriteFile;
 
-// Only the readers under test, so the fuzz build links just their (instrumented) sources.
 const rrr::DatasetRegistry& Readers() {
-  static const rrr::DatasetRegistry registry = [] {
-    rrr::DatasetRegistry r;
-    rrr::RegisterArkitScenes(r);
-    rrr::RegisterAse(r);
-    rrr::RegisterHyperSim(r);
-    rrr::RegisterMapFree(r);
-    rrr::RegisterScanNet(r);
-    rrr::RegisterSpring(r);
-    rrr::RegisterTartanAir(r);
-    rrr::RegisterVirtualKitti2(r);
-    rrr::RegisterWildRgbd(r);
-    rrr::RegisterTumRgbd(r);
-    rrr::RegisterSevenScenes(r);
-    rrr::RegisterNrgbd(r);
-    rrr::RegisterSintel(r);
-    rrr::RegisterEth3d(r);
-    return r;
-  }();
+  static const rrr::DatasetRegistry registry = rrr::fuzz::RegistryOf(
+      {rrr::RegisterArkitScenes, rrr::RegisterAse, rrr::RegisterHyperSim, rrr::RegisterMapFree, rrr::RegisterScanNet,
+       rrr::RegisterSpring, rrr::RegisterTartanAir, rrr::RegisterVirtualKitti2, rrr::RegisterWildRgbd,
+       rrr::RegisterTumRgbd, rrr::RegisterSevenScenes, rrr::RegisterNrgbd, rrr::RegisterSintel, rrr::RegisterEth3d});
   return registry;
 }
 
