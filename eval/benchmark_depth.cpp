@@ -39,7 +39,7 @@ DepthBenchmarkOptions DepthBenchmarkPreset(const std::string& benchmark) {
   // The R^3 paper reports video depth "under per-sequence median scale alignment" (appendix, video
   // depth against DA3-Large). CUT3R's run.sh uses --align scale (IRLS L1 scale):
   // configs/eval/cut3r/<benchmark>.yaml, or --set depth.align=scale.
-  o.depth.align = "median";
+  o.depth.align = DepthAlignment::kMedian;
   if (benchmark == "sintel_depth") {
     o.dataset = "sintel";
     o.dataset_params = {"stride=1", "max_frames=0"};
@@ -135,7 +135,8 @@ DepthBenchmarkResult RunDepthBenchmark(const std::string& benchmark, const Depth
 
 std::string DepthBenchmarkMarkdown(const DepthBenchmarkResult& r) {
   std::ostringstream md;
-  md << "## " << r.benchmark << " (" << r.options.dataset << ", align " << r.options.depth.align << ")\n\n";
+  md << "## " << r.benchmark << " (" << r.options.dataset << ", align "
+     << DepthAlignmentNames().at(static_cast<size_t>(r.options.depth.align)) << ")\n\n";
   md << "| sequence | frames | Abs Rel ↓ | δ<1.25 ↑ | FPS | peak memory (MB) |\n|---|---:|---:|---:|---:|---:|\n";
   for (std::size_t i = 0; i < r.evaluation.sequences.size(); ++i) {
     const DepthMetrics& m = r.evaluation.sequences[i];

@@ -173,7 +173,7 @@ LongSequenceResult RunLongPoseSweep(const std::string& benchmark, const LongPose
                                     const std::string& out_dir, const LongSequenceHook& hook) {
   LongSequenceResult sweep;
   sweep.benchmark = benchmark;
-  sweep.kind = "pose";
+  sweep.kind = LongSequenceResult::Kind::kPose;
   for (int n : options.selection.lengths) {
     LongSequenceStage stage;
     stage.length = n;
@@ -205,7 +205,7 @@ LongSequenceResult RunLongPointmapSweep(const std::string& benchmark, const Long
                                         const std::string& out_dir, const LongSequenceHook& hook) {
   LongSequenceResult sweep;
   sweep.benchmark = benchmark;
-  sweep.kind = "pointmap";
+  sweep.kind = LongSequenceResult::Kind::kPointmap;
   for (int n : options.selection.lengths) {
     LongSequenceStage stage;
     stage.length = n;
@@ -234,7 +234,7 @@ LongSequenceResult RunLongPointmapSweep(const std::string& benchmark, const Long
 
 std::string LongSequenceMarkdown(const LongSequenceResult& r) {
   std::ostringstream md;
-  const bool pose = r.kind == "pose";
+  const bool pose = r.kind == LongSequenceResult::Kind::kPose;
   md << "## " << r.benchmark << " (one pass per length)\n\n";
   if (pose) {
     md << "| frames | sequences | ATE ↓ | RPE trans ↓ | RPE rot (deg) ↓ | FPS | peak memory (MB) | too short |\n";
@@ -266,7 +266,7 @@ void WriteLongSequenceResult(const LongSequenceResult& r, const std::string& out
   CreateDirectories(out_dir);
   nlohmann::json j;
   j["benchmark"] = r.benchmark;
-  j["kind"] = r.kind;
+  j["kind"] = r.kind == LongSequenceResult::Kind::kPose ? "pose" : "pointmap";
   j["lengths"] = nlohmann::json::array();
   for (const LongSequenceRow& row : r.rows) {
     nlohmann::json x;
@@ -275,7 +275,7 @@ void WriteLongSequenceResult(const LongSequenceResult& r, const std::string& out
     x["evaluated"] = row.evaluated;
     x["too_short"] = row.too_short;
     x["results"] = "n" + std::to_string(row.length) + "/results.json";
-    if (row.evaluated && r.kind == "pose") {
+    if (row.evaluated && r.kind == LongSequenceResult::Kind::kPose) {
       x["ate"] = row.ate;
       x["rpe_trans"] = row.rpe_trans;
       x["rpe_rot_deg"] = row.rpe_rot_deg;

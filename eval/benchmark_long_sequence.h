@@ -81,8 +81,9 @@ struct LongSequenceRow {
 };
 
 struct LongSequenceResult {
+  enum class Kind { kPose, kPointmap };  // which benchmark family's sweep (JSON "kind": pose, pointmap)
   std::string benchmark;
-  std::string kind;  // "pose" or "pointmap"
+  Kind kind = Kind::kPose;
   std::vector<LongSequenceRow> rows;
 };
 

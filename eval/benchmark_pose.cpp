@@ -27,23 +27,22 @@ void PoseBenchmarkOptions::Visit(OptionVisitor& v) {
   v.Field("dataset", dataset, "reader registry name of the ground truth (sintel, tum_rgbd, scannet_test)");
   v.Field("dataset_params", dataset_params, "reader params: the evaluation subset (first=, stride=, max_frames=)");
   v.Field("sequences", sequences, "restrict to these sequences (empty = all the reader lists)");
-  v.Field("prediction_source", prediction_source,
-          "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum; trajectory_refined: "
-          "<seq>/trajectory_refined.tum "
-          "(rrr reconstruct with stream.refine_at_end)");
+  v.EnumField("prediction_source", prediction_source, PosePredictionSourceNames(),
+              "camera: <seq>/camera/*.npz poses; trajectory: <seq>/trajectory.tum; trajectory_refined: "
+              "<seq>/trajectory_refined.tum "
+              "(rrr reconstruct with stream.refine_at_end)");
   v.Field("gt_timestamps_when_lengths_match", gt_timestamps_when_lengths_match,
           "equal lengths: the prediction takes the ground-truth timestamps (CUT3R)");
   v.Field("sample_sequences", sample_sequences, "> 0: a seeded random subset of this many listed sequences");
   v.Field("sample_seed", sample_seed, "seed of the sequence subset");
-  v.Field("table", table, "markdown columns: relpose (ATE, RPE) or dl3dv (ATE-norm, ATE, Rot RMSE)");
+  v.EnumField("table", table, {"relpose", "dl3dv"},
+              "markdown columns: relpose (ATE, RPE) or dl3dv (ATE-norm, ATE, Rot RMSE)");
   v.Section("metrics", metrics);
 }
 
 void PoseBenchmarkOptions::Check() const {
   RequireOption(!dataset.empty(), "dataset", "is empty", "a reader registry name");
-  RequireOneOf(prediction_source, {"camera", "trajectory", "trajectory_refined"}, "prediction_source");
   RequireOption(sample_sequences >= 0, "sample_sequences", "is negative", "0 (all) or a count");
-  RequireOneOf(table, {"relpose", "dl3dv"}, "table");
   metrics.Check();
 }
 
@@ -65,7 +64,7 @@ PoseBenchmarkOptions PoseBenchmarkPreset(const std::string& benchmark) {
   } else if (benchmark == "dl3dv_pose") {
     o.dataset = "dl3dv_benchmark";  // every frame of 25 seeded random scenes
     o.sample_sequences = 25;
-    o.table = "dl3dv";
+    o.table = PoseTableStyle::kDl3dv;
   } else {
     std::string names;
     for (const auto& n : PoseBenchmarkNames()) names += (names.empty() ? "" : ", ") + n;
@@ -178,14 +177,20 @@ Rigid3 ReadPredictedCameraPose(const std::string& path) {
   return AsTumPose(Rigid3::FromMatrix(m));
 }
 
-Trajectory ReadPredictedTrajectory(const std::string& dir, const std::string& source) {
+const std::vector<std::string>& PosePredictionSourceNames() {
+  static const std::vector<std::string> names = {"camera", "trajectory", "trajectory_refined"};
+  return names;
+}
+
+Trajectory ReadPredictedTrajectory(const std::string& dir, PosePredictionSource source) {
   Trajectory t;
-  if (source == "trajectory" || source == "trajectory_refined") {
-    const std::string path = dir + "/" + source + ".tum";
+  if (source != PosePredictionSource::kCamera) {
+    const std::string path = dir + "/" + PosePredictionSourceNames().at(static_cast<size_t>(source)) + ".tum";
     if (!fs::exists(path)) {
       throw InputError(path, "", "missing",
-                       source == "trajectory" ? "a TUM trajectory of the run"
-                                              : "the refined trajectory of a run with stream.refine_at_end");
+                       source == PosePredictionSource::kTrajectory
+                           ? "a TUM trajectory of the run"
+                           : "the refined trajectory of a run with stream.refine_at_end");
     }
     return ReadTumTrajectory(path);
   }
@@ -245,8 +250,8 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
     s.predicted_frames = s.estimate.size();
     if (options.gt_timestamps_when_lengths_match && s.estimate.size() == s.ground_truth.size()) {
       s.estimate.timestamps = s.ground_truth.timestamps;
-    } else if (options.prediction_source == "camera" && s.estimate.size() < s.ground_truth.size() &&
-               fs::exists(pred_dir + "/keyframes.json")) {
+    } else if (options.prediction_source == PosePredictionSource::kCamera &&
+               s.estimate.size() < s.ground_truth.size() && fs::exists(pred_dir + "/keyframes.json")) {
       // Frames the run rejected have no outputs: its keyframes.json says which stream frame (= GT
       // frame of the subset) each output is, so each pose takes that frame's GT timestamp.
       const std::string kf = pred_dir + "/keyframes.json";
@@ -264,7 +269,8 @@ PoseBenchmarkResult RunPoseBenchmark(const std::string& benchmark, const PoseBen
         s.estimate.timestamps[i] = s.ground_truth.timestamps[static_cast<std::size_t>(frames[i])];
       }
       s.outputs_mapped_by_keyframes = true;
-    } else if (options.prediction_source == "trajectory_refined" && s.estimate.size() < s.ground_truth.size()) {
+    } else if (options.prediction_source == PosePredictionSource::kTrajectoryRefined &&
+               s.estimate.size() < s.ground_truth.size()) {
       // trajectory_refined.tum is stamped with stream frame ids (= frames of the subset).
       for (double& t : s.estimate.timestamps) {
         const auto frame = static_cast<int64_t>(std::llround(t));
@@ -343,7 +349,7 @@ std::string Dl3dvMarkdown(const PoseBenchmarkResult& r) {
 }  // namespace
 
 std::string PoseBenchmarkMarkdown(const PoseBenchmarkResult& r) {
-  if (r.options.table == "dl3dv") return Dl3dvMarkdown(r);
+  if (r.options.table == PoseTableStyle::kDl3dv) return Dl3dvMarkdown(r);
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ")\n\n";
   md << "| sequence | frames | ATE ↓ | RPE trans ↓ | RPE rot (deg) ↓ | FPS | peak memory (MB) |\n";
@@ -375,7 +381,7 @@ void WritePoseBenchmarkResult(const PoseBenchmarkResult& r, const std::string& o
   all["benchmark"] = r.benchmark;
   all["dataset"] = r.options.dataset;
   all["dataset_params"] = r.options.dataset_params;
-  all["align"] = r.options.metrics.align;
+  all["align"] = AlignmentModeName(r.options.metrics.align);
   all["num_sequences"] = r.sequences.size();
   all["num_evaluated"] = r.num_evaluated;
   all["ate"] = r.ate;

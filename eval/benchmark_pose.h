@@ -21,16 +21,29 @@
 
 namespace rrr {
 
+// Which file of a per-frame output folder holds the predicted poses (prediction_source).
+enum class PosePredictionSource {
+  kCamera,             // camera: camera/NNNNNN.npz per frame
+  kTrajectory,         // trajectory: trajectory.tum
+  kTrajectoryRefined,  // trajectory_refined: trajectory_refined.tum (a run with stream.refine_at_end)
+};
+const std::vector<std::string>& PosePredictionSourceNames();  // in enumerator order
+
+// The markdown table's columns (table: relpose, dl3dv).
+enum class PoseTableStyle {
+  kRelpose,  // relpose: ATE, RPE-T, RPE-R
+  kDl3dv,    // dl3dv: ATE-norm, ATE, Rot RMSE
+};
+
 struct PoseBenchmarkOptions {
-  std::string dataset;                           // reader registry name: sintel | tum_rgbd | scannet_test
-  std::vector<std::string> dataset_params;       // reader params ("stride=3", "max_frames=90", ...)
-  std::vector<std::string> sequences;            // restrict to these (empty = all the reader lists)
-  std::string prediction_source = "camera";      // camera: camera/*.npz; trajectory: trajectory.tum;
-                                                 // trajectory_refined: trajectory_refined.tum
+  std::string dataset;                      // reader registry name: sintel | tum_rgbd | scannet_test
+  std::vector<std::string> dataset_params;  // reader params ("stride=3", "max_frames=90", ...)
+  std::vector<std::string> sequences;       // restrict to these (empty = all the reader lists)
+  PosePredictionSource prediction_source = PosePredictionSource::kCamera;
   bool gt_timestamps_when_lengths_match = true;  // CUT3R: the prediction takes the GT stamps
   int sample_sequences = 0;                      // > 0: evaluate a seeded random subset of this many listed sequences
   int64_t sample_seed = 0;                       // seed of that subset (the robustness sampler's clean draw)
-  std::string table = "relpose";  // markdown columns: relpose (ATE, RPE) | dl3dv (ATE-norm, ATE, Rot RMSE)
+  PoseTableStyle table = PoseTableStyle::kRelpose;
   TrajectoryMetricsOptions metrics;
 
   void Visit(OptionVisitor& v);
@@ -69,10 +82,10 @@ SequenceRunStats ReadSequenceRunStats(const std::string& dir);
 // as a TUM pose (normalised quaternion); InputError naming the file for a missing or bad array.
 Rigid3 ReadPredictedCameraPose(const std::string& npz_path);
 
-// The predicted trajectory of one per-frame output folder. "camera": every camera/NNNNNN.npz in
-// index order (indices must be 0..N-1 without gaps), timestamps = indices; "trajectory":
-// trajectory.tum as written.
-Trajectory ReadPredictedTrajectory(const std::string& dir, const std::string& source);
+// The predicted trajectory of one per-frame output folder. kCamera: every camera/NNNNNN.npz in
+// index order (indices must be 0..N-1 without gaps), timestamps = indices; the trajectories: the
+// TUM file as written.
+Trajectory ReadPredictedTrajectory(const std::string& dir, PosePredictionSource source);
 
 // Rounds like Python's "{:.6f}" and float() back (evo's result files).
 double RoundTo6Decimals(double value);

@@ -66,7 +66,7 @@ SequenceReconstruction RunOne(const std::string& name, const std::string& input_
   j["dataset"] = dataset;
   j["checkpoint"] = options.checkpoint;
   j["model_config"] = options.model_config;
-  j["mode"] = options.mode;
+  j["mode"] = ReconstructionModeName(options.mode);
   j["preset"] = run.preset;
   j["overrides"] = options.overrides;
   j["device"] = report.device;
@@ -108,7 +108,7 @@ std::vector<SequenceReconstruction> ReconstructRobustnessStreams(const std::vect
                                                                  const BenchmarkReconstructOptions& options,
                                                                  const std::string& predictions_dir) {
   const GateOptions gate = ResolveBenchmarkReconstruction(options, "robustness streams", predictions_dir).stream.gate;
-  if (options.mode == "stream" && gate.enabled && clean_prefix < GateCalibrationStreamFrames(gate)) {
+  if (options.mode == ReconstructionMode::kStream && gate.enabled && clean_prefix < GateCalibrationStreamFrames(gate)) {
     throw InputError("option", "calibration_prefix",
                      std::to_string(clean_prefix) +
                          " clean frames, but the outlier gate calibrates on stream frames 1.." +

@@ -25,10 +25,10 @@
 namespace rrr {
 
 struct BenchmarkReconstructOptions {
-  std::string benchmark;               // whose protocol preset applies when `preset` is empty
-  std::string checkpoint;              // R^3 safetensors checkpoint
-  std::string model_config;            // model config (empty = R^3-Large)
-  std::string mode = "stream";         // stream | full
+  std::string benchmark;     // whose protocol preset applies when `preset` is empty
+  std::string checkpoint;    // R^3 safetensors checkpoint
+  std::string model_config;  // model config (empty = R^3-Large)
+  ReconstructionMode mode = ReconstructionMode::kStream;
   std::string preset;                  // stream preset name or YAML file; empty = BenchmarkStreamPreset
   std::vector<std::string> overrides;  // ReconstructRunOptions dotted overrides ("input.size=518")
 };

@@ -281,7 +281,7 @@ TrialPoseError EvaluateTrialPoses(const std::vector<PlannedFrame>& frames, const
     return r;
   }
   TrajectoryMetricsOptions o;
-  o.align = "sim3";
+  o.align = AlignmentMode::kSim3;
   o.associate_by_timestamp = false;
   try {
     r.ate = EvaluateTrajectory(gt, est, o).ate.rmse;

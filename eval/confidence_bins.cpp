@@ -13,13 +13,10 @@
 
 namespace rrr {
 
-std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs,
-                                                 const std::string& component, int bins) {
+std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs, PairComponent component,
+                                                 int bins) {
   if (bins < 1) throw InputError("option", "--bins", "must be >= 1", "a number of bins");
-  if (component != "rotation" && component != "translation") {
-    throw InputError("option", "component", "unknown '" + component + "'", "rotation or translation");
-  }
-  const bool rotation = component == "rotation";
+  const bool rotation = component == PairComponent::kRotation;
   std::vector<std::pair<double, double>> conf_err;
   for (const PairErrorRecord& p : pairs) {
     const double err = rotation ? p.rot_err_deg : p.trans_dir_err_deg;
@@ -53,22 +50,28 @@ std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorReco
   return out;
 }
 
+namespace {
+
+// Calls row(component name, bin index, bin) for every bin, the rotation bins first.
+template <typename Row>
+void ForEachBin(const std::vector<ConfidenceBin>& rotation, const std::vector<ConfidenceBin>& translation, Row row) {
+  for (std::size_t b = 0; b < rotation.size(); ++b) row("rotation", b, rotation[b]);
+  for (std::size_t b = 0; b < translation.size(); ++b) row("translation", b, translation[b]);
+}
+
+}  // namespace
+
 std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation,
                               const std::vector<ConfidenceBin>& translation) {
   std::ostringstream csv;
   csv << "component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg\n";
   char line[256];
-  const std::pair<const char*, const std::vector<ConfidenceBin>*> components[] = {{"rotation", &rotation},
-                                                                                  {"translation", &translation}};
-  for (const auto& [name, bins] : components) {
-    for (std::size_t b = 0; b < bins->size(); ++b) {
-      const ConfidenceBin& x = (*bins)[b];
-      std::snprintf(line, sizeof(line), "%s,%zu,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", name, b,
-                    static_cast<long long>(x.count), x.conf_min, x.conf_max, x.conf_mean, x.err_mean_deg,
-                    x.err_median_deg);
-      csv << line;
-    }
-  }
+  ForEachBin(rotation, translation, [&](const char* name, std::size_t b, const ConfidenceBin& x) {
+    std::snprintf(line, sizeof(line), "%s,%zu,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", name, b,
+                  static_cast<long long>(x.count), x.conf_min, x.conf_max, x.conf_mean, x.err_mean_deg,
+                  x.err_median_deg);
+    csv << line;
+  });
   return csv.str();
 }
 
@@ -105,16 +108,11 @@ std::string ConfidenceBinsMarkdown(const std::vector<ConfidenceBin>& rotation,
   md << "| component | bin | pairs | confidence (min .. max) | mean error (deg) | median error (deg) |\n"
      << "|---|---:|---:|---|---:|---:|\n";
   char line[256];
-  const std::pair<const char*, const std::vector<ConfidenceBin>*> components[] = {{"rotation", &rotation},
-                                                                                  {"translation", &translation}};
-  for (const auto& [name, bins] : components) {
-    for (std::size_t b = 0; b < bins->size(); ++b) {
-      const ConfidenceBin& x = (*bins)[b];
-      std::snprintf(line, sizeof(line), "| %s | %zu | %lld | %.4g .. %.4g | %.3f | %.3f |\n", name, b,
-                    static_cast<long long>(x.count), x.conf_min, x.conf_max, x.err_mean_deg, x.err_median_deg);
-      md << line;
-    }
-  }
+  ForEachBin(rotation, translation, [&](const char* name, std::size_t b, const ConfidenceBin& x) {
+    std::snprintf(line, sizeof(line), "| %s | %zu | %lld | %.4g .. %.4g | %.3f | %.3f |\n", name, b,
+                  static_cast<long long>(x.count), x.conf_min, x.conf_max, x.err_mean_deg, x.err_median_deg);
+    md << line;
+  });
   return md.str();
 }
 

@@ -20,13 +20,17 @@ struct ConfidenceBin {
   double err_mean_deg = 0.0, err_median_deg = 0.0;
 };
 
-// `component` "rotation" (rot_conf against rot_err_deg) or "translation" (trans_conf against
-// trans_dir_err_deg; pairs whose direction error is undefined are left out). Bins hold consecutive
-// pairs in ascending confidence (ties in input order); with n pairs, bin b holds n / bins pairs, the
-// first n % bins bins one more. Fewer pairs than bins give n bins of one. InputError for bins < 1
-// or an unknown component; no pairs give no bins.
-std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs,
-                                                 const std::string& component, int bins);
+// Which confidence and error of a pair are binned.
+enum class PairComponent {
+  kRotation,     // rot_conf against rot_err_deg
+  kTranslation,  // trans_conf against trans_dir_err_deg (pairs whose direction error is undefined left out)
+};
+
+// Bins hold consecutive pairs in ascending confidence (ties in input order); with n pairs, bin b
+// holds n / bins pairs, the first n % bins bins one more. Fewer pairs than bins give n bins of one.
+// InputError for bins < 1; no pairs give no bins.
+std::vector<ConfidenceBin> BinErrorsByConfidence(const std::vector<PairErrorRecord>& pairs, PairComponent component,
+                                                 int bins);
 
 // "component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg" rows, both components.
 std::string ConfidenceBinsCsv(const std::vector<ConfidenceBin>& rotation,

@@ -281,8 +281,13 @@ nlohmann::json MetricsJson(const DepthMetrics& m) {
 
 }  // namespace
 
+const std::vector<std::string>& DepthAlignmentNames() {
+  static const std::vector<std::string> names = {"none", "median", "scale", "scale-shift"};
+  return names;
+}
+
 void DepthEvalOptions::Visit(OptionVisitor& v) {
-  v.Field("align", align, "none | median | scale | scale-shift (see eval/depth_metrics.h)");
+  v.EnumField("align", align, DepthAlignmentNames(), "none | median | scale | scale-shift (see eval/depth_metrics.h)");
   v.Field("max_depth", max_depth, "valid pixels have 0 < gt < max_depth; 0 = no cap");
   v.Field("clip_pred", clip_pred, "clamp the aligned prediction to at most this; 0 = off");
   v.Field("adam_lr", adam_lr, "scale-shift: Adam learning rate");
@@ -291,7 +296,6 @@ void DepthEvalOptions::Visit(OptionVisitor& v) {
 }
 
 void DepthEvalOptions::Check() const {
-  RequireOneOf(align, {"none", "median", "scale", "scale-shift"}, "align");
   RequireOption(std::isfinite(max_depth) && max_depth >= 0.0, "max_depth", "must be finite and >= 0",
                 "0 (off) or a cap");
   RequireOption(std::isfinite(clip_pred) && clip_pred >= 0.0, "clip_pred", "must be finite and >= 0",
@@ -315,12 +319,11 @@ DepthMetrics EvaluateDepthSequence(const std::vector<DepthMap>& pred, const std:
   DepthMetrics metrics;
   metrics.num_frames = static_cast<int>(gt.size());
   metrics.num_valid = static_cast<int64_t>(valid.gt.size());
-  if (options.align == "median") {
-    metrics.scale = MedianRatio(valid);
-  } else if (options.align == "scale") {
-    metrics.scale = IrlsL1Scale(valid);
-  } else if (options.align == "scale-shift") {
-    AdamL1ScaleShift(valid, options, &metrics);
+  switch (options.align) {
+    case DepthAlignment::kNone: break;
+    case DepthAlignment::kMedian: metrics.scale = MedianRatio(valid); break;
+    case DepthAlignment::kScale: metrics.scale = IrlsL1Scale(valid); break;
+    case DepthAlignment::kScaleShift: AdamL1ScaleShift(valid, options, &metrics); break;
   }
   if (!std::isfinite(metrics.scale) || !std::isfinite(metrics.shift)) {
     throw InputError(source, "", "alignment is degenerate (scale " + std::to_string(metrics.scale) + ")",
@@ -420,7 +423,7 @@ DepthEvaluation EvaluateDepthFolders(const std::string& pred_dir, const std::str
 
 std::string DepthEvaluationToJson(const DepthEvaluation& evaluation, int indent) {
   nlohmann::json j = MetricsJson(evaluation.average);
-  j["align"] = evaluation.options.align;
+  j["align"] = DepthAlignmentNames().at(static_cast<size_t>(evaluation.options.align));
   j["max_depth"] = evaluation.options.max_depth;
   j["clip_pred"] = evaluation.options.clip_pred;
   j["num_sequences"] = evaluation.sequences.size();
@@ -428,7 +431,7 @@ std::string DepthEvaluationToJson(const DepthEvaluation& evaluation, int indent)
     j["scale"] = nullptr;  // one scale per sequence; see "sequences"
     j["shift"] = nullptr;
   }
-  if (evaluation.options.align == "scale-shift" && evaluation.sequences.size() == 1) {
+  if (evaluation.options.align == DepthAlignment::kScaleShift && evaluation.sequences.size() == 1) {
     j["adam_iterations"] = evaluation.sequences.front().adam_iterations;
   }
   nlohmann::json sequences = nlohmann::json::array();
@@ -439,7 +442,7 @@ std::string DepthEvaluationToJson(const DepthEvaluation& evaluation, int indent)
 
 std::string DepthEvaluationTable(const DepthEvaluation& evaluation) {
   std::ostringstream out;
-  out << "align " << evaluation.options.align << ", valid 0 < gt"
+  out << "align " << DepthAlignmentNames().at(static_cast<size_t>(evaluation.options.align)) << ", valid 0 < gt"
       << (evaluation.options.max_depth > 0 ? " < " + ShortNumber(evaluation.options.max_depth) : "")
       << (evaluation.options.clip_pred > 0 ? ", prediction clipped at " + ShortNumber(evaluation.options.clip_pred)
                                            : "")

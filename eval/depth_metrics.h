@@ -27,8 +27,12 @@
 
 namespace rrr {
 
+// How a sequence's prediction is aligned to the ground truth (align: none, median, scale, scale-shift).
+enum class DepthAlignment { kNone, kMedian, kScale, kScaleShift };
+const std::vector<std::string>& DepthAlignmentNames();  // in enumerator order
+
 struct DepthEvalOptions {
-  std::string align = "median";    // none | median | scale | scale-shift
+  DepthAlignment align = DepthAlignment::kMedian;
   double max_depth = 0.0;          // valid = 0 < gt < max_depth; 0 = no cap (valid = gt > 0)
   double clip_pred = 0.0;          // clamp the aligned prediction to at most this; 0 = off
   double adam_lr = 1e-4;           // scale-shift: Adam learning rate (CUT3R's default)

@@ -44,7 +44,7 @@ PaperTable MakeTable(const std::string& name) {
     AddColumns(t, "scannet_pose", "ScanNet", pose, 3);
     t.rows.push_back({"R^3",
                       {},
-                      "",
+                      std::nullopt,
                       {0.115, 0.068, 0.548, 0.018, 0.010, 0.320, 0.038, 0.016, 0.480},
                       {0.130, 0.047, 0.523, 0.012, 0.009, 0.318, 0.037, 0.015, 0.472}});
   } else if (name == "pointmap") {
@@ -54,7 +54,7 @@ PaperTable MakeTable(const std::string& name) {
     AddColumns(t, "nrgbd_pointmap", "NRGBD", pointmap, 3);
     t.rows.push_back({"R^3",
                       {},
-                      "",
+                      std::nullopt,
                       {0.092, 0.038, 0.093, 0.040, 0.755, 0.868, 0.047, 0.022, 0.050, 0.020, 0.883, 0.991},
                       {0.081, 0.043, 0.070, 0.027, 0.770, 0.881, 0.038, 0.020, 0.044, 0.019, 0.887, 0.990}});
   } else if (name == "video-depth") {
@@ -65,7 +65,7 @@ PaperTable MakeTable(const std::string& name) {
     AddColumns(t, "sintel_depth", "Sintel", depth, 3);
     AddColumns(t, "bonn_depth", "Bonn", depth, 3);
     AddColumns(t, "kitti_depth", "KITTI", depth, 3);
-    t.rows.push_back({"R^3", {}, "", {0.410, 0.479, 0.102, 0.880, 0.130, 0.845}, {}});
+    t.rows.push_back({"R^3", {}, std::nullopt, {0.410, 0.479, 0.102, 0.880, 0.130, 0.845}, {}});
   } else if (name == "long-sequence") {
     t.title = "Long-sequence reconstruction on 7-Scenes";
     t.label = "tab:scalability";
@@ -78,21 +78,21 @@ PaperTable MakeTable(const std::string& name) {
                   {"NC", "lengths/" + index + "/nc"}},
                  3);
     }
-    t.rows.push_back({"R^3", {}, "", {0.021, 0.018, 0.600, 0.022, 0.017, 0.562, 0.022, 0.017, 0.538}, {}});
+    t.rows.push_back({"R^3", {}, std::nullopt, {0.021, 0.018, 0.600, 0.022, 0.017, 0.562, 0.022, 0.017, 0.538}, {}});
   } else if (name == "dl3dv") {
     t.title = "Long-sequence camera trajectory accuracy on DL3DV-Benchmark (win rate not computed)";
     t.label = "tab:dl3dv_pose";
     t.columns.push_back({"dl3dv_pose", "DL3DV", "ATE-norm (%)", "ate_norm_pct", 2});
     t.columns.push_back({"dl3dv_pose", "DL3DV", "ATE-RMSE", "ate", 3});
     t.columns.push_back({"dl3dv_pose", "DL3DV", "Rot RMSE (deg)", "rot_rmse_deg", 2});
-    t.rows.push_back({"R^3", {}, "", {1.16, 0.155, 1.79}, {}});
+    t.rows.push_back({"R^3", {}, std::nullopt, {1.16, 0.155, 1.79}, {}});
   } else if (name == "robustness") {
     t.title = "Robustness with distractors (mean over the Small / Medium / Large settings)";
     t.label = "tab:robustness";
     AddColumns(t, "eth3d_robustness", "ETH3D", {{"ATE", "settings/*/ate"}, {"SR", "settings/*/success_rate"}}, 3);
     AddColumns(t, "robustnerf_robustness", "RobustNeRF", {{"ATE", "settings/*/ate"}, {"SR", "settings/*/success_rate"}},
                3);
-    t.rows.push_back({"R^3 + reject", {}, "", {0.244, 1.000, 0.152, 0.986}, {}});
+    t.rows.push_back({"R^3 + reject", {}, std::nullopt, {0.244, 1.000, 0.152, 0.986}, {}});
   } else if (name == "aggregation-ablation") {
     t.title = "Aggregation strategy";
     t.label = "tab:abl_aggregation (left)";
@@ -101,7 +101,7 @@ PaperTable MakeTable(const std::string& name) {
     t.columns.push_back({"scannet_pose", "ScanNet", "ATE", "ate", 4});
     t.columns.push_back({"", "Avg.", "ATE", "row_mean", 4});
     auto variant = [&](const std::string& row, std::vector<std::string> overrides, std::vector<double> paper) {
-      t.rows.push_back({row, std::move(overrides), "stream", std::move(paper), {}});
+      t.rows.push_back({row, std::move(overrides), ReconstructionMode::kStream, std::move(paper), {}});
     };
     variant("Top-1", {"stream.aggregation.top_k=1"}, {0.0199, 0.1272, 0.0401, 0.0624});
     variant("Top-5", {"stream.aggregation.top_k=5"}, {0.0188, 0.1177, 0.0392, 0.0586});
@@ -126,7 +126,8 @@ PaperTable MakeTable(const std::string& name) {
         {"0.98", {0.061, 0.171, 0.245, 0.295, 0.318}},
         {"0.99", {0.068, 0.172, 0.246, 0.300, 0.329}}};
     for (const auto& [tau, paper] : taus) {
-      t.rows.push_back({"tau " + tau, {"stream.keyframes.novelty_threshold=" + tau}, "stream", paper, {}});
+      t.rows.push_back(
+          {"tau " + tau, {"stream.keyframes.novelty_threshold=" + tau}, ReconstructionMode::kStream, paper, {}});
     }
   } else {
     std::string names;
@@ -244,8 +245,8 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
   run.mode = request.reconstruct.mode;
   // The ablations fix their mode per row; the table then reports that mode.
   bool all_rows_fixed = true;
-  for (const PaperTableRow& row : run.table.rows) all_rows_fixed = all_rows_fixed && !row.mode.empty();
-  if (all_rows_fixed && !run.table.rows.empty()) run.mode = run.table.rows[0].mode;
+  for (const PaperTableRow& row : run.table.rows) all_rows_fixed = all_rows_fixed && row.mode.has_value();
+  if (all_rows_fixed && !run.table.rows.empty()) run.mode = *run.table.rows[0].mode;
   const bool from_checkpoint = !request.reconstruct.checkpoint.empty();
   if (from_checkpoint == !request.predictions.empty()) {
     throw InputError(
@@ -276,7 +277,7 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
       for (const std::string& o : SetsFor(row.benchmark_sets, b)) r.overrides.push_back(o);
       r.reconstruct = request.reconstruct;
       for (const std::string& o : row.overrides) r.reconstruct.overrides.push_back(o);
-      if (!row.mode.empty()) r.reconstruct.mode = row.mode;
+      if (row.mode) r.reconstruct.mode = *row.mode;
       if (!from_checkpoint) r.predictions = request.predictions + "/" + row_dir + "/" + b;
       RRR_LOG(kInfo) << "table " << t.name << ": " << b << (t.rows.size() > 1 ? " (" + row.name + ")" : "") << " into "
                      << r.out;
@@ -307,7 +308,7 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
   j["table"] = t.name;
   j["paper_label"] = t.label;
   j["title"] = t.title;
-  j["mode"] = run.mode;
+  j["mode"] = ReconstructionModeName(run.mode);
   j["columns"] = nlohmann::json::array();
   for (const PaperTableColumn& c : t.columns) {
     j["columns"].push_back({{"benchmark", c.benchmark}, {"group", c.group}, {"header", c.header}, {"value", c.value}});
@@ -322,7 +323,7 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
     nlohmann::json values = nlohmann::json::array();
     for (const PaperTableCell& c : run.values[r])
       values.push_back(c.present ? nlohmann::json(c.value) : nlohmann::json(nullptr));
-    const bool full = run.mode == "full" && !t.rows[r].paper_full.empty();
+    const bool full = run.mode == ReconstructionMode::kFull && !t.rows[r].paper_full.empty();
     j["rows"].push_back({{"name", t.rows[r].name},
                          {"folder", RowFolder(t, t.rows[r])},
                          {"overrides", t.rows[r].overrides},
@@ -338,7 +339,7 @@ PaperTableRun RunPaperTable(const PaperTableRequest& request) {
 std::string PaperTableMarkdown(const PaperTableRun& run) {
   const PaperTable& t = run.table;
   std::ostringstream md;
-  md << "## " << t.title << " (R^3 paper, " << t.label << "), mode " << run.mode << "\n\n|  |";
+  md << "## " << t.title << " (R^3 paper, " << t.label << "), mode " << ReconstructionModeName(run.mode) << "\n\n|  |";
   for (const PaperTableColumn& c : t.columns) md << " " << c.group << " " << c.header << " |";
   md << "\n|---|";
   for (std::size_t k = 0; k < t.columns.size(); ++k) md << "---:|";
@@ -352,7 +353,7 @@ std::string PaperTableMarkdown(const PaperTableRun& run) {
       md << " " << (skipped.count(t.columns[k].benchmark) ? "skipped" : Cell(run.values[r][k], t.columns[k].decimals))
          << " |";
     }
-    const bool full = run.mode == "full" && !row.paper_full.empty();
+    const bool full = run.mode == ReconstructionMode::kFull && !row.paper_full.empty();
     const std::vector<double>& paper = full ? row.paper_full : row.paper;
     md << "\n| paper: " << row.name << (t.rows.size() == 1 ? (full ? " (full context)" : " (streaming)") : "") << " |";
     for (std::size_t k = 0; k < t.columns.size(); ++k) {

@@ -14,6 +14,7 @@
 // the run's. Values are read from each benchmark's results.json (PaperTableColumn::value).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,7 @@ struct PaperTableColumn {
 struct PaperTableRow {
   std::string name;                              // "R^3", "Top-1", "tau 0.96"
   std::vector<std::string> overrides;            // reconstruct options of this variant ("stream.aggregation.top_k=1")
-  std::string mode;                              // "" = the run's --mode, else stream / full
+  std::optional<ReconstructionMode> mode;        // unset: the run's --mode
   std::vector<double> paper;                     // published values per column (NaN: not reported)
   std::vector<double> paper_full;                // the full-context row where the paper has one (else empty)
   std::vector<std::string> benchmark_sets = {};  // "benchmark:option=value" options of this row's runs only
@@ -71,9 +72,9 @@ struct PaperTableCell {
 };
 struct PaperTableRun {
   PaperTable table;
-  std::string mode;                                 // the run's mode (stream / full)
-  std::vector<std::vector<PaperTableCell>> values;  // [row][column]
-  std::vector<std::string> skipped;                 // "benchmark: reason", in table order
+  ReconstructionMode mode = ReconstructionMode::kStream;  // the run's mode
+  std::vector<std::vector<PaperTableCell>> values;        // [row][column]
+  std::vector<std::string> skipped;                       // "benchmark: reason", in table order
 };
 
 // Runs every benchmark of the table (each once per row), writes OUT/table.{md,json}, returns the run.

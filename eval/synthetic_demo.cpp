@@ -69,7 +69,6 @@ void SyntheticDemoOptions::Check() const {
   RequireOption(!out_dir.empty(), "out", "no output folder given", "a folder path");
   RequireOption(frames >= 3, "frames", "too few frames for a trajectory", ">= 3");
   RequireOption(seed >= 0, "seed", "must not be negative", ">= 0");
-  RequireOneOf(mode, {"stream", "full"}, "mode");
 }
 
 double IdentityBaselineAte(const std::vector<Eigen::Vector3d>& positions) {
@@ -130,7 +129,7 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
                                              "synthetic ground truth", estimate_path);
   if (options.metric_depth) {
     TrajectoryMetricsOptions se3 = metrics;
-    se3.align = "se3";
+    se3.align = AlignmentMode::kSE3;
     result.metric = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), se3, "synthetic ground truth",
                                        estimate_path);
   }

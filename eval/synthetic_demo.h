@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "eval/trajectory_metrics.h"
+#include "rrr/reconstruct/reconstruction_mode.h"
 
 namespace rrr {
 
@@ -26,7 +27,7 @@ struct SyntheticDemoOptions {
   std::string out_dir;       // sequence/ (the rendered input) and reconstruction/ (the outputs)
   int64_t seed = 1000;       // scene seed; training used 0 .. scenes-1
   int frames = 60;
-  std::string mode = "stream";  // stream | full
+  ReconstructionMode mode = ReconstructionMode::kStream;
   std::string preset = "paper";
   std::vector<std::string> overrides;  // --set for the reconstruction ("stream.gate.enabled=false")
   // Anchor the reconstruction to the rendered depth (rrr reconstruct --metric-depth sequence/depth)

@@ -12,13 +12,13 @@
 namespace rrr {
 
 void TrajectoryMetricsOptions::Visit(OptionVisitor& v) {
-  v.Field("align", align, "sim3 | se3 | none: Umeyama alignment of the estimate on positions");
+  v.EnumField("align", align, AlignmentModeNames(),
+              "sim3 | se3 | none: Umeyama alignment of the estimate on positions");
   v.Field("associate_by_timestamp", associate_by_timestamp, "false pairs poses by index");
   v.Field("max_time_difference", max_time_difference, "association tolerance in seconds (inclusive)");
 }
 
 void TrajectoryMetricsOptions::Check() const {
-  RequireOneOf(align, {"sim3", "se3", "none"}, "align");
   RequireOption(max_time_difference >= 0.0 && std::isfinite(max_time_difference), "max_time_difference",
                 "must be finite and non-negative", "seconds >= 0");
 }
@@ -118,7 +118,7 @@ TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Traje
   TrajectoryMetrics m;
   m.num_poses = n;
   m.align = options.align;
-  const AlignmentMode mode = ParseAlignmentMode(options.align);
+  const AlignmentMode mode = options.align;
   if (mode != AlignmentMode::kNone) {
     m.alignment =
         UmeyamaAlignment(pair.estimate.Positions(), pair.ground_truth.Positions(), mode == AlignmentMode::kSim3);
@@ -164,7 +164,7 @@ std::string TrajectoryMetricsToJson(const TrajectoryMetrics& m, int indent) {
   nlohmann::json j;
   j["num_poses"] = m.num_poses;
   j["num_rpe_pairs"] = m.num_rpe_pairs;
-  j["align"] = m.align;
+  j["align"] = AlignmentModeName(m.align);
   j["scale"] = m.alignment.scale();
   j["ate_rmse"] = m.ate.rmse;
   j["rpe_trans_rmse"] = m.rpe_trans.rmse;
@@ -188,7 +188,7 @@ std::string TrajectoryMetricsTable(const TrajectoryMetrics& m) {
   char line[256];
   std::string out;
   std::snprintf(line, sizeof(line), "associated poses %zu, RPE pairs %zu, alignment %s, scale %.12g\n", m.num_poses,
-                m.num_rpe_pairs, m.align.c_str(), m.alignment.scale());
+                m.num_rpe_pairs, AlignmentModeName(m.align), m.alignment.scale());
   out += line;
   std::snprintf(line, sizeof(line), "%-14s %14s %14s %14s %14s %14s\n", "metric", "rmse", "mean", "median", "std",
                 "max");

@@ -25,7 +25,7 @@
 namespace rrr {
 
 struct TrajectoryMetricsOptions {
-  std::string align = "sim3";          // sim3 | se3 | none
+  AlignmentMode align = AlignmentMode::kSim3;
   bool associate_by_timestamp = true;  // false: pair poses by index (KITTI)
   double max_time_difference = 0.01;   // seconds, inclusive (evo's default)
 
@@ -52,7 +52,7 @@ AssociatedPair AssociateByIndex(const Trajectory& ground_truth, const Trajectory
 struct TrajectoryMetrics {
   std::size_t num_poses = 0;  // associated poses
   std::size_t num_rpe_pairs = 0;
-  std::string align;
+  AlignmentMode align = AlignmentMode::kSim3;
   Sim3 alignment;                  // applied to the estimate
   ErrorStatistics ate;             // metres (ground-truth units)
   ErrorStatistics rpe_trans;       // metres

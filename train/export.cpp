@@ -12,8 +12,7 @@
 
 namespace rrr {
 
-int64_t ExportCheckpoint(const std::string& checkpoint_path, const std::string& out_path, const std::string& dtype) {
-  CheckExportDtype(dtype, "--dtype");
+int64_t ExportCheckpoint(const std::string& checkpoint_path, const std::string& out_path, ExportDtype dtype) {
   const TrainingState state = ReadCheckpointState(checkpoint_path);
   TrainOptions options;
   ApplyYamlText(VisitOf(options), state.options_yaml, checkpoint_path + " (stored run options)");

@@ -12,6 +12,6 @@ namespace rrr {
 // Rebuilds the network of a training checkpoint (its stored run options name the model config) and
 // exports its weights; the optimiser state is not read. Returns the number of tensors written.
 int64_t ExportCheckpoint(const std::string& checkpoint_path, const std::string& out_path,
-                         const std::string& dtype = "f32");
+                         ExportDtype dtype = ExportDtype::kF32);
 
 }  // namespace rrr

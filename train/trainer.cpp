@@ -588,7 +588,8 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   result.views_seen = views_seen;
   if (step == options.steps && is_main) {
     result.final_weights = (fs::path(controls.out_dir) / "final.safetensors").string();
-    ExportWeights(*network, config, result.final_weights, "f32", options.data.image_width, options.data.image_height);
+    ExportWeights(*network, config, result.final_weights, ExportDtype::kF32, options.data.image_width,
+                  options.data.image_height);
   }
   return result;
 }

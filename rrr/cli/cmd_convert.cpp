@@ -20,9 +20,7 @@ void RegisterConvert(CLI::App& app) {
   cmd->add_option("--in", *in, "output folder of rrr reconstruct / rrr demo")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--to", options->to, "colmap, nerfstudio, ply or glb")
-      ->required()
-      ->check(CLI::IsMember({"colmap", "nerfstudio", "ply", "glb"}));
+  AddEnumOption(cmd, "--to", options->to, ExportTargetNames(), "colmap, nerfstudio, ply or glb")->required();
   cmd->add_option(
       "--out", options->out,
       "where to write (default: IN/colmap/, IN/transforms.json, IN/points.ply or IN/scene.glb, replacing the "
@@ -35,15 +33,15 @@ void RegisterConvert(CLI::App& app) {
   cmd->callback([options, in, overrides] {
     ApplyOverrides(VisitOf(*options), *overrides);
     const ConvertResult r = ConvertOutputFolder(*in, *options);
-    if (options->to == "colmap") {
+    if (options->to == ExportTarget::kColmap) {
       std::printf(
           "%s: %lld images, %lld points, %lld observations, mean track length %.2f, mean reprojection error "
           "%.3f px\n",
           r.path.c_str(), static_cast<long long>(r.frames), static_cast<long long>(r.points),
           static_cast<long long>(r.tracks.observations), r.tracks.mean_track_length, r.tracks.mean_reprojection_error);
-    } else if (options->to == "nerfstudio") {
+    } else if (options->to == ExportTarget::kNerfstudio) {
       std::printf("%s: %lld frames\n", r.path.c_str(), static_cast<long long>(r.frames));
-    } else if (options->to == "glb") {
+    } else if (options->to == ExportTarget::kGlb) {
       std::printf("%s: %lld points, %lld cameras, %.2f MB\n", r.path.c_str(), static_cast<long long>(r.points),
                   static_cast<long long>(r.frames), r.bytes / 1e6);
     } else {

@@ -34,9 +34,7 @@ void RegisterDemo(CLI::App& app) {
   cmd->add_option("--seed", options->seed, "scene seed (the bundled model was trained on seeds 0..63)")
       ->capture_default_str();
   cmd->add_option("--frames", options->frames, "frames to render")->capture_default_str();
-  cmd->add_option("--mode", options->mode, "stream or full")
-      ->check(CLI::IsMember({"stream", "full"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--mode", options->mode, ReconstructionModeNames(), "stream or full");
   cmd->add_option("--preset", options->preset, "stream preset (rrr reconstruct --help)")->capture_default_str();
   cmd->add_option("--set", options->overrides, "override a reconstruction option, name=value (repeatable)");
   cmd->add_flag("--metric-depth", options->metric_depth,

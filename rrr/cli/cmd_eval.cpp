@@ -59,9 +59,7 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--model-config", args->run.reconstruct.model_config,
                   "--checkpoint: model config (YAML/JSON) for another architecture; default R^3-Large")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--mode", args->run.reconstruct.mode, "--checkpoint: stream or full")
-      ->check(CLI::IsMember({"stream", "full"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--mode", args->run.reconstruct.mode, ReconstructionModeNames(), "--checkpoint: stream or full");
   cmd->add_option("--preset", args->run.reconstruct.preset,
                   "--checkpoint: stream preset name or YAML file; default the paper's protocol for the benchmark: "
                   "paper-single-pass (no outlier gate, no resets) for dl3dv_pose and the *_long benchmarks, paper "

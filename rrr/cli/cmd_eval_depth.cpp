@@ -10,7 +10,8 @@ namespace rrr::cli {
 
 void RegisterEvalDepth(CLI::App& app) {
   struct Args {
-    std::string pred, gt, align = "median";
+    std::string pred, gt;
+    DepthAlignment align = DepthAlignment::kMedian;
     double max_depth = 0.0, clip_pred = 0.0;
     bool json = false;
   };
@@ -27,11 +28,9 @@ void RegisterEvalDepth(CLI::App& app) {
   cmd->add_option("--gt", args->gt, "folder of ground-truth NNNNNN.npy depth maps (0 = invalid), laid out like --pred")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--align", args->align,
-                  "none (metric depth); median: s = median(gt)/median(pred), lower middle values; scale: CUT3R's IRLS "
-                  "L1 scale; scale-shift: CUT3R's Adam L1 fit of s and t")
-      ->check(CLI::IsMember({"none", "median", "scale", "scale-shift"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--align", args->align, DepthAlignmentNames(),
+                "none (metric depth); median: s = median(gt)/median(pred), lower middle values; scale: CUT3R's IRLS "
+                "L1 scale; scale-shift: CUT3R's Adam L1 fit of s and t");
   cmd->add_option("--max-depth", args->max_depth,
                   "valid pixels have 0 < gt < M (Sintel and Bonn: 70); 0 or absent: gt > 0 only (KITTI)")
       ->check(CLI::NonNegativeNumber);

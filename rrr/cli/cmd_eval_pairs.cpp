@@ -69,8 +69,8 @@ void RegisterEvalPairs(CLI::App& app) {
       throw InputError("command line", "--out", "given without --bins", "--bins N");
     const PairEvaluationResult r = EvaluatePairs(o);
     if (args->bins > 0) {
-      const auto rotation = BinErrorsByConfidence(r.pairs, "rotation", args->bins);
-      const auto translation = BinErrorsByConfidence(r.pairs, "translation", args->bins);
+      const auto rotation = BinErrorsByConfidence(r.pairs, PairComponent::kRotation, args->bins);
+      const auto translation = BinErrorsByConfidence(r.pairs, PairComponent::kTranslation, args->bins);
       if (!args->out.empty()) WriteConfidenceBins(rotation, translation, args->out);
       if (!args->json) std::cout << ConfidenceBinsMarkdown(rotation, translation) << "\n";
     }

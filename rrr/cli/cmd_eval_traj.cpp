@@ -11,7 +11,8 @@ namespace rrr::cli {
 
 void RegisterEvalTraj(CLI::App& app) {
   struct Args {
-    std::string gt, est, format = "tum", align = "sim3";
+    std::string gt, est, format = "tum";
+    AlignmentMode align = AlignmentMode::kSim3;
     double max_dt = 0.01;
     bool json = false;
   };
@@ -31,9 +32,8 @@ void RegisterEvalTraj(CLI::App& app) {
                   "kitti: 12 numbers (3x4 row-major) per line, poses paired by index")
       ->check(CLI::IsMember({"tum", "kitti"}))
       ->capture_default_str();
-  cmd->add_option("--align", args->align, "Umeyama alignment on positions: sim3 (with scale), se3 or none")
-      ->check(CLI::IsMember({"sim3", "se3", "none"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--align", args->align, AlignmentModeNames(),
+                "Umeyama alignment on positions: sim3 (with scale), se3 or none");
   cmd->add_option("--max-time-difference", args->max_dt, "TUM association tolerance in seconds (inclusive)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON object on stdout instead of a table");

@@ -9,7 +9,8 @@ namespace rrr::cli {
 
 void RegisterExport(CLI::App& app) {
   struct Args {
-    std::string checkpoint, out, dtype = "f32";
+    std::string checkpoint, out;
+    ExportDtype dtype = ExportDtype::kF32;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -20,12 +21,11 @@ void RegisterExport(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "safetensors file to write")->required();
-  cmd->add_option("--dtype", args->dtype, "stored dtype: f32, f16 or bf16")
-      ->check(CLI::IsMember({"f32", "f16", "bf16"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--dtype", args->dtype, ExportDtypeNames(), "stored dtype: f32, f16 or bf16");
   cmd->callback([args] {
     const int64_t n = ExportCheckpoint(args->checkpoint, args->out, args->dtype);
-    std::cout << "wrote " << args->out << " (" << n << " tensors, " << args->dtype << ")" << std::endl;
+    std::cout << "wrote " << args->out << " (" << n << " tensors, "
+              << ExportDtypeNames().at(static_cast<size_t>(args->dtype)) << ")" << std::endl;
   });
 }
 

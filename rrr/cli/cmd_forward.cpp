@@ -28,10 +28,8 @@ void RegisterForward(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output safetensors file (written atomically)")->required();
-  cmd->add_option("--attention", args->attention,
-                  "global-block attention: full (bidirectional) or causal (frame f sees frames <= f)")
-      ->check(CLI::IsMember({"full", "causal"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--attention", args->attention, GlobalAttentionModeNames(),
+                "global-block attention: full (bidirectional) or causal (frame f sees frames <= f)");
   cmd->add_flag("--condition", args->condition,
                 "da3 only: also run with cond_extrinsics / cond_intrinsics fed to the camera encoder and write the "
                 "posecond/ keys");
@@ -39,10 +37,8 @@ void RegisterForward(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--device", args->device, "where the forward runs: cpu, cuda or cuda:N")->capture_default_str();
-  cmd->add_option("--precision", args->precision,
-                  "fp32, or bf16 (autocast on the device: products in bf16, norms and reductions in fp32)")
-      ->check(CLI::IsMember({"fp32", "bf16"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--precision", args->precision, NetworkPrecisionNames(),
+                "fp32, or bf16 (autocast on the device: products in bf16, norms and reductions in fp32)");
   cmd->callback([args] {
     const auto written = RunForwardExport(*args);
     std::printf("wrote %zu tensors to %s\n", written.size(), args->out.c_str());

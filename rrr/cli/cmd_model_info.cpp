@@ -34,10 +34,12 @@ void RegisterModelInfo(CLI::App& app) {
     const ParameterSummary summary = config.mono() ? SummarizeParameters(*MonoDepthNetwork(config, meta), args->depth)
                                                    : SummarizeParameters(*Da3Network(config, meta), args->depth);
     if (args->json) {
-      std::cout << ParameterSummaryJson(summary, {{"model_config", args->model_config}, {"family", config.family}})
+      std::cout << ParameterSummaryJson(
+                       summary, {{"model_config", args->model_config}, {"family", ModelFamilyName(config.family)}})
                 << std::endl;
     } else {
-      std::cout << args->model_config << " (family " << config.family << ", decoder " << config.camera.decoder << ")\n"
+      std::cout << args->model_config << " (family " << ModelFamilyName(config.family) << ", decoder "
+                << CameraDecoderKindNames().at(static_cast<size_t>(config.camera.decoder)) << ")\n"
                 << ParameterSummaryTable(summary);
     }
   });

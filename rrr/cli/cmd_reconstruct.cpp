@@ -49,11 +49,9 @@ void RegisterReconstruct(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", r.out_dir, "output folder (created; existing files of the same names are replaced)")
       ->required();
-  cmd->add_option("--mode", r.mode,
-                  "stream: causal, one frame at a time, bounded memory; full: the whole clip in one bidirectional "
-                  "forward, edges for all ordered pairs, pose-graph refinement (memory grows with the clip)")
-      ->check(CLI::IsMember({"stream", "full"}))
-      ->capture_default_str();
+  AddEnumOption(cmd, "--mode", r.mode, ReconstructionModeNames(),
+                "stream: causal, one frame at a time, bounded memory; full: the whole clip in one bidirectional "
+                "forward, edges for all ordered pairs, pose-graph refinement (memory grows with the clip)");
   cmd->add_option("--preset", r.preset,
                   "stream preset: paper, paper-single-pass, official-test, official-local, official-long, "
                   "official-strided, or a YAML "
@@ -120,7 +118,7 @@ void RegisterReconstruct(CLI::App& app) {
     // Stream mode stops cleanly between frames on SIGINT / SIGTERM; the full-context forward is one
     // call, so there the signals keep their default action.
     std::optional<StopSignals> stop;
-    if (run.mode == "stream") stop.emplace();
+    if (run.mode == ReconstructionMode::kStream) stop.emplace();
     const ReconstructRunReport report = RunReconstruction(run);
     std::printf(
         "%lld frames (%lld written, %lld rejected, %lld unreadable and skipped), %lld keyframe admissions, "

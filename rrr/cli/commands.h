@@ -8,11 +8,34 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstddef>
+#include <string>
+#include <vector>
+
 namespace rrr::cli {
 
 struct ExitStatus {
   int code = 0;
 };
+
+// An option whose value is a library enum, given by name: names[i] names the enumerator with value
+// i (the library's *Names() list). CLI11 rejects other names, listing the valid ones; --help shows
+// them and the default.
+template <typename E>
+CLI::Option* AddEnumOption(CLI::App* cmd, const std::string& flag, E& value, const std::vector<std::string>& names,
+                           const std::string& help) {
+  CLI::Option* option = cmd->add_option_function<std::string>(
+      flag,
+      [&value, names](const std::string& text) {
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          if (names[i] == text) value = static_cast<E>(i);
+        }
+      },
+      help);
+  option->check(CLI::IsMember(names));
+  option->default_str(names.at(static_cast<std::size_t>(value)));
+  return option;
+}
 
 void RegisterEvalTraj(CLI::App& app);
 void RegisterModelInfo(CLI::App& app);

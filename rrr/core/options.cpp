@@ -200,7 +200,21 @@ class YamlApplier : public OptionVisitor {
 };
 
 // Finds the field with a dotted name and sets it from a YAML-parsed value.
-class DottedSetter : public OptionVisitor {
+// A visitor that only reads the fields: it knows each field's dotted name and leaves lists as they are.
+class PathVisitor : public OptionVisitor {
+ protected:
+  void BeginSection(const char* name, const char* doc) override { path_.push_back(name); }
+  void EndSection() override { path_.pop_back(); }
+  int BeginList(const char* name, int current_size, const char* doc) override { return -1; }
+  void BeginListItem(const char* item_name, int index) override { path_.push_back(item_name); }
+  void EndList() override {}
+  std::string DottedName(const char* name) const { return JoinPath(path_, name); }
+
+ private:
+  std::vector<std::string> path_;
+};
+
+class DottedSetter : public PathVisitor {
  public:
   DottedSetter(std::string target, YAML::Node value, std::string source)
       : target_(std::move(target)), value_(std::move(value)), source_(std::move(source)) {}
@@ -231,16 +245,9 @@ class DottedSetter : public OptionVisitor {
     RequireChoice(source_, target_, v, allowed);
   }
 
- protected:
-  void BeginSection(const char* name, const char* doc) override { path_.push_back(name); }
-  void EndSection() override { path_.pop_back(); }
-  int BeginList(const char* name, int current_size, const char* doc) override { return -1; }
-  void BeginListItem(const char* item_name, int index) override { path_.push_back(item_name); }
-  void EndList() override {}
-
  private:
   bool Match(const char* name) {
-    const std::string full = JoinPath(path_, name);
+    const std::string full = DottedName(name);
     names_.push_back(full);
     if (full != target_) return false;
     found_ = true;
@@ -254,13 +261,12 @@ class DottedSetter : public OptionVisitor {
   std::string target_;
   YAML::Node value_;
   std::string source_;
-  std::vector<std::string> path_;
   std::vector<std::string> names_;
   bool found_ = false;
 };
 
 // Lists every field with its type, YAML-formatted value and doc string.
-class Lister : public OptionVisitor {
+class Lister : public PathVisitor {
  public:
   std::vector<OptionInfo> options;
 
@@ -273,13 +279,6 @@ class Lister : public OptionVisitor {
   void Field(const char* n, std::vector<double>& v, const char* d) override { Add(n, "[double]", Emit(v), d); }
   void Field(const char* n, std::vector<std::string>& v, const char* d) override { Add(n, "[string]", Emit(v), d); }
 
- protected:
-  void BeginSection(const char* name, const char* doc) override { path_.push_back(name); }
-  void EndSection() override { path_.pop_back(); }
-  int BeginList(const char* name, int current_size, const char* doc) override { return -1; }
-  void BeginListItem(const char* item_name, int index) override { path_.push_back(item_name); }
-  void EndList() override {}
-
  private:
   template <typename T>
   static std::string Emit(const T& value) {
@@ -288,9 +287,8 @@ class Lister : public OptionVisitor {
     return out.c_str();
   }
   void Add(const char* name, const char* type, std::string value, const char* doc) {
-    options.push_back({JoinPath(path_, name), type, std::move(value), doc ? doc : ""});
+    options.push_back({DottedName(name), type, std::move(value), doc ? doc : ""});
   }
-  std::vector<std::string> path_;
 };
 
 // Writes the visited options as a nested YAML mapping with the docs as comments.
@@ -424,8 +422,13 @@ void RequireOption(bool condition, const std::string& name, const std::string& p
 }
 
 int OptionVisitor::IndexOfChoice(const char* name, const std::string& text, const std::vector<std::string>& names) {
-  RequireChoice("option", name, text, names);
-  return static_cast<int>(std::find(names.begin(), names.end(), text) - names.begin());
+  return IndexOfName("option", name, text, names);
+}
+
+int IndexOfName(const std::string& source, const std::string& key, const std::string& value,
+                const std::vector<std::string>& names) {
+  RequireChoice(source, key, value, names);
+  return static_cast<int>(std::find(names.begin(), names.end(), value) - names.begin());
 }
 
 void RequireOneOf(const std::string& value, const std::vector<std::string>& allowed, const std::string& name) {

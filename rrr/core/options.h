@@ -135,4 +135,14 @@ void RequireOneOf(const std::string& value, const std::vector<std::string>& allo
 // "a, b, c".
 std::string JoinChoices(const std::vector<std::string>& choices);
 
+// Position of `value` in `names`; InputError of `source` at `key` listing the names otherwise. For
+// enum values named outside an options struct (a program's flag, a file's field).
+int IndexOfName(const std::string& source, const std::string& key, const std::string& value,
+                const std::vector<std::string>& names);
+template <typename E>
+E EnumFromName(const std::string& source, const std::string& key, const std::string& value,
+               const std::vector<std::string>& names) {
+  return static_cast<E>(IndexOfName(source, key, value, names));
+}
+
 }  // namespace rrr

@@ -17,10 +17,14 @@
 namespace rrr {
 namespace fs = std::filesystem;
 
-ColmapFormat ParseColmapFormat(const std::string& name, const std::string& field) {
-  if (name == "text") return ColmapFormat::kText;
-  if (name == "binary") return ColmapFormat::kBinary;
-  throw InputError("option", field, "unknown COLMAP format '" + name + "'", "text or binary");
+const std::vector<std::string>& ColmapFormatNames() {
+  static const std::vector<std::string> names = {"text", "binary"};
+  return names;
+}
+
+const std::vector<std::string>& ExportTargetNames() {
+  static const std::vector<std::string> names = {"colmap", "nerfstudio", "ply", "glb"};
+  return names;
 }
 
 TrackFusionSummary ExportColmap(const OutputFolder& folder, const std::string& out_dir,
@@ -132,23 +136,22 @@ int64_t ExportPointCloud(const OutputFolder& folder, const std::string& path, do
   return count;
 }
 
-void ConvertOptions::Visit(OptionVisitor& v) {
-  v.Field("colmap_format", colmap_format, "text (cameras.txt ...) or binary (cameras.bin ...)");
+void HandOffOptions::Visit(OptionVisitor& v) {
+  v.EnumField("colmap_format", colmap_format, ColmapFormatNames(),
+              "text (cameras.txt ...) or binary (cameras.bin ...)");
   v.Section("colmap_tracks", colmap_tracks, "fusion of the COLMAP points and their tracks");
   v.Field("point_confidence_quantile", point_confidence_quantile,
-          "ply: per frame, keep pixels whose confidence is at least this quantile (0 keeps all)");
-  v.Field("point_stride", point_stride, "ply: unproject every N-th pixel in x and y");
+          "points.ply: per frame, keep pixels whose confidence is at least this quantile (0 keeps all)");
+  v.Field("point_stride", point_stride, "points.ply: unproject every N-th pixel in x and y");
   v.Section("glb_scene", glb_scene, "what scene.glb holds");
 }
 
-void ConvertOptions::Check() const {
-  RequireOneOf(to, {"colmap", "nerfstudio", "ply", "glb"}, "--to");
-  glb_scene.Check("glb_scene.");
-  ParseColmapFormat(colmap_format, "colmap_format");
-  colmap_tracks.Check("colmap_tracks.");
-  RequireOption(point_confidence_quantile >= 0.0 && point_confidence_quantile < 1.0, "point_confidence_quantile",
-                "out of range", "a value in [0, 1)");
-  RequireOption(point_stride >= 1, "point_stride", "must be at least 1", "an integer >= 1");
+void HandOffOptions::Check(const std::string& prefix) const {
+  colmap_tracks.Check(prefix + "colmap_tracks.");
+  glb_scene.Check(prefix + "glb_scene.");
+  RequireOption(point_confidence_quantile >= 0.0 && point_confidence_quantile < 1.0,
+                prefix + "point_confidence_quantile", "out of range", "a value in [0, 1)");
+  RequireOption(point_stride >= 1, prefix + "point_stride", "must be at least 1", "an integer >= 1");
 }
 
 ConvertResult ConvertOutputFolder(const std::string& in_dir, ConvertOptions options) {
@@ -157,22 +160,28 @@ ConvertResult ConvertOutputFolder(const std::string& in_dir, ConvertOptions opti
   ConvertResult r;
   r.frames = folder.size();
   const fs::path in(in_dir);
-  if (options.to == "colmap") {
-    r.path = options.out.empty() ? (in / "colmap").string() : options.out;
-    r.tracks =
-        ExportColmap(folder, r.path, options.colmap_tracks, ParseColmapFormat(options.colmap_format, "colmap_format"));
-    r.points = r.tracks.points;
-  } else if (options.to == "nerfstudio") {
-    r.path = options.out.empty() ? (in / "transforms.json").string() : options.out;
-    ExportNerfstudio(folder, r.path);
-  } else if (options.to == "glb") {
-    r.path = options.out.empty() ? (in / "scene.glb").string() : options.out;
-    const GltfSceneSummary glb = ExportGltfScene(folder, r.path, options.glb_scene);
-    r.points = glb.points;
-    r.bytes = glb.bytes;
-  } else {
-    r.path = options.out.empty() ? (in / "points.ply").string() : options.out;
-    r.points = ExportPointCloud(folder, r.path, options.point_confidence_quantile, options.point_stride);
+  switch (options.to) {
+    case ExportTarget::kColmap:
+      r.path = options.out.empty() ? (in / "colmap").string() : options.out;
+      r.tracks = ExportColmap(folder, r.path, options.hand_off.colmap_tracks, options.hand_off.colmap_format);
+      r.points = r.tracks.points;
+      break;
+    case ExportTarget::kNerfstudio:
+      r.path = options.out.empty() ? (in / "transforms.json").string() : options.out;
+      ExportNerfstudio(folder, r.path);
+      break;
+    case ExportTarget::kGlb: {
+      r.path = options.out.empty() ? (in / "scene.glb").string() : options.out;
+      const GltfSceneSummary glb = ExportGltfScene(folder, r.path, options.hand_off.glb_scene);
+      r.points = glb.points;
+      r.bytes = glb.bytes;
+      break;
+    }
+    case ExportTarget::kPly:
+      r.path = options.out.empty() ? (in / "points.ply").string() : options.out;
+      r.points =
+          ExportPointCloud(folder, r.path, options.hand_off.point_confidence_quantile, options.hand_off.point_stride);
+      break;
   }
   return r;
 }

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "rrr/export/gltf_scene.h"
 #include "rrr/export/output_folder.h"
@@ -16,9 +17,12 @@
 
 namespace rrr {
 
-enum class ColmapFormat { kText, kBinary };
-// "text" / "binary"; InputError naming `field` otherwise.
-ColmapFormat ParseColmapFormat(const std::string& name, const std::string& field);
+enum class ColmapFormat { kText, kBinary };           // text (cameras.txt ...), binary (cameras.bin ...)
+const std::vector<std::string>& ColmapFormatNames();  // in enumerator order
+
+// What `rrr convert` makes (--to).
+enum class ExportTarget { kColmap, kNerfstudio, kPly, kGlb };  // colmap, nerfstudio, ply, glb
+const std::vector<std::string>& ExportTargetNames();           // in enumerator order
 
 // The tracked COLMAP model of the folder's frames (which need depth/ and conf/), written atomically
 // into `out_dir` (created). Image names are NNNNNN.png (the files of color/).
@@ -37,17 +41,25 @@ int64_t ExportNerfstudio(const OutputFolder& folder, const std::string& path);
 // voxels. Returns the point count.
 int64_t ExportPointCloud(const OutputFolder& folder, const std::string& path, double confidence_quantile, int stride);
 
+// How the hand-off files are made: one set of options, which `rrr reconstruct` holds as output.* and
+// `rrr convert` as its --set names (visited flat: colmap_format, colmap_tracks.*, point_*, glb_scene.*).
+struct HandOffOptions {
+  ColmapFormat colmap_format = ColmapFormat::kText;
+  TrackFusionOptions colmap_tracks;        // how the COLMAP points and their tracks are fused
+  double point_confidence_quantile = 0.5;  // points.ply: per frame, keep pixels whose confidence is >= this quantile
+  int point_stride = 2;                    // points.ply: unproject every N-th pixel in x and y
+  GltfSceneOptions glb_scene;              // what scene.glb holds
+  void Visit(OptionVisitor& v);
+  void Check(const std::string& prefix) const;  // errors name "<prefix><field>"
+};
+
 // `rrr convert`: one exporter run on a finished (or stopped) output folder.
 struct ConvertOptions {
-  std::string to;   // colmap | nerfstudio | ply | glb
-  std::string out;  // default: IN/colmap, IN/transforms.json, IN/points.ply, IN/scene.glb
-  std::string colmap_format = "text";
-  TrackFusionOptions colmap_tracks;
-  double point_confidence_quantile = 0.5;
-  int point_stride = 2;
-  GltfSceneOptions glb_scene;    // as output.glb_scene of rrr reconstruct
-  void Visit(OptionVisitor& v);  // the tunables (colmap_format, colmap_tracks.*, point_*, glb_scene.*)
-  void Check() const;
+  ExportTarget to = ExportTarget::kPly;
+  std::string out;          // default: IN/colmap, IN/transforms.json, IN/points.ply, IN/scene.glb
+  HandOffOptions hand_off;  // the tunables, as the run's output.* had them by default
+  void Visit(OptionVisitor& v) { hand_off.Visit(v); }
+  void Check() const { hand_off.Check(""); }
 };
 
 struct ConvertResult {

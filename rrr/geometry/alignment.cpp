@@ -8,20 +8,12 @@
 
 namespace rrr {
 
-AlignmentMode ParseAlignmentMode(const std::string& name) {
-  if (name == "sim3") return AlignmentMode::kSim3;
-  if (name == "se3") return AlignmentMode::kSE3;
-  if (name == "none") return AlignmentMode::kNone;
-  throw InputError("--align", "", "unknown alignment '" + name + "'", "sim3, se3 or none");
+const std::vector<std::string>& AlignmentModeNames() {
+  static const std::vector<std::string> names = {"sim3", "se3", "none"};
+  return names;
 }
 
-const char* AlignmentModeName(AlignmentMode mode) {
-  switch (mode) {
-    case AlignmentMode::kSim3: return "sim3";
-    case AlignmentMode::kSE3: return "se3";
-    default: return "none";
-  }
-}
+const char* AlignmentModeName(AlignmentMode mode) { return AlignmentModeNames().at(static_cast<size_t>(mode)).c_str(); }
 
 Sim3 UmeyamaAlignment(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
                       bool with_scale) {

@@ -7,6 +7,7 @@
 // coincident) is an error, as in evo, rather than a silently wrong transform.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -17,8 +18,8 @@ namespace rrr {
 
 enum class AlignmentMode { kSim3, kSE3, kNone };
 
-// Parses "sim3" / "se3" / "none" (InputError otherwise).
-AlignmentMode ParseAlignmentMode(const std::string& name);
+// "sim3", "se3", "none", in enumerator order (the options' spelling: rrr/core/options.h EnumField).
+const std::vector<std::string>& AlignmentModeNames();
 const char* AlignmentModeName(AlignmentMode mode);
 
 // target ~= result * source. Throws GeometryError-style InputError("alignment", ...) when

@@ -31,11 +31,10 @@
 
 #include "rrr/model/head_layers.h"
 #include "rrr/model/kv_cache.h"
+#include "rrr/model/network_modes.h"
 #include "rrr/model/rotary_embedding_2d.h"
 
 namespace rrr {
-
-enum class GlobalAttentionMode { kFull, kCausal };
 
 // How a global block's sequence is made of frames.
 struct FrameLayout {

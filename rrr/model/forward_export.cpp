@@ -108,7 +108,7 @@ Named MonoOutputs(const ForwardExportOptions& options, const ModelConfig& config
   if (images.size(2) != 3) throw InputError(options.inputs, "images", "not 3 channels", "(B, S, 3, H, W)");
   c10::InferenceMode inference;
   const torch_compat::ScopedStrictFloat32 strict_fp32;
-  const BfloatAutocast autocast(options.precision == "bf16", device);
+  const BfloatAutocast autocast(options.precision == NetworkPrecision::kBf16, device);
   const MonoDepthOutput o = network->forward(images);
   Named out;
   out.emplace_back("depth", o.depth);
@@ -128,10 +128,8 @@ void ForwardExportOptions::Check() const {
   RequireOption(!weights.empty(), "--weights", "is required", "a safetensors checkpoint");
   RequireOption(!inputs.empty(), "--inputs", "is required", "a safetensors input file");
   RequireOption(!out.empty(), "--out", "is required", "an output path");
-  RequireOneOf(attention, {"full", "causal"}, "--attention");
   RequireOption(frames >= 0, "--frames", "must be >= 0", "0 (all) or a view count");
   ParseForwardDevice(device);
-  RequireOneOf(precision, {"fp32", "bf16"}, "--precision");
 }
 
 std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const ForwardExportOptions& options) {
@@ -139,7 +137,7 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
   const ModelConfig config = LoadModelConfig(options.model_config);
   if (config.mono()) {
     const Named outputs = MonoOutputs(options, config);
-    SaveTensors(options.out, outputs, {{"producer", "rrr forward"}, {"family", config.family}});
+    SaveTensors(options.out, outputs, {{"producer", "rrr forward"}, {"family", ModelFamilyName(config.family)}});
     std::vector<std::pair<std::string, std::vector<int64_t>>> written;
     for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
     return written;
@@ -150,7 +148,7 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
   network->eval();
 
   const SafetensorsReader inputs(options.inputs);
-  const bool r3 = config.family == "r3";
+  const bool r3 = config.family == ModelFamily::kR3;
   const torch::Tensor images =
       ReadInput(inputs, r3 ? "images_imagenet_normalized" : "images", 5, options.frames).to(device);
   if (images.size(2) != 3) throw InputError(options.inputs, "images", "not 3 channels", "(B, S, 3, H, W)");
@@ -162,9 +160,9 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
 
   c10::InferenceMode inference;
   const torch_compat::ScopedStrictFloat32 strict_fp32;  // fp32 means fp32 on a GPU too (no TF32)
-  const BfloatAutocast autocast(options.precision == "bf16", device);
+  const BfloatAutocast autocast(options.precision == NetworkPrecision::kBf16, device);
   NetworkForwardOptions fo;
-  fo.attention = options.attention == "causal" ? GlobalAttentionMode::kCausal : GlobalAttentionMode::kFull;
+  fo.attention = options.attention;
   fo.compute_ray = !r3;  // R^3 discards the ray branch; DA3's references hold it
   fo.pairs = RelativePairSet::kAll;
   Named outputs;
@@ -185,11 +183,11 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
   outputs = ToHostFloat(std::move(outputs));
   SaveTensors(options.out, outputs,
               {{"producer", "rrr forward"},
-               {"attention", options.attention},
+               {"attention", GlobalAttentionModeNames().at(static_cast<size_t>(options.attention))},
                {"condition", options.condition ? "true" : "false"},
-               {"family", config.family},
+               {"family", ModelFamilyName(config.family)},
                {"device", options.device},
-               {"precision", options.precision}});
+               {"precision", NetworkPrecisionNames().at(static_cast<size_t>(options.precision))}});
   std::vector<std::pair<std::string, std::vector<int64_t>>> written;
   for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
   return written;

@@ -16,18 +16,20 @@
 #include <utility>
 #include <vector>
 
+#include "rrr/model/network_modes.h"
+
 namespace rrr {
 
 struct ForwardExportOptions {
-  std::string model_config;        // model.json / configs/model/*.yaml
-  std::string weights;             // safetensors checkpoint
-  std::string inputs;              // safetensors with the images (and conditioning poses)
-  std::string out;                 // safetensors to write
-  std::string attention = "full";  // full | causal
-  bool condition = false;          // DA3: also run with cond_extrinsics / cond_intrinsics (posecond/ keys)
-  int frames = 0;                  // use only the first `frames` views (0 = all)
-  std::string device = "cpu";      // cpu | cuda | cuda:N
-  std::string precision = "fp32";  // fp32 | bf16 (autocast on the device's backend)
+  std::string model_config;  // model.json / configs/model/*.yaml
+  std::string weights;       // safetensors checkpoint
+  std::string inputs;        // safetensors with the images (and conditioning poses)
+  std::string out;           // safetensors to write
+  GlobalAttentionMode attention = GlobalAttentionMode::kFull;
+  bool condition = false;      // DA3: also run with cond_extrinsics / cond_intrinsics (posecond/ keys)
+  int frames = 0;              // use only the first `frames` views (0 = all)
+  std::string device = "cpu";  // cpu | cuda | cuda:N
+  NetworkPrecision precision = NetworkPrecision::kFp32;
   void Check() const;
 };
 

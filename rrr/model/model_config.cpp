@@ -70,19 +70,29 @@ void CameraEncoderOptions::Check() const {
   RequireOption(num_heads > 0, "camera.encoder.num_heads", "must be positive", "> 0");
 }
 
+const std::vector<std::string>& CameraDecoderKindNames() {
+  static const std::vector<std::string> names = {"absolute", "relative", "none"};
+  return names;
+}
+
+const std::vector<std::string>& ModelFamilyNames() {
+  static const std::vector<std::string> names = {"da3", "r3", "da3_mono"};
+  return names;
+}
+
+const std::string& ModelFamilyName(ModelFamily family) { return ModelFamilyNames().at(static_cast<size_t>(family)); }
+
 void CameraOptions::Visit(OptionVisitor& v) {
-  v.Field("decoder", decoder, "absolute (DA3 CameraDec), relative (R^3 CameraDecRel) or none (da3_mono)");
+  v.EnumField("decoder", decoder, CameraDecoderKindNames(),
+              "absolute (DA3 CameraDec), relative (R^3 CameraDecRel) or none (da3_mono)");
   v.Section("encoder", encoder, "pose-conditioning camera encoder (DA3 only)");
 }
 
-void CameraOptions::Check() const {
-  RequireOneOf(decoder, {"absolute", "relative", "none"}, "camera.decoder");
-  encoder.Check();
-}
+void CameraOptions::Check() const { encoder.Check(); }
 
 void ModelConfig::Visit(OptionVisitor& v) {
-  v.Field("family", family,
-          "da3 (DepthAnything3Net + CameraDec), r3 (+ CameraDecRel) or da3_mono (DPT head, DA3-Metric / Mono)");
+  v.EnumField("family", family, ModelFamilyNames(),
+              "da3 (DepthAnything3Net + CameraDec), r3 (+ CameraDecRel) or da3_mono (DPT head, DA3-Metric / Mono)");
   v.Section("backbone", backbone, "DINOv2 backbone");
   v.Section("head", head, "DualDPT head (DPT for da3_mono)");
   v.Section("camera", camera, "camera decoder / encoder");
@@ -90,22 +100,25 @@ void ModelConfig::Visit(OptionVisitor& v) {
 }
 
 void ModelConfig::Check() const {
-  RequireOneOf(family, {"da3", "r3", "da3_mono"}, "family");
   backbone.Check();
   camera.Check();
-  const std::string fitting_decoder = family == "r3" ? "relative" : family == "da3" ? "absolute" : "none";
+  const CameraDecoderKind fitting_decoder = family == ModelFamily::kR3    ? CameraDecoderKind::kRelative
+                                            : family == ModelFamily::kDa3 ? CameraDecoderKind::kAbsolute
+                                                                          : CameraDecoderKind::kNone;
   RequireOption(camera.decoder == fitting_decoder, "camera.decoder",
-                "family " + family + " does not fit decoder " + camera.decoder,
+                "family " + ModelFamilyName(family) + " does not fit decoder " +
+                    CameraDecoderKindNames().at(static_cast<size_t>(camera.decoder)),
                 "da3 with absolute, r3 with relative, da3_mono with none");
   if (mono()) {
     RequireOption(!backbone.cross_frame(), "backbone.alt_start", "da3_mono networks have no cross-frame blocks", "-1");
     RequireOption(!head.ray_branch, "head.ray_branch", "the DPT head of da3_mono has no ray branch", "false");
   } else {
     RequireOption(backbone.cross_frame(), "backbone.alt_start",
-                  "family " + family + " needs the camera token and global blocks", "1 <= alt_start < depth");
+                  "family " + ModelFamilyName(family) + " needs the camera token and global blocks",
+                  "1 <= alt_start < depth");
   }
-  RequireOption(!(family != "da3" && camera.encoder.enabled()), "camera.encoder",
-                "only da3 networks have a camera encoder", "no encoder section for family " + family);
+  RequireOption(!(family != ModelFamily::kDa3 && camera.encoder.enabled()), "camera.encoder",
+                "only da3 networks have a camera encoder", "no encoder section for family " + ModelFamilyName(family));
   RequireOption(camera.encoder.num_heads == 0 || backbone.embed_dim % camera.encoder.num_heads == 0,
                 "camera.encoder.num_heads", "must divide embed_dim", "a divisor of embed_dim");
   RequireOption(backbone.out_layers.size() == 4, "backbone.out_layers", "the DPT heads take exactly four out layers",

@@ -66,22 +66,39 @@ struct CameraEncoderOptions {
   void Check() const;
 };
 
+// The camera decoder a network carries (camera.decoder: absolute, relative, none).
+enum class CameraDecoderKind {
+  kAbsolute,  // DA3's CameraDec: one absolute pose per view
+  kRelative,  // R^3's CameraDecRel: the pair head's relative poses
+  kNone,      // da3_mono: no camera decoder
+};
+const std::vector<std::string>& CameraDecoderKindNames();  // in enumerator order
+
+// The network family (family: da3, r3, da3_mono).
+enum class ModelFamily {
+  kDa3,      // DepthAnything3Net + CameraDec
+  kR3,       // the same with CameraDecRel
+  kDa3Mono,  // per-frame backbone + DPT head with a sky head (DA3-Metric / Mono)
+};
+const std::vector<std::string>& ModelFamilyNames();  // in enumerator order
+const std::string& ModelFamilyName(ModelFamily family);
+
 struct CameraOptions {
-  std::string decoder = "absolute";  // absolute (DA3 CameraDec) | relative (R^3 CameraDecRel)
+  CameraDecoderKind decoder = CameraDecoderKind::kAbsolute;
   CameraEncoderOptions encoder;
   void Visit(OptionVisitor& v);
   void Check() const;
 };
 
 struct ModelConfig {
-  std::string family = "da3";  // da3 | r3 | da3_mono
+  ModelFamily family = ModelFamily::kDa3;
   BackboneOptions backbone;
   DualDptOptions head;  // features, out_channels, last_features, ray_branch
   CameraOptions camera;
   std::string weights_prefix = "model.";  // key prefix of the checkpoint files
 
-  bool relative() const { return camera.decoder == "relative"; }
-  bool mono() const { return family == "da3_mono"; }
+  bool relative() const { return camera.decoder == CameraDecoderKind::kRelative; }
+  bool mono() const { return family == ModelFamily::kDa3Mono; }
   void Visit(OptionVisitor& v);
   void Check() const;  // also fills the head's derived fields (dim_in, patch_size)
 };

@@ -43,8 +43,8 @@ MonoDepthNetworkImpl::MonoDepthNetworkImpl(const ModelConfig& config, const torc
     : config_(config) {
   config_.Check();
   if (!config_.mono()) {
-    throw InputError("model config", "family", "MonoDepthNetwork builds the da3_mono family, not " + config_.family,
-                     "da3_mono");
+    throw InputError("model config", "family",
+                     "MonoDepthNetwork builds the da3_mono family, not " + ModelFamilyName(config_.family), "da3_mono");
   }
   config_.head.dim_in = config_.backbone.feature_dim();
   config_.head.patch_size = config_.backbone.patch_size;

@@ -23,23 +23,24 @@ bool IsTiedAuxCopy(const std::string& name) {
   return rest.size() > 4 && rest[0] >= '1' && rest[0] <= '3' && rest.compare(1, 3, ".2.") == 0;
 }
 
-torch::Dtype DtypeOf(const std::string& dtype) {
-  if (dtype == "f16") return torch::kFloat16;
-  if (dtype == "bf16") return torch::kBFloat16;
+torch::Dtype DtypeOf(ExportDtype dtype) {
+  switch (dtype) {
+    case ExportDtype::kF16: return torch::kFloat16;
+    case ExportDtype::kBf16: return torch::kBFloat16;
+    case ExportDtype::kF32: break;
+  }
   return torch::kFloat32;
 }
 
 }  // namespace
 
-void CheckExportDtype(const std::string& dtype, const std::string& source) {
-  if (dtype != "f32" && dtype != "f16" && dtype != "bf16") {
-    throw InputError(source, "dtype", "unknown dtype '" + dtype + "'", "f32, f16 or bf16");
-  }
+const std::vector<std::string>& ExportDtypeNames() {
+  static const std::vector<std::string> names = {"f32", "f16", "bf16"};
+  return names;
 }
 
 int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& config, const std::string& path,
-                      const std::string& dtype, int input_width, int input_height) {
-  CheckExportDtype(dtype, path);
+                      ExportDtype dtype, int input_width, int input_height) {
   torch::NoGradGuard no_grad;
   std::vector<std::pair<std::string, torch::Tensor>> tensors;
   for (const auto& item : network.named_parameters(/*recurse=*/true)) {
@@ -47,8 +48,9 @@ int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& confi
     tensors.emplace_back("da3." + item.key(), item.value().detach().to(torch::kCPU, DtypeOf(dtype)).contiguous());
   }
   ModelConfig copy = config;
-  std::map<std::string, std::string> metadata = {
-      {"format", "pt"}, {"rrr_model_config", ToYaml(copy)}, {"rrr_dtype", dtype}};
+  std::map<std::string, std::string> metadata = {{"format", "pt"},
+                                                 {"rrr_model_config", ToYaml(copy)},
+                                                 {"rrr_dtype", ExportDtypeNames().at(static_cast<size_t>(dtype))}};
   if (input_width > 0 && input_height > 0) {
     metadata["rrr_input_size"] = std::to_string(input_width) + "x" + std::to_string(input_height);
   }

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace torch::nn {
 class Module;
@@ -22,13 +23,14 @@ namespace rrr {
 
 struct ModelConfig;
 
-// "f32", "f16" or "bf16"; InputError naming `source` otherwise.
-void CheckExportDtype(const std::string& dtype, const std::string& source);
+// The stored dtype of exported weights (f32, f16, bf16; metadata rrr_dtype).
+enum class ExportDtype { kF32, kF16, kBf16 };
+const std::vector<std::string>& ExportDtypeNames();  // in enumerator order
 
 // Writes `network`'s parameters (see the header comment) atomically to `path` in `dtype`; a
 // training input size (> 0) is recorded as `rrr_input_size` = "WxH", the size evaluation defaults
 // to. Returns the number of tensors written.
 int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& config, const std::string& path,
-                      const std::string& dtype = "f32", int input_width = 0, int input_height = 0);
+                      ExportDtype dtype = ExportDtype::kF32, int input_width = 0, int input_height = 0);
 
 }  // namespace rrr

@@ -15,7 +15,7 @@ MetricDepthNetwork::MetricDepthNetwork(const std::string& checkpoint, const std:
   const ModelConfig config = ResolveMonoModelConfig(checkpoint, model_config);
   if (!config.mono()) {
     throw InputError(model_config.empty() ? checkpoint : model_config, "family",
-                     "'" + config.family + "' is not a metric-depth network", "da3_mono (DA3-Metric)");
+                     "'" + ModelFamilyName(config.family) + "' is not a metric-depth network", "da3_mono (DA3-Metric)");
   }
   network_ = std::make_shared<MonoDepthNetworkImpl>(config, torch::TensorOptions().device(torch::Device(device)));
   MonoDepthNetwork holder(network_);

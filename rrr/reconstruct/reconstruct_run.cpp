@@ -23,7 +23,7 @@ void ReconstructRunOptions::Visit(OptionVisitor& v) {
   v.Field("checkpoint", checkpoint, "R^3 safetensors checkpoint");
   v.Field("model_config", model_config, "model config file (empty = the checkpoint's stored config, else R^3-Large)");
   v.Field("out_dir", out_dir, "output folder");
-  v.Field("mode", mode, "stream or full");
+  v.EnumField("mode", mode, ReconstructionModeNames(), "stream or full");
   v.Field("preset", preset, "stream preset (or YAML file) the stream.* options started from");
   v.Section("input", input_options);
   v.Section("reconstructor", reconstructor);
@@ -35,7 +35,6 @@ void ReconstructRunOptions::Check() const {
   RequireOption(!input.empty(), "input", "missing", "an image folder, a video or a .safetensors file");
   RequireOption(!checkpoint.empty(), "checkpoint", "missing", "a safetensors checkpoint");
   RequireOption(!out_dir.empty(), "out_dir", "missing", "an output folder");
-  RequireOneOf(mode, {"stream", "full"}, "mode");
   input_options.Check();
   reconstructor.Check();
   output.Check();
@@ -94,7 +93,7 @@ std::string FirstOptionDifference(const ReconstructRunOptions& current, const st
 
 // What --resume needs of out_dir; InputError saying why a run cannot be resumed.
 std::unique_ptr<SafetensorsReader> OpenResumeState(const ReconstructRunOptions& options) {
-  if (options.mode != "stream") {
+  if (options.mode != ReconstructionMode::kStream) {
     throw InputError("--resume", "mode",
                      "full-context mode runs the whole clip in one forward and keeps no partial state",
                      "a stream-mode run");
@@ -165,7 +164,8 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   auto network = LoadReconstructionNetwork(options.checkpoint, options.model_config, options.reconstructor.device);
   const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string resume_dir = ResumeDirectory(options.out_dir);
-  const bool resumable = options.mode == "stream" && options.output.resume_interval_s >= 0.0 && !live;
+  const bool resumable =
+      options.mode == ReconstructionMode::kStream && options.output.resume_interval_s >= 0.0 && !live;
   if (!options.resume) {
     // A fresh run: a resume state left in the folder by an earlier run is not this run's.
     std::error_code ignored;
@@ -187,7 +187,7 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   std::vector<int64_t> final_keyframes;
   StreamSummary summary;
   bool keep_resume_state = false;
-  if (options.mode == "stream") {
+  if (options.mode == ReconstructionMode::kStream) {
     Reconstructor reconstructor(network, options.stream, options.reconstructor);
     report.device = reconstructor.DeviceName();
     RunStats stats(options.output.stats_every, report.device);

@@ -14,6 +14,7 @@
 
 #include "rrr/core/options.h"
 #include "rrr/reconstruct/frame_source.h"
+#include "rrr/reconstruct/reconstruction_mode.h"
 #include "rrr/reconstruct/reconstruction_writer.h"
 #include "rrr/reconstruct/reconstructor.h"
 #include "rrr/stream/stream_options.h"
@@ -21,11 +22,11 @@
 namespace rrr {
 
 struct ReconstructRunOptions {
-  std::string input;             // image folder, video file or .safetensors file
-  std::string checkpoint;        // R^3 safetensors checkpoint
-  std::string model_config;      // model config (YAML / JSON); empty = R^3-Large
-  std::string out_dir;           // output folder
-  std::string mode = "stream";   // stream | full
+  std::string input;         // image folder, video file or .safetensors file
+  std::string checkpoint;    // R^3 safetensors checkpoint
+  std::string model_config;  // model config (YAML / JSON); empty = R^3-Large
+  std::string out_dir;       // output folder
+  ReconstructionMode mode = ReconstructionMode::kStream;
   std::string preset = "paper";  // stream preset name or YAML file the stream.* options start from
   FrameSourceOptions input_options;
   ReconstructorOptions reconstructor;

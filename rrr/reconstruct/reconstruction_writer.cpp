@@ -81,15 +81,10 @@ void WriterOptions::Visit(OptionVisitor& v) {
   v.Field("cameras", cameras, "write camera/NNNNNN.npz");
   v.Field("points", points, "write points.ply");
   v.Field("colmap", colmap, "write the colmap/ model with tracks (needs output.depth and output.cameras)");
-  v.Field("colmap_format", colmap_format, "text (cameras.txt ...) or binary (cameras.bin ...)");
-  v.Section("colmap_tracks", colmap_tracks, "fusion of the COLMAP points and their tracks");
   v.Field("nerfstudio", nerfstudio, "write transforms.json (needs output.cameras and output.color)");
   v.Field("pictures", pictures, "write depth_vis/ and conf_vis/NNNNNN.png (viridis) and trajectory.png");
   v.Field("glb", glb, "write scene.glb (glTF: points.ply's points, camera frustums, trajectory)");
-  v.Section("glb_scene", glb_scene, "what scene.glb holds");
-  v.Field("point_confidence_quantile", point_confidence_quantile,
-          "per frame, keep pixels whose confidence is at least this quantile (0 keeps all)");
-  v.Field("point_stride", point_stride, "unproject every N-th pixel in x and y");
+  hand_off.Visit(v);
   v.Field("voxel_size", voxel_size, "average the points per voxel of this size (0 = off)");
   v.Field("stats_every", stats_every, "a run_stats.jsonl line every N frames (0 = none)");
   v.Field("progress", progress, "progress bar on a terminal");
@@ -98,9 +93,7 @@ void WriterOptions::Visit(OptionVisitor& v) {
 }
 
 void WriterOptions::Check() const {
-  RequireOption(point_confidence_quantile >= 0.0 && point_confidence_quantile < 1.0, "output.point_confidence_quantile",
-                "out of range", "a value in [0, 1)");
-  RequireOption(point_stride >= 1, "output.point_stride", "must be at least 1", "an integer >= 1");
+  hand_off.Check("output.");
   RequireOption(voxel_size >= 0.0 && std::isfinite(voxel_size), "output.voxel_size", "must not be negative",
                 "0 (off) or a positive size");
   RequireOption(stats_every >= 0, "output.stats_every", "must not be negative", "an integer >= 0");
@@ -110,10 +103,7 @@ void WriterOptions::Check() const {
                 "output.colmap=false, or the depth maps and cameras its tracks are made from");
   RequireOption(!nerfstudio || (cameras && color), "output.nerfstudio", "needs output.cameras and output.color",
                 "output.nerfstudio=false, or the cameras and images transforms.json points to");
-  ParseColmapFormat(colmap_format, "output.colmap_format");
-  colmap_tracks.Check("output.colmap_tracks.");
   RequireOption(!glb || cameras, "output.glb", "needs output.cameras", "output.glb=false, or the cameras it draws");
-  glb_scene.Check("output.glb_scene.");
 }
 
 std::string ResumeDirectory(const std::string& out_dir) { return (fs::path(out_dir) / "resume").string(); }
@@ -449,7 +439,7 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   if (m.ply) {
     ForEachConfidentPoint(
         f.depth.data(), f.confidence.data(), f.color.pixels.data(), f.width, f.height, f.intrinsics, f.world_from_cam,
-        m.options.point_confidence_quantile, m.options.point_stride,
+        m.options.hand_off.point_confidence_quantile, m.options.hand_off.point_stride,
         [&](const Eigen::Vector3d& x, const std::array<uint8_t, 3>& rgb, float c) { m.AddPoint(x, rgb, c); });
   }
   ++m.summary.frames_written;
@@ -526,15 +516,14 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
   if ((m.options.colmap || m.options.nerfstudio || m.options.glb) && m.summary.frames_written > 0) {
     const OutputFolder folder(m.dir.string(), m.summary.frames_written);
     if (m.options.colmap) {
-      const TrackFusionSummary tracks =
-          ExportColmap(folder, (m.dir / "colmap").string(), m.options.colmap_tracks,
-                       ParseColmapFormat(m.options.colmap_format, "output.colmap_format"));
+      const TrackFusionSummary tracks = ExportColmap(
+          folder, (m.dir / "colmap").string(), m.options.hand_off.colmap_tracks, m.options.hand_off.colmap_format);
       RRR_LOG(kInfo) << "colmap/: " << tracks.points << " points with tracks, mean track length "
                      << tracks.mean_track_length << ", mean reprojection error " << tracks.mean_reprojection_error
                      << " px";
     }
     if (m.options.nerfstudio) ExportNerfstudio(folder, (m.dir / "transforms.json").string());
-    if (m.options.glb) ExportGltfScene(folder, (m.dir / "scene.glb").string(), m.options.glb_scene);
+    if (m.options.glb) ExportGltfScene(folder, (m.dir / "scene.glb").string(), m.options.hand_off.glb_scene);
   }
   if (m.options.pictures && m.summary.frames_written > 0) {
     ExportTrajectoryPicture(m.dir.string(), (m.dir / "trajectory.png").string());

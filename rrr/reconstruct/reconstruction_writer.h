@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "rrr/core/options.h"
+#include "rrr/export/exporters.h"
 #include "rrr/export/gltf_scene.h"
 #include "rrr/export/track_fusion.h"
 #include "rrr/reconstruct/frame_source.h"
@@ -28,22 +29,20 @@
 namespace rrr {
 
 struct WriterOptions {
-  bool color = true;                       // color/NNNNNN.png
-  bool depth = true;                       // depth/NNNNNN.npy and conf/NNNNNN.npy
-  bool cameras = true;                     // camera/NNNNNN.npz
-  bool points = true;                      // points.ply
-  bool colmap = true;                      // colmap/ model with tracks, made at the end from the per-frame files
-  std::string colmap_format = "text";      // text (*.txt) or binary (*.bin)
-  TrackFusionOptions colmap_tracks;        // how the COLMAP points and their tracks are fused
-  bool nerfstudio = true;                  // transforms.json (nerfstudio / gsplat cameras)
-  bool pictures = true;                    // depth_vis/ and conf_vis/NNNNNN.png, trajectory.png
-  bool glb = true;                         // scene.glb: points, camera frustums, trajectory (glTF)
-  GltfSceneOptions glb_scene;              // what scene.glb holds
-  double point_confidence_quantile = 0.5;  // per frame, keep pixels whose confidence is >= this quantile
-  int point_stride = 2;                    // unproject every N-th pixel in x and y
-  double voxel_size = 0.0;                 // > 0: average points per voxel of this size (model units) before writing
-  int stats_every = 10;                    // a run_stats.jsonl line every N frames (0 = none)
-  bool progress = true;                    // a progress bar on stderr when it is a terminal
+  bool color = true;       // color/NNNNNN.png
+  bool depth = true;       // depth/NNNNNN.npy and conf/NNNNNN.npy
+  bool cameras = true;     // camera/NNNNNN.npz
+  bool points = true;      // points.ply
+  bool colmap = true;      // colmap/ model with tracks, made at the end from the per-frame files
+  bool nerfstudio = true;  // transforms.json (nerfstudio / gsplat cameras)
+  bool pictures = true;    // depth_vis/ and conf_vis/NNNNNN.png, trajectory.png
+  bool glb = true;         // scene.glb: points, camera frustums, trajectory (glTF)
+  // How points.ply, colmap/ and scene.glb are made (output.colmap_format, output.colmap_tracks.*,
+  // output.point_*, output.glb_scene.*; `rrr convert` takes the same names).
+  HandOffOptions hand_off;
+  double voxel_size = 0.0;  // > 0: average points per voxel of this size (model units) before writing
+  int stats_every = 10;     // a run_stats.jsonl line every N frames (0 = none)
+  bool progress = true;     // a progress bar on stderr when it is a terminal
   // Resume snapshots (`rrr reconstruct --resume`): at most this many seconds of run time between
   // two (0 = after every frame; negative = none, and the run cannot be resumed). The aggregate
   // files are then streamed into resume/*.part instead of pid-named temporaries.

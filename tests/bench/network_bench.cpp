@@ -314,7 +314,7 @@ int main(int argc, char** argv) {
   net->eval();
   out["build_and_init_s"] = Seconds(t_build, Clock::now());
   if (!checkpoint_path.empty()) {
-    ExportWeights(*net, config, checkpoint_path, "f32", width, height);
+    ExportWeights(*net, config, checkpoint_path, ExportDtype::kF32, width, height);
     std::printf("wrote %s (the random network, input size %dx%d)\n", checkpoint_path.c_str(), width, height);
   }
   const FlopModel flops{config, height / p, width / p};

@@ -73,6 +73,14 @@ TEST(Cli, EvalTrajTableAndAlignmentModes) {
   const auto se3 = RunRrr("eval-traj " + files + " --align se3 --json");
   ASSERT_EQ(se3.exit_code, 0) << se3.err;
   EXPECT_EQ(nlohmann::json::parse(se3.out)["scale"].get<double>(), 1.0);
+  EXPECT_EQ(nlohmann::json::parse(se3.out)["align"].get<std::string>(), "se3");
+  // An enum option takes only its names; the error lists them and --help shows them with the default.
+  const auto bad = RunRrr("eval-traj " + files + " --align affine");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("affine"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("sim3"), std::string::npos) << bad.err;
+  const auto help = RunRrr("eval-traj --help");
+  EXPECT_NE(help.out.find("{sim3,se3,none}=sim3"), std::string::npos) << help.out;
 }
 
 TEST(Cli, BadInputExitsNonZeroWithAMessageOnStderr) {

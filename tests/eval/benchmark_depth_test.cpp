@@ -68,7 +68,7 @@ TEST(DepthBenchmark, BonnSubsetAndKnownOverestimateWithoutAlignment) {
   }
   WriteDepthPrediction(tmp.Sub("pred/rgbd_bonn_balloon2"), pred);
   DepthBenchmarkOptions o = DepthBenchmarkPreset("bonn_depth");
-  o.depth.align = "none";
+  o.depth.align = DepthAlignment::kNone;
   const DepthBenchmarkResult r = RunDepthBenchmark("bonn_depth", o, tmp.Sub("data"), tmp.Sub("pred"));
   const DepthMetrics& m = r.evaluation.average;
   EXPECT_EQ(m.num_frames, 3);

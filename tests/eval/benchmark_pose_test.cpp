@@ -98,7 +98,7 @@ TEST(PoseBenchmark, KnownOffsetWithoutAlignmentScoresItsLength) {
   }
   WritePrediction(tmp.Sub("pred/rgbd_dataset_freiburg3_walking_xyz"), shifted, true);
   PoseBenchmarkOptions o = PoseBenchmarkPreset("tum_dynamics_pose");
-  o.metrics.align = "none";
+  o.metrics.align = AlignmentMode::kNone;
   const PoseBenchmarkResult r = RunPoseBenchmark("tum_dynamics_pose", o, tmp.Sub("data"), tmp.Sub("pred"));
   ASSERT_EQ(r.num_evaluated, 1u);
   EXPECT_EQ(r.ate, 0.5);

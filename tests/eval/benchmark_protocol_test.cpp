@@ -64,14 +64,14 @@ TEST(PaperProtocol, CheckpointRunsStreamAsThePaperDoes) {
 TEST(PaperProtocol, BenchmarkDefaults) {
   // Video depth: "under per-sequence median scale alignment".
   for (const std::string& name : DepthBenchmarkNames())
-    EXPECT_EQ(DepthBenchmarkPreset(name).depth.align, "median") << name;
+    EXPECT_EQ(DepthBenchmarkPreset(name).depth.align, DepthAlignment::kMedian) << name;
   // Point maps: "uniform keyframe sampling (strides 200 and 100)" for 7-Scenes and NRGBD.
   EXPECT_EQ(PointmapBenchmarkPreset("sevenscenes_pointmap").kf_every, 200);
   EXPECT_EQ(PointmapBenchmarkPreset("nrgbd_pointmap").kf_every, 100);
   // DL3DV: "a random subset of 25 scenes", Sim(3) ATE.
   const PoseBenchmarkOptions dl3dv = PoseBenchmarkPreset("dl3dv_pose");
   EXPECT_EQ(dl3dv.sample_sequences, 25);
-  EXPECT_EQ(dl3dv.metrics.align, "sim3");
+  EXPECT_EQ(dl3dv.metrics.align, AlignmentMode::kSim3);
   // Robustness: N_c / N_n / 10 trials as stated, and a clean prefix that covers the gate's calibration.
   const RobustnessBenchmarkOptions eth3d = RobustnessBenchmarkPreset("eth3d_robustness");
   EXPECT_EQ(eth3d.num_clean, 14);
@@ -91,8 +91,8 @@ TEST(PaperProtocol, Cut3rConfigsChangeOnlyTheirProtocolField) {
   for (const std::string& name : DepthBenchmarkNames()) {
     DepthBenchmarkOptions cut3r = DepthBenchmarkPreset(name);
     LoadOptionsFile(cut3r, kConfigs + "cut3r/" + name + ".yaml");
-    EXPECT_EQ(cut3r.depth.align, "scale") << name;  // CUT3R run.sh: --align scale
-    cut3r.depth.align = "median";
+    EXPECT_EQ(cut3r.depth.align, DepthAlignment::kScale) << name;  // CUT3R run.sh: --align scale
+    cut3r.depth.align = DepthAlignment::kMedian;
     DepthBenchmarkOptions paper = DepthBenchmarkPreset(name);
     EXPECT_EQ(ToYaml(cut3r), ToYaml(paper)) << name;
   }

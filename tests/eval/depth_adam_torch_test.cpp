@@ -46,7 +46,7 @@ TEST(DepthMetricsTorchParity, ScaleShiftEqualsTorchAdamLoop) {
     previous = value;
   }
   DepthEvalOptions eval_options;
-  eval_options.align = "scale-shift";
+  eval_options.align = DepthAlignment::kScaleShift;
   eval_options.max_depth = 70.0;
   eval_options.clip_pred = 70.0;
   const DepthEvaluation evaluation = EvaluateDepthFolders(dir + "/pred", dir + "/gt", eval_options);

@@ -35,7 +35,7 @@ TEST(DepthMetrics, ReproducesNumpyReferenceBothModes) {
   const nlohmann::json reference = nlohmann::json::parse(ReadFileToString(kDataDir + "/reference.json"));
   for (const std::string mode : {"median", "scale"}) {
     DepthEvalOptions options;
-    options.align = mode;
+    SetOption(VisitOf(options), "align", mode);
     options.max_depth = 70.0;
     options.clip_pred = 70.0;
     const DepthEvaluation evaluation = EvaluateDepthFolders(kDataDir + "/pred", kDataDir + "/gt", options);
@@ -66,7 +66,7 @@ TEST(DepthMetrics, IdenticalPredictionScoresIdealInEveryMode) {
   const DepthMap gt = MakeMap(2, 3, {1.0, 2.0, 3.0, 4.5, 0.0, 80.0});
   for (const std::string mode : {"none", "median", "scale", "scale-shift"}) {
     DepthEvalOptions options;
-    options.align = mode;
+    SetOption(VisitOf(options), "align", mode);
     options.max_depth = 70.0;
     const DepthMetrics m = EvaluateDepthSequence({gt}, {gt}, options);
     EXPECT_EQ(m.num_valid, 4) << mode;  // 0 and 80 (>= 70) are invalid
@@ -83,7 +83,7 @@ TEST(DepthMetrics, KnownPerturbationMatchesAnalyticValues) {
   std::vector<double> p;
   for (double v : g) p.push_back(1.1 * v);
   DepthEvalOptions options;
-  options.align = "none";
+  options.align = DepthAlignment::kNone;
   DepthMetrics m = EvaluateDepthSequence({MakeMap(1, 4, p)}, {MakeMap(1, 4, g)}, options);
   EXPECT_NEAR(m.abs_rel, 0.1, 1e-15);
   EXPECT_NEAR(m.sq_rel, 0.01 * 15.0 / 4.0, 1e-15);
@@ -98,12 +98,12 @@ TEST(DepthMetrics, KnownPerturbationMatchesAnalyticValues) {
   EXPECT_EQ(m.delta_1_25, 0.0);
   EXPECT_EQ(m.delta_1_25_2, 1.0);
   // Median alignment removes a global scale exactly; the lower middle of 4 values is the 2nd.
-  options.align = "median";
+  options.align = DepthAlignment::kMedian;
   m = EvaluateDepthSequence({MakeMap(1, 4, p)}, {MakeMap(1, 4, g)}, options);
   EXPECT_NEAR(m.scale, 2.0 / 2.6, 1e-15);
   EXPECT_NEAR(m.abs_rel, 0.0, 1e-15);
   // Post-alignment clip: values above the cap are clamped (8 * 1.3 -> 5 against gt 8).
-  options.align = "none";
+  options.align = DepthAlignment::kNone;
   options.clip_pred = 5.0;
   m = EvaluateDepthSequence({MakeMap(1, 4, p)}, {MakeMap(1, 4, g)}, options);
   EXPECT_NEAR(m.abs_rel, (0.3 * 2 + 0.25 + 3.0 / 8.0) / 4.0, 1e-15);
@@ -124,7 +124,7 @@ TEST(DepthMetrics, ScaleShiftRecoversAffineOffsetAndStopsEarly) {
     g.push_back(2.0 * p.back() + 0.5);
   }
   DepthEvalOptions options;
-  options.align = "scale-shift";
+  options.align = DepthAlignment::kScaleShift;
   options.adam_lr = 1e-2;  // a larger step than CUT3R's so that 1000 steps get there
   const DepthMetrics m = EvaluateDepthSequence({MakeMap(1, 200, p)}, {MakeMap(1, 200, g)}, options);
   EXPECT_NEAR(m.scale, 2.0, 0.02);
@@ -165,7 +165,7 @@ TEST(DepthMetrics, MultiSequenceAverageIsPixelWeighted) {
   WriteNpy((dir.path() / "gt/seq_b/000000.npy").string(), MakeNpyFloat32({2, 3}, gb));
   WriteNpy((dir.path() / "pred/seq_b/000000.npy").string(), MakeNpyFloat32({2, 3}, pb));
   DepthEvalOptions options;
-  options.align = "none";
+  options.align = DepthAlignment::kNone;
   const DepthEvaluation e = EvaluateDepthFolders((dir.path() / "pred").string(), (dir.path() / "gt").string(), options);
   ASSERT_EQ(e.sequences.size(), 2u);
   EXPECT_EQ(e.sequences[0].name, "seq_a");
@@ -184,7 +184,7 @@ TEST(DepthMetrics, ResizesPredictionBicubicallyToGtSize) {
   WriteNpy((dir.path() / "pred/000000.npy").string(), MakeNpyFloat32({4, 6}, pred.data()));
   WriteNpy((dir.path() / "gt/000000.npy").string(), MakeNpyFloat32({8, 12}, gt.data()));
   DepthEvalOptions options;
-  options.align = "none";
+  options.align = DepthAlignment::kNone;
   const DepthEvaluation e = EvaluateDepthFolders((dir.path() / "pred").string(), (dir.path() / "gt").string(), options);
   EXPECT_EQ(e.average.num_valid, 96);
   EXPECT_NEAR(e.average.abs_rel, 0.0, 1e-6);
@@ -205,8 +205,7 @@ TEST(DepthMetrics, RejectsBadInput) {
   const float zeros[2] = {0.f, 0.f};
   WriteNpy((dir.path() / "gt/000000.npy").string(), MakeNpyFloat32({1, 2}, zeros));
   EXPECT_THROW(EvaluateDepthFolders(pred, gtd, options), InputError);  // no valid pixel
-  options.align = "mean";
-  EXPECT_THROW(options.Check(), InputError);
+  EXPECT_THROW(SetOption(VisitOf(options), "align", "mean"), InputError);
   EXPECT_THROW(EvaluateDepthFolders(pred, (dir.path() / "nothing").string(), DepthEvalOptions()), InputError);
 }
 

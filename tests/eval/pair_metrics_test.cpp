@@ -88,7 +88,7 @@ TEST(ConfidenceBins, EqualCountBinsInAscendingConfidence) {
     p.trans_dir_err_deg = k == 6 ? std::nan("") : 20.0 - 2 * k;
     pairs.push_back(p);
   }
-  const std::vector<ConfidenceBin> rot = BinErrorsByConfidence(pairs, "rotation", 3);
+  const std::vector<ConfidenceBin> rot = BinErrorsByConfidence(pairs, PairComponent::kRotation, 3);
   ASSERT_EQ(rot.size(), 3u);
   EXPECT_EQ(rot[0].count, 3);
   EXPECT_EQ(rot[1].count, 2);
@@ -99,15 +99,14 @@ TEST(ConfidenceBins, EqualCountBinsInAscendingConfidence) {
   EXPECT_DOUBLE_EQ(rot[0].err_median_deg, 9.0);
   EXPECT_DOUBLE_EQ(rot[2].err_mean_deg, 4.5);  // 5, 4
   EXPECT_DOUBLE_EQ(rot[2].conf_mean, (0.1 * 6 + 0.1 * 7) / 2);
-  const std::vector<ConfidenceBin> trans = BinErrorsByConfidence(pairs, "translation", 3);
+  const std::vector<ConfidenceBin> trans = BinErrorsByConfidence(pairs, PairComponent::kTranslation, 3);
   ASSERT_EQ(trans.size(), 3u);
   EXPECT_EQ(trans[0].count + trans[1].count + trans[2].count, 6);
   EXPECT_DOUBLE_EQ(trans[2].err_mean_deg, 11.0);  // ranks 4, 5: 12, 10
   // More bins than pairs: one pair per bin.
-  EXPECT_EQ(BinErrorsByConfidence(pairs, "rotation", 50).size(), 7u);
-  EXPECT_TRUE(BinErrorsByConfidence({}, "rotation", 4).empty());
-  EXPECT_THROW(BinErrorsByConfidence(pairs, "rotation", 0), InputError);
-  EXPECT_THROW(BinErrorsByConfidence(pairs, "depth", 3), InputError);
+  EXPECT_EQ(BinErrorsByConfidence(pairs, PairComponent::kRotation, 50).size(), 7u);
+  EXPECT_TRUE(BinErrorsByConfidence({}, PairComponent::kRotation, 4).empty());
+  EXPECT_THROW(BinErrorsByConfidence(pairs, PairComponent::kRotation, 0), InputError);
   const std::string csv = ConfidenceBinsCsv(rot, trans);
   EXPECT_EQ(csv.rfind("component,bin,count,conf_min,conf_max,conf_mean,err_mean_deg,err_median_deg\n", 0), 0u);
   EXPECT_NE(csv.find("rotation,0,3,0.1,0.3,0.2,9,9\n"), std::string::npos) << csv;

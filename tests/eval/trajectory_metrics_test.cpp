@@ -67,11 +67,11 @@ TEST(TrajectoryMetrics, AlignmentModesOnAnExactlyTransformedCopy) {
   // A rigid offset: se3 removes it exactly, none reports its size.
   const Sim3 rigid(1.0, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.3, 0.4, 0.0));
   const Trajectory shifted = TransformedCopy(gt, rigid);
-  options.align = "se3";
+  options.align = AlignmentMode::kSE3;
   m = EvaluateTrajectory(gt, shifted, options);
   EXPECT_LT(m.ate.rmse, 1e-12);
   EXPECT_EQ(m.alignment.scale(), 1.0);
-  options.align = "none";
+  options.align = AlignmentMode::kNone;
   m = EvaluateTrajectory(gt, shifted, options);
   EXPECT_NEAR(m.ate.rmse, 0.5, 1e-12);
   EXPECT_NEAR(m.ate.max, 0.5, 1e-12);
@@ -118,8 +118,7 @@ TEST(TrajectoryMetrics, BadInputsAreClearErrors) {
   Trajectory nan_pose = gt;
   nan_pose.world_from_cam[2].translation().x() = NAN;
   EXPECT_THROW(EvaluateTrajectory(gt, nan_pose, options), InputError);
-  options.align = "affine";
-  EXPECT_THROW(EvaluateTrajectory(gt, gt, options), InputError);
+  EXPECT_THROW(SetOption(VisitOf(options), "align", "affine"), InputError);  // names only at the boundary
   try {
     options = TrajectoryMetricsOptions();
     EvaluateTrajectory(gt, est, options, "gt.txt", "est.txt");

@@ -13,6 +13,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
+#include "rrr/core/options.h"
 #include "rrr/io/colmap_model.h"
 #include "rrr/io/image_io.h"
 #include "rrr/io/npy.h"
@@ -130,26 +131,33 @@ TEST(Exporters, ConvertWritesEachHandOffWhereTheRunWouldHave) {
   PlaneScene scene(4);
   WriteFolder(f.dir, scene);
   ConvertOptions o;
-  o.to = "ply";
-  o.point_confidence_quantile = 0.0;
+  o.to = ExportTarget::kPly;
+  o.hand_off.point_confidence_quantile = 0.0;
   ConvertResult r = ConvertOutputFolder(f.dir.string(), o);
   EXPECT_EQ(r.path, (f.dir / "points.ply").string());
   EXPECT_EQ(r.points, 4 * 32 * 24);  // every 2nd pixel of 64 x 48, 4 frames
   const PointCloud cloud = ReadPly(r.path);
   ASSERT_EQ(static_cast<int64_t>(cloud.points.size()), r.points);
   EXPECT_NEAR(cloud.points[0].z(), 4.0, 1e-6);
-  o.to = "nerfstudio";
+  o.to = ExportTarget::kNerfstudio;
   r = ConvertOutputFolder(f.dir.string(), o);
   EXPECT_EQ(r.path, (f.dir / "transforms.json").string());
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(r.path)).at("ply_file_path"), "points.ply");
-  o.to = "colmap";
-  o.colmap_format = "binary";
+  o.to = ExportTarget::kColmap;
+  o.hand_off.colmap_format = ColmapFormat::kBinary;
   r = ConvertOutputFolder(f.dir.string(), o);
   EXPECT_EQ(r.path, (f.dir / "colmap").string());
   EXPECT_TRUE(fs::exists(f.dir / "colmap" / "cameras.bin"));
   EXPECT_GT(r.tracks.mean_track_length, 3.0);
-  o.to = "gltf";
-  EXPECT_THROW(ConvertOutputFolder(f.dir.string(), o), InputError);
+  // The names are read at the options boundary: an unknown one is an error naming the key and the choices.
+  EXPECT_NO_THROW(SetOption(VisitOf(o), "colmap_format", "text"));
+  EXPECT_EQ(o.hand_off.colmap_format, ColmapFormat::kText);
+  try {
+    SetOption(VisitOf(o), "colmap_format", "bin");
+    ADD_FAILURE() << "colmap_format=bin accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("text, binary"), std::string::npos) << e.what();
+  }
 }
 
 std::string ErrorOf(const std::function<void()>& f) {

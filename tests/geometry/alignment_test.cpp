@@ -63,9 +63,10 @@ TEST(Umeyama, DegenerateInputIsAnError) {
 }
 
 TEST(AlignmentMode, Parses) {
-  EXPECT_EQ(ParseAlignmentMode("se3"), AlignmentMode::kSE3);
   EXPECT_STREQ(AlignmentModeName(AlignmentMode::kSim3), "sim3");
-  EXPECT_THROW(ParseAlignmentMode("affine"), InputError);
+  EXPECT_STREQ(AlignmentModeName(AlignmentMode::kSE3), "se3");
+  EXPECT_STREQ(AlignmentModeName(AlignmentMode::kNone), "none");
+  EXPECT_EQ(AlignmentModeNames().size(), 3u);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "rrr/core/options.h"
 #include "rrr/model/forward_export.h"
 #include "tests/model/parity_util.h"
 
@@ -44,11 +45,11 @@ class NetworkParity : public ::testing::Test {
     o.weights = ParityCase(case_name + "/weights.safetensors");
     o.inputs = ParityCase(case_name + "/inputs.safetensors");
     o.out = out_;
-    o.attention = attention;
+    o.attention = EnumFromName<GlobalAttentionMode>("test", "attention", attention, GlobalAttentionModeNames());
     o.condition = condition;
     o.frames = frames;
     o.device = TestDevice();
-    o.precision = precision;
+    o.precision = EnumFromName<NetworkPrecision>("test", "precision", precision, NetworkPrecisionNames());
     RunForwardExport(o);
     const SafetensorsReader ours(out_);
     const SafetensorsReader ref(ParityCase(case_name + "/" + reference));

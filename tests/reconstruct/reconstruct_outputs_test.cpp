@@ -108,8 +108,8 @@ std::vector<std::vector<double>> ParseColmapRows(const std::string& path) {
 TEST(ReconstructOutputs, HandMadeFramesReadBackWithRealReaders) {
   const fs::path dir = TempDir("writer");
   WriterOptions o;
-  o.point_confidence_quantile = 0.5;
-  o.point_stride = 1;
+  o.hand_off.point_confidence_quantile = 0.5;
+  o.hand_off.point_stride = 1;
   o.progress = false;
   o.stats_every = 1;
   {
@@ -249,7 +249,7 @@ TEST(ReconstructOutputs, RunStatsMeansCoverTheFramesSinceThePreviousSample) {
 TEST(ReconstructOutputs, VoxelGridAveragesPoints) {
   const fs::path dir = TempDir("voxel");
   WriterOptions o;
-  o.point_confidence_quantile = 0.0;
+  o.hand_off.point_confidence_quantile = 0.0;
   o.voxel_size = 100.0;  // everything in one voxel (all points have x, y, z in [0, 100))
   o.progress = false;
   o.colmap = false;

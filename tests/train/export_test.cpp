@@ -56,7 +56,7 @@ class ExportTest : public ::testing::Test {
     o.weights = weights;
     o.inputs = ParityCase("r3_tiny_a/inputs.safetensors");
     o.out = Path(out);
-    o.attention = "causal";
+    o.attention = GlobalAttentionMode::kCausal;
     RunForwardExport(o);
     return o.out;
   }
@@ -69,7 +69,7 @@ class ExportTest : public ::testing::Test {
 
 TEST_F(ExportTest, ExportedCheckpointGivesIdenticalOutputs) {
   const std::string exported = Path("export.safetensors");
-  const int64_t written = ExportCheckpoint(checkpoint_, exported, "f32");
+  const int64_t written = ExportCheckpoint(checkpoint_, exported, ExportDtype::kF32);
   const SafetensorsReader file(exported);
   EXPECT_EQ(written, static_cast<int64_t>(file.tensors().size()));
   for (const auto& info : file.tensors()) EXPECT_EQ(info.name.compare(0, 4, "da3."), 0) << info.name;
@@ -98,7 +98,7 @@ TEST_F(ExportTest, ExportedCheckpointGivesIdenticalOutputs) {
 TEST_F(ExportTest, HalfPrecisionExportsHoldRoundedWeights) {
   for (const std::string dtype : {"f16", "bf16"}) {
     const std::string exported = Path("export_" + dtype + ".safetensors");
-    ExportCheckpoint(checkpoint_, exported, dtype);
+    ExportCheckpoint(checkpoint_, exported, EnumFromName<ExportDtype>("test", "dtype", dtype, ExportDtypeNames()));
     const SafetensorsReader file(exported);
     const auto* info = file.Find("da3.cam_dec.fc_rel_t.weight");
     ASSERT_NE(info, nullptr);
@@ -109,7 +109,7 @@ TEST_F(ExportTest, HalfPrecisionExportsHoldRoundedWeights) {
                                        .to(torch::kFloat32);
     EXPECT_TRUE(torch::equal(LoadTensorF32(file, info->name), expected));
   }
-  EXPECT_THROW(ExportCheckpoint(checkpoint_, Path("x.safetensors"), "f8"), InputError);
+  EXPECT_THROW(EnumFromName<ExportDtype>("--dtype", "dtype", "f8", ExportDtypeNames()), InputError);
 }
 
 }  // namespace
