@@ -506,7 +506,9 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
   if (options.loss.depth_weight > 0 && options.data.UsesDepthTeacher()) {
     teacher =
         std::make_unique<DepthTeacher>(options.loss.depth_teacher, device, options.precision == TrainPrecision::kBf16);
-    if (is_main) RRR_LOG(kInfo) << "depth teacher: " << options.loss.depth_teacher.checkpoint;
+    if (is_main) {
+      RRR_LOG(kInfo) << "depth teacher: " << options.loss.depth_teacher.checkpoint;
+    }
   }
   const int accumulation = options.optimizer.accumulation_steps;
   const auto start = std::chrono::steady_clock::now();

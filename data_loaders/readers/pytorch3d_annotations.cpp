@@ -18,7 +18,7 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-const nlohmann::json& Object(const nlohmann::json& j, const std::string& key, const std::string& source) {
+const nlohmann::json& Object(const nlohmann::json& j, const char* key, const std::string& source) {
   if (!j.contains(key) || !j[key].is_object()) throw InputError(source, key, "missing or not an object", "an object");
   return j[key];
 }

@@ -80,7 +80,12 @@ TEST(Cli, EvalTrajTableAndAlignmentModes) {
   EXPECT_NE(bad.err.find("affine"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("sim3"), std::string::npos) << bad.err;
   const auto help = RunRrr("eval-traj --help");
-  EXPECT_NE(help.out.find("{sim3,se3,none}=sim3"), std::string::npos) << help.out;
+  // The --align line lists the names and the default (CLI11 2.3 writes "=sim3", 2.4 "[sim3]").
+  const std::size_t at = help.out.find("--align");
+  ASSERT_NE(at, std::string::npos) << help.out;
+  const std::string line = help.out.substr(at, help.out.find('\n', at) - at);
+  EXPECT_NE(line.find("{sim3,se3,none}"), std::string::npos) << line;
+  EXPECT_TRUE(line.find("=sim3") != std::string::npos || line.find("[sim3]") != std::string::npos) << line;
 }
 
 TEST(Cli, BadInputExitsNonZeroWithAMessageOnStderr) {

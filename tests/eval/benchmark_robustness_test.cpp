@@ -47,7 +47,9 @@ TEST(RobustnessBenchmark, StreamsAreSeededFromOtherScenesWithCleanPrefix) {
     for (std::size_t i = 0; i < a[k].frames.size(); ++i) {
       const PlannedFrame& f = a[k].frames[i];
       EXPECT_EQ(f.image, b[k].frames[i].image);  // deterministic
-      if (static_cast<int>(i) < o.calibration_prefix) EXPECT_FALSE(f.is_distractor);
+      if (static_cast<int>(i) < o.calibration_prefix) {
+        EXPECT_FALSE(f.is_distractor);
+      }
       if (f.is_distractor) {
         ++distractors;
         EXPECT_NE(f.scene, a[k].scene);

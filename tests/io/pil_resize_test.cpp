@@ -48,7 +48,9 @@ TEST(R3Preprocess, MatchesTheOfficialLoadImages) {
     EXPECT_EQ(out.rgb.width % 14, 0);
     // The official rule crops square images to 4:3 without rounding to the patch size: at
     // size 126 that is 94 rows (at the demo's 504 it is 378 = 27 x 14).
-    if (std::string(size) != "100x100") EXPECT_EQ(out.rgb.height % 14, 0);
+    if (std::string(size) != "100x100") {
+      EXPECT_EQ(out.rgb.height % 14, 0);
+    }
   }
 }
 

@@ -136,7 +136,9 @@ TEST(CpuLinearKernel, NamesParseAndUnknownOnesAreRejected) {
   }
   EXPECT_THROW(ParseCpuLinearKernel("mkl", "--linear"), InputError);
   // Without a verified oneDNN the default is the split product.
-  if (!OneDnnAvailable()) EXPECT_EQ(EffectiveCpuLinearKernel(1000), CpuLinearKernel::kSplit);
+  if (!OneDnnAvailable()) {
+    EXPECT_EQ(EffectiveCpuLinearKernel(1000), CpuLinearKernel::kSplit);
+  }
 }
 
 TEST_F(TwoThreads, TiledAttentionEqualsTheMathComputation) {

@@ -28,7 +28,9 @@ struct RetentionHolder {
   void Apply(const RetentionDecision& d, bool cache_replaced = false) {
     for (int64_t f : d.evict) {
       const auto it = std::find(cache.begin(), cache.end(), f);
-      if (!cache_replaced) EXPECT_NE(it, cache.end()) << "evicts frame " << f << ", which is not in the cache";
+      if (!cache_replaced) {
+        EXPECT_NE(it, cache.end()) << "evicts frame " << f << ", which is not in the cache";
+      }
       if (it != cache.end()) cache.erase(it);
     }
     for (int64_t f : d.release) {

@@ -84,7 +84,9 @@ TEST(SimulateStream, BackendMemoryIsFlat) {
   ASSERT_EQ(r.memory[3].frame, 2000);
   const std::size_t at_2000 = r.memory[3].backend_bytes;
   for (const MemorySample& s : r.memory) {
-    if (s.frame >= 2000) EXPECT_LE(s.backend_bytes, at_2000 * 11 / 10) << "frame " << s.frame;
+    if (s.frame >= 2000) {
+      EXPECT_LE(s.backend_bytes, at_2000 * 11 / 10) << "frame " << s.frame;
+    }
   }
   EXPECT_LE(r.peak_context, 101);
 }

@@ -380,7 +380,9 @@ TEST(DistributedDevices, EachCudaRankGetsItsLocalGpuAndBadRequestsAreClearErrors
   EXPECT_THROW(RankDevice("cuda", 0, 0), InputError);  // no GPU
   EXPECT_THROW(RankDevice("tpu", 0, 8), InputError);
   // The machine running the tests: cuda is refused exactly when no device is visible.
-  if (!torch::cuda::is_available()) EXPECT_THROW(SelectRankDevice("cuda", 0), InputError);
+  if (!torch::cuda::is_available()) {
+    EXPECT_THROW(SelectRankDevice("cuda", 0), InputError);
+  }
   EXPECT_EQ(SelectRankDevice("cpu", 1), torch::Device(torch::kCPU));
 }
 
@@ -400,7 +402,9 @@ TEST(DistributedDevices, BackendAutoIsNcclOnCudaWhenBuiltInAndGlooOtherwise) {
     }
   }
   // This build: NCCL only with CUDA, and the default resolution follows it.
-  if (NcclCompiledIn()) EXPECT_TRUE(CudaCompiledIn());
+  if (NcclCompiledIn()) {
+    EXPECT_TRUE(CudaCompiledIn());
+  }
   EXPECT_EQ(ResolveCollectiveBackend(BackendChoice::kAuto, gpu),
             NcclCompiledIn() ? CollectiveBackend::kNccl : CollectiveBackend::kGloo);
   if (!NcclCompiledIn()) {
