@@ -13,6 +13,7 @@
 #include "data_loaders/readers/reader_util.h"
 #include "data_loaders/registry.h"
 #include "eval/benchmark_common.h"
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/npy.h"
@@ -136,7 +137,7 @@ DepthBenchmarkResult RunDepthBenchmark(const std::string& benchmark, const Depth
 std::string DepthBenchmarkMarkdown(const DepthBenchmarkResult& r) {
   std::ostringstream md;
   md << "## " << r.benchmark << " (" << r.options.dataset << ", align "
-     << DepthAlignmentNames().at(static_cast<size_t>(r.options.depth.align)) << ")\n\n";
+     << EnumName(r.options.depth.align, DepthAlignmentNames()) << ")\n\n";
   md << "| sequence | frames | Abs Rel ↓ | δ<1.25 ↑ | FPS | peak memory (MB) |\n|---|---:|---:|---:|---:|---:|\n";
   for (std::size_t i = 0; i < r.evaluation.sequences.size(); ++i) {
     const DepthMetrics& m = r.evaluation.sequences[i];

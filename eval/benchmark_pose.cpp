@@ -14,6 +14,7 @@
 #include "data_loaders/registry.h"
 #include "eval/benchmark_common.h"
 #include "eval/robustness_metrics.h"
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/geometry/rotation.h"
@@ -185,7 +186,7 @@ const std::vector<std::string>& PosePredictionSourceNames() {
 Trajectory ReadPredictedTrajectory(const std::string& dir, PosePredictionSource source) {
   Trajectory t;
   if (source != PosePredictionSource::kCamera) {
-    const std::string path = dir + "/" + PosePredictionSourceNames().at(static_cast<size_t>(source)) + ".tum";
+    const std::string path = dir + "/" + EnumName(source, PosePredictionSourceNames()) + ".tum";
     if (!fs::exists(path)) {
       throw InputError(path, "", "missing",
                        source == PosePredictionSource::kTrajectory

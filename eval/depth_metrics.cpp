@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 #include "rrr/io/npy.h"
 
@@ -423,7 +424,7 @@ DepthEvaluation EvaluateDepthFolders(const std::string& pred_dir, const std::str
 
 std::string DepthEvaluationToJson(const DepthEvaluation& evaluation, int indent) {
   nlohmann::json j = MetricsJson(evaluation.average);
-  j["align"] = DepthAlignmentNames().at(static_cast<size_t>(evaluation.options.align));
+  j["align"] = EnumName(evaluation.options.align, DepthAlignmentNames());
   j["max_depth"] = evaluation.options.max_depth;
   j["clip_pred"] = evaluation.options.clip_pred;
   j["num_sequences"] = evaluation.sequences.size();
@@ -442,7 +443,7 @@ std::string DepthEvaluationToJson(const DepthEvaluation& evaluation, int indent)
 
 std::string DepthEvaluationTable(const DepthEvaluation& evaluation) {
   std::ostringstream out;
-  out << "align " << DepthAlignmentNames().at(static_cast<size_t>(evaluation.options.align)) << ", valid 0 < gt"
+  out << "align " << EnumName(evaluation.options.align, DepthAlignmentNames()) << ", valid 0 < gt"
       << (evaluation.options.max_depth > 0 ? " < " + ShortNumber(evaluation.options.max_depth) : "")
       << (evaluation.options.clip_pred > 0 ? ", prediction clipped at " + ShortNumber(evaluation.options.clip_pred)
                                            : "")

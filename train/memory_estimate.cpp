@@ -15,6 +15,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 #include "rrr/model/attention.h"
 #include "rrr/model/autocast.h"
@@ -358,7 +359,7 @@ double MeasureTrainingActivations(const TrainOptions& options, int64_t clips, in
 std::string FormatMemoryEstimate(const TrainingMemoryEstimate& e, const TrainOptions& options) {
   std::ostringstream out;
   out << "memory per rank (device " << options.device << ", precision "
-      << TrainPrecisionNames().at(static_cast<std::size_t>(options.precision)) << ", gradient checkpointing "
+      << EnumName(options.precision, TrainPrecisionNames()) << ", gradient checkpointing "
       << (options.gradient_checkpointing ? "on" : "off") << ", " << e.attention_kernel << " attention)\n";
   out << "  parameters        " << Megabytes(e.parameters) << "  (" << e.total_parameters << " fp32)\n";
   out << "  gradients         " << Megabytes(e.gradients) << "  (" << e.trainable_parameters << " trainable)\n";

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "rrr/cli/commands.h"
+#include "rrr/core/enum_names.h"
 #include "train/export.h"
 
 namespace rrr::cli {
@@ -24,8 +25,8 @@ void RegisterExport(CLI::App& app) {
   AddEnumOption(cmd, "--dtype", args->dtype, ExportDtypeNames(), "stored dtype: f32, f16 or bf16");
   cmd->callback([args] {
     const int64_t n = ExportCheckpoint(args->checkpoint, args->out, args->dtype);
-    std::cout << "wrote " << args->out << " (" << n << " tensors, "
-              << ExportDtypeNames().at(static_cast<size_t>(args->dtype)) << ")" << std::endl;
+    std::cout << "wrote " << args->out << " (" << n << " tensors, " << EnumName(args->dtype, ExportDtypeNames()) << ")"
+              << std::endl;
   });
 }
 

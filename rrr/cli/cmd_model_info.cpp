@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "rrr/cli/commands.h"
+#include "rrr/core/enum_names.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/mono_depth_network.h"
 #include "rrr/model/model_config.h"
@@ -39,7 +40,7 @@ void RegisterModelInfo(CLI::App& app) {
                 << std::endl;
     } else {
       std::cout << args->model_config << " (family " << ModelFamilyName(config.family) << ", decoder "
-                << CameraDecoderKindNames().at(static_cast<size_t>(config.camera.decoder)) << ")\n"
+                << EnumName(config.camera.decoder, CameraDecoderKindNames()) << ")\n"
                 << ParameterSummaryTable(summary);
     }
   });

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "rrr/core/options.h"
+
 namespace rrr::cli {
 
 struct ExitStatus {
@@ -25,13 +27,7 @@ template <typename E>
 CLI::Option* AddEnumOption(CLI::App* cmd, const std::string& flag, E& value, const std::vector<std::string>& names,
                            const std::string& help) {
   CLI::Option* option = cmd->add_option_function<std::string>(
-      flag,
-      [&value, names](const std::string& text) {
-        for (std::size_t i = 0; i < names.size(); ++i) {
-          if (names[i] == text) value = static_cast<E>(i);
-        }
-      },
-      help);
+      flag, [&value, names, flag](const std::string& text) { value = EnumFromName<E>(flag, "", text, names); }, help);
   option->check(CLI::IsMember(names));
   option->default_str(names.at(static_cast<std::size_t>(value)));
   return option;

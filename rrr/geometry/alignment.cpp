@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 
 namespace rrr {
@@ -13,7 +14,7 @@ const std::vector<std::string>& AlignmentModeNames() {
   return names;
 }
 
-const char* AlignmentModeName(AlignmentMode mode) { return AlignmentModeNames().at(static_cast<size_t>(mode)).c_str(); }
+const char* AlignmentModeName(AlignmentMode mode) { return EnumName(mode, AlignmentModeNames()).c_str(); }
 
 Sim3 UmeyamaAlignment(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
                       bool with_scale) {

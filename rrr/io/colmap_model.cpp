@@ -172,9 +172,8 @@ std::map<int, ColmapCamera> ParseColmapCamerasText(const std::string& text, cons
   DataLines lines(text);
   std::string line;
   while (lines.Next(line)) {
-    const long n = lines.line_number();
     const std::vector<std::string> w = Words(line);
-    const std::string loc = LineLocation(n);
+    const std::string loc = lines.location();
     if (w.size() < 4) throw InputError(source, loc, "too few fields", "CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
     ColmapCamera camera;
     camera.camera_id = ParseInt32(w[0], source, loc);
@@ -195,8 +194,7 @@ std::map<int, ColmapImage> ParseColmapImagesText(const std::string& text, const 
   DataLines lines(text);
   std::string line;
   while (lines.Next(line)) {
-    const long n = lines.line_number();
-    const std::string loc = LineLocation(n);
+    const std::string loc = lines.location();
     // NAME may contain spaces: it is everything after the ninth field.
     std::istringstream fields(line);
     std::vector<std::string> w(9);
@@ -223,7 +221,8 @@ std::map<int, ColmapImage> ParseColmapImagesText(const std::string& text, const 
     // The points2D line follows (it may be empty, but it must be there).
     std::string points_line;
     if (!lines.NextRaw(points_line)) {
-      throw InputError(source, LineLocation(n + 1), "missing POINTS2D line after image " + w[0], "(X Y POINT3D_ID)...");
+      throw InputError(source, LineLocation(lines.line_number() + 1), "missing POINTS2D line after image " + w[0],
+                       "(X Y POINT3D_ID)...");
     }
     const std::string points_loc = lines.location();
     const std::vector<std::string> p = Words(points_line);
@@ -250,8 +249,7 @@ std::map<int64_t, ColmapPoint3D> ParseColmapPoints3DText(const std::string& text
   DataLines lines(text);
   std::string line;
   while (lines.Next(line)) {
-    const long n = lines.line_number();
-    const std::string loc = LineLocation(n);
+    const std::string loc = lines.location();
     const std::vector<std::string> w = Words(line);
     if (w.size() < 8 || (w.size() - 8) % 2 != 0) {
       throw InputError(source, loc, std::to_string(w.size()) + " fields",

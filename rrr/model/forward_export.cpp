@@ -3,6 +3,7 @@
 
 #include <torch/torch.h>
 
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
 #include "rrr/core/options.h"
@@ -183,11 +184,11 @@ std::vector<std::pair<std::string, std::vector<int64_t>>> RunForwardExport(const
   outputs = ToHostFloat(std::move(outputs));
   SaveTensors(options.out, outputs,
               {{"producer", "rrr forward"},
-               {"attention", GlobalAttentionModeNames().at(static_cast<size_t>(options.attention))},
+               {"attention", EnumName(options.attention, GlobalAttentionModeNames())},
                {"condition", options.condition ? "true" : "false"},
                {"family", ModelFamilyName(config.family)},
                {"device", options.device},
-               {"precision", NetworkPrecisionNames().at(static_cast<size_t>(options.precision))}});
+               {"precision", EnumName(options.precision, NetworkPrecisionNames())}});
   std::vector<std::pair<std::string, std::vector<int64_t>>> written;
   for (const auto& [name, t] : outputs) written.emplace_back(name, t.sizes().vec());
   return written;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 
 namespace rrr {
@@ -80,7 +81,7 @@ const std::vector<std::string>& ModelFamilyNames() {
   return names;
 }
 
-const std::string& ModelFamilyName(ModelFamily family) { return ModelFamilyNames().at(static_cast<size_t>(family)); }
+const std::string& ModelFamilyName(ModelFamily family) { return EnumName(family, ModelFamilyNames()); }
 
 void CameraOptions::Visit(OptionVisitor& v) {
   v.EnumField("decoder", decoder, CameraDecoderKindNames(),
@@ -107,7 +108,7 @@ void ModelConfig::Check() const {
                                                                           : CameraDecoderKind::kNone;
   RequireOption(camera.decoder == fitting_decoder, "camera.decoder",
                 "family " + ModelFamilyName(family) + " does not fit decoder " +
-                    CameraDecoderKindNames().at(static_cast<size_t>(camera.decoder)),
+                    EnumName(camera.decoder, CameraDecoderKindNames()),
                 "da3 with absolute, r3 with relative, da3_mono with none");
   if (mono()) {
     RequireOption(!backbone.cross_frame(), "backbone.alt_start", "da3_mono networks have no cross-frame blocks", "-1");

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "rrr/core/enum_names.h"
 #include "rrr/core/error.h"
 #include "rrr/core/options.h"
 #include "rrr/model/model_config.h"
@@ -48,9 +49,8 @@ int64_t ExportWeights(const torch::nn::Module& network, const ModelConfig& confi
     tensors.emplace_back("da3." + item.key(), item.value().detach().to(torch::kCPU, DtypeOf(dtype)).contiguous());
   }
   ModelConfig copy = config;
-  std::map<std::string, std::string> metadata = {{"format", "pt"},
-                                                 {"rrr_model_config", ToYaml(copy)},
-                                                 {"rrr_dtype", ExportDtypeNames().at(static_cast<size_t>(dtype))}};
+  std::map<std::string, std::string> metadata = {
+      {"format", "pt"}, {"rrr_model_config", ToYaml(copy)}, {"rrr_dtype", EnumName(dtype, ExportDtypeNames())}};
   if (input_width > 0 && input_height > 0) {
     metadata["rrr_input_size"] = std::to_string(input_width) + "x" + std::to_string(input_height);
   }
