@@ -36,6 +36,7 @@ void PairEvaluationOptions::Check() const {
                 "--dataset NAME --root DIR, or --synthetic-seed S");
   RequireOption(sequences >= 0, "sequences", "must not be negative", ">= 0 (0 = all)");
   RequireOption(synthetic_seed < 0 || sequences >= 1, "sequences", "synthetic evaluation needs a count", ">= 1");
+  RequireOption(synthetic_frames >= 0, "synthetic_frames", "must not be negative", ">= 0 (0 = one clip's span)");
   RequireOption(clips_per_sequence >= 1, "clips_per_sequence", "must be at least 1", ">= 1");
   RequireOption(views >= 2, "views", "a clip needs two frames to make a pair", ">= 2");
   RequireOption(stride >= 1, "stride", "must be at least 1", ">= 1");
@@ -59,12 +60,13 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
 
   DatasetOptions dataset_options = options.dataset;
   if (options.synthetic_seed >= 0) {
+    const int frames =
+        options.synthetic_frames > 0 ? options.synthetic_frames : std::max(24, options.views * options.stride + 1);
     dataset_options = DatasetOptions();
     dataset_options.name = "synthetic";
     dataset_options.params = {"scenes=" + std::to_string(options.sequences),
                               "seed=" + std::to_string(options.synthetic_seed), "width=" + std::to_string(width),
-                              "height=" + std::to_string(height),
-                              "frames=" + std::to_string(std::max(24, options.views * options.stride + 1))};
+                              "height=" + std::to_string(height), "frames=" + std::to_string(frames)};
   }
   const DatasetPtr dataset = OpenDataset(dataset_options);
   std::vector<std::string> names = dataset->ListSequences();

@@ -8,6 +8,7 @@
 
 #include "data_loaders/frame_folder.h"
 #include "data_loaders/synthetic_scene.h"
+#include "eval/pair_evaluation.h"
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
 #include "rrr/export/pictures.h"
@@ -137,6 +138,26 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
       ground_truth, ChainConsecutiveEdges(options.checkpoint, options.model_config, scene_options, width, height),
       metrics, "synthetic ground truth", "chaining baseline");
   result.identity_ate_rmse = IdentityBaselineAte(ground_truth.Positions());
+
+  // eval-pairs' default clip shape (8 frames at stride 2), as many clips as fit end to end over the
+  // sequence; a short sequence gets one clip of the frames it has.
+  PairEvaluationOptions pairs;
+  pairs.checkpoint = options.checkpoint;
+  pairs.model_config = options.model_config;
+  pairs.synthetic_seed = options.seed;
+  pairs.synthetic_frames = options.frames;
+  pairs.sequences = 1;
+  pairs.stride = 2;
+  pairs.views = std::min(8, (options.frames - 1) / pairs.stride + 1);
+  pairs.clips_per_sequence = std::max(1, options.frames / ((pairs.views - 1) * pairs.stride + 1));
+  pairs.image_width = width;
+  pairs.image_height = height;
+  result.pairs_forward = EvaluatePairs(pairs).accuracy;
+  pairs.reverse = true;
+  result.pairs_backward = EvaluatePairs(pairs).accuracy;
+  result.pair_clips = pairs.clips_per_sequence;
+  result.pair_views = pairs.views;
+  result.pair_stride = pairs.stride;
   // The run drew trajectory.png without a ground truth; the demo has one.
   if (run.output.pictures && result.accepted > 0) {
     result.trajectory_picture = (fs::path(result.reconstruction_dir) / "trajectory.png").string();

@@ -10,12 +10,18 @@
 //  * chaining: the same network on each consecutive pair (i-1, i) alone, a two-frame clip, and the
 //    edges composed c2w_i = c2w_{i-1} T_{i-1 -> i}^{-1} (dead reckoning, no keyframes, no fusion).
 // Timestamps are frame indices on both sides (trajectory.tum's convention).
+//
+// It also scores the network's pair head on the demo sequence itself (eval/pair_evaluation.h):
+// clips of 8 frames at stride 2 spread over the sequence, forwards and played backwards. The
+// identity baseline is the same both ways; a model that reads the images scores about the same both
+// ways, one that learnt the synthetic cameras' usual direction of travel does well forwards only.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "eval/pair_metrics.h"
 #include "eval/trajectory_metrics.h"
 #include "rrr/reconstruct/reconstruction_mode.h"
 
@@ -47,6 +53,10 @@ struct SyntheticDemoResult {
   double reconstruct_seconds = 0.0;
   std::string sequence_dir, reconstruction_dir;
   std::string trajectory_picture;  // reconstruction_dir/trajectory.png with the ground truth, or empty
+  // The pair head on the demo sequence: `pair_clips` clips of `pair_views` frames at `pair_stride`,
+  // forwards and played backwards (the same frames, so the same identity baseline).
+  PairAccuracy pairs_forward, pairs_backward;
+  int pair_clips = 0, pair_views = 0, pair_stride = 0;
 };
 
 SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options);

@@ -122,7 +122,7 @@ void MetricsLog::Append(const MetricsRecord& record) {
   }
 }
 
-std::string ProgressLine(const MetricsRecord& record, int64_t total_steps) {
+std::string ProgressLine(const MetricsRecord& record, int64_t total_steps, int64_t first_step) {
   char buffer[160];
   std::ostringstream out;
   out << "step " << record.step << "/" << total_steps;
@@ -142,8 +142,9 @@ std::string ProgressLine(const MetricsRecord& record, int64_t total_steps) {
   std::snprintf(buffer, sizeof(buffer), " | lr %.2e | %.1f views/s | %.0f MB", record.learning_rate,
                 record.views_per_second, record.rss_mb);
   out << buffer;
-  if (record.step > 0 && record.elapsed_seconds > 0 && total_steps > record.step) {
-    const double eta = record.elapsed_seconds / record.step * (total_steps - record.step);
+  if (record.step > first_step && record.elapsed_seconds > 0 && total_steps > record.step) {
+    const double eta =
+        record.elapsed_seconds / static_cast<double>(record.step - first_step) * (total_steps - record.step);
     std::snprintf(buffer, sizeof(buffer), " | eta %dm%02ds", static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
     out << buffer;
   }

@@ -50,7 +50,9 @@ std::string MetricsRecordToJson(const MetricsRecord& record);
 std::vector<MetricsRecord> ReadMetricsLog(const std::string& path);
 
 // "step 120/2000 | loss 1.2500 (rot 0.3100 trans 0.5000 ...) | lr 9.70e-05 | 14.2 views/s | 812 MB | eta 4m10s"
-std::string ProgressLine(const MetricsRecord& record, int64_t total_steps);
+// `first_step` is the step this process started from (a resumed run's checkpoint step): the ETA's
+// rate is the record's elapsed_seconds over the steps taken since then.
+std::string ProgressLine(const MetricsRecord& record, int64_t total_steps, int64_t first_step = 0);
 
 // Peak resident set size of this process in MiB (VmHWM), 0 where /proc is not available.
 double PeakResidentMegabytes();

@@ -566,7 +566,7 @@ TrainerResult RunTraining(const TrainOptions& options_in, const TrainerControls&
       record.losses = sums;
       log->Append(record);
       if (options.log.progress) {
-        RRR_LOG(kInfo) << ProgressLine(record, options.steps);
+        RRR_LOG(kInfo) << ProgressLine(record, options.steps, result.first_step);
       }
     }
     const bool saved =

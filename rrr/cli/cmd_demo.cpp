@@ -1,6 +1,7 @@
 // rrr demo: the README's main job -- render a seeded synthetic sequence, reconstruct it with a
 // checkpoint (by default the one bundled in models/) and print the trajectory error next to the
-// identity and chaining baselines (eval/synthetic_demo.h).
+// identity and chaining baselines, and the pair head's rotation error forwards and backwards
+// (eval/synthetic_demo.h).
 #include <cstdio>
 #include <iostream>
 
@@ -23,7 +24,8 @@ void RegisterDemo(CLI::App& app) {
       "demo",
       "Render a seeded synthetic sequence, reconstruct it with `rrr reconstruct`'s pipeline and print its "
       "trajectory error (ATE after Sim(3) alignment) against the ground truth, next to the identity and chaining "
-      "baselines. No download needed: the default checkpoint is the one bundled in models/");
+      "baselines, and the network's pairwise rotation error on the sequence forwards and played backwards. No "
+      "download needed: the default checkpoint is the one bundled in models/");
   cmd->add_option("--out", options->out_dir, "output folder: sequence/ (input) and reconstruction/ (outputs)")
       ->required();
   cmd->add_option("--checkpoint", options->checkpoint, "R^3 safetensors checkpoint")
@@ -53,6 +55,18 @@ void RegisterDemo(CLI::App& app) {
                           {"rpe_rot_rmse_deg", r.reconstruction.rpe_rot_deg.rmse},
                           {"chaining_rpe_rot_rmse_deg", r.chaining.rpe_rot_deg.rmse},
                           {"reconstruct_seconds", r.reconstruct_seconds}};
+      auto pairs_json = [&r](const PairAccuracy& a) {
+        return nlohmann::json{{"clips", r.pair_clips},
+                              {"views", r.pair_views},
+                              {"stride", r.pair_stride},
+                              {"num_pairs", a.num_pairs},
+                              {"median_rot_err_deg", a.median_rot_err_deg},
+                              {"median_identity_rot_err_deg", a.median_identity_rot_err_deg},
+                              {"median_trans_dir_err_deg", a.median_trans_dir_err_deg},
+                              {"spearman_rot_conf_err", a.spearman_rot_conf_err}};
+      };
+      j["pairs_forward"] = pairs_json(r.pairs_forward);
+      j["pairs_backward"] = pairs_json(r.pairs_backward);
       if (options->metric_depth) {
         j["units"] = r.units;
         j["sim3_scale"] = r.reconstruction.alignment.scale();
@@ -74,6 +88,17 @@ void RegisterDemo(CLI::App& app) {
                 r.reconstruction.rpe_rot_deg.rmse);
     std::printf("%-28s %12.4f %16.3f\n", "chaining baseline", r.chaining.ate.rmse, r.chaining.rpe_rot_deg.rmse);
     std::printf("%-28s %12.4f %16s\n", "identity baseline", r.identity_ate_rmse, "-");
+    std::printf("network pairs (%d clips of %d frames at stride %d on this sequence, %lld causal pairs each way)\n",
+                r.pair_clips, r.pair_views, r.pair_stride, static_cast<long long>(r.pairs_forward.num_pairs));
+    std::printf("%-28s %12s %16s %8s %18s\n", "median errors", "rot (deg)", "identity (deg)", "ratio",
+                "trans-dir (deg)");
+    auto print_pairs = [](const char* label, const PairAccuracy& a) {
+      std::printf("%-28s %12.2f %16.2f %8.2f %18.1f\n", label, a.median_rot_err_deg, a.median_identity_rot_err_deg,
+                  a.median_rot_err_deg / a.median_identity_rot_err_deg, a.median_trans_dir_err_deg);
+    };
+    print_pairs("forwards", r.pairs_forward);
+    print_pairs("played backwards", r.pairs_backward);
+    std::printf("(a model that reads the images scores about the same both ways)\n");
     if (options->metric_depth) {
       std::printf(
           "metric scale (%s): Sim(3) scale against the ground truth %.4f (1 = metres); ATE RMSE without "

@@ -38,6 +38,11 @@ void RegisterEvalPairs(CLI::App& app) {
                    ->check(CLI::NonNegativeNumber)
                    ->excludes(dataset);
   dataset->excludes(seed);
+  cmd->add_option("--synthetic-frames", o.synthetic_frames,
+                  "frames rendered per synthetic scene (0 = one clip's span, at least 24); clips are spread over them")
+      ->needs(seed)
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--sequences", o.sequences, "number of sequences (0 = all of the dataset)")->capture_default_str();
   cmd->add_option("--clips", o.clips_per_sequence, "clips per sequence")->capture_default_str();
   cmd->add_option("--views", o.views, "frames per clip")->capture_default_str();

@@ -213,8 +213,9 @@ TEST(CliTrain, DryRunEstimatesThePeakMemoryOfTheRun) {
 }
 
 // The README's main job: the bundled checkpoint on the default demo sequence must beat both
-// baselines it prints (measured 0.521 m against chaining's 0.733 m and identity's 0.803 m; on
-// seeds 1001, 1003 and 1004 chaining wins, docs/training.md).
+// baselines it prints (measured 0.637 m against chaining's 0.733 m and identity's 0.803 m; on seeds
+// 1001, 1003 and 1004 chaining wins, docs/training.md), and its pair-head lines must be
+// eval-pairs' numbers on the sequence.
 TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   TempDir dir("rrr_cli_demo");
   const auto r = RunRrr("demo --out '" + dir.path().string() + "' --json");
@@ -226,6 +227,24 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   EXPECT_GT(j.at("accepted").get<int>(), 50) << r.out;  // of 60 frames
   EXPECT_TRUE(fs::exists(dir.path() / "reconstruction" / "trajectory.tum"));
   EXPECT_TRUE(fs::exists(dir.path() / "sequence" / "trajectory.tum"));
+
+  // The pair-head lines: 4 clips of 8 frames at stride 2 over the 60 frames, the same frames both
+  // ways (one identity baseline), and forwards the numbers `rrr eval-pairs` gives on those clips.
+  const nlohmann::json& forward = j.at("pairs_forward");
+  const nlohmann::json& backward = j.at("pairs_backward");
+  EXPECT_EQ(forward.at("num_pairs").get<int>(), 4 * 28) << r.out;
+  EXPECT_EQ(backward.at("num_pairs").get<int>(), 4 * 28) << r.out;
+  EXPECT_DOUBLE_EQ(forward.at("median_identity_rot_err_deg").get<double>(),
+                   backward.at("median_identity_rot_err_deg").get<double>());
+  EXPECT_NE(forward.at("median_rot_err_deg").get<double>(), backward.at("median_rot_err_deg").get<double>());
+  const std::string bundled = std::string(RRR_TEST_DATA_DIR) + "/../../models/r3_tiny_synthetic.safetensors";
+  const auto pairs = RunRrr("eval-pairs --checkpoint '" + bundled +
+                            "' --synthetic-seed 1000 --synthetic-frames 60 --sequences 1 --clips 4 --json");
+  ASSERT_EQ(pairs.exit_code, 0) << pairs.err;
+  const nlohmann::json p = nlohmann::json::parse(pairs.out);
+  EXPECT_DOUBLE_EQ(p.at("median_rot_err_deg").get<double>(), forward.at("median_rot_err_deg").get<double>());
+  EXPECT_DOUBLE_EQ(p.at("median_trans_dir_err_deg").get<double>(),
+                   forward.at("median_trans_dir_err_deg").get<double>());
 }
 
 // The bundled checkpoint's pairwise accuracy on held-out scenes: the two learning targets it meets

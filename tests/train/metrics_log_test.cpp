@@ -93,6 +93,9 @@ TEST(MetricsLog, ProgressLineShowsStepLossesRateAndEta) {
   const std::string text = ProgressLine(Record(10), 20);
   EXPECT_EQ(text,
             "step 10/20 | loss 0.3000 (rot 0.1000 trans 0.2000) | lr 9.00e-05 | 12.5 views/s | 810 MB | eta 0m20s");
+  // Resumed at step 8: the record's 20 s elapsed bought 2 steps, so the 10 left take 100 s.
+  EXPECT_NE(ProgressLine(Record(10), 20, 8).find("| eta 1m40s"), std::string::npos) << ProgressLine(Record(10), 20, 8);
+  EXPECT_EQ(ProgressLine(Record(10), 20, 10).find("eta"), std::string::npos);  // no step taken yet
 }
 
 TEST(PlotLog, DrawsOnePanelPerSeriesWithTheCurveInside) {
