@@ -153,6 +153,7 @@ void SyntheticSceneOptions::Visit(OptionVisitor& v) {
   v.Field("path_radius", path_radius, "radius of the camera path in metres");
   v.Field("path_step_degrees", path_step_degrees, "advance along the circular path per frame, degrees");
   v.Field("room_half_size", room_half_size, "half the room's side length in metres");
+  v.Field("reverse", reverse, "play the sequence backwards (the camera circles the other way round)");
 }
 
 void SyntheticSceneOptions::Check() const {
@@ -246,7 +247,7 @@ Rigid3 SyntheticScene::Pose(int frame) const {
   // Phase and sway amplitudes depend on the seed so that scenes differ in motion too.
   Random rng(static_cast<uint64_t>(options_.seed) * 0x2545F4914F6CDD1Dull + 77);
   const double phase = rng.Uniform(0, 2 * kPi), sway = rng.Uniform(0.3, 0.7);
-  const double t = phase + options_.path_step_degrees * kPi / 180.0 * frame;
+  const double t = phase + options_.path_step_degrees * kPi / 180.0 * ForwardFrame(frame);
   const Eigen::Vector3d position(options_.path_radius * std::cos(t), options_.path_radius * std::sin(t),
                                  kEyeHeight + 0.25 * std::sin(2.0 * t));
   // Look roughly along the path's tangent and outwards, with yaw sway, pitch and roll.
@@ -266,11 +267,12 @@ Rigid3 SyntheticScene::Pose(int frame) const {
 }
 
 bool SyntheticScene::IsDistractor(int frame) const {
-  return options_.distractor_every > 0 && frame % options_.distractor_every == options_.distractor_every - 1;
+  const int forward = ForwardFrame(frame);
+  return options_.distractor_every > 0 && forward % options_.distractor_every == options_.distractor_every - 1;
 }
 
 double SyntheticScene::CastRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int frame) const {
-  return geometry_->Cast(origin, direction, frame).t;
+  return geometry_->Cast(origin, direction, ForwardFrame(frame)).t;
 }
 
 Frame SyntheticScene::Render(int frame) const {
@@ -290,7 +292,7 @@ Frame SyntheticScene::Render(int frame) const {
     for (int u = 0; u < options_.width; ++u) {
       // Camera ray with z = 1, so the hit's ray parameter is its z-depth.
       const Eigen::Vector3d d = r * k.Ray(u, v);
-      const Geometry::Hit hit = g.Cast(o, d, frame);
+      const Geometry::Hit hit = g.Cast(o, d, ForwardFrame(frame));
       RRR_CHECK(std::isfinite(hit.t)) << "ray left the closed room";
       depth[u] = static_cast<float>(hit.t);
       moving[u] = hit.moving ? 255 : 0;
@@ -358,7 +360,8 @@ namespace {
 class SyntheticDataset : public Dataset {
  public:
   explicit SyntheticDataset(const DatasetOptions& o) {
-    o.RequireKnownParams({"scenes", "frames", "width", "height", "seed", "moving_objects", "distractor_every"});
+    o.RequireKnownParams(
+        {"scenes", "frames", "width", "height", "seed", "moving_objects", "distractor_every", "reverse"});
     auto get = [&](const char* key, int64_t fallback) -> int64_t {
       const std::string v = o.Param(key);
       if (v.empty()) return fallback;
@@ -379,6 +382,9 @@ class SyntheticDataset : public Dataset {
     base_.seed = get("seed", 0);
     base_.moving_objects = static_cast<int>(get("moving_objects", 0));
     base_.distractor_every = static_cast<int>(get("distractor_every", 0));
+    const int64_t reverse = get("reverse", 0);
+    if (reverse != 0 && reverse != 1) throw InputError("option", "params.reverse", "out of range", "0 or 1");
+    base_.reverse = reverse == 1;
     base_.Check();
     std::vector<std::string> all;
     for (int64_t i = 0; i < scenes; ++i) all.push_back(SceneName(i));
@@ -414,7 +420,7 @@ class SyntheticDataset : public Dataset {
 void RegisterSyntheticDataset(DatasetRegistry& registry) {
   registry.Register("synthetic",
                     "procedural rooms with exact depth and poses (params: scenes, frames, width, "
-                    "height, seed, moving_objects, distractor_every)",
+                    "height, seed, moving_objects, distractor_every, reverse)",
                     [](const DatasetOptions& o) { return std::make_unique<SyntheticDataset>(o); });
 }
 

@@ -38,6 +38,9 @@ struct SyntheticSceneOptions {
   double path_radius = 0.8;        // radius of the camera path around the room centre (m)
   double path_step_degrees = 5.0;  // how far along the circular path the camera moves per frame
   double room_half_size = 4.0;     // room is [-s, s]^2 x [0, 3] metres
+  // Play the sequence backwards: frame i shows frame frames-1-i of the forward sequence (camera,
+  // moving objects and distractors alike), so the camera circles the room the other way round.
+  bool reverse = false;
 
   void Visit(OptionVisitor& v);
   void Check() const;  // InputError naming the field
@@ -72,6 +75,8 @@ class SyntheticScene {
   SyntheticSceneOptions options_;
   std::unique_ptr<Geometry> geometry_;             // the scene
   std::unique_ptr<Geometry> distractor_geometry_;  // the other room of distractor frames
+  // The frame of the forward sequence that frame `frame` shows (options_.reverse).
+  int ForwardFrame(int frame) const { return options_.reverse ? options_.frames - 1 - frame : frame; }
 };
 
 // The scene as a sequence (frames rendered lazily, on LoadFrame).
@@ -83,7 +88,7 @@ int WriteSyntheticSequence(const SyntheticSceneOptions& options, const std::stri
 
 // Registers "synthetic": sequences "scene_000" ... generated on the fly (no root needed; root
 // is ignored). Params: scenes=N (default 4; scene k uses seed base_seed + k), frames, width,
-// height, seed, moving_objects, distractor_every.
+// height, seed, moving_objects, distractor_every, reverse (0 or 1).
 void RegisterSyntheticDataset(DatasetRegistry& registry);
 
 }  // namespace rrr

@@ -67,6 +67,8 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
     dataset_options.params = {"scenes=" + std::to_string(options.sequences),
                               "seed=" + std::to_string(options.synthetic_seed), "width=" + std::to_string(width),
                               "height=" + std::to_string(height), "frames=" + std::to_string(frames)};
+    dataset_options.params.insert(dataset_options.params.end(), options.synthetic_params.begin(),
+                                  options.synthetic_params.end());
   }
   const DatasetPtr dataset = OpenDataset(dataset_options);
   std::vector<std::string> names = dataset->ListSequences();

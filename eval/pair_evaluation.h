@@ -31,8 +31,9 @@ struct PairEvaluationOptions {
   std::string model_config;  // empty: the config stored in the checkpoint, else R^3-Large
   DatasetOptions dataset;    // used when synthetic_seed < 0
   int64_t synthetic_seed = -1;
-  int synthetic_frames = 0;  // frames rendered per synthetic scene; 0: one clip's span, at least 24
-  int sequences = 8;         // sequences evaluated (the first N; 0 = all of the dataset)
+  int synthetic_frames = 0;                   // frames rendered per synthetic scene; 0: one clip's span, at least 24
+  std::vector<std::string> synthetic_params;  // more synthetic-dataset params, key=value ("reverse=1")
+  int sequences = 8;                          // sequences evaluated (the first N; 0 = all of the dataset)
   int clips_per_sequence = 2;
   int views = 8;         // frames per clip
   int stride = 2;        // frame step inside a clip

@@ -97,12 +97,13 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
   scene_options.frames = options.frames;
   scene_options.width = width;
   scene_options.height = height;
+  scene_options.reverse = options.reverse;
   scene_options.Check();
 
   result.sequence_dir = (fs::path(options.out_dir) / "sequence").string();
   result.reconstruction_dir = (fs::path(options.out_dir) / "reconstruction").string();
   RRR_LOG(kInfo) << "rendering " << options.frames << " frames of synthetic scene " << options.seed << " at " << width
-                 << "x" << height << " into " << result.sequence_dir;
+                 << "x" << height << (options.reverse ? ", played backwards," : "") << " into " << result.sequence_dir;
   WriteSyntheticSequence(scene_options, result.sequence_dir);
   const SyntheticScene scene(scene_options);
   const Trajectory ground_truth = IndexedTrajectory(scene);
@@ -146,6 +147,7 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
   pairs.model_config = options.model_config;
   pairs.synthetic_seed = options.seed;
   pairs.synthetic_frames = options.frames;
+  if (options.reverse) pairs.synthetic_params = {"reverse=1"};
   pairs.sequences = 1;
   pairs.stride = 2;
   pairs.views = std::min(8, (options.frames - 1) / pairs.stride + 1);

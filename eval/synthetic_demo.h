@@ -39,6 +39,9 @@ struct SyntheticDemoOptions {
   // Anchor the reconstruction to the rendered depth (rrr reconstruct --metric-depth sequence/depth)
   // and score it in metres too (SE(3) alignment, no scale).
   bool metric_depth = false;
+  // Render the sequence played backwards (SyntheticSceneOptions::reverse): the camera circles the
+  // room the other way round from the training scenes'.
+  bool reverse = false;
   void Check() const;
 };
 

@@ -43,11 +43,15 @@ void RegisterDemo(CLI::App& app) {
                 "anchor the reconstruction to the rendered depth maps (rrr reconstruct --metric-depth "
                 "sequence/depth) and report its scale against the ground truth (1 = metres) and its ATE without "
                 "scale alignment (SE(3))");
+  cmd->add_flag("--reverse", options->reverse,
+                "render the sequence played backwards, so the camera circles the room the other way round from "
+                "the training scenes' (a model that reads the images does as well)");
   cmd->add_flag("--json", *json, "print one JSON object");
   cmd->callback([options, json] {
     const SyntheticDemoResult r = RunSyntheticDemo(*options);
     if (*json) {
       nlohmann::json j = {{"frames", r.frames},
+                          {"reversed", options->reverse},
                           {"accepted", r.accepted},
                           {"ate_rmse", r.reconstruction.ate.rmse},
                           {"chaining_ate_rmse", r.chaining.ate.rmse},
@@ -75,9 +79,10 @@ void RegisterDemo(CLI::App& app) {
       std::cout << j.dump() << std::endl;  // full double precision
       return;
     }
-    std::printf("synthetic scene %lld: %lld frames at %dx%d, %lld accepted, reconstructed in %.1f s\n",
-                static_cast<long long>(options->seed), static_cast<long long>(r.frames), r.image_width, r.image_height,
-                static_cast<long long>(r.accepted), r.reconstruct_seconds);
+    std::printf("synthetic scene %lld%s: %lld frames at %dx%d, %lld accepted, reconstructed in %.1f s\n",
+                static_cast<long long>(options->seed), options->reverse ? " played backwards" : "",
+                static_cast<long long>(r.frames), r.image_width, r.image_height, static_cast<long long>(r.accepted),
+                r.reconstruct_seconds);
     std::printf("  input   %s\n  outputs %s\n", r.sequence_dir.c_str(), r.reconstruction_dir.c_str());
     if (!r.trajectory_picture.empty()) {
       std::printf("  pictures %s (against the ground truth), %s/depth_vis/, %s/conf_vis/\n",

@@ -245,6 +245,19 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   EXPECT_DOUBLE_EQ(p.at("median_rot_err_deg").get<double>(), forward.at("median_rot_err_deg").get<double>());
   EXPECT_DOUBLE_EQ(p.at("median_trans_dir_err_deg").get<double>(),
                    forward.at("median_trans_dir_err_deg").get<double>());
+
+  // `--reverse` renders the sequence played backwards. Its clips (starts 0, 15, 30, 45 of 60 frames)
+  // are the forward run's reversed clips, so its forward pairs are the forward run's backward ones.
+  TempDir reversed_dir("rrr_cli_demo_reversed");
+  const auto rev = RunRrr("demo --reverse --out '" + reversed_dir.path().string() + "' --json");
+  ASSERT_EQ(rev.exit_code, 0) << rev.err;
+  const nlohmann::json jr = nlohmann::json::parse(rev.out);
+  EXPECT_TRUE(jr.at("reversed").get<bool>());
+  EXPECT_NEAR(jr.at("identity_ate_rmse").get<double>(), j.at("identity_ate_rmse").get<double>(), 1e-12);
+  EXPECT_DOUBLE_EQ(jr.at("pairs_forward").at("median_rot_err_deg").get<double>(),
+                   backward.at("median_rot_err_deg").get<double>());
+  EXPECT_DOUBLE_EQ(jr.at("pairs_backward").at("median_rot_err_deg").get<double>(),
+                   forward.at("median_rot_err_deg").get<double>());
 }
 
 // The bundled checkpoint's pairwise accuracy on held-out scenes: the two learning targets it meets

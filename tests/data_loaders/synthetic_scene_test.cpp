@@ -167,6 +167,38 @@ TEST(SyntheticScene, MovingObjectsAndDistractors) {
   EXPECT_GT(cv::norm(plain.Render(3).depth, seq->LoadFrame(3).depth, cv::NORM_INF), 0.1);
 }
 
+// A reversed scene is the forward one played backwards: frame i is forward frame N-1-i (pose,
+// image, depth, moving objects and distractor flag), through the dataset's reverse=1 too.
+TEST(SyntheticScene, ReversedSceneIsTheForwardOnePlayedBackwards) {
+  SyntheticSceneOptions o = SmallScene(3);
+  o.moving_objects = 2;
+  o.distractor_every = 3;
+  o.frames = 7;
+  SyntheticSceneOptions r = o;
+  r.reverse = true;
+  const SyntheticScene forward(o), backward(r);
+  for (int i = 0; i < o.frames; ++i) {
+    const Frame f = forward.Render(o.frames - 1 - i), b = backward.Render(i);
+    EXPECT_TRUE(f.world_from_cam.Matrix().isApprox(b.world_from_cam.Matrix(), 1e-12)) << i;
+    EXPECT_EQ(cv::norm(f.image, b.image, cv::NORM_INF), 0.0) << i;
+    EXPECT_EQ(cv::norm(f.depth, b.depth, cv::NORM_INF), 0.0) << i;
+    EXPECT_EQ(cv::norm(f.dynamic_mask, b.dynamic_mask, cv::NORM_INF), 0.0) << i;
+    EXPECT_EQ(f.distractor, b.distractor) << i;
+  }
+  EXPECT_FALSE(forward.Pose(1).Matrix().isApprox(backward.Pose(1).Matrix()));
+  DatasetOptions d;
+  d.name = "synthetic";
+  d.params = {"scenes=1", "frames=5", "width=32", "height=24", "reverse=1"};
+  const SequencePtr seq = OpenDataset(d)->OpenSequence("scene_000");
+  SyntheticSceneOptions small;
+  small.frames = 5;
+  small.width = 32;
+  small.height = 24;
+  EXPECT_TRUE(seq->LoadFrame(0).world_from_cam.Matrix().isApprox(SyntheticScene(small).Pose(4).Matrix(), 1e-12));
+  d.params = {"reverse=2"};
+  EXPECT_THROW(OpenDataset(d), InputError);
+}
+
 TEST(SyntheticScene, RegistryDatasetAndOptionChecks) {
   DatasetOptions d;
   d.name = "synthetic";
