@@ -2,11 +2,12 @@
 # motion?"): the bundled model's scenes and model, but half of the clips played backwards, so the
 # synthetic cameras' one direction of travel tells nothing, two-view clips (8 per step) for the
 # first 60 % of the run and 2-4 views after, and a longer, gentler schedule (3e-4 peak, cosine to
-# 1e-5 over 12000 steps). About 85 minutes on one core of the 2-core machine (38 views/s), one
-# thread, bit-reproducible like tiny_synthetic.yaml. Its model is the first from-scratch one here
-# whose rotation error is below the identity predictor's both forwards and backwards (0.90 / 0.90
-# on the two-view check, 0.83 / 0.81 on `rrr demo`'s sequence); it is still far from the targets
-# of a model worth shipping (0.5), so models/ keeps the tiny_synthetic.yaml model.
+# 1e-5 over 12000 steps). 230,400 views: about 100 minutes of one core of the 2-core machine at
+# its 38-39 views/s. One thread, so bit-reproducible like tiny_synthetic.yaml (a resumed run too).
+# Its model is the first from-scratch one here whose rotation error is below the identity
+# predictor's both forwards and backwards (0.90 / 0.90 on the two-view check, 0.83 / 0.81 on
+# `rrr demo`'s sequence); that is far from the targets of a model worth shipping (0.5), so
+# models/ keeps the tiny_synthetic.yaml model.
 stage: 2
 steps: 12000
 seed: 0
