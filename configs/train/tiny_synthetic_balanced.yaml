@@ -1,13 +1,14 @@
 # The direction-balanced recipe for the tiny R^3 (docs/training.md, "Does the model read image
 # motion?"): the bundled model's scenes and model, but half of the clips played backwards, so the
-# synthetic cameras' one direction of travel tells nothing, two-view clips (8 per step) for the
-# first 60 % of the run and 2-4 views after, and a longer, gentler schedule (3e-4 peak, cosine to
-# 1e-5 over 12000 steps). 230,400 views: about 100 minutes of one core of the 2-core machine at
-# its 38-39 views/s. One thread, so bit-reproducible like tiny_synthetic.yaml (a resumed run too).
-# Its model is the first from-scratch one here whose rotation error is below the identity
-# predictor's both forwards and backwards (0.90 / 0.90 on the two-view check, 0.83 / 0.81 on
-# `rrr demo`'s sequence); that is far from the targets of a model worth shipping (0.5), so
-# models/ keeps the tiny_synthetic.yaml model.
+# synthetic cameras' one direction of travel tells nothing; two-view clips (8 per step, strides
+# 1-3) and a longer schedule (1e-3 peak after 200 warmup steps, cosine to 1e-5 over 12000 steps).
+# 192,000 views: about 85 minutes of one core of the 2-core machine at its 38 views/s. One thread,
+# so bit-reproducible like tiny_synthetic.yaml. Its model is the first from-scratch one here that
+# reads image motion both ways on two-view pairs: on held-out seeds 1000 / 2000 / 3000 its rotation
+# is 0.50 / 0.60 / 0.48 of the identity predictor's forwards and 0.65 / 0.75 / 0.53 backwards, with
+# translation directions of 32-41 deg. It has seen gaps of 1-3 frames only. On 8-view clips (gaps
+# up to 14) it is at 0.87-0.95 of identity, and `rrr demo`'s stream loses to chaining, so models/
+# keeps the tiny_synthetic.yaml model.
 stage: 2
 steps: 12000
 seed: 0
@@ -25,8 +26,7 @@ data:
   clips_per_batch: 8
   views_min: 2
   views_max: 2
-  views_max_late: 4
-  curriculum_switch: 0.6
+  views_max_late: 2
   strides: [1, 2, 3]
   reverse_probability: 0.5
   image_width: 112
@@ -44,7 +44,7 @@ optimizer:
   accumulation_steps: 1
   schedule:
     kind: cosine
-    base_lr: 3.0e-4
+    base_lr: 1.0e-3
     final_lr: 1.0e-5
     warmup_steps: 200
     total_steps: 12000

@@ -53,13 +53,13 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   EXPECT_EQ(tiny.data.dataset.name, "synthetic");
   EXPECT_EQ(tiny.device, "cpu");
   // The direction-balanced recipe: the tiny model and scenes, half of the clips backwards, two views
-  // then up to four (docs/training.md, "Does the model read image motion?").
+  // per clip (docs/training.md, "Does the model read image motion?").
   const TrainOptions balanced = LoadTrainOptions("configs/train/tiny_synthetic_balanced.yaml");
   EXPECT_EQ(balanced.model.config, tiny.model.config);
   EXPECT_EQ(balanced.data.dataset.params, tiny.data.dataset.params);
   EXPECT_EQ(balanced.data.reverse_probability, 0.5);
   EXPECT_EQ(balanced.data.views_max, 2);
-  EXPECT_EQ(balanced.data.views_max_late, 4);
+  EXPECT_EQ(balanced.data.views_max_late, 2);
   EXPECT_EQ(balanced.steps, balanced.optimizer.schedule.total_steps);
   EXPECT_EQ(balanced.threads, 1);
   // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
