@@ -98,12 +98,13 @@ struct MicroBatch {
 // takes its shard.
 //
 // An epoch's plan walks the mixture's (global, unsharded) clip order and packs clips into batches
-// of one input shape. With a view budget (data.views_per_batch) a batch also has one view count v:
-// the sampler draws each clip's length uniformly in [views_min, largest views_max], which maps
-// uniformly onto the current [views_min, views_max(step)] (the view curriculum), and each (shape, v)
-// has an open batch of W x floor(views_per_batch / v) clips. Without one, a batch is
-// data.clips_per_batch clips of one shape whose view count is drawn per micro-batch (uniform in the
-// current range, from (seed, micro-batch index)) and cut to its shortest clip. A full batch is
+// of one input shape and one view count v: the sampler draws each clip's length uniformly in
+// [views_min, largest views_max], which maps uniformly onto the current [views_min, views_max(step)]
+// (the view curriculum), and each (shape, v) has an open batch of W x floor(views_per_batch / v)
+// clips with a view budget (data.views_per_batch), else of data.clips_per_batch clips. (Drawing v
+// per batch and cutting it to the batch's shortest clip, as this once did without a budget, gave
+// views_min nearly always: among 8 clips one is almost surely a short tail of its sequence.) A full
+// batch is
 // emitted; at the end of the epoch the open ones are emitted cut to a multiple of W clips. Micro-batch k is the k-th
 // emitted batch over the epochs, a function of (seed, k) alone, which is all the sampler state a
 // checkpoint needs; every rank computes the same plan and takes RankShard of each batch's clips,
@@ -239,27 +240,14 @@ class ClipSource {
       throw InputError("option", "data", "the sampler produced no clips", "sequences with at least views_min frames");
     }
     // One open batch per (shape, views); emitted when full, the rest at the end in opening order.
-    // Without a view budget the batches are clip counts of one shape (key views 0), whose view count
-    // is drawn per micro-batch when it is emitted.
-    const bool budget = options_.data.views_per_batch > 0;
     std::map<std::pair<ViewShape, int>, std::size_t> open;
     std::vector<PlannedBatch> pending;
     std::vector<bool> emitted;
-    auto emit = [&](PlannedBatch& batch) {
-      if (!budget) {
-        // Uniform in [views_min, views_max(index)], from (seed, micro-batch index), cut to the shortest clip.
-        const int64_t index = epoch_start_ + static_cast<int64_t>(plan_.size());
-        std::mt19937_64 rng(static_cast<uint64_t>(options_.seed) * 1000003ULL + static_cast<uint64_t>(index));
-        const int lo = options_.data.views_min;
-        batch.views = lo + static_cast<int>(rng() % static_cast<uint64_t>(ViewsMax(index) - lo + 1));
-        for (const ClipRef& r : batch.clips) batch.views = std::min(batch.views, static_cast<int>(r.frames.size()));
-      }
-      plan_.push_back(std::move(batch));
-    };
+    auto emit = [&](PlannedBatch& batch) { plan_.push_back(std::move(batch)); };
     for (const ClipRef& clip : clips) {
       const ViewShape shape = ShapeOf(clip);
       const int views_max = ViewsMax(epoch_start_ + static_cast<int64_t>(plan_.size()));
-      const int views = budget ? ClipViews(static_cast<int>(clip.frames.size()), views_max) : 0;
+      const int views = ClipViews(static_cast<int>(clip.frames.size()), views_max);
       const auto key = std::make_pair(shape, views);
       auto it = open.find(key);
       if (it == open.end()) {

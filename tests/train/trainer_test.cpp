@@ -452,6 +452,37 @@ TEST_F(TrainerTest, ViewBudgetPacksClipsUpToIt) {
   EXPECT_GT(clip_counts.size(), 1u) << "the batch size did not follow the view count";
 }
 
+// Without a view budget a batch is clips_per_batch clips of one view count, and the counts spread
+// over [views_min, views_max]: 16 steps of 8 clips of 2-8 views see at least five counts and a mean
+// above 3.5 views per clip (uniform would be 5). Once a drawn count was cut to the batch's shortest
+// clip, and among 8 clips one is nearly always a short tail, so such a run trained on 2-view clips.
+TEST_F(TrainerTest, ClipCountBatchesSpreadTheirViewCounts) {
+  TrainOptions o = TinyOptions(2, 16);
+  o.data.dataset.params = {"scenes=48", "frames=24", "width=56", "height=42"};
+  o.data.clips_per_batch = 8;
+  o.data.views_min = 2;
+  o.data.views_max = 8;
+  o.data.views_max_late = 8;
+  o.data.strides = {1, 2, 3};
+  o.data.cache_views = true;
+  o.loss.depth_weight = 0.0;
+  o.checkpoint.every = 100;
+  const TrainerResult r = Run(o, "run");
+  ASSERT_EQ(r.micro_batches.size(), 16u);
+  std::set<int64_t> per_clip;
+  double sum = 0;
+  int full = 0;
+  for (const MicroBatchRecord& mb : r.micro_batches) {
+    EXPECT_LE(mb.clips, 8);
+    full += mb.clips == 8;  // an epoch's last batches may hold fewer
+    per_clip.insert(mb.views);
+    sum += static_cast<double>(mb.views);
+  }
+  EXPECT_GE(full, 8);
+  EXPECT_GE(per_clip.size(), 5u);
+  EXPECT_GT(sum / r.micro_batches.size(), 3.5);
+}
+
 // ---------------------------------------------------------------- memory estimate (rrr train --dry-run)
 
 // The fitted activation model, built from probe micro-batches of up to 24 views of 2-9 patches,
