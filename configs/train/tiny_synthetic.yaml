@@ -2,7 +2,8 @@
 # tiny R^3 (configs/model/r3_tiny.yaml, every parameter trained), 112x84 images, 4-8 views per
 # clip, the relative-pose stage with depth. No dataset download needed; about 10 minutes on 2 CPU
 # cores. `rrr eval-pairs --checkpoint OUT/final.safetensors --synthetic-seed 1000` checks it on
-# held-out scenes (training uses seeds 0..63).
+# held-out scenes (training uses seeds 0..63). The bundled model came from this file at commit
+# 7682284, whose batch planner gave mostly 4-view clips (models/README.md).
 stage: 2
 steps: 850
 seed: 0

@@ -62,6 +62,16 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   EXPECT_EQ(balanced.data.views_max_late, 2);
   EXPECT_EQ(balanced.steps, balanced.optimizer.schedule.total_steps);
   EXPECT_EQ(balanced.threads, 1);
+  // Its stage B: the same problem on clips of 2-8 views under a 40-view budget, started from stage A.
+  const TrainOptions multiview = LoadTrainOptions("configs/train/tiny_synthetic_multiview.yaml");
+  EXPECT_EQ(multiview.data.dataset.params, balanced.data.dataset.params);
+  EXPECT_EQ(multiview.data.reverse_probability, 0.5);
+  EXPECT_EQ(multiview.data.views_min, 2);
+  EXPECT_EQ(multiview.data.views_max, 8);
+  EXPECT_EQ(multiview.data.views_per_batch, 40);
+  EXPECT_TRUE(multiview.model.init_checkpoint.empty());  // the user passes stage A's file
+  EXPECT_EQ(multiview.steps, multiview.optimizer.schedule.total_steps);
+  EXPECT_EQ(multiview.threads, 1);
   // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
   // weights, which a user passes on the command line.
   const fs::path data_root = fs::temp_directory_path() / "rrr_train_cfg_datasets";
