@@ -154,10 +154,9 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
   pairs.clips_per_sequence = std::max(1, options.frames / ((pairs.views - 1) * pairs.stride + 1));
   pairs.image_width = width;
   pairs.image_height = height;
-  result.pairs_forward = EvaluatePairs(pairs).accuracy;
+  result.pairs_forward = EvaluatePairs(pairs);
   pairs.reverse = true;
-  result.pairs_backward = EvaluatePairs(pairs).accuracy;
-  result.pair_clips = pairs.clips_per_sequence;
+  result.pairs_backward = EvaluatePairs(pairs);
   result.pair_views = pairs.views;
   result.pair_stride = pairs.stride;
   // The run drew trajectory.png without a ground truth; the demo has one.

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/pair_metrics.h"
+#include "eval/pair_evaluation.h"
 #include "eval/trajectory_metrics.h"
 #include "rrr/reconstruct/reconstruction_mode.h"
 
@@ -56,10 +56,10 @@ struct SyntheticDemoResult {
   double reconstruct_seconds = 0.0;
   std::string sequence_dir, reconstruction_dir;
   std::string trajectory_picture;  // reconstruction_dir/trajectory.png with the ground truth, or empty
-  // The pair head on the demo sequence: `pair_clips` clips of `pair_views` frames at `pair_stride`,
+  // The pair head on the demo sequence: `clips` clips of `pair_views` frames at `pair_stride`,
   // forwards and played backwards (the same frames, so the same identity baseline).
-  PairAccuracy pairs_forward, pairs_backward;
-  int pair_clips = 0, pair_views = 0, pair_stride = 0;
+  PairEvaluationResult pairs_forward, pairs_backward;
+  int pair_views = 0, pair_stride = 0;
 };
 
 SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options);

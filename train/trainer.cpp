@@ -242,7 +242,6 @@ class ClipSource {
     std::map<std::pair<ViewShape, int>, std::size_t> open;
     std::vector<PlannedBatch> pending;
     std::vector<bool> emitted;
-    auto emit = [&](PlannedBatch& batch) { plan_.push_back(std::move(batch)); };
     for (const ClipRef& clip : clips) {
       const ViewShape shape = ShapeOf(clip);
       const int views_max = ViewsMax(epoch_start_ + static_cast<int64_t>(plan_.size()));
@@ -260,7 +259,7 @@ class ClipSource {
       PlannedBatch& batch = pending[it->second];
       batch.clips.push_back(clip);
       if (static_cast<int64_t>(batch.clips.size()) >= Capacity(views)) {
-        emit(batch);
+        plan_.push_back(std::move(batch));
         emitted[it->second] = true;
         open.erase(it);
       }
@@ -270,7 +269,7 @@ class ClipSource {
       if (emitted[i]) continue;
       PlannedBatch& batch = pending[i];
       batch.clips.resize(batch.clips.size() - batch.clips.size() % static_cast<std::size_t>(world_size_));
-      if (!batch.clips.empty()) emit(batch);
+      if (!batch.clips.empty()) plan_.push_back(std::move(batch));
     }
     if (plan_.empty()) {
       throw InputError("option", "data",

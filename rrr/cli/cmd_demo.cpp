@@ -59,15 +59,12 @@ void RegisterDemo(CLI::App& app) {
                           {"rpe_rot_rmse_deg", r.reconstruction.rpe_rot_deg.rmse},
                           {"chaining_rpe_rot_rmse_deg", r.chaining.rpe_rot_deg.rmse},
                           {"reconstruct_seconds", r.reconstruct_seconds}};
-      auto pairs_json = [&r](const PairAccuracy& a) {
-        return nlohmann::json{{"clips", r.pair_clips},
-                              {"views", r.pair_views},
-                              {"stride", r.pair_stride},
-                              {"num_pairs", a.num_pairs},
-                              {"median_rot_err_deg", a.median_rot_err_deg},
-                              {"median_identity_rot_err_deg", a.median_identity_rot_err_deg},
-                              {"median_trans_dir_err_deg", a.median_trans_dir_err_deg},
-                              {"spearman_rot_conf_err", a.spearman_rot_conf_err}};
+      // eval-pairs' JSON object, with the clips' shape.
+      auto pairs_json = [&r](const PairEvaluationResult& pairs) {
+        nlohmann::json p = nlohmann::json::parse(PairEvaluationJson(pairs));
+        p["views"] = r.pair_views;
+        p["stride"] = r.pair_stride;
+        return p;
       };
       j["pairs_forward"] = pairs_json(r.pairs_forward);
       j["pairs_backward"] = pairs_json(r.pairs_backward);
@@ -94,15 +91,16 @@ void RegisterDemo(CLI::App& app) {
     std::printf("%-28s %12.4f %16.3f\n", "chaining baseline", r.chaining.ate.rmse, r.chaining.rpe_rot_deg.rmse);
     std::printf("%-28s %12.4f %16s\n", "identity baseline", r.identity_ate_rmse, "-");
     std::printf("network pairs (%d clips of %d frames at stride %d on this sequence, %lld causal pairs each way)\n",
-                r.pair_clips, r.pair_views, r.pair_stride, static_cast<long long>(r.pairs_forward.num_pairs));
+                static_cast<int>(r.pairs_forward.clips), r.pair_views, r.pair_stride,
+                static_cast<long long>(r.pairs_forward.accuracy.num_pairs));
     std::printf("%-28s %12s %16s %8s %18s\n", "median errors", "rot (deg)", "identity (deg)", "ratio",
                 "trans-dir (deg)");
     auto print_pairs = [](const char* label, const PairAccuracy& a) {
       std::printf("%-28s %12.2f %16.2f %8.2f %18.1f\n", label, a.median_rot_err_deg, a.median_identity_rot_err_deg,
                   a.median_rot_err_deg / a.median_identity_rot_err_deg, a.median_trans_dir_err_deg);
     };
-    print_pairs("forwards", r.pairs_forward);
-    print_pairs("played backwards", r.pairs_backward);
+    print_pairs("forwards", r.pairs_forward.accuracy);
+    print_pairs("played backwards", r.pairs_backward.accuracy);
     std::printf("(a model that reads the images scores about the same both ways)\n");
     if (options->metric_depth) {
       std::printf(
