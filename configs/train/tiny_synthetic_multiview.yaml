@@ -5,7 +5,7 @@
 #   rrr train --config configs/train/tiny_synthetic_balanced.yaml --out runs/balanced
 #   rrr train --config configs/train/tiny_synthetic_multiview.yaml --out runs/multiview \
 #     --set model.init_checkpoint=runs/balanced/final.safetensors
-# About 130,000 views, 60 minutes of one core of the 2-core machine (with stage A: 2.4 hours).
+# About 130,000 views, 60 minutes of one core of the 2-core machine (with stage A: 2.5-2.8 hours).
 # One thread, so bit-reproducible. On the issue's 8-view protocol (held-out seeds 1000 / 2000 /
 # 3000) its rotation is 0.38 / 0.52 / 0.35 of the identity predictor's forwards and 0.46 / 0.46 /
 # 0.36 backwards, translation directions 21-38 deg; stage A alone was at 0.87-0.95.
