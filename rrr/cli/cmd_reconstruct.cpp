@@ -12,6 +12,7 @@
 #include "rrr/core/log.h"
 #include "rrr/io/known_intrinsics.h"
 #include "rrr/reconstruct/reconstruct_run.h"
+#include "rrr/stream/stream_options.h"
 
 namespace rrr::cli {
 void RegisterReconstruct(CLI::App& app) {
@@ -53,9 +54,7 @@ void RegisterReconstruct(CLI::App& app) {
                 "stream: causal, one frame at a time, bounded memory; full: the whole clip in one bidirectional "
                 "forward, edges for all ordered pairs, pose-graph refinement (memory grows with the clip)");
   cmd->add_option("--preset", r.preset,
-                  "stream preset: paper, paper-single-pass, official-test, official-local, official-long, "
-                  "official-strided, or a YAML "
-                  "file of stream options (docs/streaming.md)")
+                  "stream preset: " + StreamPresetList() + ", or a YAML file of stream options (docs/streaming.md)")
       ->capture_default_str();
   cmd->add_option("--frame-stride", r.input_options.frame_stride, "use every N-th frame")->capture_default_str();
   cmd->add_option("--max-frames", r.input_options.max_frames, "stop after N frames (0 = all)")->capture_default_str();

@@ -9,6 +9,7 @@
 #include "rrr/core/error.h"
 #include "rrr/core/file_util.h"
 #include "rrr/io/trajectory_io.h"
+#include "rrr/stream/stream_options.h"
 #include "rrr/stream/stream_simulator.h"
 
 namespace rrr::cli {
@@ -34,7 +35,7 @@ void RegisterSimulateStream(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "random seed (same as --set sim.seed=S)")->capture_default_str();
   cmd->add_option(
          "--preset", args->preset,
-         "stream preset: paper, official-test, official-local, official-long, official-strided, or a YAML file")
+         "stream preset: " + StreamPresetList() + ", or a YAML file")
       ->capture_default_str();
   cmd->add_option("--set", args->sets,
                   "override an option by its dotted name, e.g. keyframes.novelty_threshold=0.97 or "

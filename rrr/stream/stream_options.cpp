@@ -132,7 +132,14 @@ void StreamOptions::Check() const {
 }
 
 std::vector<std::string> StreamPresetNames() {
-  return {"paper", "paper-single-pass", "official-test", "official-local", "official-long", "official-strided"};
+  return {"paper",         "paper-single-pass", "short-context", "official-test", "official-local", "official-long",
+          "official-strided"};
+}
+
+std::string StreamPresetList() {
+  std::string list;
+  for (const auto& n : StreamPresetNames()) list += (list.empty() ? "" : ", ") + n;
+  return list;
 }
 
 StreamOptions StreamPreset(const std::string& name) {
@@ -143,12 +150,15 @@ StreamOptions StreamPreset(const std::string& name) {
     o.segment.reset_on_loss_of_track = false;
     return o;
   }
+  if (name == "short-context") {  // the anchor + the 7 most recent frames: a model trained on clips of <= 8 views
+    o.keyframes.enabled = false;
+    o.context.recent_frames = 7;
+    return o;
+  }
   bool known = false;
   for (const auto& n : StreamPresetNames()) known = known || n == name;
   if (!known) {
-    std::string list;
-    for (const auto& n : StreamPresetNames()) list += (list.empty() ? "" : ", ") + n;
-    throw InputError("preset", name, "unknown stream preset", "one of: " + list + ", or a YAML file");
+    throw InputError("preset", name, "unknown stream preset", "one of: " + StreamPresetList() + ", or a YAML file");
   }
   // Common to the official demo presets (docs/r3_official.md b.2, b.6, b.7).
   o.keyframes.novelty_threshold = 0.985;
