@@ -2,15 +2,16 @@
 # tiny R^3 (configs/model/r3_tiny.yaml, every parameter trained), 112x84 images, 4-8 views per
 # clip, the relative-pose stage with depth. No dataset download needed; about 10 minutes on 2 CPU
 # cores. `rrr eval-pairs --checkpoint OUT/final.safetensors --synthetic-seed 1000` checks it on
-# held-out scenes (training uses seeds 0..63). The bundled model came from this file at commit
-# 7682284, whose batch planner gave mostly 4-view clips (models/README.md).
+# held-out scenes (training uses seeds 0..63). The model bundled until 2026-12-24 came from this
+# file at commit 7682284, whose batch planner gave mostly 4-view clips (models/README.md); today's
+# comes from tiny_synthetic_balanced.yaml, tiny_synthetic_multiview.yaml, tiny_synthetic_many_scenes.yaml.
 stage: 2
 steps: 850
 seed: 0
 device: cpu
 # One intra-op thread (and one OpenBLAS thread): for a model this small a second thread gains little
 # (train_step_bench on 2 cores: 0.269 vs 0.267 s per step), and one thread makes the run
-# bit-reproducible (the bundled models/r3_tiny_synthetic.safetensors is this config's output).
+# bit-reproducible (two runs wrote byte-identical final.safetensors files).
 threads: 1
 model:
   config: configs/model/r3_tiny.yaml

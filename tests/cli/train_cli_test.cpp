@@ -212,10 +212,11 @@ TEST(CliTrain, DryRunEstimatesThePeakMemoryOfTheRun) {
   EXPECT_NEAR(estimated_mb, peak_mb, 0.25 * peak_mb) << dry.out;
 }
 
-// The README's main job: the bundled checkpoint on the default demo sequence must beat both
-// baselines it prints (measured 0.637 m against chaining's 0.733 m and identity's 0.803 m; on seeds
-// 1001, 1003 and 1004 chaining wins, docs/training.md), and its pair-head lines must be
-// eval-pairs' numbers on the sequence.
+// The README's main job: the bundled checkpoint on the default demo sequence (its short-context
+// stream preset) must beat both baselines it prints (measured 0.394 m against chaining's 0.565 m
+// and identity's 0.803 m; played backwards chaining wins, 0.394 m against 0.552 m, docs/training.md),
+// and its pair-head lines must be eval-pairs' numbers on the sequence, below half the identity
+// predictor's rotation error both ways (measured 0.26 and 0.35).
 TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   TempDir dir("rrr_cli_demo");
   const auto r = RunRrr("demo --out '" + dir.path().string() + "' --json");
@@ -237,6 +238,10 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   EXPECT_DOUBLE_EQ(forward.at("median_identity_rot_err_deg").get<double>(),
                    backward.at("median_identity_rot_err_deg").get<double>());
   EXPECT_NE(forward.at("median_rot_err_deg").get<double>(), backward.at("median_rot_err_deg").get<double>());
+  for (const nlohmann::json* way : {&forward, &backward}) {
+    EXPECT_LT(way->at("median_rot_err_deg").get<double>(), 0.5 * way->at("median_identity_rot_err_deg").get<double>())
+        << r.out;
+  }
   const std::string bundled = std::string(RRR_TEST_DATA_DIR) + "/../../models/r3_tiny_synthetic.safetensors";
   const auto pairs = RunRrr("eval-pairs --checkpoint '" + bundled +
                             "' --synthetic-seed 1000 --synthetic-frames 60 --sequences 1 --clips 4 --json");
@@ -260,18 +265,21 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
                    forward.at("median_rot_err_deg").get<double>());
 }
 
-// The bundled checkpoint's pairwise accuracy on held-out scenes: the two learning targets it meets
-// (translation direction below 30 deg, rotation confidence ranking its errors, Spearman below -0.3;
-// measured 28.3 deg and -0.501 on seed 1000). Its rotation error (11.7 deg vs identity 23.2) does
-// not meet the third (a third of identity's).
-TEST(CliDemo, BundledCheckpointLearntTranslationDirectionsAndConfidences) {
+// The bundled checkpoint reads image motion on held-out scenes, forwards and played backwards: the
+// issue's targets on the 8-view protocol (rotation at most half the identity predictor's,
+// translation direction below 30 deg, rotation confidence ranking its errors with Spearman below
+// -0.3). Measured on seed 1000: 0.22 / 0.22, 18.5 / 17.2 deg, -0.73 / -0.65 (forwards / backwards).
+TEST(CliDemo, BundledCheckpointReadsImageMotionBothWays) {
   const std::string bundled = std::string(RRR_TEST_DATA_DIR) + "/../../models/r3_tiny_synthetic.safetensors";
-  const auto r = RunRrr("eval-pairs --checkpoint '" + bundled + "' --synthetic-seed 1000 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json j = nlohmann::json::parse(r.out);
-  EXPECT_LT(j.at("median_trans_dir_err_deg").get<double>(), 30.0) << r.out;
-  EXPECT_LT(j.at("spearman_rot_conf_err").get<double>(), -0.3) << r.out;
-  EXPECT_LT(j.at("median_rot_err_deg").get<double>(), j.at("median_identity_rot_err_deg").get<double>()) << r.out;
+  for (const std::string way : {"", " --reverse"}) {
+    const auto r = RunRrr("eval-pairs --checkpoint '" + bundled + "' --synthetic-seed 1000 --json" + way);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_LE(j.at("median_rot_err_deg").get<double>(), 0.5 * j.at("median_identity_rot_err_deg").get<double>())
+        << way << r.out;
+    EXPECT_LT(j.at("median_trans_dir_err_deg").get<double>(), 30.0) << way << r.out;
+    EXPECT_LT(j.at("spearman_rot_conf_err").get<double>(), -0.3) << way << r.out;
+  }
 }
 
 }  // namespace

@@ -72,6 +72,20 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   EXPECT_TRUE(multiview.model.init_checkpoint.empty());  // the user passes stage A's file
   EXPECT_EQ(multiview.steps, multiview.optimizer.schedule.total_steps);
   EXPECT_EQ(multiview.threads, 1);
+  // Its stage C (the bundled model): stage B's clips on 512 scenes, whose seeds 0-511 stay clear of
+  // the held-out seeds from 1000 on, started from stage B.
+  const TrainOptions many = LoadTrainOptions("configs/train/tiny_synthetic_many_scenes.yaml");
+  EXPECT_EQ(many.model.config, tiny.model.config);
+  EXPECT_EQ(many.data.dataset.params,
+            (std::vector<std::string>{"scenes=512", "frames=24", "width=112", "height=84"}));
+  EXPECT_EQ(many.data.reverse_probability, multiview.data.reverse_probability);
+  EXPECT_EQ(many.data.views_min, multiview.data.views_min);
+  EXPECT_EQ(many.data.views_max, multiview.data.views_max);
+  EXPECT_EQ(many.data.views_per_batch, multiview.data.views_per_batch);
+  EXPECT_EQ(many.data.strides, multiview.data.strides);
+  EXPECT_TRUE(many.model.init_checkpoint.empty());  // the user passes stage B's file
+  EXPECT_EQ(many.steps, many.optimizer.schedule.total_steps);
+  EXPECT_EQ(many.threads, 1);
   // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
   // weights, which a user passes on the command line.
   const fs::path data_root = fs::temp_directory_path() / "rrr_train_cfg_datasets";
