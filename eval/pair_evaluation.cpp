@@ -114,9 +114,13 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
       const torch::Tensor target_t = targets.rel_t[0], target_q = targets.rel_q[0], target_valid = targets.valid[0];
       auto gt_t = target_t.accessor<double, 3>(), gt_q = target_q.accessor<double, 3>();
       auto valid = target_valid.accessor<bool, 2>();
+      const size_t clip_first_pair = result.pairs.size();
+      std::vector<double> predicted_length, true_length;
       for (int j = 1; j < options.views; ++j) {
         for (int i = 0; i < j; ++i) {
           if (!valid[i][j]) continue;
+          predicted_length.push_back(Eigen::Vector3d(ta[i][j][0], ta[i][j][1], ta[i][j][2]).norm());
+          true_length.push_back(Eigen::Vector3d(gt_t[i][j][0], gt_t[i][j][1], gt_t[i][j][2]).norm());
           const Eigen::Matrix3d pred_r = RotationOfXyzw(qa[i][j][0], qa[i][j][1], qa[i][j][2], qa[i][j][3]);
           const Eigen::Matrix3d gt_r = RotationOfXyzw(gt_q[i][j][0], gt_q[i][j][1], gt_q[i][j][2], gt_q[i][j][3]);
           PairErrorRecord rec;
@@ -128,6 +132,13 @@ PairEvaluationResult EvaluatePairs(const PairEvaluationOptions& options) {
           rec.trans_conf = Softplus(cta[i][j]);
           result.pairs.push_back(rec);
         }
+      }
+      const std::vector<double> length_factors = ClipLengthFactors(predicted_length, true_length);
+      const std::vector<double> constant_factors =
+          ClipLengthFactors(std::vector<double>(true_length.size(), 1.0), true_length);
+      for (size_t k = 0; k < length_factors.size(); ++k) {
+        result.pairs[clip_first_pair + k].trans_length_factor = length_factors[k];
+        result.pairs[clip_first_pair + k].constant_length_factor = constant_factors[k];
       }
       ++result.clips;
     }
@@ -161,6 +172,8 @@ std::string PairEvaluationJson(const PairEvaluationResult& r) {
   j["auc30"] = num(a.auc30);
   j["spearman_rot_conf_err"] = num(a.spearman_rot_conf_err);
   j["spearman_trans_conf_err"] = num(a.spearman_trans_conf_err);
+  j["median_trans_length_factor"] = num(a.median_trans_length_factor);
+  j["median_constant_length_factor"] = num(a.median_constant_length_factor);
   j["median_identity_rot_err_deg"] = num(a.median_identity_rot_err_deg);
   j["identity_rra_5"] = num(a.identity_rra_5);
   j["identity_rra_15"] = num(a.identity_rra_15);

@@ -101,10 +101,29 @@ double AreaUnderAccuracyCurve(const std::vector<double>& errors_deg, int max_thr
   return sum / max_threshold;
 }
 
+std::vector<double> ClipLengthFactors(const std::vector<double>& predicted, const std::vector<double>& truth) {
+  RRR_CHECK(predicted.size() == truth.size()) << "length factors of " << predicted.size() << " and " << truth.size()
+                                              << " lengths";
+  std::vector<double> ratios(predicted.size(), kNaN), defined;
+  for (size_t k = 0; k < predicted.size(); ++k) {
+    if (predicted[k] > 1e-9 && truth[k] > 1e-9) {
+      ratios[k] = predicted[k] / truth[k];
+      defined.push_back(ratios[k]);
+    }
+  }
+  const double median = Median(defined);
+  for (double& r : ratios) {
+    if (std::isfinite(r)) r = std::max(r / median, median / r);
+  }
+  return ratios;
+}
+
 PairAccuracy SummarisePairErrors(const std::vector<PairErrorRecord>& pairs) {
   if (pairs.empty()) throw Error("pairwise accuracy of no pairs");
-  std::vector<double> rot, trans, identity, max_err, rot_conf, trans_conf, trans_for_conf;
+  std::vector<double> rot, trans, identity, max_err, rot_conf, trans_conf, trans_for_conf, length, constant_length;
   for (const PairErrorRecord& p : pairs) {
+    if (std::isfinite(p.trans_length_factor)) length.push_back(p.trans_length_factor);
+    if (std::isfinite(p.constant_length_factor)) constant_length.push_back(p.constant_length_factor);
     rot.push_back(p.rot_err_deg);
     identity.push_back(p.identity_rot_err_deg);
     rot_conf.push_back(p.rot_conf);
@@ -132,6 +151,8 @@ PairAccuracy SummarisePairErrors(const std::vector<PairErrorRecord>& pairs) {
   a.auc30 = AreaUnderAccuracyCurve(max_err, 30);
   a.spearman_rot_conf_err = SpearmanCorrelation(rot_conf, rot);
   a.spearman_trans_conf_err = trans.size() >= 2 ? SpearmanCorrelation(trans_conf, trans) : kNaN;
+  a.median_trans_length_factor = Median(length);
+  a.median_constant_length_factor = Median(constant_length);
   a.median_identity_rot_err_deg = Median(identity);
   a.identity_rra_5 = Fraction(identity, 5);
   a.identity_rra_15 = Fraction(identity, 15);

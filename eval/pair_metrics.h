@@ -12,10 +12,16 @@
 //    bins (pairs without a translation error use their rotation error);
 //  * Spearman's rank correlation between a confidence and its error (average ranks for ties, as
 //    scipy.stats.spearmanr); a well-calibrated confidence correlates negatively;
-//  * the identity predictor as baseline: its rotation error is the angle of R*_ij.
+//  * the identity predictor as baseline: its rotation error is the angle of R*_ij;
+//  * translation-length factor: lengths are defined up to one scale per clip, so with
+//    rho_ij = (|t_ij| / |t*_ij|) / median over the clip's pairs of the same ratio, the factor is
+//    max(rho, 1 / rho) >= 1 (1: every length right up to the clip's scale; 1.5: half again too long
+//    or too short). Its baseline is a constant length for every pair (the spread of the true
+//    lengths themselves). Undefined (NaN) where the direction error is.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -28,6 +34,8 @@ struct PairErrorRecord {
   double identity_rot_err_deg = 0.0;  // the rotation angle of the ground-truth edge
   double rot_conf = 0.0;              // predicted rotation confidence (any monotone scale)
   double trans_conf = 0.0;            // predicted translation confidence
+  double trans_length_factor = std::numeric_limits<double>::quiet_NaN();           // see above; NaN: undefined
+  double constant_length_factor = std::numeric_limits<double>::quiet_NaN();        // the baseline's
 };
 
 struct PairAccuracy {
@@ -39,6 +47,9 @@ struct PairAccuracy {
   double rta_5 = 0.0, rta_15 = 0.0, rta_30 = 0.0;
   double auc30 = 0.0;
   double spearman_rot_conf_err = 0.0, spearman_trans_conf_err = 0.0;
+  // Median translation-length factor over the pairs where it is defined, and the constant-length
+  // baseline's (NaN when no pair has one).
+  double median_trans_length_factor = 0.0, median_constant_length_factor = 0.0;
   // Identity-rotation baseline.
   double median_identity_rot_err_deg = 0.0;
   double identity_rra_5 = 0.0, identity_rra_15 = 0.0, identity_rra_30 = 0.0;
@@ -55,6 +66,11 @@ double Median(std::vector<double> values);
 double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y);
 // VGGT's AUC over thresholds 1..max_threshold degrees (see the header comment).
 double AreaUnderAccuracyCurve(const std::vector<double>& errors_deg, int max_threshold = 30);
+
+// Length factors of one clip's pairs (see the header comment) from predicted and true translation
+// lengths (equal counts); a pair with either length below 1e-9 gets NaN and does not count in the
+// clip's median.
+std::vector<double> ClipLengthFactors(const std::vector<double>& predicted, const std::vector<double>& truth);
 
 // Every statistic above; rrr::Error when `pairs` is empty.
 PairAccuracy SummarisePairErrors(const std::vector<PairErrorRecord>& pairs);

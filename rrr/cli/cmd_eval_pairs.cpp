@@ -91,6 +91,8 @@ void RegisterEvalPairs(CLI::App& app) {
                 a.mean_rot_err_deg, a.rra_5, a.rra_15, a.rra_30);
     std::printf("translation  median %.3f deg  mean %.3f  RTA@5/15/30 %.3f %.3f %.3f\n", a.median_trans_dir_err_deg,
                 a.mean_trans_dir_err_deg, a.rta_5, a.rta_15, a.rta_30);
+    std::printf("length       median factor %.3f (per clip, up to its scale; a constant length: %.3f)\n",
+                a.median_trans_length_factor, a.median_constant_length_factor);
     std::printf("AUC@30 %.4f   Spearman(conf, err) rotation %.3f translation %.3f\n", a.auc30, a.spearman_rot_conf_err,
                 a.spearman_trans_conf_err);
     std::printf("identity rotation baseline: median %.3f deg  RRA@5/15/30 %.3f %.3f %.3f\n",

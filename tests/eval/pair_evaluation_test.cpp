@@ -57,6 +57,27 @@ std::vector<double> IdentityErrorsFromPoses(bool reversed) {
   return identity;
 }
 
+// Camera-centre distances of the same pairs in the same order (forwards): the true translation lengths.
+std::vector<double> CentreDistancesFromPoses() {
+  std::vector<double> distances;
+  for (int k = 0; k < 2; ++k) {
+    SyntheticSceneOptions scene;
+    scene.seed = 1000 + k;
+    scene.width = 56;
+    scene.height = 42;
+    scene.frames = 24;
+    const SyntheticScene s(scene);
+    for (int start : {0, 14}) {
+      for (int j = 1; j < 4; ++j) {
+        for (int i = 0; i < j; ++i) {
+          distances.push_back((s.Pose(start + 3 * j).translation() - s.Pose(start + 3 * i).translation()).norm());
+        }
+      }
+    }
+  }
+  return distances;
+}
+
 TEST(PairEvaluation, CountsBaselineAndDeterminism) {
   const PairEvaluationResult r = EvaluatePairs(TinyOptions());
   EXPECT_EQ(r.sequences, 2);
@@ -73,6 +94,18 @@ TEST(PairEvaluation, CountsBaselineAndDeterminism) {
   ASSERT_EQ(identity.size(), r.pairs.size());
   for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(r.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
   EXPECT_NEAR(r.accuracy.median_identity_rot_err_deg, Median(identity), 1e-6);
+  // The constant-length baseline from the true camera-centre distances, clip by clip (6 pairs each).
+  const std::vector<double> distances = CentreDistancesFromPoses();
+  ASSERT_EQ(distances.size(), r.pairs.size());
+  for (size_t clip = 0; clip < distances.size() / 6; ++clip) {
+    const std::vector<double> truth(distances.begin() + 6 * clip, distances.begin() + 6 * clip + 6);
+    const std::vector<double> expected = ClipLengthFactors(std::vector<double>(6, 1.0), truth);
+    for (size_t k = 0; k < 6; ++k) {
+      EXPECT_NEAR(r.pairs[6 * clip + k].constant_length_factor, expected[k], 1e-9);
+      EXPECT_GE(r.pairs[6 * clip + k].trans_length_factor, 1.0);
+    }
+  }
+  EXPECT_GE(r.accuracy.median_trans_length_factor, 1.0);
 
   const PairEvaluationResult again = EvaluatePairs(TinyOptions());
   ASSERT_EQ(again.pairs.size(), r.pairs.size());
@@ -80,7 +113,8 @@ TEST(PairEvaluation, CountsBaselineAndDeterminism) {
 
   const std::string json = PairEvaluationJson(r);
   for (const char* key : {"median_rot_err_deg", "median_trans_dir_err_deg", "auc30", "spearman_rot_conf_err",
-                          "median_identity_rot_err_deg", "num_pairs"}) {
+                          "median_identity_rot_err_deg", "num_pairs", "median_trans_length_factor",
+                          "median_constant_length_factor"}) {
     EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key;
   }
 }

@@ -74,6 +74,27 @@ TEST(PairMetrics, SummaryOfAPairSet) {
   EXPECT_THROW(SummarisePairErrors({}), std::exception);
 }
 
+// Length factors: predictions twice the truth are right up to the clip's scale; one pair half as
+// long as the others' scale is off by a factor 2 whichever way; the constant-length baseline is the
+// spread of the true lengths; zero lengths are undefined and leave the median alone.
+TEST(PairMetrics, LengthFactorsUpToTheClipsScale) {
+  for (double f : ClipLengthFactors({2, 4, 6}, {1, 2, 3})) EXPECT_DOUBLE_EQ(f, 1.0);
+  const std::vector<double> one_short = ClipLengthFactors({2, 4, 6, 1}, {1, 2, 3, 1});
+  EXPECT_DOUBLE_EQ(one_short[0], 1.0);
+  EXPECT_DOUBLE_EQ(one_short[3], 2.0);
+  const std::vector<double> constant = ClipLengthFactors({1, 1, 1}, {1, 2, 4});
+  EXPECT_DOUBLE_EQ(constant[0], 2.0);  // ratios 1, 1/2, 1/4: median 1/2
+  EXPECT_DOUBLE_EQ(constant[1], 1.0);
+  EXPECT_DOUBLE_EQ(constant[2], 2.0);
+  const std::vector<double> with_zero = ClipLengthFactors({2, 0, 6}, {1, 2, 3});
+  EXPECT_TRUE(std::isnan(with_zero[1]));
+  EXPECT_DOUBLE_EQ(with_zero[0], 1.0);
+  std::vector<PairErrorRecord> pairs(3);
+  for (int k = 0; k < 3; ++k) pairs[k].trans_length_factor = constant[k];
+  EXPECT_DOUBLE_EQ(SummarisePairErrors(pairs).median_trans_length_factor, 2.0);
+  EXPECT_TRUE(std::isnan(SummarisePairErrors(pairs).median_constant_length_factor));
+}
+
 // Seven pairs, confidence 0.1 .. 0.7 given out of order, errors falling as confidence rises; three
 // bins hold 3, 2 and 2 pairs in ascending confidence. A pair with an undefined translation error is
 // left out of the translation bins only.
