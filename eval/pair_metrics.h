@@ -34,8 +34,9 @@ struct PairErrorRecord {
   double identity_rot_err_deg = 0.0;  // the rotation angle of the ground-truth edge
   double rot_conf = 0.0;              // predicted rotation confidence (any monotone scale)
   double trans_conf = 0.0;            // predicted translation confidence
-  double trans_length_factor = std::numeric_limits<double>::quiet_NaN();           // see above; NaN: undefined
-  double constant_length_factor = std::numeric_limits<double>::quiet_NaN();        // the baseline's
+  // Translation-length factor (see above) and the constant-length baseline's; NaN: undefined.
+  double trans_length_factor = std::numeric_limits<double>::quiet_NaN();
+  double constant_length_factor = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct PairAccuracy {

@@ -37,8 +37,11 @@ void RegisterDemo(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--frames", options->frames, "frames to render")->capture_default_str();
   AddEnumOption(cmd, "--mode", options->mode, ReconstructionModeNames(), "stream or full");
-  cmd->add_option("--preset", options->preset, "stream preset (rrr reconstruct --help); short-context suits models trained on clips of up to 8 views, such "
-                  "as the bundled one; paper for models trained on longer clips")->capture_default_str();
+  cmd->add_option(
+         "--preset", options->preset,
+         "stream preset (rrr reconstruct --help); short-context suits models trained on clips of up to 8 views, such "
+         "as the bundled one; paper for models trained on longer clips")
+      ->capture_default_str();
   cmd->add_option("--set", options->overrides, "override a reconstruction option, name=value (repeatable)");
   cmd->add_flag("--metric-depth", options->metric_depth,
                 "anchor the reconstruction to the rendered depth maps (rrr reconstruct --metric-depth "

@@ -31,11 +31,15 @@ PairEvaluationOptions TinyOptions() {
   return o;
 }
 
-// The identity errors TinyOptions' clips should have, from the scenes' poses: 2 scenes, clips of
-// 4 views at stride 3 starting at 0 and 14 (24 frames, span 10), causal pairs in evaluation order.
-// A reversed clip's view v is frame start + 3 (3 - v).
-std::vector<double> IdentityErrorsFromPoses(bool reversed) {
-  std::vector<double> identity;
+// What TinyOptions' pairs should have, from the scenes' poses: 2 scenes, clips of 4 views at
+// stride 3 starting at 0 and 14 (24 frames, span 10), causal pairs in evaluation order. A reversed
+// clip's view v is frame start + 3 (3 - v).
+struct PairTruth {
+  double identity_rot_err_deg;  // the angle of the ground-truth rotation
+  double centre_distance;       // the true translation length
+};
+std::vector<PairTruth> PairTruthFromPoses(bool reversed) {
+  std::vector<PairTruth> truth;
   for (int k = 0; k < 2; ++k) {
     SyntheticSceneOptions scene;
     scene.seed = 1000 + k;
@@ -47,35 +51,14 @@ std::vector<double> IdentityErrorsFromPoses(bool reversed) {
     for (int start : {0, 14}) {
       for (int j = 1; j < 4; ++j) {
         for (int i = 0; i < j; ++i) {
-          const Eigen::Matrix3d rel =
-              s.Pose(frame(start, j)).rotation().transpose() * s.Pose(frame(start, i)).rotation();
-          identity.push_back(Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI);
+          const Rigid3 a = s.Pose(frame(start, i)), b = s.Pose(frame(start, j));
+          const Eigen::Matrix3d rel = b.rotation().transpose() * a.rotation();
+          truth.push_back({Eigen::AngleAxisd(rel).angle() * 180.0 / M_PI, (b.translation() - a.translation()).norm()});
         }
       }
     }
   }
-  return identity;
-}
-
-// Camera-centre distances of the same pairs in the same order (forwards): the true translation lengths.
-std::vector<double> CentreDistancesFromPoses() {
-  std::vector<double> distances;
-  for (int k = 0; k < 2; ++k) {
-    SyntheticSceneOptions scene;
-    scene.seed = 1000 + k;
-    scene.width = 56;
-    scene.height = 42;
-    scene.frames = 24;
-    const SyntheticScene s(scene);
-    for (int start : {0, 14}) {
-      for (int j = 1; j < 4; ++j) {
-        for (int i = 0; i < j; ++i) {
-          distances.push_back((s.Pose(start + 3 * j).translation() - s.Pose(start + 3 * i).translation()).norm());
-        }
-      }
-    }
-  }
-  return distances;
+  return truth;
 }
 
 TEST(PairEvaluation, CountsBaselineAndDeterminism) {
@@ -90,16 +73,19 @@ TEST(PairEvaluation, CountsBaselineAndDeterminism) {
     EXPECT_GT(p.rot_conf, 0.0);  // softplus
   }
   // Identity baseline from the ground truth directly.
-  const std::vector<double> identity = IdentityErrorsFromPoses(false);
-  ASSERT_EQ(identity.size(), r.pairs.size());
-  for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(r.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
+  const std::vector<PairTruth> truth = PairTruthFromPoses(false);
+  ASSERT_EQ(truth.size(), r.pairs.size());
+  std::vector<double> identity;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_NEAR(r.pairs[k].identity_rot_err_deg, truth[k].identity_rot_err_deg, 1e-6);
+    identity.push_back(truth[k].identity_rot_err_deg);
+  }
   EXPECT_NEAR(r.accuracy.median_identity_rot_err_deg, Median(identity), 1e-6);
   // The constant-length baseline from the true camera-centre distances, clip by clip (6 pairs each).
-  const std::vector<double> distances = CentreDistancesFromPoses();
-  ASSERT_EQ(distances.size(), r.pairs.size());
-  for (size_t clip = 0; clip < distances.size() / 6; ++clip) {
-    const std::vector<double> truth(distances.begin() + 6 * clip, distances.begin() + 6 * clip + 6);
-    const std::vector<double> expected = ClipLengthFactors(std::vector<double>(6, 1.0), truth);
+  for (size_t clip = 0; clip < truth.size() / 6; ++clip) {
+    std::vector<double> distances;
+    for (size_t k = 0; k < 6; ++k) distances.push_back(truth[6 * clip + k].centre_distance);
+    const std::vector<double> expected = ClipLengthFactors(std::vector<double>(6, 1.0), distances);
     for (size_t k = 0; k < 6; ++k) {
       EXPECT_NEAR(r.pairs[6 * clip + k].constant_length_factor, expected[k], 1e-9);
       EXPECT_GE(r.pairs[6 * clip + k].trans_length_factor, 1.0);
@@ -112,9 +98,9 @@ TEST(PairEvaluation, CountsBaselineAndDeterminism) {
   for (size_t k = 0; k < r.pairs.size(); ++k) EXPECT_DOUBLE_EQ(again.pairs[k].rot_err_deg, r.pairs[k].rot_err_deg);
 
   const std::string json = PairEvaluationJson(r);
-  for (const char* key : {"median_rot_err_deg", "median_trans_dir_err_deg", "auc30", "spearman_rot_conf_err",
-                          "median_identity_rot_err_deg", "num_pairs", "median_trans_length_factor",
-                          "median_constant_length_factor"}) {
+  for (const char* key :
+       {"median_rot_err_deg", "median_trans_dir_err_deg", "auc30", "spearman_rot_conf_err",
+        "median_identity_rot_err_deg", "num_pairs", "median_trans_length_factor", "median_constant_length_factor"}) {
     EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key;
   }
 }
@@ -131,9 +117,11 @@ TEST(PairEvaluation, ReverseEvaluatesTheSameFramesBackwards) {
   EXPECT_FALSE(forward.reversed);
   EXPECT_NE(PairEvaluationJson(reversed).find("\"reversed\": true"), std::string::npos);
   ASSERT_EQ(reversed.pairs.size(), forward.pairs.size());
-  const std::vector<double> identity = IdentityErrorsFromPoses(true);
-  ASSERT_EQ(identity.size(), reversed.pairs.size());
-  for (size_t k = 0; k < identity.size(); ++k) EXPECT_NEAR(reversed.pairs[k].identity_rot_err_deg, identity[k], 1e-6);
+  const std::vector<PairTruth> truth = PairTruthFromPoses(true);
+  ASSERT_EQ(truth.size(), reversed.pairs.size());
+  for (size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_NEAR(reversed.pairs[k].identity_rot_err_deg, truth[k].identity_rot_err_deg, 1e-6);
+  }
   EXPECT_NEAR(reversed.accuracy.median_identity_rot_err_deg, forward.accuracy.median_identity_rot_err_deg, 1e-9);
   double largest_change = 0.0;
   for (size_t k = 0; k < forward.pairs.size(); ++k) {
