@@ -38,6 +38,9 @@ void ClipSamplerOptions::Visit(OptionVisitor& v) {
   v.Field("max_baseline", max_baseline, "overlap criterion: largest distance between consecutive centres (0 = off)");
   v.Field("frames_per_batch", frames_per_batch, "dynamic-batch budget of frames");
   v.Field("reverse_probability", reverse_probability, "chance that a clip is played backwards");
+  v.Field("far_anchor_probability", far_anchor_probability,
+          "chance that a clip starts with a far first frame (stream-shaped clips)");
+  v.Field("far_anchor_max_gap", far_anchor_max_gap, "largest gap in frames between a far first frame and the clip");
   v.Field("seed", seed, "sampling seed");
   v.Field("rank", rank, "this process's rank");
   v.Field("world_size", world_size, "number of ranks");
@@ -54,6 +57,10 @@ void ClipSamplerOptions::Check() const {
   RequireOption(frames_per_batch >= max_views, "frames_per_batch", "is below max_views", ">= max_views");
   RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range",
                 "in [0, 1]");
+  RequireOption(far_anchor_probability >= 0 && far_anchor_probability <= 1, "far_anchor_probability", "out of range",
+                "in [0, 1]");
+  RequireOption(far_anchor_probability == 0 || far_anchor_max_gap >= 1, "far_anchor_max_gap",
+                "must be at least 1 when far_anchor_probability > 0", ">= 1");
   RequireOption(world_size >= 1, "world_size", "must be positive", ">= 1");
   RequireOption(rank >= 0 && rank < world_size, "rank", "out of range", "0..world_size-1");
 }
@@ -105,6 +112,20 @@ std::vector<ClipRef> ClipSampler::Clips(int64_t epoch) const {
         if (options_.reverse_probability > 0 && static_cast<double>(rng.Below(1ull << 30)) <
                                                     options_.reverse_probability * static_cast<double>(1ull << 30)) {
           std::reverse(clip.frames.begin(), clip.frames.end());
+        }
+        // Drawn only when enabled, as above.
+        if (options_.far_anchor_probability > 0 &&
+            static_cast<double>(rng.Below(1ull << 30)) <
+                options_.far_anchor_probability * static_cast<double>(1ull << 30)) {
+          const int64_t gap = 1 + static_cast<int64_t>(rng.Below(static_cast<uint64_t>(options_.far_anchor_max_gap)));
+          const bool backwards = clip.frames.size() >= 2 && clip.frames[1] < clip.frames[0];
+          const int64_t first = static_cast<int64_t>(clip.frames.front());
+          const int64_t anchor =
+              std::clamp<int64_t>(backwards ? first + gap : first - gap, 0, static_cast<int64_t>(n) - 1);
+          if (anchor != first) {
+            clip.frames.insert(clip.frames.begin(), static_cast<std::size_t>(anchor));
+            if (clip.frames.size() > static_cast<std::size_t>(options_.max_views)) clip.frames.pop_back();
+          }
         }
         clips.push_back(std::move(clip));
       }

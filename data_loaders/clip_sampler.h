@@ -6,7 +6,9 @@
 // optical axes within max_view_angle_degrees and centres within max_baseline) cuts a clip where
 // the camera jumps, and drops it if fewer than min_views remain. With reverse_probability > 0 a
 // clip is played backwards with that chance: a camera path run in reverse is a camera path too,
-// and it keeps a causal model from reading the motion's direction off the frame order alone. Clips are then shuffled,
+// and it keeps a causal model from reading the motion's direction off the frame order alone. With
+// far_anchor_probability > 0 a clip can start with a frame far from the rest, as a stream's context
+// starts with its segment's anchor. Clips are then shuffled,
 // sharded by rank (clip i goes to rank i % world_size; every rank gets the same count, so steps stay in lockstep) and
 // packed into dynamic batches: consecutive clips while the total number of frames stays within frames_per_batch.
 // Everything is a deterministic function of (seed, epoch). Only the FrameRecords are used (poses, names); no pixels are
@@ -29,6 +31,11 @@ struct ClipSamplerOptions {
   double max_baseline = 0.0;             // overlap criterion: largest centre distance (0 = off)
   int frames_per_batch = 64;             // dynamic-batch frame budget (>= max_views)
   double reverse_probability = 0.0;      // chance that a clip is played backwards (time reversal)
+  // Stream-shaped clips: with this chance a clip gets a far first frame, 1..far_anchor_max_gap frames
+  // before its first one in clip order (after it in time when reversed), and loses its last frame
+  // if that makes it longer than max_views; the overlap criterion does not apply to it.
+  double far_anchor_probability = 0.0;
+  int far_anchor_max_gap = 0;
   int64_t seed = 0;
   int rank = 0;        // this process's rank
   int world_size = 1;  // number of ranks

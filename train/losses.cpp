@@ -2,6 +2,8 @@
 // indexing, so unsupervised entries (zeros, or anything else) never reach a log or a division.
 #include "train/losses.h"
 
+#include <cmath>
+
 #include <torch/torch.h>
 
 #include "rrr/core/error.h"
@@ -102,8 +104,12 @@ torch::Tensor MaskedMedian(const torch::Tensor& values, const torch::Tensor& mas
 }
 
 DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor& pred_conf, const torch::Tensor& target,
-                           const torch::Tensor& mask, double alpha) {
+                           const torch::Tensor& mask, double alpha, const std::vector<double>& scene_scale) {
   RRR_CHECK(pred_depth.dim() == 4) << "pred_depth must be (B,S,H,W), got " << pred_depth.sizes();
+  const bool in_scene_unit = !scene_scale.empty();
+  RRR_CHECK(!in_scene_unit || static_cast<int64_t>(scene_scale.size()) == pred_depth.size(0))
+      << "one scene scale per clip: " << scene_scale.size() << " for " << pred_depth.size(0) << " clips";
+  for (const double s : scene_scale) RRR_CHECK(s > 0.0 && std::isfinite(s)) << "scene scale must be positive, got " << s;
   CheckShape(pred_conf, pred_depth.sizes().vec(), "pred_conf");
   CheckShape(target, pred_depth.sizes().vec(), "target");
   CheckShape(mask, pred_depth.sizes().vec(), "mask");
@@ -121,7 +127,9 @@ DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor&
     const torch::Tensor t_f = t[f].masked_select(m[f]);
     const torch::Tensor c_f = c[f].masked_select(m[f]);
     // Medians are clamped away from 0 so a degenerate frame cannot divide by zero.
-    const torch::Tensor residual = (d_f / d_f.median().clamp_min(1e-8) - t_f / t_f.median().clamp_min(1e-8)).abs();
+    const torch::Tensor residual =
+        in_scene_unit ? (d_f - t_f / scene_scale[f / pred_depth.size(1)]).abs()
+                      : (d_f / d_f.median().clamp_min(1e-8) - t_f / t_f.median().clamp_min(1e-8)).abs();
     weighted.push_back((c_f * residual - alpha * torch::log(c_f)).sum());
     plain.push_back(residual.sum());
     num_pixels += d_f.numel();

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <torch/types.h>
 
@@ -68,8 +69,12 @@ struct DepthLoss {
 // by their own median over the frame's valid pixels (the lower median for an even count, as
 // torch::median). pred_depth, pred_conf (> 0, DualDPT's exp + 1), target (B,S,H,W); mask (B,S,H,W)
 // bool. Frames without valid pixels contribute nothing; throws rrr::Error when no pixel is valid.
+// With `scene_scale` (B values > 0, train/pose_targets.h) the loss is instead |D - D* / s_b|: the
+// target in the unit of the clip's translation targets, the prediction not normalised, so the
+// network's depth and translations share one unit (loss.depth_normalization: scene_scale).
 DepthLoss ComputeDepthLoss(const torch::Tensor& pred_depth, const torch::Tensor& pred_conf, const torch::Tensor& target,
-                           const torch::Tensor& mask, double alpha = kConfidenceAlpha);
+                           const torch::Tensor& mask, double alpha = kConfidenceAlpha,
+                           const std::vector<double>& scene_scale = {});
 
 struct AbsolutePoseLoss {
   torch::Tensor total;  // scalar: trans + rot + fov

@@ -42,7 +42,7 @@ double CameraCentreSpread(const ClipCameras& clip) {
 }  // namespace
 
 std::vector<double> SceneScales(const torch::Tensor& depth, const torch::Tensor& mask,
-                                const std::vector<ClipCameras>& clips) {
+                                const std::vector<ClipCameras>& clips, SceneScaleSource source) {
   const int64_t batch = static_cast<int64_t>(clips.size());
   std::vector<double> scales(batch, 0.0);
   if (depth.defined()) {
@@ -58,6 +58,7 @@ std::vector<double> SceneScales(const torch::Tensor& depth, const torch::Tensor&
         if (std::isfinite(m) && m > 0.0) {
           sum += m;
           ++count;
+          if (source == SceneScaleSource::kFirstFrame) break;
         }
       }
       if (count > 0) scales[b] = sum / count;

@@ -2,11 +2,13 @@
 // layer's double-precision poses (rrr/geometry) -- the one place where training crosses from
 // Eigen to tensors.
 //
-// Scene scale (docs/training.md): translations are divided by s = mean over the clip's frames of
-// the per-frame median of valid ground-truth depth (frames without valid depth are skipped; a clip
-// without any depth falls back to the mean distance of its camera centres from their centroid,
-// and to 1 when that is 0). The depth loss divides every frame by its own median, so with this s a
-// translation of 1 means "one typical scene depth", the unit of the normalised depth maps.
+// Scene scale (docs/training.md): translations are divided by s, by default the mean over the
+// clip's frames of the per-frame median of valid ground-truth depth (frames without valid depth are
+// skipped), or (SceneScaleSource::kFirstFrame) the median of the first frame with valid depth. A
+// clip without any depth falls back to the mean distance of its camera centres from their centroid,
+// and to 1 when that is 0. With the paper's depth loss a translation of 1 means "one typical scene
+// depth", the unit of the median-normalised depth maps; with DepthNormalization::kSceneScale the
+// depth itself is supervised in the unit s.
 #pragma once
 
 #include <vector>
@@ -16,6 +18,7 @@
 #include "rrr/geometry/camera.h"
 #include "rrr/geometry/rigid3.h"
 #include "train/losses.h"
+#include "train/train_modes.h"
 
 namespace rrr {
 
@@ -30,7 +33,8 @@ struct ClipCameras {
 // s per clip: depth (B,S,H,W) ground truth, mask (B,S,H,W) bool; clips without valid depth get
 // the camera-centre fallback from `clips` (see the header comment). Returns B scales (> 0).
 std::vector<double> SceneScales(const torch::Tensor& depth, const torch::Tensor& mask,
-                                const std::vector<ClipCameras>& clips);
+                                const std::vector<ClipCameras>& clips,
+                                SceneScaleSource source = SceneScaleSource::kClipMean);
 
 // Relative targets of every ordered pair: [b, i, j] = w2c_j * c2w_i, translation / scale[b].
 RelativePoseTargets MakeRelativePoseTargets(const std::vector<ClipCameras>& clips,

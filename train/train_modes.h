@@ -20,6 +20,21 @@ enum class DepthTarget {
   kTeacher,      // the frozen DA3 teacher's depth (loss.depth_teacher)
 };
 
+// Which depth fixes a clip's scene scale s, the unit of its translation targets (loss.scene_scale).
+enum class SceneScaleSource {
+  kClipMean,    // mean over the clip's frames of each frame's median ground-truth depth
+  kFirstFrame,  // the median ground-truth depth of the clip's first frame with valid depth: the
+                // frame every later frame attends to under frame-causal attention, so the unit of a
+                // prediction never depends on frames the network cannot see
+};
+
+// How the depth loss removes the scene's scale (loss.depth_normalization).
+enum class DepthNormalization {
+  kFrameMedian,  // the paper: prediction and target each divided by their own per-frame median
+  kSceneScale,   // target divided by the clip's scene scale s, prediction as it is: the network's depth
+                 // is then in the unit of its translations, which a metric anchor on depth needs
+};
+
 // The network forward's precision (precision: fp32, bf16).
 enum class TrainPrecision {
   kFp32,

@@ -75,6 +75,10 @@ void TrainDataOptions::Check() const {
   RequireOption(curriculum_switch >= 0 && curriculum_switch <= 1, "curriculum_switch", "out of range", "in [0, 1]");
   RequireOption(reverse_probability >= 0 && reverse_probability <= 1, "reverse_probability", "out of range",
                 "in [0, 1]");
+  RequireOption(far_anchor_probability >= 0 && far_anchor_probability <= 1, "far_anchor_probability", "out of range",
+                "in [0, 1]");
+  RequireOption(far_anchor_probability == 0 || far_anchor_max_gap >= 1, "far_anchor_max_gap",
+                "must be at least 1 when far_anchor_probability > 0", ">= 1");
   RequireOption(!strides.empty(), "strides", "empty", "at least one stride >= 1");
   for (const int stride : strides)
     RequireOption(stride >= 1, "strides", "holds " + std::to_string(stride), "strides >= 1");
@@ -165,6 +169,11 @@ void TrainOptions::Check() const {
   CheckSection(checkpoint, "checkpoint");
   CheckSection(log, "log");
   CheckSection(distributed, "distributed");
+  // A teacher's depth has a scale of its own, so it cannot be compared with targets in the unit s.
+  RequireOption(!(loss.depth_weight > 0 && data.UsesDepthTeacher() &&
+                  loss.depth_normalization == DepthNormalization::kSceneScale),
+                "loss.depth_normalization", "scene_scale needs ground-truth depth, but a dataset has depth_target teacher",
+                "frame_median");
   if (loss.depth_weight > 0 && data.UsesDepthTeacher()) {
     const TrainDepthTeacherOptions& teacher = loss.depth_teacher;
     RequireOption(!teacher.checkpoint.empty(), "loss.depth_teacher.checkpoint",

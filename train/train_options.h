@@ -60,6 +60,8 @@ struct TrainDataOptions {
   double curriculum_switch = 0.5;        // fraction of the run after which views_max_late applies
   std::vector<int> strides = {1, 2, 3};  // temporal strides inside a clip, one drawn per clip
   double reverse_probability = 0.0;      // chance that a clip is played backwards (rrr option; 0 = never)
+  double far_anchor_probability = 0.0;   // chance of a far first frame (stream-shaped clips; rrr option)
+  int far_anchor_max_gap = 0;            // its largest gap in frames
   int image_width = 518;                 // network input size (multiples of 14)
   int image_height = 392;
   bool cache_views = false;  // keep every preprocessed view in memory (small / synthetic datasets)
@@ -83,6 +85,9 @@ struct TrainDataOptions {
     v.Field("curriculum_switch", curriculum_switch, "fraction of the steps after which views_max_late applies");
     v.Field("strides", strides, "temporal strides inside a clip (frames s, s + k, s + 2k, ...), one drawn per clip");
     v.Field("reverse_probability", reverse_probability, "chance that a training clip is played backwards");
+    v.Field("far_anchor_probability", far_anchor_probability,
+            "chance that a clip starts with a frame 1..far_anchor_max_gap frames before the rest (stream-shaped)");
+    v.Field("far_anchor_max_gap", far_anchor_max_gap, "largest gap in frames of a far first frame");
     v.Field("image_width", image_width, "input width in pixels (multiple of 14)");
     v.Field("image_height", image_height, "input height in pixels (multiple of 14)");
     v.Field("cache_views", cache_views, "keep preprocessed views in memory (datasets that fit in RAM)");
@@ -121,6 +126,8 @@ struct TrainLossOptions {
   // Stage 2 only: weight of the stage-1 absolute-pose loss on the relative decoder's absolute branch
   // (fc_t / fc_qvec, whose token the pair head reads), trained alongside the pairs; 0 = off.
   double absolute_pose_weight = 0.0;
+  SceneScaleSource scene_scale = SceneScaleSource::kClipMean;            // unit of the translation targets
+  DepthNormalization depth_normalization = DepthNormalization::kFrameMedian;  // see train_modes.h
   TrainDepthTeacherOptions depth_teacher;  // used by datasets whose depth_target is teacher
 
   void Visit(OptionVisitor& v) {
@@ -129,6 +136,12 @@ struct TrainLossOptions {
     v.Field("focal_weight", focal_weight, "weight of the focal term");
     v.Field("depth_weight", depth_weight, "weight of the depth loss");
     v.Field("absolute_pose_weight", absolute_pose_weight, "stage 2: weight of the auxiliary absolute-pose loss");
+    v.EnumField("scene_scale", scene_scale, {"clip_mean", "first_frame"},
+                "unit of translation targets: clip_mean (mean of per-frame median depths) or first_frame "
+                "(median depth of the clip's first frame)");
+    v.EnumField("depth_normalization", depth_normalization, {"frame_median", "scene_scale"},
+                "depth loss: frame_median (paper: each map over its own median) or scene_scale (target over "
+                "the scene scale, so depth shares the translations' unit)");
     v.Section("depth_teacher", depth_teacher, "frozen DA3 network whose depth supervises real-world datasets");
   }
   void Check() const;

@@ -133,6 +133,8 @@ class ClipSource {
       sampler_options.frames_per_batch = std::max(64, sampler_options.max_views);
       sampler_options.strides = options.data.strides;
       sampler_options.reverse_probability = options.data.reverse_probability;
+      sampler_options.far_anchor_probability = options.data.far_anchor_probability;
+      sampler_options.far_anchor_max_gap = options.data.far_anchor_max_gap;
       // The first dataset keeps the run's seed, so a one-dataset run samples as it always has.
       sampler_options.seed = options.seed + static_cast<int64_t>(c) * 1000003;
       // Every rank samples the global clip order; the plan shards it (see the class comment).
@@ -342,7 +344,7 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
     if (t->defined() && t->scalar_type() != torch::kFloat32) *t = t->to(torch::kFloat32);
   }
 
-  const std::vector<double> scale = SceneScales(batch.depth, batch.mask, batch.cameras);
+  const std::vector<double> scale = SceneScales(batch.depth, batch.mask, batch.cameras, options.loss.scene_scale);
   const torch::Tensor valid = PoseValidity(batch.cameras).to(device);
   std::map<std::string, torch::Tensor> terms;
   torch::Tensor total;
@@ -390,8 +392,9 @@ std::map<std::string, torch::Tensor> ComputeLosses(const TrainOptions& options, 
       depth_target = targets.depth;
       depth_mask = targets.mask;
     }
-    const DepthLoss depth =
-        ComputeDepthLoss(out.depth, out.depth_conf, depth_target.to(device), depth_mask.to(device), options.loss.alpha);
+    const bool in_scene_unit = options.loss.depth_normalization == DepthNormalization::kSceneScale;
+    const DepthLoss depth = ComputeDepthLoss(out.depth, out.depth_conf, depth_target.to(device), depth_mask.to(device),
+                                             options.loss.alpha, in_scene_unit ? scale : std::vector<double>{});
     terms["depth"] = depth.total;
     terms["depth_l1"] = depth.l1;
     total = total + options.loss.depth_weight * depth.total;

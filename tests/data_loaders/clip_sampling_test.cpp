@@ -133,6 +133,57 @@ TEST(ClipSampler, ReverseProbabilityPlaysClipsBackwards) {
   EXPECT_THROW(o.Check(), InputError);
 }
 
+// Stream-shaped clips: a far first frame, 1..max_gap frames before the clip in clip order (after it in
+// time when reversed), then the clip's frames at their stride; off, nothing changes.
+TEST(ClipSampler, FarAnchorStartsClipsWithAFrameBeforeTheRest) {
+  ClipSamplerOptions o;
+  o.seed = 6;
+  o.min_views = 3;
+  o.max_views = 6;
+  o.strides = {1, 2};
+  o.reverse_probability = 0.5;
+  const std::vector<SequencePtr> seqs = {PosedSequence(150), PosedSequence(90)};
+  const std::vector<ClipRef> plain = ClipSampler(seqs, o).Clips(0);
+  o.far_anchor_probability = 1.0;
+  o.far_anchor_max_gap = 40;
+  const std::vector<ClipRef> shaped = ClipSampler(seqs, o).Clips(0);
+  ASSERT_FALSE(shaped.empty());
+  int anchored = 0, far = 0;
+  for (const ClipRef& c : shaped) {
+    ASSERT_GE(c.frames.size(), 3u);
+    ASSERT_LE(c.frames.size(), 6u);
+    const std::size_t n = seqs[c.sequence]->size();
+    for (std::size_t f : c.frames) EXPECT_LT(f, n);
+    // The frames after the first keep one stride and one direction.
+    const bool backwards = c.frames[2] < c.frames[1];
+    const int64_t step = static_cast<int64_t>(c.frames[2]) - static_cast<int64_t>(c.frames[1]);
+    for (std::size_t i = 2; i < c.frames.size(); ++i) {
+      EXPECT_EQ(static_cast<int64_t>(c.frames[i]) - static_cast<int64_t>(c.frames[i - 1]), step);
+    }
+    const int64_t gap = static_cast<int64_t>(c.frames[1]) - static_cast<int64_t>(c.frames[0]);
+    if (gap == step) continue;  // the sequence's first (or, reversed, last) frame: no room for an anchor
+    ++anchored;
+    EXPECT_EQ(backwards, gap < 0) << "the anchor comes before the clip in clip order";
+    EXPECT_GE(std::abs(gap), 1);
+    EXPECT_LE(std::abs(gap), 40 + std::abs(step));
+    far += std::abs(gap) > 2 * std::abs(step) ? 1 : 0;
+  }
+  EXPECT_GT(anchored, static_cast<int>(shaped.size()) * 3 / 4);
+  EXPECT_GT(far, anchored / 2);
+  EXPECT_EQ(ClipSampler(seqs, o).Clips(0).size(), shaped.size());  // deterministic
+  // Off (the default) the sampler draws exactly what it drew before the option existed.
+  o.far_anchor_probability = 0.0;
+  const std::vector<ClipRef> off = ClipSampler(seqs, o).Clips(0);
+  ASSERT_EQ(off.size(), plain.size());
+  for (std::size_t i = 0; i < off.size(); ++i) EXPECT_EQ(off[i].frames, plain[i].frames);
+  o.far_anchor_probability = 0.5;
+  o.far_anchor_max_gap = 0;
+  EXPECT_THROW(o.Check(), InputError);
+  o.far_anchor_max_gap = 10;
+  o.far_anchor_probability = -0.1;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 TEST(MixtureClipSampler, SharesFollowTheWeightsAndEachComponentIsReadInOrder) {
   ClipSamplerOptions o;
   o.min_views = 4;

@@ -166,6 +166,34 @@ TEST(DepthLoss, ScaleOfEitherSideDoesNotMatterAndEmptyFramesAreSkipped) {
   EXPECT_NEAR(Item(loss.total), 0.0, 1e-12);  // conf 1: log term 0
 }
 
+TEST(DepthLoss, SceneUnitComparesPredictionWithTargetOverTheClipScale) {
+  // Two clips of one frame, scales 2 and 4: targets [2, 4, 6] / 2 = [1, 2, 3] against the
+  // prediction [1, 2, 4] (residual 1 on the last pixel; the masked 4th pixel never counts) and
+  // [8, 8] / 4 = [2, 2] against [2, 3] (residual 1).
+  const torch::Tensor pred = torch::tensor({1.0, 2.0, 4.0, 8.0, 2.0, 3.0, 0.0, 0.0}, kDouble).reshape({2, 1, 1, 4});
+  const torch::Tensor target =
+      torch::tensor({2.0, 4.0, 6.0, 1000.0, 8.0, 8.0, 1.0, 1.0}, kDouble).reshape({2, 1, 1, 4});
+  const torch::Tensor conf = torch::ones({2, 1, 1, 4}, kDouble);
+  const torch::Tensor mask =
+      torch::tensor({true, true, true, false, true, true, false, false}).reshape({2, 1, 1, 4});
+  const DepthLoss loss = ComputeDepthLoss(pred, conf, target, mask, 0.2, {2.0, 4.0});
+  EXPECT_EQ(loss.num_pixels, 5);
+  EXPECT_NEAR(Item(loss.l1), 2.0 / 5, 1e-12);
+  EXPECT_NEAR(Item(loss.total), 2.0 / 5, 1e-12);  // conf 1: log term 0
+  // Unlike the median-normalised loss, a prediction at the wrong scale now costs: twice the
+  // correct maps give residuals equal to the targets.
+  const torch::Tensor right = target / torch::tensor({2.0, 4.0}, kDouble).reshape({2, 1, 1, 1});
+  EXPECT_NEAR(Item(ComputeDepthLoss(right, conf, target, mask, 0.2, {2.0, 4.0}).l1), 0.0, 1e-12);
+  EXPECT_NEAR(Item(ComputeDepthLoss(2 * right, conf, target, mask, 0.2, {2.0, 4.0}).l1), (1 + 2 + 3 + 2 + 2) / 5.0,
+              1e-12);
+  EXPECT_NEAR(Item(ComputeDepthLoss(2 * right, conf, target, mask).l1), 0.0, 1e-12);
+  EXPECT_THROW(ComputeDepthLoss(pred, conf, target, mask, 0.2, {2.0}), Error);
+  EXPECT_THROW(ComputeDepthLoss(pred, conf, target, mask, 0.2, {2.0, 0.0}), Error);
+  ExpectGradientsMatch({pred.clone() + 0.05, conf.clone() + 0.5}, [&](const std::vector<torch::Tensor>& x) {
+    return ComputeDepthLoss(x[0], x[1], target, mask, 0.2, {2.0, 4.0}).total;
+  });
+}
+
 TEST(DepthLoss, GradientsMatchFiniteDifferences) {
   torch::manual_seed(7);
   const torch::Tensor target = torch::rand({1, 2, 2, 3}, kDouble) + 0.5;
@@ -237,6 +265,13 @@ TEST(PoseTargets, SceneScaleIsMeanOfPerFrameMediansWithCameraFallback) {
   const std::vector<double> scales = SceneScales(depth, mask, {TwoCameraClip(), spread});
   EXPECT_NEAR(scales[0], (2.0 + 6.0) / 2, 1e-12);  // lower medians of [1 2 3 4] and [5 6 7]
   EXPECT_NEAR(scales[1], 1.0, 1e-12);              // centres (0,0,0), (2,0,0): mean distance 1
+  // First-frame source: frame 0's lower median; when frame 0 has no valid pixel, frame 1's.
+  const std::vector<double> first = SceneScales(depth, mask, {TwoCameraClip(), spread}, SceneScaleSource::kFirstFrame);
+  EXPECT_NEAR(first[0], 2.0, 1e-12);
+  EXPECT_NEAR(first[1], 1.0, 1e-12);
+  torch::Tensor late_mask = mask.clone();
+  late_mask[0][0].fill_(false);
+  EXPECT_NEAR(SceneScales(depth, late_mask, {TwoCameraClip(), spread}, SceneScaleSource::kFirstFrame)[0], 6.0, 1e-12);
 }
 
 }  // namespace

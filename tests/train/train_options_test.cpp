@@ -86,6 +86,33 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
   EXPECT_TRUE(many.model.init_checkpoint.empty());  // the user passes stage B's file
   EXPECT_EQ(many.steps, many.optimizer.schedule.total_steps);
   EXPECT_EQ(many.threads, 1);
+  EXPECT_EQ(many.loss.scene_scale, SceneScaleSource::kClipMean);  // the paper's losses
+  EXPECT_EQ(many.loss.depth_normalization, DepthNormalization::kFrameMedian);
+  // Stage D: stage C's data with depth and translations in one unit, the first frame's depth.
+  const TrainOptions unit = LoadTrainOptions("configs/train/tiny_synthetic_scene_unit.yaml");
+  EXPECT_EQ(unit.data.dataset.params, many.data.dataset.params);
+  EXPECT_EQ(unit.data.views_max, many.data.views_max);
+  EXPECT_EQ(unit.data.reverse_probability, many.data.reverse_probability);
+  EXPECT_EQ(unit.loss.scene_scale, SceneScaleSource::kFirstFrame);
+  EXPECT_EQ(unit.loss.depth_normalization, DepthNormalization::kSceneScale);
+  EXPECT_TRUE(unit.model.init_checkpoint.empty());  // the user passes stage C's file
+  EXPECT_EQ(unit.steps, unit.optimizer.schedule.total_steps);
+  EXPECT_EQ(unit.threads, 1);
+  // Stage E: stage D's losses on stream-shaped clips of 60-frame scenes.
+  const TrainOptions stream = LoadTrainOptions("configs/train/tiny_synthetic_stream_clips.yaml");
+  EXPECT_EQ(stream.data.dataset.params,
+            (std::vector<std::string>{"scenes=512", "frames=60", "width=112", "height=84"}));
+  EXPECT_EQ(stream.data.far_anchor_probability, 0.5);
+  EXPECT_EQ(stream.data.far_anchor_max_gap, 48);
+  EXPECT_EQ(stream.loss.scene_scale, unit.loss.scene_scale);
+  EXPECT_EQ(stream.loss.depth_normalization, unit.loss.depth_normalization);
+  EXPECT_TRUE(stream.model.init_checkpoint.empty());
+  EXPECT_EQ(stream.steps, stream.optimizer.schedule.total_steps);
+  EXPECT_EQ(stream.threads, 1);
+  EXPECT_EQ(FailingKey(ReadAll("configs/train/tiny_synthetic_stream_clips.yaml"), {"data.far_anchor_max_gap=0"}),
+            "data.far_anchor_max_gap");
+  EXPECT_EQ(FailingKey(ReadAll("configs/train/tiny_synthetic_stream_clips.yaml"), {"data.far_anchor_probability=2"}),
+            "data.far_anchor_probability");
   // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
   // weights, which a user passes on the command line.
   const fs::path data_root = fs::temp_directory_path() / "rrr_train_cfg_datasets";
@@ -221,6 +248,14 @@ TEST_F(TrainOptionsTest, MixturesAndTheDepthTeacherFailNamingTheKey) {
                                  "loss.depth_teacher.model_config=configs/model/da3_small.yaml"}),
             "");
   EXPECT_EQ(FailingKey(mixture, {"loss.depth_teacher.mask_quantile=1"}), "loss.depth_teacher.mask_quantile");
+  // Depth in the translations' unit needs ground-truth depth: a teacher's depth has its own scale.
+  EXPECT_EQ(FailingKey(mixture, {"loss.depth_normalization=scene_scale", "loss.scene_scale=first_frame"}), "");
+  EXPECT_EQ(FailingKey(mixture, {"data.mixture[1].depth_target=teacher", "loss.depth_teacher.checkpoint=" + weights,
+                                 "loss.depth_teacher.model_config=configs/model/da3_small.yaml",
+                                 "loss.depth_normalization=scene_scale"}),
+            "loss.depth_normalization");
+  EXPECT_EQ(FailingKey(mixture, {"loss.depth_normalization=metric"}), "loss.depth_normalization");
+  EXPECT_EQ(FailingKey(mixture, {"loss.scene_scale=last_frame"}), "loss.scene_scale");
 }
 
 }  // namespace

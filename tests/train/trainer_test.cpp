@@ -168,6 +168,32 @@ TEST_F(TrainerTest, Stage2AbsolutePoseTermAddsToTheTotal) {
   EXPECT_NEAR(with_abs.step_losses[0], plain.step_losses[0] + 0.5 * abs_pose, 1e-6);
 }
 
+// loss.depth_normalization scene_scale changes only the depth term; loss.scene_scale first_frame
+// changes the translation terms (and so the total) but neither rotation nor the median-normalised
+// depth, which do not see s.
+TEST_F(TrainerTest, SceneUnitOptionsChangeOnlyTheTermsThatSeeTheScale) {
+  TrainOptions o = TinyOptions(2, 1);
+  o.checkpoint.every = 100;
+  o.loss.absolute_pose_weight = 0.5;
+  Run(o, "paper");
+  o.loss.depth_normalization = DepthNormalization::kSceneScale;
+  Run(o, "depth_in_s");
+  o.loss.depth_normalization = DepthNormalization::kFrameMedian;
+  o.loss.scene_scale = SceneScaleSource::kFirstFrame;
+  Run(o, "first_frame");
+  auto logged = [&](const std::string& run, const std::string& term) {
+    return MeanLoggedLoss(Path(run + "/metrics.jsonl"), term, 1, 1);
+  };
+  for (const std::string term : {"rot", "trans", "focal", "abs_pose"}) {
+    EXPECT_EQ(logged("depth_in_s", term), logged("paper", term)) << term;
+  }
+  EXPECT_GT(std::abs(logged("depth_in_s", "depth_l1") - logged("paper", "depth_l1")), 1e-4);
+  for (const std::string term : {"rot", "focal", "depth_l1"}) {
+    EXPECT_EQ(logged("first_frame", term), logged("paper", term)) << term;
+  }
+  EXPECT_GT(std::abs(logged("first_frame", "trans_l1") - logged("paper", "trans_l1")), 1e-6);
+}
+
 // precision: bf16 runs the forward under bf16 autocast: the first step's losses differ from fp32's
 // (autocast is on) by bf16 rounding only, and a few steps train (finite, falling on a fixed batch).
 TEST_F(TrainerTest, Bf16AutocastStepMatchesFp32ToBf16Rounding) {
