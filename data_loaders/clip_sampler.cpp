@@ -27,6 +27,11 @@ class Random {
   std::mt19937_64 engine_;
 };
 
+// True with probability p; draws nothing when p is 0.
+bool Chance(Random& rng, double p) {
+  return p > 0 && static_cast<double>(rng.Below(1ull << 30)) < p * static_cast<double>(1ull << 30);
+}
+
 }  // namespace
 
 void ClipSamplerOptions::Visit(OptionVisitor& v) {
@@ -108,20 +113,14 @@ std::vector<ClipRef> ClipSampler::Clips(int64_t epoch) const {
       }
       const std::size_t used = clip.frames.empty() ? 1 : (clip.frames.back() - start + 1);
       if (clip.frames.size() >= static_cast<std::size_t>(options_.min_views)) {
-        // Drawn only when enabled, so runs without reversal sample as before it existed.
-        if (options_.reverse_probability > 0 && static_cast<double>(rng.Below(1ull << 30)) <
-                                                    options_.reverse_probability * static_cast<double>(1ull << 30)) {
-          std::reverse(clip.frames.begin(), clip.frames.end());
-        }
-        // Drawn only when enabled, as above.
-        if (options_.far_anchor_probability > 0 &&
-            static_cast<double>(rng.Below(1ull << 30)) <
-                options_.far_anchor_probability * static_cast<double>(1ull << 30)) {
+        // Each chance is drawn only when enabled, so runs without the option sample as before it existed.
+        const bool reversed = Chance(rng, options_.reverse_probability);
+        if (reversed) std::reverse(clip.frames.begin(), clip.frames.end());
+        if (Chance(rng, options_.far_anchor_probability)) {
           const int64_t gap = 1 + static_cast<int64_t>(rng.Below(static_cast<uint64_t>(options_.far_anchor_max_gap)));
-          const bool backwards = clip.frames.size() >= 2 && clip.frames[1] < clip.frames[0];
           const int64_t first = static_cast<int64_t>(clip.frames.front());
           const int64_t anchor =
-              std::clamp<int64_t>(backwards ? first + gap : first - gap, 0, static_cast<int64_t>(n) - 1);
+              std::clamp<int64_t>(reversed ? first + gap : first - gap, 0, static_cast<int64_t>(n) - 1);
           if (anchor != first) {
             clip.frames.insert(clip.frames.begin(), static_cast<std::size_t>(anchor));
             if (clip.frames.size() > static_cast<std::size_t>(options_.max_views)) clip.frames.pop_back();
