@@ -77,6 +77,26 @@ AssociatedPair AssociateByTimestamp(const Trajectory& ground_truth, const Trajec
   return pair;
 }
 
+namespace {
+std::string TimestampRange(const Trajectory& t) {
+  const auto [lo, hi] = std::minmax_element(t.timestamps.begin(), t.timestamps.end());
+  return FormatDouble(*lo) + " .. " + FormatDouble(*hi);
+}
+}  // namespace
+
+std::string PoorAssociationWarning(const Trajectory& ground_truth, const Trajectory& estimate,
+                                   std::size_t associated_poses, double max_time_difference,
+                                   const std::string& gt_name, const std::string& est_name) {
+  const std::size_t shorter = std::min(ground_truth.size(), estimate.size());
+  if (shorter == 0 || 2 * associated_poses >= shorter) return "";
+  return "only " + std::to_string(associated_poses) + " of " + std::to_string(estimate.size()) + " poses of " +
+         est_name + " have a timestamp within " + FormatDouble(max_time_difference) + " s of one of the " +
+         std::to_string(ground_truth.size()) + " poses of " + gt_name + " (timestamps " + TimestampRange(estimate) +
+         " against " + TimestampRange(ground_truth) +
+         "); the metrics cover those poses only. rrr reconstruct writes frame ids (0, 1, ...) as timestamps: "
+         "give both files the same convention";
+}
+
 AssociatedPair AssociateByIndex(const Trajectory& ground_truth, const Trajectory& estimate) {
   if (ground_truth.size() != estimate.size()) {
     throw InputError("trajectory pairing", "",

@@ -70,6 +70,15 @@ TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Traje
                                      const std::string& gt_name = "ground truth",
                                      const std::string& est_name = "estimate");
 
+// A warning for a TUM evaluation that associated fewer than half of the shorter input's poses
+// (empty when it did not): evo scores such a subset without a word, and the usual cause is two
+// timestamp conventions, e.g. a dataset's seconds against `rrr reconstruct`'s frame ids. The
+// message names both files, the counts and the two timestamp ranges.
+std::string PoorAssociationWarning(const Trajectory& ground_truth, const Trajectory& estimate,
+                                   std::size_t associated_poses, double max_time_difference,
+                                   const std::string& gt_name = "ground truth",
+                                   const std::string& est_name = "estimate");
+
 // One JSON object (num_poses, num_rpe_pairs, scale, ate_rmse, rpe_trans_rmse,
 // rpe_rot_rmse_deg, ... and the full statistics) and a readable table.
 std::string TrajectoryMetricsToJson(const TrajectoryMetrics& metrics, int indent = -1);

@@ -92,6 +92,28 @@ TEST(TrajectoryMetrics, AssociationIsNearestWithinToleranceFromTheShorterSide) {
   EXPECT_EQ(pair.estimate.timestamps[1], 5.0099);
 }
 
+// The demo's case: a sequence in seconds (10 fps) against reconstruct's frame ids matches 6 of
+// 60 poses (t = 0, 1, ..., 5); the warning says so and shows both ranges.
+TEST(TrajectoryMetrics, PoorAssociationIsNamedWithBothTimestampRanges) {
+  Trajectory seconds, frame_ids;
+  for (int i = 0; i < 60; ++i) {
+    seconds.Append(0.1 * i, Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, 0, 0)));
+    frame_ids.Append(i, Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, 0, 0)));
+  }
+  const AssociatedPair pair = AssociateByTimestamp(seconds, frame_ids, 0.01);
+  ASSERT_EQ(pair.estimate.size(), 6u);
+  const std::string warning = PoorAssociationWarning(seconds, frame_ids, 6, 0.01, "gt.tum", "est.tum");
+  EXPECT_NE(warning.find("only 6 of 60 poses of est.tum"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("0 .. 59 against 0 .. 5.9"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("gt.tum"), std::string::npos) << warning;
+  // Half of the shorter input or more is no warning, whichever input is shorter.
+  EXPECT_EQ(PoorAssociationWarning(seconds, frame_ids, 30, 0.01), "");
+  Trajectory first_ten;
+  for (int i = 0; i < 10; ++i) first_ten.Append(i, Rigid3());
+  EXPECT_EQ(PoorAssociationWarning(frame_ids, first_ten, 10, 0.01), "");
+  EXPECT_NE(PoorAssociationWarning(frame_ids, first_ten, 4, 0.01), "");
+}
+
 TEST(TrajectoryMetrics, StatisticsMatchNumpy) {
   const ErrorStatistics s = ComputeStatistics({1.0, 4.0, 2.0, 3.0});
   EXPECT_EQ(s.median, 2.5);  // numpy averages the two middle values
