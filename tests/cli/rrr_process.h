@@ -56,11 +56,12 @@ inline int ExitCodeOf(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1000 - (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-// Waits (up to a minute) until `ready()` holds or the process has exited (it is then reaped); true
-// when it holds.
+// Waits (up to five minutes: a loaded 2-core machine took over a minute to reach frame 40 of a
+// reconstruction) until `ready()` holds or the process has exited (it is then reaped); true when
+// it holds.
 template <class F>
 inline bool WaitUntil(pid_t pid, const F& ready) {
-  for (int i = 0; i < 6000; ++i) {
+  for (int i = 0; i < 30000; ++i) {
     if (ready()) return true;
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) return false;  // exited before
