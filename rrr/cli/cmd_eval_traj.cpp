@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "eval/trajectory_metrics.h"
-#include "rrr/core/log.h"
 #include "rrr/cli/commands.h"
+#include "rrr/core/log.h"
 #include "rrr/io/trajectory_io.h"
 
 namespace rrr::cli {
