@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rrr/core/error.h"
+#include "rrr/core/log.h"
 #include "rrr/geometry/rotation.h"
 #include "rrr/io/text_format.h"
 
@@ -133,6 +134,13 @@ TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Traje
   }
   if (n < 2) {
     throw InputError(est_name, "", "only 1 associated pose", "at least 2 for alignment and RPE");
+  }
+  if (options.associate_by_timestamp) {
+    const std::string warning =
+        PoorAssociationWarning(ground_truth, estimate, n, options.max_time_difference, gt_name, est_name);
+    if (!warning.empty()) {
+      RRR_LOG(kWarning) << warning;
+    }
   }
 
   TrajectoryMetrics m;

@@ -64,7 +64,8 @@ struct TrajectoryMetrics {
 };
 
 // Throws InputError naming `gt_name` / `est_name` when nothing associates, when there are
-// fewer than 2 poses, or when the alignment is degenerate.
+// fewer than 2 poses, or when the alignment is degenerate; logs PoorAssociationWarning's warning
+// (below) when a timestamp association is poor.
 TrajectoryMetrics EvaluateTrajectory(const Trajectory& ground_truth, const Trajectory& estimate,
                                      const TrajectoryMetricsOptions& options,
                                      const std::string& gt_name = "ground truth",

@@ -5,7 +5,6 @@
 
 #include "eval/trajectory_metrics.h"
 #include "rrr/cli/commands.h"
-#include "rrr/core/log.h"
 #include "rrr/io/trajectory_io.h"
 
 namespace rrr::cli {
@@ -47,11 +46,6 @@ void RegisterEvalTraj(CLI::App& app) {
     options.associate_by_timestamp = format == TrajectoryFormat::kTum;
     options.max_time_difference = args->max_dt;
     const TrajectoryMetrics metrics = EvaluateTrajectory(gt, est, options, args->gt, args->est);
-    if (options.associate_by_timestamp) {
-      const std::string warning =
-          PoorAssociationWarning(gt, est, metrics.num_poses, options.max_time_difference, args->gt, args->est);
-      if (!warning.empty()) RRR_LOG(kWarning) << warning;
-    }
     if (args->json) {
       std::cout << TrajectoryMetricsToJson(metrics) << std::endl;
     } else {

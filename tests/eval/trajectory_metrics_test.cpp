@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <random>
 
 #include "rrr/core/error.h"
@@ -97,8 +98,9 @@ TEST(TrajectoryMetrics, AssociationIsNearestWithinToleranceFromTheShorterSide) {
 TEST(TrajectoryMetrics, PoorAssociationIsNamedWithBothTimestampRanges) {
   Trajectory seconds, frame_ids;
   for (int i = 0; i < 60; ++i) {
-    seconds.Append(0.1 * i, Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, 0, 0)));
-    frame_ids.Append(i, Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, 0, 0)));
+    const Eigen::Vector3d on_circle(std::cos(0.1 * i), std::sin(0.1 * i), 0.0);  // not collinear: Sim(3) fits
+    seconds.Append(0.1 * i, Rigid3(Eigen::Matrix3d::Identity(), on_circle));
+    frame_ids.Append(i, Rigid3(Eigen::Matrix3d::Identity(), on_circle));
   }
   const AssociatedPair pair = AssociateByTimestamp(seconds, frame_ids, 0.01);
   ASSERT_EQ(pair.estimate.size(), 6u);
@@ -106,6 +108,12 @@ TEST(TrajectoryMetrics, PoorAssociationIsNamedWithBothTimestampRanges) {
   EXPECT_NE(warning.find("only 6 of 60 poses of est.tum"), std::string::npos) << warning;
   EXPECT_NE(warning.find("0 .. 59 against 0 .. 5.9"), std::string::npos) << warning;
   EXPECT_NE(warning.find("gt.tum"), std::string::npos) << warning;
+  // Every evaluation by timestamp logs it (eval-traj, simulate-stream, the benchmark runners).
+  testing::internal::CaptureStderr();
+  const TrajectoryMetrics metrics = EvaluateTrajectory(seconds, frame_ids, TrajectoryMetricsOptions{}, "gt", "est");
+  const std::string logged = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(metrics.num_poses, 6u);
+  EXPECT_NE(logged.find("only 6 of 60 poses of est"), std::string::npos) << logged;
   // Half of the shorter input or more is no warning, whichever input is shorter.
   EXPECT_EQ(PoorAssociationWarning(seconds, frame_ids, 30, 0.01), "");
   Trajectory first_ten;
