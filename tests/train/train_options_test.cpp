@@ -113,6 +113,27 @@ TEST_F(TrainOptionsTest, ShippedConfigsHoldThePaperSettings) {
             "data.far_anchor_max_gap");
   EXPECT_EQ(FailingKey(ReadAll("configs/train/tiny_synthetic_stream_clips.yaml"), {"data.far_anchor_probability=2"}),
             "data.far_anchor_probability");
+  // Stage F (the bundled model): stage E's clips and losses at 168x126, up to 9 views (the
+  // short-context stream's 8 context frames and the new one), strides 1-5, far anchors up to 59
+  // frames back (the demo's 60 frames); the scenes are rendered at the training size.
+  const TrainOptions hires = LoadTrainOptions("configs/train/tiny_synthetic_stream_clips_168.yaml");
+  EXPECT_EQ(hires.model.config, tiny.model.config);
+  EXPECT_EQ(hires.data.dataset.params,
+            (std::vector<std::string>{"scenes=512", "frames=60", "width=168", "height=126"}));
+  EXPECT_EQ(hires.data.image_width, 168);
+  EXPECT_EQ(hires.data.image_height, 126);
+  EXPECT_EQ(hires.data.views_max, 9);
+  EXPECT_EQ(hires.data.views_max_late, 9);
+  EXPECT_EQ(hires.data.strides, (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(hires.data.far_anchor_probability, stream.data.far_anchor_probability);
+  EXPECT_EQ(hires.data.far_anchor_max_gap, 59);
+  EXPECT_EQ(hires.data.reverse_probability, 0.5);
+  EXPECT_EQ(hires.loss.scene_scale, SceneScaleSource::kFirstFrame);
+  EXPECT_EQ(hires.loss.depth_normalization, DepthNormalization::kSceneScale);
+  EXPECT_EQ(hires.optimizer.schedule.base_lr, 5e-5);
+  EXPECT_TRUE(hires.model.init_checkpoint.empty());  // the user passes the previous run's file
+  EXPECT_EQ(hires.steps, hires.optimizer.schedule.total_steps);
+  EXPECT_EQ(hires.threads, 1);
   // The large configs read the paper's 15 datasets under data.data_root and need the DA3 teacher's
   // weights, which a user passes on the command line.
   const fs::path data_root = fs::temp_directory_path() / "rrr_train_cfg_datasets";
