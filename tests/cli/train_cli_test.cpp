@@ -213,10 +213,10 @@ TEST(CliTrain, DryRunEstimatesThePeakMemoryOfTheRun) {
 }
 
 // The README's main job: the bundled checkpoint on the default demo sequence (its short-context
-// stream preset) must beat both baselines it prints (measured 0.394 m against chaining's 0.565 m
-// and identity's 0.803 m; played backwards chaining wins, 0.394 m against 0.552 m, docs/training.md),
-// and its pair-head lines must be eval-pairs' numbers on the sequence, below half the identity
-// predictor's rotation error both ways (measured 0.26 and 0.35).
+// stream preset) must beat both baselines it prints, forwards and played backwards (measured 0.238 m
+// against chaining's 0.259 m and identity's 0.803 m; backwards 0.427 m against 0.437 m and 0.803 m;
+// docs/training.md, "Stage F"), and its pair-head lines must be eval-pairs' numbers on the sequence,
+// below half the identity predictor's rotation error both ways (measured 0.32 and 0.30).
 TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   TempDir dir("rrr_cli_demo");
   const auto r = RunRrr("demo --out '" + dir.path().string() + "' --json");
@@ -258,6 +258,8 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   ASSERT_EQ(rev.exit_code, 0) << rev.err;
   const nlohmann::json jr = nlohmann::json::parse(rev.out);
   EXPECT_TRUE(jr.at("reversed").get<bool>());
+  EXPECT_LT(jr.at("ate_rmse").get<double>(), jr.at("identity_ate_rmse").get<double>()) << rev.out;
+  EXPECT_LT(jr.at("ate_rmse").get<double>(), jr.at("chaining_ate_rmse").get<double>()) << rev.out;
   EXPECT_NEAR(jr.at("identity_ate_rmse").get<double>(), j.at("identity_ate_rmse").get<double>(), 1e-12);
   EXPECT_DOUBLE_EQ(jr.at("pairs_forward").at("median_rot_err_deg").get<double>(),
                    backward.at("median_rot_err_deg").get<double>());
@@ -268,7 +270,7 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
 // The bundled checkpoint reads image motion on held-out scenes, forwards and played backwards: the
 // issue's targets on the 8-view protocol (rotation at most half the identity predictor's,
 // translation direction below 30 deg, rotation confidence ranking its errors with Spearman below
-// -0.3). Measured on seed 1000: 0.22 / 0.22, 18.5 / 17.2 deg, -0.73 / -0.65 (forwards / backwards).
+// -0.3). Measured on seed 1000: 0.25 / 0.25, 20.5 / 19.2 deg, -0.70 / -0.77 (forwards / backwards).
 TEST(CliDemo, BundledCheckpointReadsImageMotionBothWays) {
   const std::string bundled = std::string(RRR_TEST_DATA_DIR) + "/../../models/r3_tiny_synthetic.safetensors";
   for (const std::string way : {"", " --reverse"}) {

@@ -61,7 +61,7 @@ int RunRrrWithFileSizeLimit(const std::vector<std::string>& args, rlim_t max_fil
 TEST(CliWriteFailures, ReconstructOnAFullDiskNamesTheFileAndKeepsThePreviousRun) {
   TempDir dir("rrr_cli_full_disk_reconstruct");
   const fs::path frames = dir.path() / "frames", out = dir.path() / "out";
-  ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 6 --width 112 --height 84").exit_code, 0);
+  ASSERT_EQ(RunRrr("synth --out '" + frames.string() + "' --frames 6 --width 168 --height 126").exit_code, 0);
   const std::vector<std::string> args = {"reconstruct",
                                          "--input",
                                          (frames / "color").string(),
@@ -76,7 +76,8 @@ TEST(CliWriteFailures, ReconstructOnAFullDiskNamesTheFileAndKeepsThePreviousRun)
   const std::string trajectory = ReadWholeFile(out / "trajectory.tum");
   ASSERT_EQ(ReadTumTrajectory((out / "trajectory.tum").string()).size(), 6u);
   // The same run again, into the same folder, on a "disk" where no file may exceed 8 KiB: options.yaml
-  // (5 KiB) is written, the first frame's colour image or depth map (112 x 84 float32, 37 KiB) is not.
+  // (5 KiB) is written, the first frame's colour image or depth map (168 x 126 float32, 83 KiB; the bundled
+  // model's input size) is not.
   const int status = RunRrrWithFileSizeLimit(args, 8192, dir.path() / "full.log");
   const std::string log = ReadWholeFile(dir.path() / "full.log");
   EXPECT_EQ(status, 1) << log;  // rrr::Error: the message, exit 1
@@ -89,7 +90,7 @@ TEST(CliWriteFailures, ReconstructOnAFullDiskNamesTheFileAndKeepsThePreviousRun)
   // The first run's outputs are all still there and complete.
   EXPECT_EQ(ReadWholeFile(out / "trajectory.tum"), trajectory);
   for (const auto& e : fs::directory_iterator(out / "depth")) EXPECT_NO_THROW(ReadNpy(e.path().string())) << e.path();
-  EXPECT_EQ(ReadNpy((out / "depth" / "000005.npy").string()).shape, (std::vector<int64_t>{84, 112}));
+  EXPECT_EQ(ReadNpy((out / "depth" / "000005.npy").string()).shape, (std::vector<int64_t>{126, 168}));
 }
 
 TEST(CliWriteFailures, TrainOnAFullDiskNamesTheCheckpointAndKeepsThePreviousOne) {

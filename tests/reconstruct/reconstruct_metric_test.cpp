@@ -243,7 +243,7 @@ TEST_F(ReconstructMetric, AnchoredRunIsTheUnanchoredRunTimesTheFirstFramesScale)
   f.width = static_cast<int>(shape.shape[1]);
   f.original_width = 160;
   f.original_height = 120;
-  f.scale_x = static_cast<double>(f.width) / 160;  // 160 x 120 -> 112 x 84, no crop
+  f.scale_x = static_cast<double>(f.width) / 160;  // 160 x 120 -> 168 x 126, no crop
   f.scale_y = static_cast<double>(f.height) / 120;
   const std::vector<float> gt = *MetricDepthFolder((*sequence_ / "depth").string(), 0.001).ForFrame(f);
   const MetricScaleFit fit = FitMetricScale({{raw.data(), conf.data(), gt.data(), raw.size()}}, MetricScaleOptions());
@@ -383,7 +383,7 @@ TEST_F(ReconstructMetric, MetricNetworkAnchorsTheFirstFrameUnderBothRules) {
 
   // The network's depth of frame 0, from the same preprocessing.
   FrameSourceOptions source_options;
-  source_options.size = 112;  // the bundled model's training size (its rrr_input_size)
+  source_options.size = 168;  // the bundled model's training size (its rrr_input_size)
   const std::optional<SourceFrame> f0 = OpenFrameSource((*sequence_ / "color").string(), source_options)->Next();
   ASSERT_TRUE(f0.has_value());
   MonoDepthNetwork net(LoadModelConfig(kMetricCase + "/model.json"));
