@@ -1,7 +1,8 @@
 # The paper's settings without a keyframe bank: the context is the segment's anchor (frame 1) and its 7
-# most recent accepted frames, 8 frames in all. For models trained on clips of up to 8 views, such as
-# the bundled tiny model: with the bank, such a model's context grows to tens of frames and it fuses edges
-# to references much farther away than any pair it was trained on (docs/streaming.md, "Presets").
+# most recent accepted frames, 8 frames in all (9 views with the new frame). For models trained on
+# short clips, such as the bundled tiny model (up to 9 views): with the bank, such a model's context
+# grows to tens of frames and it fuses edges to references much farther away than any pair it was
+# trained on (docs/streaming.md, "Presets").
 # Otherwise as `paper`: outlier gate N_cal 3 / tau_out 0.15 / N_rej 3, softmax-of-confidence fusion of the
 # camera centres over all references, reset on loss of track with a 5-frame bridge.
 # Every field is listed; docs/streaming.md explains each. Override any with --set name=value.

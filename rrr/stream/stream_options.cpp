@@ -150,7 +150,7 @@ StreamOptions StreamPreset(const std::string& name) {
     o.segment.reset_on_loss_of_track = false;
     return o;
   }
-  if (name == "short-context") {  // the anchor + the 7 most recent frames: a model trained on clips of <= 8 views
+  if (name == "short-context") {  // the anchor + the 7 most recent frames (+ the new one): a model trained on short clips
     o.keyframes.enabled = false;
     o.context.recent_frames = 7;
     return o;
