@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "rrr/io/npz.h"
 #include "rrr/model/mono_depth_network.h"
 #include "rrr/io/trajectory_io.h"
+#include "rrr/model/checkpoint_loader.h"
 #include "rrr/stream/backend_journal.h"
 #include "rrr/reconstruct/frame_source.h"
 #include "rrr/reconstruct/metric_depth.h"
@@ -243,7 +245,7 @@ TEST_F(ReconstructMetric, AnchoredRunIsTheUnanchoredRunTimesTheFirstFramesScale)
   f.width = static_cast<int>(shape.shape[1]);
   f.original_width = 160;
   f.original_height = 120;
-  f.scale_x = static_cast<double>(f.width) / 160;  // 160 x 120 -> 168 x 126, no crop
+  f.scale_x = static_cast<double>(f.width) / 160;  // 160 x 120 -> the model's 4:3 input size, no crop
   f.scale_y = static_cast<double>(f.height) / 120;
   const std::vector<float> gt = *MetricDepthFolder((*sequence_ / "depth").string(), 0.001).ForFrame(f);
   const MetricScaleFit fit = FitMetricScale({{raw.data(), conf.data(), gt.data(), raw.size()}}, MetricScaleOptions());
@@ -382,8 +384,11 @@ TEST_F(ReconstructMetric, MetricNetworkAnchorsTheFirstFrameUnderBothRules) {
   const double s_raw = Keyframes(raw).at("segments")[0].at("scale").get<double>();
 
   // The network's depth of frame 0, from the same preprocessing.
+  // The run's input size: the bundled model's training size (its rrr_input_size).
+  int trained_width = 0, trained_height = 0;
+  ASSERT_TRUE(CheckpointInputSize(kModel, &trained_width, &trained_height));
   FrameSourceOptions source_options;
-  source_options.size = 168;  // the bundled model's training size (its rrr_input_size)
+  source_options.size = std::max(trained_width, trained_height);
   const std::optional<SourceFrame> f0 = OpenFrameSource((*sequence_ / "color").string(), source_options)->Next();
   ASSERT_TRUE(f0.has_value());
   MonoDepthNetwork net(LoadModelConfig(kMetricCase + "/model.json"));
