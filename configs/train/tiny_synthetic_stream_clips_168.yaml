@@ -11,8 +11,8 @@
 #   rrr train --config configs/train/tiny_synthetic_stream_clips_168.yaml --out runs/F3 \
 #     --set model.init_checkpoint=runs/F2/final.safetensors --set seed=3 \
 #     --set steps=1200 --set optimizer.schedule.total_steps=1200
-# 27, 29 and 53 minutes of one core beside a second run, 7.5 GB peak RSS (the cached views of
-# 60-frame scenes at 168x126). One thread, bit-reproducible.
+# 27, 27 and 53 minutes of one core beside other work; 7.5, 7.5 and 10.2 GB peak RSS (the cache of
+# rendered 168x126 views grows with the steps). One thread, bit-reproducible.
 stage: 2
 steps: 600
 seed: 0
