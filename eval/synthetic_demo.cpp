@@ -5,6 +5,9 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "data_loaders/frame_folder.h"
 #include "data_loaders/synthetic_scene.h"
@@ -61,6 +64,43 @@ Trajectory ChainConsecutiveEdges(const std::string& checkpoint, const std::strin
     chained.Append(static_cast<double>(i), world_from_cam);
   }
   return chained;
+}
+
+// Each segment of keyframes.json with 3 or more poses in `estimate` (Umeyama's minimum), scored alone.
+std::vector<DemoSegmentMetrics> EvaluateSegments(const Trajectory& ground_truth, const Trajectory& estimate,
+                                                 const std::string& keyframes_path) {
+  std::ifstream in(keyframes_path);
+  if (!in) throw InputError(keyframes_path, "", "cannot open", "the reconstruction's keyframes.json");
+  nlohmann::json keyframes;
+  try {
+    keyframes = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(keyframes_path, "", std::string("not JSON: ") + e.what(), "rrr reconstruct's keyframes.json");
+  }
+  std::vector<DemoSegmentMetrics> segments;
+  for (const nlohmann::json& s : keyframes.at("segments")) {
+    DemoSegmentMetrics m;
+    m.segment = s.at("segment").get<int64_t>();
+    m.first_frame = s.at("first_frame").get<int64_t>();
+    m.last_frame = s.at("last_frame").get<int64_t>();
+    m.units = s.at("units").get<std::string>();
+    m.anchor_scale = s.at("scale").get<double>();
+    Trajectory part;
+    for (std::size_t k = 0; k < estimate.size(); ++k) {
+      const double t = estimate.timestamps[k];
+      if (t >= static_cast<double>(m.first_frame) && t <= static_cast<double>(m.last_frame)) {
+        part.Append(t, estimate.world_from_cam[k]);
+      }
+    }
+    if (part.size() < 3) continue;
+    const std::string name = keyframes_path + " segment " + std::to_string(m.segment);
+    TrajectoryMetricsOptions options;  // Sim(3), timestamps = frame indices
+    m.sim3 = EvaluateTrajectory(ground_truth, part, options, "synthetic ground truth", name);
+    options.align = AlignmentMode::kSE3;
+    m.se3 = EvaluateTrajectory(ground_truth, part, options, "synthetic ground truth", name);
+    segments.push_back(std::move(m));
+  }
+  return segments;
 }
 
 }  // namespace
@@ -134,6 +174,8 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
     se3.align = AlignmentMode::kSE3;
     result.metric = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), se3, "synthetic ground truth",
                                        estimate_path);
+    result.segments = EvaluateSegments(ground_truth, ReadTumTrajectory(estimate_path),
+                                       (fs::path(result.reconstruction_dir) / "keyframes.json").string());
   }
   result.chaining = EvaluateTrajectory(
       ground_truth, ChainConsecutiveEdges(options.checkpoint, options.model_config, scene_options, width, height),

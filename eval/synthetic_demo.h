@@ -47,11 +47,22 @@ struct SyntheticDemoOptions {
   void Check() const;
 };
 
+// With metric_depth: one segment of the reconstruction (keyframes.json's "segments"), its own frames
+// scored alone, so each segment's metric anchoring is checked on its own (a reset starts a new scale).
+struct DemoSegmentMetrics {
+  int64_t segment = 0, first_frame = 0, last_frame = 0;
+  std::string units;          // metres (anchored) or model
+  double anchor_scale = 0.0;  // the scale the run applied to the segment (keyframes.json)
+  TrajectoryMetrics sim3;     // its frames, Sim(3)-aligned: sim3.alignment.scale() is 1 in metres
+  TrajectoryMetrics se3;      // the same frames SE(3)-aligned (no scale fit)
+};
+
 struct SyntheticDemoResult {
   TrajectoryMetrics reconstruction;  // rrr reconstruct's trajectory.tum vs ground truth
   TrajectoryMetrics chaining;        // the chaining baseline
   TrajectoryMetrics metric;          // with metric_depth: SE(3)-aligned (reconstruction's Sim(3) scale: 1 = metres)
   std::string units;                 // keyframes.json's units of the reconstruction
+  std::vector<DemoSegmentMetrics> segments;  // with metric_depth: each segment of 3 or more frames
   double identity_ate_rmse = 0.0;    // the identity baseline
   int64_t frames = 0, accepted = 0;
   int image_width = 0, image_height = 0;

@@ -46,7 +46,7 @@ void RegisterDemo(CLI::App& app) {
   cmd->add_flag("--metric-depth", options->metric_depth,
                 "anchor the reconstruction to the rendered depth maps (rrr reconstruct --metric-depth "
                 "sequence/depth) and report its scale against the ground truth (1 = metres) and its ATE without "
-                "scale alignment (SE(3))");
+                "scale alignment (SE(3)), of the whole run and of each segment alone");
   cmd->add_flag("--reverse", options->reverse,
                 "render the sequence played backwards, so the camera circles the room the other way round from "
                 "the training scenes' (a model that reads the images does as well)");
@@ -76,6 +76,19 @@ void RegisterDemo(CLI::App& app) {
         j["units"] = r.units;
         j["sim3_scale"] = r.reconstruction.alignment.scale();
         j["se3_ate_rmse"] = r.metric.ate.rmse;
+        nlohmann::json segments = nlohmann::json::array();
+        for (const DemoSegmentMetrics& s : r.segments) {
+          segments.push_back({{"segment", s.segment},
+                              {"first_frame", s.first_frame},
+                              {"last_frame", s.last_frame},
+                              {"units", s.units},
+                              {"anchor_scale", s.anchor_scale},
+                              {"poses", s.sim3.num_poses},
+                              {"sim3_scale", s.sim3.alignment.scale()},
+                              {"sim3_ate_rmse", s.sim3.ate.rmse},
+                              {"se3_ate_rmse", s.se3.ate.rmse}});
+        }
+        j["segments"] = segments;
       }
       std::cout << j.dump() << std::endl;  // full double precision
       return;
@@ -111,6 +124,15 @@ void RegisterDemo(CLI::App& app) {
           "metric scale (%s): Sim(3) scale against the ground truth %.4f (1 = metres); ATE RMSE without "
           "scale alignment (SE(3)) %.4f m\n",
           r.units.c_str(), r.reconstruction.alignment.scale(), r.metric.ate.rmse);
+      if (r.segments.size() > 1) {
+        std::printf("%-28s %12s %12s %12s\n", "each segment alone", "Sim(3) scale", "Sim(3) ATE", "SE(3) ATE");
+        for (const DemoSegmentMetrics& s : r.segments) {
+          const std::string label = "segment " + std::to_string(s.segment) + " (frames " +
+                                    std::to_string(s.first_frame) + "-" + std::to_string(s.last_frame) + ")";
+          std::printf("%-28s %12.4f %12.4f %12.4f\n", label.c_str(), s.sim3.alignment.scale(), s.sim3.ate.rmse,
+                      s.se3.ate.rmse);
+        }
+      }
     }
   });
 }

@@ -14,7 +14,7 @@ void ContextOptions::Visit(OptionVisitor& v) {
 }
 void ContextOptions::Check() const {
   RequireOption(recent_frames >= 0, "context.recent_frames", "must be >= 0", "an integer >= 0");
-  RequireOption(anchor_frames >= 1, "context.anchor_frames", "must be >= 1", "an integer >= 1");
+  RequireOption(anchor_frames >= 0, "context.anchor_frames", "must be >= 0", "an integer >= 0");
 }
 
 void KeyframeOptions::Visit(OptionVisitor& v) {

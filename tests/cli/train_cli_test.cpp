@@ -267,6 +267,61 @@ TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
                    forward.at("median_rot_err_deg").get<double>());
 }
 
+// `rrr demo --metric-depth` with a forced reset scores each segment alone: the segments of
+// keyframes.json, both anchored, each with the Sim(3) and SE(3) numbers `rrr eval-traj` gives on
+// that segment's lines of trajectory.tum (its frame ids turned into the ground truth's 10 fps).
+TEST(CliDemo, MetricDepthScoresEachSegmentAlone) {
+  TempDir dir("rrr_cli_demo_segments");
+  const auto r = RunRrr("demo --frames 40 --metric-depth --set stream.segment.max_segment_frames=20 --out '" +
+                        dir.path().string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("units").get<std::string>(), "metres") << r.out;
+  const nlohmann::json& segments = j.at("segments");
+  ASSERT_EQ(segments.size(), 2u) << r.out;
+  const fs::path reconstruction = dir.path() / "reconstruction";
+  std::vector<std::string> lines;
+  {
+    std::ifstream tum(reconstruction / "trajectory.tum");
+    for (std::string line; std::getline(tum, line);) {
+      if (!line.empty() && line[0] != '#') lines.push_back(line);
+    }
+  }
+  ASSERT_EQ(lines.size(), 40u);
+  int64_t next_first = 0;
+  for (const nlohmann::json& s : segments) {
+    const int64_t first = s.at("first_frame").get<int64_t>(), last = s.at("last_frame").get<int64_t>();
+    EXPECT_EQ(first, next_first) << r.out;  // the segments cover the frames in order
+    next_first = last + 1;
+    EXPECT_EQ(s.at("units").get<std::string>(), "metres") << r.out;
+    EXPECT_EQ(s.at("poses").get<int64_t>(), last - first + 1) << r.out;
+    // Sim(3) has the SE(3) fit's freedoms and a scale: its error cannot be larger.
+    EXPECT_LE(s.at("sim3_ate_rmse").get<double>(), s.at("se3_ate_rmse").get<double>() + 1e-12) << r.out;
+    const fs::path part = dir.path() / ("segment" + std::to_string(s.at("segment").get<int>()) + ".tum");
+    {
+      std::ofstream out(part);
+      for (int64_t f = first; f <= last; ++f) {
+        const std::string& line = lines[static_cast<std::size_t>(f)];
+        const std::size_t space = line.find(' ');
+        ASSERT_EQ(std::stoll(line.substr(0, space)), f);
+        out << std::to_string(0.1 * static_cast<double>(f)) << line.substr(space) << "\n";
+      }
+    }
+    for (const std::string align : {"sim3", "se3"}) {
+      const auto e = RunRrr("eval-traj --est '" + part.string() + "' --gt '" +
+                            (dir.path() / "sequence" / "trajectory.tum").string() + "' --align " + align + " --json");
+      ASSERT_EQ(e.exit_code, 0) << e.err;
+      const nlohmann::json m = nlohmann::json::parse(e.out);
+      const double ate = s.at(align + "_ate_rmse").get<double>();
+      EXPECT_NEAR(m.at("ate_rmse").get<double>(), ate, 1e-6 * ate) << align << " " << e.out << r.out;
+      if (align == "sim3") {
+        EXPECT_NEAR(m.at("scale").get<double>(), s.at("sim3_scale").get<double>(), 1e-6) << e.out << r.out;
+      }
+    }
+  }
+  EXPECT_EQ(next_first, 40);
+}
+
 // The bundled checkpoint reads image motion on held-out scenes, forwards and played backwards: the
 // issue's targets on the 8-view protocol (rotation at most half the identity predictor's,
 // translation direction below 30 deg, rotation confidence ranking its errors with Spearman below
