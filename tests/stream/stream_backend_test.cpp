@@ -59,6 +59,26 @@ TEST(StreamBackend, ExactEdgesGiveExactPosesAndBoundedContext) {
   EXPECT_LE(b.Finish().peak_context, 5);
 }
 
+// context.anchor_frames 0: a sliding window of the last recent_frames accepted frames, the first
+// frame included only while it is one of them; the poses stay exact (the world frame is frame 0's).
+TEST(StreamBackend, NoAnchorFramesGiveASlidingWindow) {
+  StreamOptions o = StreamPreset("short-context");
+  o.context.anchor_frames = 0;
+  o.context.recent_frames = 3;
+  o.Check();
+  StreamBackend b(o);
+  for (int64_t j = 0; j < 20; ++j) {
+    const FrameResult r = b.PushFrame(j, GtToken(j), EdgesFromContext(b, j));
+    ASSERT_TRUE(r.accepted);
+    ExpectPose(r.cam_from_world, GtCamFromWorld(j), 1e-9);
+    std::vector<int64_t> window;
+    for (int64_t k = std::max<int64_t>(0, j - 2); k <= j; ++k) window.push_back(k);
+    EXPECT_EQ(r.cache, window) << "frame " << j;
+  }
+  o.context.anchor_frames = -1;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 TEST(StreamBackend, LengthCapResetKeepsPosesContinuousAndCarriesScale) {
   StreamOptions o;
   o.segment.max_segment_frames = 10;
