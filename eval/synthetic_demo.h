@@ -34,8 +34,9 @@ struct SyntheticDemoOptions {
   int64_t seed = 1000;       // scene seed; training used 0 .. scenes-1
   int frames = 60;
   ReconstructionMode mode = ReconstructionMode::kStream;
-  // The bundled model was trained on clips of up to 8 views: its context is the anchor and the 7 most
-  // recent frames (the paper preset's keyframe bank grows it to tens of frames; docs/streaming.md).
+  // The bundled model was trained on clips of up to 9 views: its context is the anchor and the 7 most
+  // recent frames, with a new segment every 30 frames (the paper preset's keyframe bank grows it to
+  // tens of frames; docs/streaming.md, "Presets").
   std::string preset = "short-context";
   std::vector<std::string> overrides;  // --set for the reconstruction ("stream.gate.enabled=false")
   // Anchor the reconstruction to the rendered depth (rrr reconstruct --metric-depth sequence/depth)

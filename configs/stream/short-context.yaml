@@ -3,8 +3,13 @@
 # short clips, such as the bundled tiny model (up to 9 views): with the bank, such a model's context
 # grows to tens of frames and it fuses edges to references much farther away than any pair it was
 # trained on (docs/streaming.md, "Presets").
+# A new segment every 30 frames (the camera of the synthetic scenes turns about 5 degrees a frame, so
+# the anchor faces away from the new frames after that), joined by one bridge frame; the new segment's
+# scale is the ratio of the bridge frame's old and replayed depth (depth_ransac). With the paper's
+# 5-frame bridge the old poses of the bridge frames disagree with the new segment's edges and the
+# bundled model's next segment shrinks (docs/streaming.md, "Presets").
 # Otherwise as `paper`: outlier gate N_cal 3 / tau_out 0.15 / N_rej 3, softmax-of-confidence fusion of the
-# camera centres over all references, reset on loss of track with a 5-frame bridge.
+# camera centres over all references, reset on loss of track.
 # Every field is listed; docs/streaming.md explains each. Override any with --set name=value.
 context:
   mode: keyframes  # keyframes: anchors + bank (+ recent frames); all: every accepted frame of the segment
@@ -32,10 +37,10 @@ gate:
   score: mean_confidence  # mean_confidence (paper) or softplus_mean_logit (official post_score)
 segment:
   reset_on_loss_of_track: true  # reset the segment after N_rej rejections
-  max_segment_frames: 0  # L_max: reset when a segment has this many frames (0 off)
-  num_bridge_frames: 5  # frames shared by consecutive segments
+  max_segment_frames: 30  # L_max: reset when a segment has this many frames (0 off)
+  num_bridge_frames: 1  # frames shared by consecutive segments
   bridge_source: recent  # recent: last accepted frames; cache: last frames in cache order
-  scale: bridge  # bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official
+  scale: depth_ransac  # bridge: median old/replayed translation ratio; carry: keep; depth_ransac: official
   depth_ransac_seed: 0  # seed of the depth-RANSAC hypotheses (depth_ransac)
   drought_enabled: false  # official drought detector
   drought_length: 3  # consecutive low scores that make a drought

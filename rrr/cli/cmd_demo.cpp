@@ -39,8 +39,9 @@ void RegisterDemo(CLI::App& app) {
   AddEnumOption(cmd, "--mode", options->mode, ReconstructionModeNames(), "stream or full");
   cmd->add_option(
          "--preset", options->preset,
-         "stream preset (rrr reconstruct --help); short-context (8 context frames and the new one) suits models "
-         "trained on short clips, such as the bundled one (up to 9 views); paper for models trained on longer clips")
+         "stream preset (rrr reconstruct --help); short-context (8 context frames and the new one, a new segment "
+         "every 30 frames) suits models trained on short clips, such as the bundled one (up to 9 views); paper for "
+         "models trained on longer clips")
       ->capture_default_str();
   cmd->add_option("--set", options->overrides, "override a reconstruction option, name=value (repeatable)");
   cmd->add_flag("--metric-depth", options->metric_depth,

@@ -153,6 +153,13 @@ StreamOptions StreamPreset(const std::string& name) {
   if (name == "short-context") {  // the anchor + the 7 most recent frames (+ the new one): a model trained on short clips
     o.keyframes.enabled = false;
     o.context.recent_frames = 7;
+    // A new segment every 30 frames, before the anchor faces away from the new frames, joined by one
+    // bridge frame whose old and replayed depth give the new segment's scale. With the paper's 5-frame
+    // bridge the old poses of the bridge disagree with the new segment's edges and the bundled model's
+    // next segment shrinks (docs/streaming.md, "Presets").
+    o.segment.max_segment_frames = 30;
+    o.segment.num_bridge_frames = 1;
+    o.segment.scale = SegmentScale::kDepthRansac;
     return o;
   }
   bool known = false;

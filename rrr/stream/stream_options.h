@@ -141,7 +141,8 @@ struct StreamOptions {
 // Built-in presets: "paper", "paper-single-pass" (the paper's long-sequence and DL3DV protocol: "a single
 // pass without reset", so neither the outlier gate nor loss-of-track resets), "short-context" (`paper`
 // without a keyframe bank: the context is the segment's anchor and its 7 most recent frames, for models
-// trained on clips of up to 8 views), "official-test", "official-local", "official-long", "official-strided".
+// trained on clips of up to 9 views; a new segment every 30 frames with a 1-frame bridge and the
+// depth scale), "official-test", "official-local", "official-long", "official-strided".
 // configs/stream/<name>.yaml hold the same values (a test keeps them equal).
 std::vector<std::string> StreamPresetNames();
 std::string StreamPresetList();  // the names joined by ", " (help texts, errors)

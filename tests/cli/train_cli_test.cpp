@@ -213,9 +213,9 @@ TEST(CliTrain, DryRunEstimatesThePeakMemoryOfTheRun) {
 }
 
 // The README's main job: the bundled checkpoint on the default demo sequence (its short-context
-// stream preset) must beat both baselines it prints, forwards and played backwards (measured 0.238 m
-// against chaining's 0.259 m and identity's 0.803 m; backwards 0.427 m against 0.437 m and 0.803 m;
-// docs/training.md, "Stage F"), and its pair-head lines must be eval-pairs' numbers on the sequence,
+// stream preset) must beat both baselines it prints, forwards and played backwards (measured 0.223 m
+// against chaining's 0.259 m and identity's 0.803 m; backwards 0.369 m against 0.437 m and 0.803 m;
+// docs/streaming.md, "Presets"), and its pair-head lines must be eval-pairs' numbers on the sequence,
 // below half the identity predictor's rotation error both ways (measured 0.32 and 0.30).
 TEST(CliDemo, BundledCheckpointBeatsBothBaselines) {
   TempDir dir("rrr_cli_demo");
