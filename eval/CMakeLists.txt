@@ -26,6 +26,5 @@ rrr_add_library(rrr_eval_pairs SOURCES pair_evaluation.cpp DEPS rrr_eval rrr_rec
 target_precompile_headers(rrr_eval_pairs PRIVATE <torch/torch.h>)
 # rrr demo: a synthetic sequence reconstructed by a checkpoint, scored with identity / chaining
 # baselines (the README's main job).
-rrr_add_library(rrr_eval_demo SOURCES synthetic_demo.cpp DEPS rrr_eval rrr_eval_pairs rrr_reconstruct rrr_export rrr_stream rrr_train rrr_model rrr_data rrr_io
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+rrr_add_library(rrr_eval_demo SOURCES synthetic_demo.cpp DEPS rrr_eval rrr_eval_pairs rrr_reconstruct rrr_export rrr_stream rrr_train rrr_model rrr_data rrr_io)
 target_precompile_headers(rrr_eval_demo PRIVATE <torch/torch.h>)

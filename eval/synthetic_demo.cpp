@@ -5,9 +5,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
-
-#include <nlohmann/json.hpp>
 
 #include "data_loaders/frame_folder.h"
 #include "data_loaders/synthetic_scene.h"
@@ -66,34 +63,23 @@ Trajectory ChainConsecutiveEdges(const std::string& checkpoint, const std::strin
   return chained;
 }
 
-// Each segment of keyframes.json with 3 or more poses in `estimate` (Umeyama's minimum), scored alone.
+// Each segment of the run with 3 or more poses in `estimate` (Umeyama's minimum), scored alone.
 std::vector<DemoSegmentMetrics> EvaluateSegments(const Trajectory& ground_truth, const Trajectory& estimate,
-                                                 const std::string& keyframes_path) {
-  std::ifstream in(keyframes_path);
-  if (!in) throw InputError(keyframes_path, "", "cannot open", "the reconstruction's keyframes.json");
-  nlohmann::json keyframes;
-  try {
-    keyframes = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(keyframes_path, "", std::string("not JSON: ") + e.what(), "rrr reconstruct's keyframes.json");
-  }
+                                                 const std::vector<WrittenSegment>& written,
+                                                 const std::string& estimate_path) {
   std::vector<DemoSegmentMetrics> segments;
-  for (const nlohmann::json& s : keyframes.at("segments")) {
+  for (const WrittenSegment& w : written) {
     DemoSegmentMetrics m;
-    m.segment = s.at("segment").get<int64_t>();
-    m.first_frame = s.at("first_frame").get<int64_t>();
-    m.last_frame = s.at("last_frame").get<int64_t>();
-    m.units = s.at("units").get<std::string>();
-    m.anchor_scale = s.at("scale").get<double>();
+    m.segment = w;
     Trajectory part;
     for (std::size_t k = 0; k < estimate.size(); ++k) {
       const double t = estimate.timestamps[k];
-      if (t >= static_cast<double>(m.first_frame) && t <= static_cast<double>(m.last_frame)) {
+      if (t >= static_cast<double>(w.first) && t <= static_cast<double>(w.last)) {
         part.Append(t, estimate.world_from_cam[k]);
       }
     }
     if (part.size() < 3) continue;
-    const std::string name = keyframes_path + " segment " + std::to_string(m.segment);
+    const std::string name = estimate_path + " segment " + std::to_string(w.id);
     TrajectoryMetricsOptions options;  // Sim(3), timestamps = frame indices
     m.sim3 = EvaluateTrajectory(ground_truth, part, options, "synthetic ground truth", name);
     options.align = AlignmentMode::kSE3;
@@ -167,15 +153,13 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
 
   TrajectoryMetricsOptions metrics;  // Sim(3), timestamps = frame indices
   const std::string estimate_path = (fs::path(result.reconstruction_dir) / "trajectory.tum").string();
-  result.reconstruction = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), metrics,
-                                             "synthetic ground truth", estimate_path);
+  const Trajectory estimate = ReadTumTrajectory(estimate_path);
+  result.reconstruction = EvaluateTrajectory(ground_truth, estimate, metrics, "synthetic ground truth", estimate_path);
   if (options.metric_depth) {
     TrajectoryMetricsOptions se3 = metrics;
     se3.align = AlignmentMode::kSE3;
-    result.metric = EvaluateTrajectory(ground_truth, ReadTumTrajectory(estimate_path), se3, "synthetic ground truth",
-                                       estimate_path);
-    result.segments = EvaluateSegments(ground_truth, ReadTumTrajectory(estimate_path),
-                                       (fs::path(result.reconstruction_dir) / "keyframes.json").string());
+    result.metric = EvaluateTrajectory(ground_truth, estimate, se3, "synthetic ground truth", estimate_path);
+    result.segments = EvaluateSegments(ground_truth, estimate, report.segments, estimate_path);
   }
   result.chaining = EvaluateTrajectory(
       ground_truth, ChainConsecutiveEdges(options.checkpoint, options.model_config, scene_options, width, height),

@@ -24,6 +24,7 @@
 #include "eval/pair_evaluation.h"
 #include "eval/trajectory_metrics.h"
 #include "rrr/reconstruct/reconstruction_mode.h"
+#include "rrr/reconstruct/reconstruction_writer.h"
 
 namespace rrr {
 
@@ -48,14 +49,12 @@ struct SyntheticDemoOptions {
   void Check() const;
 };
 
-// With metric_depth: one segment of the reconstruction (keyframes.json's "segments"), its own frames
+// With metric_depth: one segment of the reconstruction (as keyframes.json lists them), its own frames
 // scored alone, so each segment's metric anchoring is checked on its own (a reset starts a new scale).
 struct DemoSegmentMetrics {
-  int64_t segment = 0, first_frame = 0, last_frame = 0;
-  std::string units;          // metres (anchored) or model
-  double anchor_scale = 0.0;  // the scale the run applied to the segment (keyframes.json)
-  TrajectoryMetrics sim3;     // its frames, Sim(3)-aligned: sim3.alignment.scale() is 1 in metres
-  TrajectoryMetrics se3;      // the same frames SE(3)-aligned (no scale fit)
+  WrittenSegment segment;  // frames, the scale the run applied and whether it is metric
+  TrajectoryMetrics sim3;  // its frames, Sim(3)-aligned: sim3.alignment.scale() is 1 in metres
+  TrajectoryMetrics se3;   // the same frames SE(3)-aligned (no scale fit)
 };
 
 struct SyntheticDemoResult {

@@ -79,11 +79,11 @@ void RegisterDemo(CLI::App& app) {
         j["se3_ate_rmse"] = r.metric.ate.rmse;
         nlohmann::json segments = nlohmann::json::array();
         for (const DemoSegmentMetrics& s : r.segments) {
-          segments.push_back({{"segment", s.segment},
-                              {"first_frame", s.first_frame},
-                              {"last_frame", s.last_frame},
-                              {"units", s.units},
-                              {"anchor_scale", s.anchor_scale},
+          segments.push_back({{"segment", s.segment.id},
+                              {"first_frame", s.segment.first},
+                              {"last_frame", s.segment.last},
+                              {"units", s.segment.metric ? "metres" : "model"},
+                              {"anchor_scale", s.segment.scale},
                               {"poses", s.sim3.num_poses},
                               {"sim3_scale", s.sim3.alignment.scale()},
                               {"sim3_ate_rmse", s.sim3.ate.rmse},
@@ -128,8 +128,8 @@ void RegisterDemo(CLI::App& app) {
       if (r.segments.size() > 1) {
         std::printf("%-28s %12s %12s %12s\n", "each segment alone", "Sim(3) scale", "Sim(3) ATE", "SE(3) ATE");
         for (const DemoSegmentMetrics& s : r.segments) {
-          const std::string label = "segment " + std::to_string(s.segment) + " (frames " +
-                                    std::to_string(s.first_frame) + "-" + std::to_string(s.last_frame) + ")";
+          const std::string label = "segment " + std::to_string(s.segment.id) + " (frames " +
+                                    std::to_string(s.segment.first) + "-" + std::to_string(s.segment.last) + ")";
           std::printf("%-28s %12.4f %12.4f %12.4f\n", label.c_str(), s.sim3.alignment.scale(), s.sim3.ate.rmse,
                       s.se3.ate.rmse);
         }

@@ -326,6 +326,7 @@ ReconstructRunReport RunReconstruction(const ReconstructRunOptions& options_in, 
   report.skipped = ws.skipped;
   report.points = ws.points;
   report.units = ws.units;
+  report.segments = ws.segments;
   report.keyframes = summary.keyframe_admissions;
   report.resets = summary.resets;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

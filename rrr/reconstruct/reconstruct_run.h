@@ -51,6 +51,7 @@ struct ReconstructRunReport {
                               // is the throughput of the reconstruction itself)
   std::string device;
   std::string units;          // keyframes.json's: metres (every segment anchored), model or mixed
+  std::vector<WrittenSegment> segments;  // keyframes.json's segments
   int64_t resumed_from = -1;  // --resume: the frames the interrupted run had done (its snapshot's)
   int stop_signal = 0;        // stream mode: the SIGINT / SIGTERM that stopped the run after its current
                               // frame (rrr/core/stop_signal.h; the outputs are those of the frames done)

@@ -125,15 +125,7 @@ struct ReconstructionWriter::Impl {
   std::unique_ptr<PlyStreamWriter> ply;
   std::unordered_map<VoxelKey, VoxelAccumulator, VoxelKeyHash> voxels;
   bool first_event = true;
-  // Segments: id, first / last stream frame, accepted frames, the scale factor of their depths and
-  // translations and whether it is metric (that of the segment's last accepted frame).
-  struct Segment {
-    int id;
-    int64_t first, last, frames;
-    double scale = 1.0;
-    bool metric = false;
-  };
-  std::vector<Segment> segments;
+  std::vector<WrittenSegment> segments;
   bool tty = false;
   bool resumable = false;
   fs::path resume_dir;
@@ -491,6 +483,7 @@ WriterSummary ReconstructionWriter::Finish(const std::vector<int64_t>& final_key
                       : metric_segments == static_cast<int>(m.segments.size()) ? "metres"
                                                                                : "mixed";
   m.summary.units = units;
+  m.summary.segments = m.segments;
   const std::string keyframes_end = "\n  ],\n  \"segments\": " + segments.dump() + ",\n  \"units\": \"" + units + "\"" +
                                     ",\n  \"final_keyframes\": " + nlohmann::json(final_keyframes).dump() + "\n}\n";
   if (!keep_working_files) {

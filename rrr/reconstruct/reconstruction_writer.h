@@ -54,9 +54,20 @@ struct WriterOptions {
   void Check() const;
 };
 
+// One segment of the output (keyframes.json "segments"): first / last stream frame, accepted frames,
+// the scale factor of its depths and translations and whether it is metric (those of the segment's
+// last accepted frame).
+struct WrittenSegment {
+  int id = 0;
+  int64_t first = 0, last = 0, frames = 0;
+  double scale = 1.0;
+  bool metric = false;
+};
+
 struct WriterSummary {
   int64_t frames_written = 0, rejected = 0, skipped = 0, points = 0;
   std::string units = "model";  // metres, model or mixed (keyframes.json "units")
+  std::vector<WrittenSegment> segments;  // as in keyframes.json, set by Finish()
 };
 
 class SafetensorsReader;
