@@ -38,6 +38,17 @@ TEST(StreamPresets, PaperAndOfficialValues) {
   EXPECT_EQ(StreamPreset("official-strided").segment.max_segment_frames, 100);
   EXPECT_EQ(StreamPreset("official-test").context.mode, ContextMode::kAll);
   EXPECT_FALSE(StreamPreset("official-test").keyframes.enabled);
+  // short-context: no bank, the anchor + 7 recent frames, a new segment every 30 frames joined by one
+  // bridge frame with the depth scale; the rest as paper (its 5-frame bridge kept there).
+  const StreamOptions s = StreamPreset("short-context");
+  EXPECT_FALSE(s.keyframes.enabled);
+  EXPECT_EQ(s.context.recent_frames, 7);
+  EXPECT_EQ(s.segment.max_segment_frames, 30);
+  EXPECT_EQ(s.segment.num_bridge_frames, 1);
+  EXPECT_EQ(s.segment.scale, SegmentScale::kDepthRansac);
+  EXPECT_TRUE(s.gate.enabled);
+  EXPECT_EQ(p.segment.num_bridge_frames, 5);
+  EXPECT_EQ(p.segment.max_segment_frames, 0);
 }
 
 TEST(StreamPresets, OverridesAndErrors) {
