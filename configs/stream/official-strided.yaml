@@ -46,6 +46,10 @@ metric:
   trim_high: 0.95  # ratio quantile above which pixels are dropped
   min_pixels: 100  # fewer valid pixels: the segment is not anchored
   network_depth: raw  # metric-depth network output: focal = depth * f / 300 (DA3), raw = as metres (official R^3)
+  align_edges: false  # align each edge to the metric depth maps of its frames (dense RGB-D; needs --metric-depth DIR)
+  align_min_overlap: 0.25  # share of the reference's depth pixels that must agree for an aligned edge to be used
+  align_max_gray_rmse: 0.1  # grey-level RMS residual (0-1) of the agreeing pixels above which an aligned edge is not used
+  align_max_disagreement: 0.2  # an aligned edge whose proposed camera centre is farther than this share of its baseline from the best-agreeing edge's is not used
 refine_at_end: false  # pose-graph refinement over the logged edges in Finish()
 refine:
   huber_rotation: 0.05  # Huber threshold on the chordal rotation residual ||R - R_hat||_F

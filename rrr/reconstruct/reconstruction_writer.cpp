@@ -401,6 +401,7 @@ void ReconstructionWriter::Write(const ReconstructedFrame& f) {
   nlohmann::json frame_event = {
       {"frame", f.frame}, {"type", "frame"},      {"output", out},    {"source_index", f.source_index},
       {"name", f.name},   {"segment", f.segment}, {"score", f.score}, {"cache", f.cache}};
+  if (f.aligned_edges >= 0) frame_event["aligned_edges"] = f.aligned_edges;
   m.Event(frame_event);
   if (f.keyframe) m.Event({{"frame", f.frame}, {"type", "admission"}, {"forced", f.forced_keyframe}});
   if (f.culled) m.Event({{"frame", f.frame}, {"type", "eviction"}, {"evicted", *f.culled}, {"reason", "culled"}});

@@ -23,6 +23,7 @@
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
 #include "rrr/stream/backend_journal.h"
+#include "rrr/geometry/rgbd_alignment.h"
 #include "rrr/reconstruct/metric_depth.h"
 #include "rrr/reconstruct/metric_network.h"
 #include "rrr/stream/metric_scale.h"
@@ -73,6 +74,13 @@ torch::Tensor FrameTensor(const SourceFrame& f, const torch::Device& device) {
       .to(device);
 }
 
+// The intrinsics a frame is unprojected with: the known ones on the network grid, else the predicted.
+PinholeIntrinsics UsedIntrinsics(const SourceFrame& f, const PinholeIntrinsics& predicted,
+                                 const ReconstructorOptions& o) {
+  if (o.intrinsics.empty()) return predicted;
+  return f.TransformIntrinsics(PinholeIntrinsics{o.intrinsics[0], o.intrinsics[1], o.intrinsics[2], o.intrinsics[3]});
+}
+
 void FillCommon(ReconstructedFrame& r, const SourceFrame& f, const torch::Tensor& depth, const torch::Tensor& conf,
                 const torch::Tensor& fov_hw, double scale, const ReconstructorOptions& o) {
   r.frame = f.index;
@@ -85,12 +93,7 @@ void FillCommon(ReconstructedFrame& r, const SourceFrame& f, const torch::Tensor
   r.fov_h = fov[0];
   r.fov_w = fov[1];
   r.predicted_intrinsics = IntrinsicsFromFov(r.fov_h, r.fov_w, f.height, f.width);
-  if (o.intrinsics.empty()) {
-    r.intrinsics = r.predicted_intrinsics;
-  } else {
-    PinholeIntrinsics k{o.intrinsics[0], o.intrinsics[1], o.intrinsics[2], o.intrinsics[3]};
-    r.intrinsics = f.TransformIntrinsics(k);
-  }
+  r.intrinsics = UsedIntrinsics(f, r.predicted_intrinsics, o);
   r.depth = ToVector(depth);
   if (scale != 1.0) {
     for (float& d : r.depth) d = static_cast<float>(d * scale);
@@ -299,6 +302,14 @@ struct Reconstructor::Impl {
   torch::Device device{torch::kCPU};
   std::unique_ptr<StreamBackend> backend;
   FrameKVCache cache;
+  // A cached frame as metric.align_edges measures edges against it.
+  struct AlignView {
+    int64_t frame = -1;
+    int width = 0, height = 0;       // the network grid
+    std::vector<float> gray, depth;  // depth in metres, 0 = none
+    PinholeIntrinsics intrinsics;
+    RgbdView View() const { return RgbdView{width, height, gray.data(), depth.data(), intrinsics}; }
+  };
   struct KeptDepth {
     std::vector<float> depth, confidence;  // raw (unscaled) network depth and its confidence
   };
@@ -310,7 +321,8 @@ struct Reconstructor::Impl {
     torch::Tensor image;                  // network input, for bridge replays (resets possible)
     std::optional<KeptDepth> depth;       // depth_ransac: raw depth kept with the image
     std::optional<SourceFrame> geometry;  // metric anchoring: the frame's geometry (no pixels)
-    bool Empty() const { return !projected.defined() && !image.defined() && !depth && !geometry; }
+    std::optional<AlignView> align;       // metric.align_edges: while the frame is cached
+    bool Empty() const { return !projected.defined() && !image.defined() && !depth && !geometry && !align; }
   };
   std::map<int64_t, KeptFrame> kept;
   MetricSource metric;                      // metric anchoring, when a folder or network is given
@@ -352,6 +364,7 @@ struct Reconstructor::Impl {
       const auto it = kept.find(id);
       if (it == kept.end()) continue;
       it->second.projected = torch::Tensor();
+      it->second.align.reset();
       if (it->second.Empty()) kept.erase(it);
     }
     for (int64_t id : decision.release) {
@@ -368,6 +381,97 @@ struct Reconstructor::Impl {
     const auto it = kept.find(id);
     RRR_CHECK(it != kept.end() && it->second.image.defined()) << "bridge frame " << id << " has no kept image";
     return it->second;
+  }
+
+  // metric.align_edges: the frame as edges are aligned to it, nullopt without a metric depth map.
+  std::optional<AlignView> MakeAlignView(const SourceFrame& frame, const torch::Tensor& fov_hw) const {
+    if (!stream.metric.align_edges) return std::nullopt;
+    std::optional<std::vector<float>> depth = metric.folder->ForFrame(frame);
+    if (!depth) return std::nullopt;
+    AlignView view;
+    view.frame = frame.index;
+    view.width = frame.width;
+    view.height = frame.height;
+    view.gray = GrayLevels(frame.color.pixels.data(), frame.width, frame.height, frame.color.channels);
+    view.depth = std::move(*depth);
+    const std::vector<double> fov = ToDoubles(fov_hw);
+    view.intrinsics = UsedIntrinsics(frame, IntrinsicsFromFov(fov[0], fov[1], frame.height, frame.width), options);
+    return view;
+  }
+
+  // metric.align_edges: aligns each edge i -> j to the metric depth maps of i and j (dense RGB-D),
+  // started from the network's edge in metres (the segment is anchored: the back-end's scale factor
+  // maps its translations to metres) at several lengths and from the constant-velocity prediction.
+  // Where alignments agree well enough (overlap, grey-level residual) and with the frame's best one,
+  // they replace the frame's edges, back in the network's scale; else the network's edges stay.
+  // Returns how many replaced them.
+  int AlignEdges(std::vector<PairEdge>& edges, const std::optional<AlignView>& target) const {
+    if (!target || !segment_metric) return 0;
+    const double scale = backend->scale_factor();
+    const RgbdView target_view = target->View();
+    // A second start besides the network's edge: the frame's pose predicted by the motion between the
+    // two latest frames of the context (constant velocity), for a network edge that starts the descent
+    // in a wrong minimum (a periodic texture on a plane has one per period).
+    std::optional<Rigid3> predicted;
+    const std::vector<int64_t>& context = backend->Context();
+    if (context.size() >= 2) {
+      std::vector<int64_t> latest(context.end() - 2, context.end());
+      std::sort(latest.begin(), latest.end());
+      const std::optional<Rigid3> before = backend->FramePose(latest[0]), last = backend->FramePose(latest[1]);
+      if (before && last && latest[1] + 1 == target->frame && latest[0] + 1 == latest[1]) {
+        predicted = (*last) * before->Inverse() * (*last);
+      }
+    }
+    struct Aligned {
+      PairEdge edge;                      // the edge, its pose aligned, in the network's scale
+      double overlap = 0.0;
+      std::optional<Eigen::Vector3d> centre;  // the camera centre it proposes for the frame
+      double length = 0.0;                    // its baseline, metres
+    };
+    std::vector<Aligned> aligned;
+    for (const PairEdge& e : edges) {
+      const auto it = kept.find(e.reference);
+      if (it == kept.end() || !it->second.align) continue;
+      const Rigid3& m = e.target_from_reference;
+      // Both frames with the target's intrinsics: the predicted focal varies by a percent or two
+      // from frame to frame, and a focal change between the two views reads as motion along the axis
+      // (a few centimetres at a few metres: the size of a step).
+      RgbdView reference_view = it->second.align->View();
+      reference_view.intrinsics = target_view.intrinsics;
+      std::vector<Rigid3> starts = LengthStarts(Rigid3(m.rotation(), scale * m.translation()), RgbdAlignmentOptions());
+      const std::optional<Rigid3> reference_pose = backend->FramePose(e.reference);
+      if (predicted && reference_pose) starts.push_back((*predicted) * reference_pose->Inverse());
+      const RgbdAlignment a = AlignRgbd(reference_view, target_view, starts);
+      if (a.overlap < stream.metric.align_min_overlap || a.gray_rmse > stream.metric.align_max_gray_rmse ||
+          !a.target_from_reference.AllFinite()) {
+        continue;
+      }
+      Aligned k;
+      k.edge = e;
+      k.edge.target_from_reference =
+          Rigid3(a.target_from_reference.rotation(), a.target_from_reference.translation() / scale);
+      k.overlap = a.overlap;
+      k.length = a.target_from_reference.translation().norm();
+      if (reference_pose) k.centre = (a.target_from_reference * (*reference_pose)).Inverse().translation();
+      aligned.push_back(std::move(k));
+    }
+    if (aligned.empty()) return 0;
+    // An alignment can agree well and still be wrong (a repeated texture); the frame's aligned edges
+    // must then agree with each other: each one's proposed camera centre within
+    // align_max_disagreement of its own baseline from the one of the best-agreeing edge.
+    const Aligned& best = *std::max_element(aligned.begin(), aligned.end(),
+                                            [](const Aligned& a, const Aligned& b) { return a.overlap < b.overlap; });
+    std::vector<PairEdge> verified;
+    for (const Aligned& k : aligned) {
+      const bool consistent = !k.centre || !best.centre ||
+                              (*k.centre - *best.centre).norm() <= stream.metric.align_max_disagreement * k.length;
+      if (consistent) verified.push_back(k.edge);
+    }
+    // The edges that could not be aligned would pull the fused pose with the network's lengths: once
+    // one edge is aligned, the back-end gets the aligned ones only.
+    const int count = static_cast<int>(verified.size());
+    edges = std::move(verified);
+    return count;
   }
 
   void JournalAnchor(double scale) {
@@ -501,6 +605,10 @@ Reconstructor::Reconstructor(std::shared_ptr<Da3NetworkImpl> network, const Stre
   impl_->device = torch::Device(options.device);
   impl_->depth_ransac = stream.segment.scale == SegmentScale::kDepthRansac;
   impl_->metric = OpenMetricSource(options);
+  if (stream.metric.align_edges && !impl_->metric.folder) {
+    throw InputError("stream.metric.align_edges", "", "needs metric depth maps",
+                     "a folder of them (reconstructor.metric_depth, rrr reconstruct --metric-depth DIR)");
+  }
   impl_->Start();
   impl_->resets_possible = impl_->backend->ResetsPossible();
 }
@@ -545,6 +653,9 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
                               ct = ToDoubles(e.conf_t);
     for (int64_t k = 0; k < n; ++k) edges.push_back(MakeEdge(context[k], &t[3 * k], &q[4 * k], cr[k], ct[k]));
   }
+  // metric.align_edges: the edges measured against the metric depth maps before the back-end fuses them.
+  std::optional<Impl::AlignView> align_view = m.MakeAlignView(frame, out.relative.fov_hw.select(1, 0).select(0, 0));
+  const int aligned_edges = m.AlignEdges(edges, align_view);
   const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
   const double network_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - network_start).count();
@@ -577,6 +688,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
 
   // The frame's token and replay inputs are kept, then the back-end's decision says what goes.
   m.kept[frame.index].projected = z.select(1, 0);
+  if (align_view) m.kept[frame.index].align = std::move(*align_view);
   m.KeepReplayInputs(frame, image, depth, conf);
   m.Apply(fr.retention);
 
@@ -610,6 +722,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   if (fr.reset != ResetReason::kNone)
     r.evicted.insert(r.evicted.end(), r.replay.retention.evict.begin(), r.replay.retention.evict.end());
   if (m.options.keep_pair_edges) r.edges = edges;
+  r.aligned_edges = m.stream.metric.align_edges ? aligned_edges : -1;
   r.network_seconds = network_seconds;
   return r;
 }
@@ -639,7 +752,7 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
     AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".values", layer.values());
   }
   std::vector<int64_t> projected, images, depths;
-  nlohmann::json geometry = nlohmann::json::array();
+  nlohmann::json geometry = nlohmann::json::array(), aligns = nlohmann::json::array();
   for (const auto& [id, k] : m.kept) {
     const std::string suffix = "." + std::to_string(id);
     if (k.projected.defined()) {
@@ -658,7 +771,15 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
                      d.confidence.data());
     }
     if (k.geometry) geometry.push_back(GeometryToJson(*k.geometry));
+    if (k.align) {
+      const Impl::AlignView& a = *k.align;
+      const std::vector<int64_t> shape = {a.height, a.width};
+      out.AddFloat32("reconstructor.align_gray" + suffix, shape, a.gray.data());
+      out.AddFloat32("reconstructor.align_depth" + suffix, shape, a.depth.data());
+      aligns.push_back({id, a.intrinsics.fx, a.intrinsics.fy, a.intrinsics.cx, a.intrinsics.cy});
+    }
   }
+  meta["aligns"] = aligns;
   meta["projected"] = projected;
   meta["images"] = images;
   meta["depths"] = depths;
@@ -719,6 +840,25 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
         m.kept[id].geometry = std::move(frame);
       }
       m.segment_metric = meta.at("segment_metric").get<bool>();
+    }
+    if (meta.contains("aligns")) {
+      for (const auto& a : meta.at("aligns")) {
+        const int64_t id = a.at(0).get<int64_t>();
+        Impl::AlignView view;
+        view.width = meta.at("width").get<int>();
+        view.height = meta.at("height").get<int>();
+        view.intrinsics = PinholeIntrinsics{a.at(1).get<double>(), a.at(2).get<double>(), a.at(3).get<double>(),
+                                            a.at(4).get<double>()};
+        view.gray = in.ReadFloat32("reconstructor.align_gray." + std::to_string(id));
+        view.depth = in.ReadFloat32("reconstructor.align_depth." + std::to_string(id));
+        const std::size_t pixels = static_cast<std::size_t>(view.width) * view.height;
+        if (view.gray.size() != pixels || view.depth.size() != pixels) {
+          throw InputError(in.path(), "reconstructor.align_gray." + std::to_string(id),
+                           "not " + std::to_string(view.width) + " x " + std::to_string(view.height),
+                           "the stream's network grid");
+        }
+        m.kept[id].align = std::move(view);
+      }
     }
     std::istringstream random(meta.at("random").get<std::string>());
     random >> m.random;

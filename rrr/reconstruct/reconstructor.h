@@ -106,6 +106,7 @@ struct ReconstructedFrame {
   BridgeReplayReport replay;          // on reset: what the back-end made of the replay (accepted, scales)
   DepthScaleEstimate depth_estimate;  // on reset with depth_ransac: the depth-RANSAC fit
   std::vector<PairEdge> edges;        // when keep_pair_edges: the edges reference -> j
+  int aligned_edges = -1;             // metric.align_edges: edges replaced by their RGB-D alignment (-1: off)
   double network_seconds = 0.0;       // wall time of this step's network forward, pair head and
                                       // read-back (bridge replays not included)
 };

@@ -407,6 +407,12 @@ void StreamBackend::AnchorScale(double scale) {
   }
 }
 
+std::optional<Rigid3> StreamBackend::FramePose(int64_t frame) const {
+  const auto it = state_.frames.find(frame);
+  if (it == state_.frames.end()) return std::nullopt;
+  return it->second.cam_from_world;
+}
+
 StreamSummary StreamBackend::Finish() {
   if (options_.refine_at_end && log_frames_.size() >= 2) {
     PoseGraph graph;

@@ -128,6 +128,9 @@ class StreamBackend {
   // estimating a scale (a rejected drought replay discards it).
   void AnchorScale(double scale);
   double scale_factor() const { return scale_factor_; }
+  // The pose of a frame the back-end keeps state for (the context and the recent frames), in the
+  // scaled units the stream's poses are in; nullopt for any other frame.
+  std::optional<Rigid3> FramePose(int64_t frame) const;
 
   StreamSummary Finish();
 

@@ -103,12 +103,25 @@ void MetricScaleOptions::Visit(OptionVisitor& v) {
   v.Field("min_pixels", min_pixels, "fewer valid pixels: the segment is not anchored");
   v.EnumField("network_depth", network_depth, {"focal", "raw"},
               "metric-depth network output: focal = depth * f / 300 (DA3), raw = as metres (official R^3)");
+  v.Field("align_edges", align_edges,
+          "align each edge to the metric depth maps of its frames (dense RGB-D; needs --metric-depth DIR)");
+  v.Field("align_min_overlap", align_min_overlap,
+          "share of the reference's depth pixels that must agree for an aligned edge to be used");
+  v.Field("align_max_gray_rmse", align_max_gray_rmse,
+          "grey-level RMS residual (0-1) of the agreeing pixels above which an aligned edge is not used");
+  v.Field("align_max_disagreement", align_max_disagreement,
+          "an aligned edge whose proposed camera centre is farther than this share of its baseline from "
+          "the best-agreeing edge's is not used");
 }
 void MetricScaleOptions::Check() const {
   RequireOption(min_depth >= 0.0, "metric.min_depth", "must be >= 0", "a number >= 0");
   RequireOption(trim_low >= 0.0 && trim_low < trim_high && trim_high <= 1.0, "metric.trim_low / trim_high",
                 "not 0 <= trim_low < trim_high <= 1", "quantiles such as 0.05 and 0.95");
   RequireOption(min_pixels >= 1, "metric.min_pixels", "must be >= 1", "an integer >= 1");
+  RequireOption(align_min_overlap >= 0.0 && align_min_overlap <= 1.0, "metric.align_min_overlap",
+                "not in [0, 1]", "a share such as 0.25");
+  RequireOption(align_max_disagreement > 0.0, "metric.align_max_disagreement", "must be > 0", "a share such as 0.2");
+  RequireOption(align_max_gray_rmse > 0.0, "metric.align_max_gray_rmse", "must be > 0", "a number > 0 such as 0.1");
 }
 
 void StreamOptions::Visit(OptionVisitor& v) {

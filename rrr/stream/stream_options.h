@@ -121,6 +121,17 @@ struct MetricScaleOptions {
   // (f: the frame's focal in network pixels; DA3's metric rule); "raw" = its output as metres (the
   // official R^3 code). Ignored for metric depth maps from a folder.
   MetricNetworkDepth network_depth = MetricNetworkDepth::kFocal;
+  // Beyond the paper, for metric depth maps (--metric-depth DIR): measure every edge against the
+  // maps of its two frames by dense RGB-D alignment (rrr/geometry/rgbd_alignment.h), started from the
+  // network's edge in metres, and hand the aligned edge to the back-end where at least
+  // align_min_overlap of the reference's depth pixels agree and their grey-level RMS residual is at
+  // most align_max_gray_rmse (of 1); elsewhere the network's edge stays.
+  bool align_edges = false;
+  double align_min_overlap = 0.25;
+  double align_max_gray_rmse = 0.1;
+  // And where the camera centre the aligned edge proposes is within align_max_disagreement of its
+  // baseline from the centre the best-agreeing aligned edge of the frame proposes.
+  double align_max_disagreement = 0.2;
   void Visit(OptionVisitor& v);
   void Check() const;
 };

@@ -61,15 +61,18 @@ void ExpectSameFrame(const ReconstructedFrame& a, const ReconstructedFrame& b) {
   EXPECT_EQ(a.replay.accepted, b.replay.accepted);
   EXPECT_EQ(a.replay.scale, b.replay.scale);
   EXPECT_EQ(a.metric, b.metric);
+  EXPECT_EQ(a.aligned_edges, b.aligned_edges);
 }
 
 // Stops the stream after every frame, restores it into a fresh reconstructor and compares the rest.
-void ExpectResumesAfterEveryFrame(const ReconstructorOptions& options, const std::string& tag) {
+void ExpectResumesAfterEveryFrame(const ReconstructorOptions& options, const std::string& tag,
+                                  const StreamOptions* stream_options = nullptr) {
   const Clip& clip = TinyClipWithAReset();
+  const StreamOptions& stream = stream_options != nullptr ? *stream_options : clip.stream;
   ASSERT_EQ(clip.frames.size(), 10u);
   std::vector<ReconstructedFrame> whole;
   {
-    Reconstructor r(clip.network, clip.stream, options);
+    Reconstructor r(clip.network, stream, options);
     for (const SourceFrame& f : clip.frames) whole.push_back(r.Push(f));
   }
   bool reset_seen = false;
@@ -83,7 +86,7 @@ void ExpectResumesAfterEveryFrame(const ReconstructorOptions& options, const std
     int64_t journal_bytes = 0;
     {
       BackendJournalWriter journal(journal_path, -1);
-      Reconstructor r(clip.network, clip.stream, options);
+      Reconstructor r(clip.network, stream, options);
       r.SetBackendJournal(&journal);
       for (size_t k = 0; k < stop; ++k) r.Push(clip.frames[k]);
       SafetensorsWriter state;
@@ -93,7 +96,7 @@ void ExpectResumesAfterEveryFrame(const ReconstructorOptions& options, const std
       // Pushed after the snapshot: the journal's tail past journal_bytes is not part of the state.
       r.Push(clip.frames[stop]);
     }
-    Reconstructor resumed(clip.network, clip.stream, options);
+    Reconstructor resumed(clip.network, stream, options);
     resumed.RestoreState(SafetensorsReader(state_path), ReadBackendJournal(journal_path, journal_bytes));
     for (size_t k = stop; k < clip.frames.size(); ++k) ExpectSameFrame(whole[k], resumed.Push(clip.frames[k]));
   }
@@ -129,6 +132,52 @@ TEST(ReconstructResume, MetricAnchoredStreamResumesExactly) {
     ASSERT_EQ(anchored, 2) << "frame 0 and the reset should both be anchored";
   }
   ExpectResumesAfterEveryFrame(options, "metric");
+  fs::remove_all(maps);
+}
+
+// Metric depth maps of the clip's frames (metres, by source index), a smooth pattern per frame.
+fs::path WriteClipDepthMaps(const std::string& tag, float step_per_frame) {
+  const Clip& clip = TinyClipWithAReset();
+  const fs::path maps = fs::temp_directory_path() / ("rrr_resume_" + tag + "_" + std::to_string(::getpid()));
+  fs::create_directories(maps);
+  for (const SourceFrame& f : clip.frames) {
+    std::vector<float> depth(static_cast<size_t>(f.width) * f.height);
+    for (size_t k = 0; k < depth.size(); ++k) {
+      depth[k] = 1.5f + 0.01f * static_cast<float>(k % 97) + step_per_frame * static_cast<float>(f.index);
+    }
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06lld.npy", static_cast<long long>(f.source_index));
+    WriteNpy((maps / name).string(), MakeNpyFloat32({f.height, f.width}, depth.data()));
+  }
+  return maps;
+}
+
+// With stream.metric.align_edges the state also holds the cached frames' grey levels and depth, and
+// a resumed stream aligns its edges as the whole one does. The gates are opened so that every edge
+// is replaced by its alignment (the clip's maps are made up, not the scene's).
+TEST(ReconstructResume, StreamWithAlignedEdgesResumesExactly) {
+  const Clip& clip = TinyClipWithAReset();
+  const fs::path maps = WriteClipDepthMaps("align", 0.0f);
+  ReconstructorOptions options;
+  options.metric_depth = maps.string();
+  StreamOptions stream = clip.stream;
+  stream.metric.align_edges = true;
+  stream.metric.align_min_overlap = 0.0;
+  stream.metric.align_max_gray_rmse = 1e9;
+  stream.metric.align_max_disagreement = 1e9;
+  {
+    Reconstructor r(clip.network, stream, options);
+    int aligned = 0;
+    for (const SourceFrame& f : clip.frames) {
+      const ReconstructedFrame out = r.Push(f);
+      EXPECT_GE(out.aligned_edges, 0);
+      aligned += out.aligned_edges;
+    }
+    ASSERT_GT(aligned, 0) << "edges should have been aligned";
+  }
+  ExpectResumesAfterEveryFrame(options, "aligned", &stream);
+  // Without metric depth maps there is nothing to align to.
+  EXPECT_THROW(Reconstructor(clip.network, stream, ReconstructorOptions()), InputError);
   fs::remove_all(maps);
 }
 
