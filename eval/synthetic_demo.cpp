@@ -96,6 +96,8 @@ void SyntheticDemoOptions::Check() const {
   RequireOption(!out_dir.empty(), "out", "no output folder given", "a folder path");
   RequireOption(frames >= 3, "frames", "too few frames for a trajectory", ">= 3");
   RequireOption(seed >= 0, "seed", "must not be negative", ">= 0");
+  RequireOption(!align_edges || metric_depth, "align-edges", "given without --metric-depth",
+                "--metric-depth as well: the edges are aligned to the rendered depth maps");
 }
 
 double IdentityBaselineAte(const std::vector<Eigen::Vector3d>& positions) {
@@ -143,7 +145,13 @@ SyntheticDemoResult RunSyntheticDemo(const SyntheticDemoOptions& options) {
   run.preset = options.preset;
   run.input_options.size = std::max(width, height);
   if (options.metric_depth) run.reconstructor.metric_depth = (fs::path(result.sequence_dir) / "depth").string();
-  ResolveReconstructOptions(run, options.overrides);
+  if (options.known_intrinsics) {
+    const PinholeIntrinsics k = scene.Intrinsics();
+    run.reconstructor.intrinsics = {k.fx, k.fy, k.cx, k.cy};
+  }
+  std::vector<std::string> overrides = options.overrides;
+  if (options.align_edges) overrides.insert(overrides.begin(), "stream.metric.align_edges=true");
+  ResolveReconstructOptions(run, overrides);
   const auto start = std::chrono::steady_clock::now();
   const ReconstructRunReport report = RunReconstruction(run);
   result.reconstruct_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

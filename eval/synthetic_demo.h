@@ -43,6 +43,12 @@ struct SyntheticDemoOptions {
   // Anchor the reconstruction to the rendered depth (rrr reconstruct --metric-depth sequence/depth)
   // and score it in metres too (SE(3) alignment, no scale).
   bool metric_depth = false;
+  // With metric_depth, also align each edge to the depth maps (stream.metric.align_edges; beyond the
+  // paper, docs/streaming.md "Metric scale").
+  bool align_edges = false;
+  // Reconstruct with the rendered camera's intrinsics (rrr reconstruct --intrinsics), as an RGB-D
+  // camera's calibration would give them, instead of the focal head's.
+  bool known_intrinsics = false;
   // Render the sequence played backwards (SyntheticSceneOptions::reverse): the camera circles the
   // room the other way round from the training scenes'.
   bool reverse = false;

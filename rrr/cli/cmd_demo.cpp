@@ -48,6 +48,12 @@ void RegisterDemo(CLI::App& app) {
                 "anchor the reconstruction to the rendered depth maps (rrr reconstruct --metric-depth "
                 "sequence/depth) and report its scale against the ground truth (1 = metres) and its ATE without "
                 "scale alignment (SE(3)), of the whole run and of each segment alone");
+  cmd->add_flag("--align-edges", options->align_edges,
+                "with --metric-depth: align every edge to the two frames' depth maps by dense RGB-D alignment "
+                "(stream.metric.align_edges; beyond the paper) before the back-end fuses them");
+  cmd->add_flag("--known-intrinsics", options->known_intrinsics,
+                "reconstruct with the rendered camera's intrinsics (rrr reconstruct --intrinsics), as an RGB-D "
+                "camera's calibration gives them, instead of the predicted focal");
   cmd->add_flag("--reverse", options->reverse,
                 "render the sequence played backwards, so the camera circles the room the other way round from "
                 "the training scenes' (a model that reads the images does as well)");

@@ -20,6 +20,7 @@ void RegisterReconstruct(CLI::App& app) {
     ReconstructRunOptions run;
     std::string intrinsics;
     std::vector<std::string> sets;
+    bool align_edges = false;
   };
   auto args = std::make_shared<Args>();
   ReconstructRunOptions& r = args->run;
@@ -75,6 +76,11 @@ void RegisterReconstruct(CLI::App& app) {
                       "Each segment's poses and depths are scaled to metres by the median metric / predicted depth "
                       "ratio of its first frame (stream.metric.pool bridge: of its bridge frames) (docs/streaming.md)")
           ->check(CLI::ExistingDirectory);
+  cmd->add_flag("--align-edges", args->align_edges,
+                "with --metric-depth: align every edge to its two frames' depth maps by dense RGB-D alignment before "
+                "the back-end fuses them, so that the poses follow the sensor's metric geometry, not only its scale "
+                "(stream.metric.align_edges; beyond the paper; give --intrinsics when known) (docs/streaming.md)")
+      ->needs(metric_depth);
   cmd->add_option("--metric-depth-png-scale", r.reconstructor.metric_depth_png_scale,
                   "metres per unit of a 16-bit depth PNG (0.001 = millimetres, ScanNet; TUM RGB-D: 0.0002)")
       ->capture_default_str();
@@ -113,7 +119,9 @@ void RegisterReconstruct(CLI::App& app) {
                              ? " for " + std::to_string(known.width) + " x " + std::to_string(known.height) + " images"
                              : std::string());
     }
-    ResolveReconstructOptions(run, args->sets);
+    std::vector<std::string> sets = args->sets;
+    if (args->align_edges) sets.insert(sets.begin(), "stream.metric.align_edges=true");
+    ResolveReconstructOptions(run, sets);
     // Stream mode stops cleanly between frames on SIGINT / SIGTERM; the full-context forward is one
     // call, so there the signals keep their default action.
     std::optional<StopSignals> stop;

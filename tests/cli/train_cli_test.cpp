@@ -13,6 +13,7 @@
 
 #include <torch/torch.h>
 
+#include "rrr/core/file_util.h"
 #include "rrr/io/safetensors.h"
 #include "rrr/model/tensor_io.h"
 #include "run_command.h"
@@ -320,6 +321,42 @@ TEST(CliDemo, MetricDepthScoresEachSegmentAlone) {
     }
   }
   EXPECT_EQ(next_first, 40);
+}
+
+// Issue 25's target with sensor-like depth: the rendered depth maps as --metric-depth, the rendered
+// camera's intrinsics (as an RGB-D camera's calibration) and every edge aligned to the depth maps
+// (--align-edges), across a reset at frame 20: each segment's Sim(3) scale within 5 % of 1 and its
+// SE(3) ATE (no scale fitted) within 1.2x its Sim(3) ATE. Anchoring alone leaves this model's segments
+// at 0.84-1.53 (docs/streaming.md, "Metric scale").
+TEST(CliDemo, AlignedEdgesPutBothSegmentsInMetres) {
+  TempDir dir("rrr_cli_demo_aligned");
+  const auto r = RunRrr("demo --frames 40 --metric-depth --align-edges --known-intrinsics "
+                        "--set stream.segment.max_segment_frames=20 --out '" + dir.path().string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& segments = j.at("segments");
+  ASSERT_EQ(segments.size(), 2u) << r.out;
+  for (const nlohmann::json& s : segments) {
+    EXPECT_NEAR(s.at("sim3_scale").get<double>(), 1.0, 0.05) << r.out;
+    EXPECT_LE(s.at("se3_ate_rmse").get<double>(), 1.2 * s.at("sim3_ate_rmse").get<double>()) << r.out;
+  }
+  EXPECT_LT(j.at("ate_rmse").get<double>(), 0.5 * j.at("chaining_ate_rmse").get<double>()) << r.out;
+  // keyframes.json says, frame by frame, how many edges the alignment replaced.
+  const nlohmann::json kf =
+      nlohmann::json::parse(ReadFileToString((dir.path() / "reconstruction" / "keyframes.json").string()));
+  int frames = 0, aligned = 0;
+  for (const auto& e : kf.at("events")) {
+    if (e.at("type") != "frame") continue;
+    ++frames;
+    ASSERT_TRUE(e.contains("aligned_edges")) << e.dump();
+    aligned += e.at("aligned_edges").get<int>() > 0;
+  }
+  EXPECT_EQ(frames, 40);
+  EXPECT_GE(aligned, 35) << "frames whose edges were aligned";
+
+  const auto bad = RunRrr("demo --frames 5 --align-edges --out '" + (dir.path() / "bad").string() + "'");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--metric-depth"), std::string::npos) << bad.err;
 }
 
 // The bundled checkpoint reads image motion on held-out scenes, forwards and played backwards: the
