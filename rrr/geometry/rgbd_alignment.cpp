@@ -2,8 +2,12 @@
 #include "rrr/geometry/rgbd_alignment.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 #include <Eigen/Cholesky>
 
@@ -132,18 +136,13 @@ std::vector<float> GrayLevels(const unsigned char* pixels, int width, int height
 
 namespace {
 
-// One Gauss-Newton descent from `initial`, coarse to fine, and its agreement at full resolution.
-RgbdAlignment Descend(const std::vector<Level>& ref, const std::vector<Level>& tgt, const Rigid3& initial,
-                      const RgbdAlignmentOptions& options) {
-  const int levels = static_cast<int>(std::min(ref.size(), tgt.size()));
-  RgbdAlignment result;
+// Gauss-Newton passes from `initial` over the pyramid levels `passes` (in order); returns the pose
+// and adds the iterations made to `iterations`. The prior is centred on the pose a pass starts from,
+// so its pull on the result shrinks pass by pass.
+Rigid3 Descend(const std::vector<Level>& ref, const std::vector<Level>& tgt, const Rigid3& initial,
+               const std::vector<int>& passes, const RgbdAlignmentOptions& options, int& iterations) {
   Eigen::Matrix3d rotation = initial.rotation();
   Eigen::Vector3d translation = initial.translation();
-  // Passes: each level coarse to fine, then options.final_passes more at full resolution. The prior
-  // is centred on the pose a pass starts from, so its pull on the result shrinks pass by pass.
-  std::vector<int> passes;
-  for (int level = levels - 1; level >= 0; --level) passes.push_back(level);
-  for (int k = 0; k < options.final_passes; ++k) passes.push_back(0);
   for (const int level : passes) {
     const Level& r = ref[level];
     const Level& t = tgt[level];
@@ -214,13 +213,20 @@ RgbdAlignment Descend(const std::vector<Level>& ref, const std::vector<Level>& t
       const Eigen::Matrix3d dr = MatrixFromAxisAngle(step.tail<3>());
       rotation = dr * rotation;
       translation = dr * translation + step.head<3>();
-      ++result.iterations;
+      ++iterations;
       if (step.norm() < options.stop_step) break;
     }
   }
-  result.target_from_reference = Rigid3(rotation, translation);
+  return Rigid3(rotation, translation);
+}
 
-  // Agreement at full resolution.
+// How well a pose agrees at full resolution (RgbdAlignment::overlap and gray_rmse).
+RgbdAlignment Agreement(const std::vector<Level>& ref, const std::vector<Level>& tgt, const Rigid3& pose,
+                        const RgbdAlignmentOptions& options) {
+  RgbdAlignment result;
+  result.target_from_reference = pose;
+  const Eigen::Matrix3d& rotation = pose.rotation();
+  const Eigen::Vector3d& translation = pose.translation();
   const Level& r = ref[0];
   const Level& t = tgt[0];
   long long valid = 0, agree = 0;
@@ -268,14 +274,27 @@ RgbdAlignment AlignRgbd(const RgbdView& reference, const RgbdView& target, const
   RRR_CHECK(!starts.empty()) << "AlignRgbd: no start";
   const std::vector<Level> ref = Pyramid(reference, options.levels, options.min_depth);
   const std::vector<Level> tgt = Pyramid(target, options.levels, options.min_depth);
+  const int levels = static_cast<int>(std::min(ref.size(), tgt.size()));
+  std::vector<int> coarse, fine = {0};
+  for (int level = levels - 1; level > 0; --level) coarse.push_back(level);
+  for (int k = 0; k < options.final_passes; ++k) fine.push_back(0);
   // A descent only finds the minimum nearest its start, and a wrong translation length can start it
-  // in another one: every start is descended, the best agreement wins (ties: the earlier start).
+  // in another one: every start is descended over the coarse levels (cheap), the two that agree best
+  // at full resolution go on to the full-resolution passes, and the better of those wins (ties: the
+  // earlier start).
+  int iterations = 0;
+  std::vector<RgbdAlignment> candidates;
+  for (const Rigid3& start : starts) {
+    candidates.push_back(Agreement(ref, tgt, Descend(ref, tgt, start, coarse, options, iterations), options));
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const RgbdAlignment& a, const RgbdAlignment& b) { return a.overlap > b.overlap; });
+  candidates.resize(std::min<std::size_t>(candidates.size(), 2));
   RgbdAlignment best;
   bool have = false;
-  int iterations = 0;
-  for (const Rigid3& start : starts) {
-    RgbdAlignment r = Descend(ref, tgt, start, options);
-    iterations += r.iterations;
+  for (const RgbdAlignment& c : candidates) {
+    const RgbdAlignment r =
+        Agreement(ref, tgt, Descend(ref, tgt, c.target_from_reference, fine, options, iterations), options);
     if (!have || r.overlap > best.overlap + 1e-9) {
       best = r;
       have = true;
@@ -283,6 +302,31 @@ RgbdAlignment AlignRgbd(const RgbdView& reference, const RgbdView& target, const
   }
   best.iterations = iterations;
   return best;
+}
+
+std::vector<RgbdAlignment> AlignRgbdTasks(const std::vector<RgbdAlignmentTask>& tasks, int threads,
+                                          const RgbdAlignmentOptions& options) {
+  std::vector<RgbdAlignment> results(tasks.size());
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto work = [&] {
+    for (std::size_t k = next++; k < tasks.size(); k = next++) {
+      try {
+        results[k] = AlignRgbd(tasks[k].reference, tasks[k].target, tasks[k].starts, options);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  const std::size_t helpers = std::min<std::size_t>(tasks.size(), static_cast<std::size_t>(std::max(1, threads))) - 1;
+  std::vector<std::thread> pool;
+  for (std::size_t k = 0; k + 1 <= helpers && !tasks.empty(); ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return results;
 }
 
 }  // namespace rrr

@@ -42,13 +42,14 @@ struct RgbdAlignmentOptions {
   double inlier_depth = 0.03;
   double inlier_gray = 0.1;     // a pixel agrees when |D_target(q) - z| <= inlier_depth * z
   double min_depth = 1e-3;        // metres
-  double stop_step = 1e-6;        // update norm (radians / metres) that ends a level
+  double stop_step = 1e-5;        // update norm (radians / metres) that ends a level
   // Weight, per residual, of the pose's departure from the pose its pass started from (metres and
   // radians, squared): keeps directions the images leave unconstrained near the start.
   double prior_weight = 1e-3;
   int final_passes = 3;  // passes at full resolution after the pyramid's, each re-centring that pull
   // Starts of the descent: the initial pose with its translation times each factor (0: the rotation
-  // alone). The start whose result agrees best (overlap) wins.
+  // alone). Each is descended over the coarse levels, the two that agree best (overlap) at full
+  // resolution, and the better result wins.
   std::vector<double> length_starts = {1.0, 0.0, 0.5, 2.0};
 };
 
@@ -67,6 +68,16 @@ RgbdAlignment AlignRgbd(const RgbdView& reference, const RgbdView& target, const
 // From each of `starts` (target_from_reference); the best agreement wins. `starts` must not be empty.
 RgbdAlignment AlignRgbd(const RgbdView& reference, const RgbdView& target, const std::vector<Rigid3>& starts,
                         const RgbdAlignmentOptions& options = {});
+// One alignment of a batch: two views and the starts of the descent.
+struct RgbdAlignmentTask {
+  RgbdView reference, target;
+  std::vector<Rigid3> starts;
+};
+// Each task aligned as AlignRgbd(reference, target, starts, options), on up to `threads` threads (the
+// calling one among them); the results in the tasks' order, the same for any thread count.
+std::vector<RgbdAlignment> AlignRgbdTasks(const std::vector<RgbdAlignmentTask>& tasks, int threads,
+                                          const RgbdAlignmentOptions& options = {});
+
 // The initial pose with its translation times each of options.length_starts.
 std::vector<Rigid3> LengthStarts(const Rigid3& initial, const RgbdAlignmentOptions& options);
 

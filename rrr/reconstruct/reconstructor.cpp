@@ -15,6 +15,7 @@
 
 #include "rrr/core/error.h"
 #include "rrr/core/log.h"
+#include "rrr/geometry/rgbd_alignment.h"
 #include "rrr/model/checkpoint_loader.h"
 #include "rrr/model/da3_network.h"
 #include "rrr/model/kv_cache.h"
@@ -23,7 +24,6 @@
 #include "rrr/model/pose_encoding.h"
 #include "rrr/model/tensor_io.h"
 #include "rrr/stream/backend_journal.h"
-#include "rrr/geometry/rgbd_alignment.h"
 #include "rrr/reconstruct/metric_depth.h"
 #include "rrr/reconstruct/metric_network.h"
 #include "rrr/stream/metric_scale.h"
@@ -423,37 +423,51 @@ struct Reconstructor::Impl {
       }
     }
     struct Aligned {
-      PairEdge edge;                      // the edge, its pose aligned, in the network's scale
+      PairEdge edge;  // the edge, its pose aligned, in the network's scale
       double overlap = 0.0;
       std::optional<Eigen::Vector3d> centre;  // the camera centre it proposes for the frame
       double length = 0.0;                    // its baseline, metres
     };
-    std::vector<Aligned> aligned;
-    for (const PairEdge& e : edges) {
+    // The edges' alignments are independent: they run on as many threads as the network's intra-op
+    // pool has (--threads), and are then taken in the edges' order.
+    std::vector<std::optional<Rigid3>> reference_poses(edges.size());
+    std::vector<RgbdAlignmentTask> tasks;
+    std::vector<std::size_t> task_edge;
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+      const PairEdge& e = edges[k];
+      reference_poses[k] = backend->FramePose(e.reference);
       const auto it = kept.find(e.reference);
       if (it == kept.end() || !it->second.align) continue;
       const Rigid3& m = e.target_from_reference;
+      RgbdAlignmentTask task;
       // Both frames with the target's intrinsics: the predicted focal varies by a percent or two
       // from frame to frame, and a focal change between the two views reads as motion along the axis
       // (a few centimetres at a few metres: the size of a step).
-      RgbdView reference_view = it->second.align->View();
-      reference_view.intrinsics = target_view.intrinsics;
-      std::vector<Rigid3> starts = LengthStarts(Rigid3(m.rotation(), scale * m.translation()), RgbdAlignmentOptions());
-      const std::optional<Rigid3> reference_pose = backend->FramePose(e.reference);
-      if (predicted && reference_pose) starts.push_back((*predicted) * reference_pose->Inverse());
-      const RgbdAlignment a = AlignRgbd(reference_view, target_view, starts);
+      task.reference = it->second.align->View();
+      task.reference.intrinsics = target_view.intrinsics;
+      task.target = target_view;
+      task.starts = LengthStarts(Rigid3(m.rotation(), scale * m.translation()), RgbdAlignmentOptions());
+      if (predicted && reference_poses[k]) task.starts.push_back((*predicted) * reference_poses[k]->Inverse());
+      tasks.push_back(std::move(task));
+      task_edge.push_back(k);
+    }
+    const std::vector<RgbdAlignment> results = AlignRgbdTasks(tasks, at::get_num_threads());
+    std::vector<Aligned> aligned;
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+      const RgbdAlignment& a = results[t];
       if (a.overlap < stream.metric.align_min_overlap || a.gray_rmse > stream.metric.align_max_gray_rmse ||
           !a.target_from_reference.AllFinite()) {
         continue;
       }
-      Aligned k;
-      k.edge = e;
-      k.edge.target_from_reference =
+      const std::size_t n = task_edge[t];
+      Aligned one;
+      one.edge = edges[n];
+      one.edge.target_from_reference =
           Rigid3(a.target_from_reference.rotation(), a.target_from_reference.translation() / scale);
-      k.overlap = a.overlap;
-      k.length = a.target_from_reference.translation().norm();
-      if (reference_pose) k.centre = (a.target_from_reference * (*reference_pose)).Inverse().translation();
-      aligned.push_back(std::move(k));
+      one.overlap = a.overlap;
+      one.length = a.target_from_reference.translation().norm();
+      if (reference_poses[n]) one.centre = (a.target_from_reference * (*reference_poses[n])).Inverse().translation();
+      aligned.push_back(std::move(one));
     }
     if (aligned.empty()) return 0;
     // An alignment can agree well and still be wrong (a repeated texture); the frame's aligned edges
@@ -462,10 +476,10 @@ struct Reconstructor::Impl {
     const Aligned& best = *std::max_element(aligned.begin(), aligned.end(),
                                             [](const Aligned& a, const Aligned& b) { return a.overlap < b.overlap; });
     std::vector<PairEdge> verified;
-    for (const Aligned& k : aligned) {
-      const bool consistent = !k.centre || !best.centre ||
-                              (*k.centre - *best.centre).norm() <= stream.metric.align_max_disagreement * k.length;
-      if (consistent) verified.push_back(k.edge);
+    for (const Aligned& one : aligned) {
+      const bool consistent = !one.centre || !best.centre ||
+                              (*one.centre - *best.centre).norm() <= stream.metric.align_max_disagreement * one.length;
+      if (consistent) verified.push_back(one.edge);
     }
     // The edges that could not be aligned would pull the fused pose with the network's lengths: once
     // one edge is aligned, the back-end gets the aligned ones only.
@@ -653,12 +667,13 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
                               ct = ToDoubles(e.conf_t);
     for (int64_t k = 0; k < n; ++k) edges.push_back(MakeEdge(context[k], &t[3 * k], &q[4 * k], cr[k], ct[k]));
   }
-  // metric.align_edges: the edges measured against the metric depth maps before the back-end fuses them.
-  std::optional<Impl::AlignView> align_view = m.MakeAlignView(frame, out.relative.fov_hw.select(1, 0).select(0, 0));
-  const int aligned_edges = m.AlignEdges(edges, align_view);
   const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
   const double network_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - network_start).count();
+  // metric.align_edges: the edges measured against the metric depth maps before the back-end fuses
+  // them (its time counts as the back-end's in run_stats, not the network's).
+  std::optional<Impl::AlignView> align_view = m.MakeAlignView(frame, out.relative.fov_hw.select(1, 0).select(0, 0));
+  const int aligned_edges = m.AlignEdges(edges, align_view);
   if (m.journal != nullptr) {
     BackendCall call;
     call.frame = frame.index;

@@ -6,7 +6,9 @@
 //   1. the KV cache holds the frames of StreamBackend::Context() (checked);
 //   2. one network step of j against the cache (global blocks attend to the cached keys and
 //      values; the reference camera token only for the stream's first frame), j appended;
-//   3. the pair head on [z_i ; z_j] for every cached frame i gives the edges i -> j;
+//   3. the pair head on [z_i ; z_j] for every cached frame i gives the edges i -> j; with
+//      stream.metric.align_edges each is aligned to the metric depth maps of i and j (dense RGB-D,
+//      rrr/geometry/rgbd_alignment.h), and the aligned ones that agree replace them;
 //   4. StreamBackend::PushFrame fuses them into j's pose and applies the keyframe bank, gate and
 //      context policy; the frames it drops (rejected, culled, out of the context) are evicted from
 //      the KV cache by id, so memory is bounded by the context, not by the stream;

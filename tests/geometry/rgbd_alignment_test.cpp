@@ -102,6 +102,31 @@ TEST(RgbdAlignment, ReportsFramesThatDoNotOverlap) {
   EXPECT_THROW(AlignRgbd(empty, rb.View(), Rigid3()), std::exception);
 }
 
+TEST(RgbdAlignment, BatchesGiveTheSingleResultsOnAnyNumberOfThreads) {
+  const SyntheticScene scene(SceneOptions(3));
+  std::vector<RenderedView> views;
+  for (int k = 0; k < 4; ++k) views.push_back(RenderView(scene, 10 + k));
+  std::vector<RgbdAlignmentTask> tasks;
+  for (int k = 0; k < 3; ++k) {
+    const Rigid3 start = Perturbed(TrueEdge(scene, 10 + k, 13), 2.0, 1.5);
+    tasks.push_back({views[k].View(), views[3].View(), LengthStarts(start, RgbdAlignmentOptions())});
+  }
+  for (const int threads : {1, 2, 5}) {
+    const std::vector<RgbdAlignment> batch = AlignRgbdTasks(tasks, threads);
+    ASSERT_EQ(batch.size(), tasks.size());
+    for (std::size_t k = 0; k < tasks.size(); ++k) {
+      const RgbdAlignment one = AlignRgbd(tasks[k].reference, tasks[k].target, tasks[k].starts);
+      EXPECT_TRUE(batch[k].target_from_reference.rotation() == one.target_from_reference.rotation()) << threads;
+      EXPECT_TRUE(batch[k].target_from_reference.translation() == one.target_from_reference.translation()) << threads;
+      EXPECT_EQ(batch[k].overlap, one.overlap);
+    }
+  }
+  EXPECT_TRUE(AlignRgbdTasks({}, 2).empty());
+  // A task that throws (no starts) makes the batch throw, after the others are done.
+  tasks[1].starts.clear();
+  EXPECT_THROW(AlignRgbdTasks(tasks, 2), std::exception);
+}
+
 TEST(RgbdAlignment, GrayLevelsOfRgbAndGrey) {
   const unsigned char rgb[6] = {255, 0, 0, 10, 20, 30};
   const std::vector<float> g = GrayLevels(rgb, 2, 1, 3);
