@@ -901,6 +901,10 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
                      "a model with the relative camera decoder (family r3)");
   }
   if (frames.empty()) throw InputError("full-context mode", "", "no frames", "at least one frame");
+  if (stream.metric.align_edges) {
+    throw InputError("stream.metric.align_edges", "", "not done in full-context mode (its pairs are not aligned)",
+                     "stream mode, or align_edges off");
+  }
   options.Check();
   torch::NoGradGuard no_grad;
   const torch::Device device(options.device);

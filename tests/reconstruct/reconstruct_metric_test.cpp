@@ -366,6 +366,11 @@ TEST_F(ReconstructMetric, FullContextModeIsAnchoredOnItsFirstFrame) {
     EXPECT_LT((b.world_from_cam[k].translation() - s * a.world_from_cam[k].translation()).norm(),
               1e-5 * (1.0 + s * a.world_from_cam[k].translation().norm()));
   }
+  // Edge alignment is a streaming step: asked for in full-context mode it is an error, not ignored.
+  const TempDir aligned_dir("rrr_metric_full_aligned");
+  EXPECT_THROW(Run(aligned_dir.path(), (*sequence_ / "depth").string(),
+                   {"mode=full", "input.max_frames=12", "stream.metric.align_edges=true"}),
+               InputError);
 }
 
 // --metric-checkpoint: the metric network runs on frame 0's network input; "raw" takes its depth as
