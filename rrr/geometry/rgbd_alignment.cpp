@@ -306,6 +306,7 @@ RgbdAlignment AlignRgbd(const RgbdView& reference, const RgbdView& target, const
 
 std::vector<RgbdAlignment> AlignRgbdTasks(const std::vector<RgbdAlignmentTask>& tasks, int threads,
                                           const RgbdAlignmentOptions& options) {
+  if (tasks.empty()) return {};
   std::vector<RgbdAlignment> results(tasks.size());
   std::atomic<std::size_t> next{0};
   std::exception_ptr failure;
@@ -322,7 +323,7 @@ std::vector<RgbdAlignment> AlignRgbdTasks(const std::vector<RgbdAlignmentTask>& 
   };
   const std::size_t helpers = std::min<std::size_t>(tasks.size(), static_cast<std::size_t>(std::max(1, threads))) - 1;
   std::vector<std::thread> pool;
-  for (std::size_t k = 0; k + 1 <= helpers && !tasks.empty(); ++k) pool.emplace_back(work);
+  for (std::size_t k = 0; k < helpers; ++k) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);

@@ -40,7 +40,7 @@ struct RgbdAlignmentOptions {
   // level within inlier_gray: depth alone agrees on a plane for any shift along it, and a periodic
   // texture on that plane (a chequered floor) leaves minima a period apart.
   double inlier_depth = 0.03;
-  double inlier_gray = 0.1;     // a pixel agrees when |D_target(q) - z| <= inlier_depth * z
+  double inlier_gray = 0.1;
   double min_depth = 1e-3;        // metres
   double stop_step = 1e-5;        // update norm (radians / metres) that ends a level
   // Weight, per residual, of the pose's departure from the pose its pass started from (metres and

@@ -81,15 +81,15 @@ PinholeIntrinsics UsedIntrinsics(const SourceFrame& f, const PinholeIntrinsics& 
   return f.TransformIntrinsics(PinholeIntrinsics{o.intrinsics[0], o.intrinsics[1], o.intrinsics[2], o.intrinsics[3]});
 }
 
+// `fov`: the focal head's (fov_h, fov_w) of the frame, read back once by the caller.
 void FillCommon(ReconstructedFrame& r, const SourceFrame& f, const torch::Tensor& depth, const torch::Tensor& conf,
-                const torch::Tensor& fov_hw, double scale, const ReconstructorOptions& o) {
+                const std::vector<double>& fov, double scale, const ReconstructorOptions& o) {
   r.frame = f.index;
   r.source_index = f.source_index;
   r.name = f.name;
   r.width = f.width;
   r.height = f.height;
   r.color = f.color;
-  const std::vector<double> fov = ToDoubles(fov_hw);
   r.fov_h = fov[0];
   r.fov_w = fov[1];
   r.predicted_intrinsics = IntrinsicsFromFov(r.fov_h, r.fov_w, f.height, f.width);
@@ -302,13 +302,13 @@ struct Reconstructor::Impl {
   torch::Device device{torch::kCPU};
   std::unique_ptr<StreamBackend> backend;
   FrameKVCache cache;
-  // A cached frame as metric.align_edges measures edges against it.
+  // A frame as metric.align_edges measures edges against it. No intrinsics: both frames of an edge
+  // take the target's (AlignEdges).
   struct AlignView {
     int64_t frame = -1;
     int width = 0, height = 0;       // the network grid
     std::vector<float> gray, depth;  // depth in metres, 0 = none
-    PinholeIntrinsics intrinsics;
-    RgbdView View() const { return RgbdView{width, height, gray.data(), depth.data(), intrinsics}; }
+    RgbdView View(const PinholeIntrinsics& k) const { return RgbdView{width, height, gray.data(), depth.data(), k}; }
   };
   struct KeptDepth {
     std::vector<float> depth, confidence;  // raw (unscaled) network depth and its confidence
@@ -384,7 +384,7 @@ struct Reconstructor::Impl {
   }
 
   // metric.align_edges: the frame as edges are aligned to it, nullopt without a metric depth map.
-  std::optional<AlignView> MakeAlignView(const SourceFrame& frame, const torch::Tensor& fov_hw) const {
+  std::optional<AlignView> MakeAlignView(const SourceFrame& frame) const {
     if (!stream.metric.align_edges) return std::nullopt;
     std::optional<std::vector<float>> depth = metric.folder->ForFrame(frame);
     if (!depth) return std::nullopt;
@@ -394,8 +394,6 @@ struct Reconstructor::Impl {
     view.height = frame.height;
     view.gray = GrayLevels(frame.color.pixels.data(), frame.width, frame.height, frame.color.channels);
     view.depth = std::move(*depth);
-    const std::vector<double> fov = ToDoubles(fov_hw);
-    view.intrinsics = UsedIntrinsics(frame, IntrinsicsFromFov(fov[0], fov[1], frame.height, frame.width), options);
     return view;
   }
 
@@ -404,11 +402,12 @@ struct Reconstructor::Impl {
   // maps its translations to metres) at several lengths and from the constant-velocity prediction.
   // Where alignments agree well enough (overlap, grey-level residual) and with the frame's best one,
   // they replace the frame's edges, back in the network's scale; else the network's edges stay.
-  // Returns how many replaced them.
-  int AlignEdges(std::vector<PairEdge>& edges, const std::optional<AlignView>& target) const {
+  // `intrinsics`: the target's, as its outputs use them. Returns how many replaced them.
+  int AlignEdges(std::vector<PairEdge>& edges, const std::optional<AlignView>& target,
+                 const PinholeIntrinsics& intrinsics) const {
     if (!target || !segment_metric) return 0;
     const double scale = backend->scale_factor();
-    const RgbdView target_view = target->View();
+    const RgbdView target_view = target->View(intrinsics);
     // A second start besides the network's edge: the frame's pose predicted by the motion between the
     // two latest frames of the context (constant velocity), for a network edge that starts the descent
     // in a wrong minimum (a periodic texture on a plane has one per period).
@@ -443,8 +442,7 @@ struct Reconstructor::Impl {
       // Both frames with the target's intrinsics: the predicted focal varies by a percent or two
       // from frame to frame, and a focal change between the two views reads as motion along the axis
       // (a few centimetres at a few metres: the size of a step).
-      task.reference = it->second.align->View();
-      task.reference.intrinsics = target_view.intrinsics;
+      task.reference = it->second.align->View(intrinsics);
       task.target = target_view;
       task.starts = LengthStarts(Rigid3(m.rotation(), scale * m.translation()), RgbdAlignmentOptions());
       if (predicted && reference_poses[k]) task.starts.push_back((*predicted) * reference_poses[k]->Inverse());
@@ -670,10 +668,12 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   const std::vector<double> token = ToDoubles(out.backbone.memory_select_feat);
   const double network_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - network_start).count();
+  const std::vector<double> fov = ToDoubles(out.relative.fov_hw.select(1, 0).select(0, 0));
   // metric.align_edges: the edges measured against the metric depth maps before the back-end fuses
   // them (its time counts as the back-end's in run_stats, not the network's).
-  std::optional<Impl::AlignView> align_view = m.MakeAlignView(frame, out.relative.fov_hw.select(1, 0).select(0, 0));
-  const int aligned_edges = m.AlignEdges(edges, align_view);
+  std::optional<Impl::AlignView> align_view = m.MakeAlignView(frame);
+  const int aligned_edges =
+      m.AlignEdges(edges, align_view, UsedIntrinsics(frame, IntrinsicsFromFov(fov[0], fov[1], frame.height, frame.width), m.options));
   if (m.journal != nullptr) {
     BackendCall call;
     call.frame = frame.index;
@@ -717,7 +717,7 @@ ReconstructedFrame Reconstructor::Push(const SourceFrame& frame) {
   }
   // depth_ransac: the official fallback runs inside the step, before the depth is scaled.
   const double scale = m.depth_ransac ? m.backend->scale_factor() : scale_before;
-  FillCommon(r, frame, depth, conf, out.relative.fov_hw.select(1, 0).select(0, 0), scale, m.options);
+  FillCommon(r, frame, depth, conf, fov, scale, m.options);
   r.accepted = fr.accepted;
   r.cam_from_world = fr.cam_from_world;
   r.world_from_cam = fr.world_from_cam;
@@ -766,8 +766,8 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
     AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".keys", layer.keys());
     AddTensor(out, "reconstructor.kv." + std::to_string(l) + ".values", layer.values());
   }
-  std::vector<int64_t> projected, images, depths;
-  nlohmann::json geometry = nlohmann::json::array(), aligns = nlohmann::json::array();
+  std::vector<int64_t> projected, images, depths, aligns;
+  nlohmann::json geometry = nlohmann::json::array();
   for (const auto& [id, k] : m.kept) {
     const std::string suffix = "." + std::to_string(id);
     if (k.projected.defined()) {
@@ -791,7 +791,7 @@ void Reconstructor::SaveState(SafetensorsWriter& out) const {
       const std::vector<int64_t> shape = {a.height, a.width};
       out.AddFloat32("reconstructor.align_gray" + suffix, shape, a.gray.data());
       out.AddFloat32("reconstructor.align_depth" + suffix, shape, a.depth.data());
-      aligns.push_back({id, a.intrinsics.fx, a.intrinsics.fy, a.intrinsics.cx, a.intrinsics.cy});
+      aligns.push_back(id);
     }
   }
   meta["aligns"] = aligns;
@@ -857,13 +857,11 @@ void Reconstructor::RestoreState(const SafetensorsReader& in, const std::vector<
       m.segment_metric = meta.at("segment_metric").get<bool>();
     }
     if (meta.contains("aligns")) {
-      for (const auto& a : meta.at("aligns")) {
-        const int64_t id = a.at(0).get<int64_t>();
+      for (const int64_t id : meta.at("aligns").get<std::vector<int64_t>>()) {
         Impl::AlignView view;
+        view.frame = id;
         view.width = meta.at("width").get<int>();
         view.height = meta.at("height").get<int>();
-        view.intrinsics = PinholeIntrinsics{a.at(1).get<double>(), a.at(2).get<double>(), a.at(3).get<double>(),
-                                            a.at(4).get<double>()};
         view.gray = in.ReadFloat32("reconstructor.align_gray." + std::to_string(id));
         view.depth = in.ReadFloat32("reconstructor.align_depth." + std::to_string(id));
         const std::size_t pixels = static_cast<std::size_t>(view.width) * view.height;
@@ -959,7 +957,7 @@ FullContextResult ReconstructFullContext(std::shared_ptr<Da3NetworkImpl> network
   for (int64_t j = 0; j < s; ++j) {
     ReconstructedFrame r;
     FillCommon(r, frames[j], out.depth.select(1, j).select(0, 0), out.depth_conf.select(1, j).select(0, 0),
-               rel.fov_hw.select(1, j).select(0, 0), 1.0, options);
+               ToDoubles(rel.fov_hw.select(1, j).select(0, 0)), 1.0, options);
     r.accepted = true;
     r.cam_from_world = graph.cam_from_world[j];
     r.world_from_cam = r.cam_from_world.Inverse();
